@@ -1,0 +1,1 @@
+//! Shortest-path (A*) global planner: the benchmark of qosnav

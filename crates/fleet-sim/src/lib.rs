@@ -1,0 +1,1 @@
+//! Multi-AGV factory simulation over any global and local planner: tasks, metrics, traces

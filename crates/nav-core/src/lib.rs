@@ -1,0 +1,28 @@
+//! The vocabulary that every qosnav crate shares, and nothing more.
+//!
+//! Planners and maps are engines behind the traits defined here, in the way
+//! ripgrep's `grep-matcher` defines `Matcher` for several regex engines:
+//!
+//! * [`RadioMap`]: link quality (SNR, spectral efficiency) per cell and at any point.
+//! * [`PlanningMap`]: which cells the global planner may use, the discrete position
+//!   g(u), and the distance to the nearest obstacle.
+//! * [`GlobalPlanner`]: start, goal and maps to a time-indexed [`Trajectory`].
+//! * [`LocalPlanner`]: the shared fleet snapshot and a target to one [`Control`].
+//!
+//! The crate does no I/O, allocates only in [`Trajectory`], and every function
+//! is deterministic.
+
+mod geometry;
+mod local;
+mod map;
+mod motion;
+mod plan;
+
+pub use geometry::{Cell, GeometryError, GridGeometry};
+pub use glam::DVec2;
+pub use local::LocalPlanner;
+pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
+pub use motion::{AgvState, Control, MotionLimits, Pose};
+pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
+pub mod raster;
+pub mod seed;

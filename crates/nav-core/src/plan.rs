@@ -1,0 +1,123 @@
+use crate::{Cell, GridGeometry, MapError, PlanningMap, RadioMap};
+use glam::DVec2;
+
+/// One task for a global planner: from where, to where, and when.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanRequest {
+    pub start: DVec2,
+    pub goal: DVec2,
+    /// t0, the time the task is assigned; slot 1 is due then.
+    pub t0_s: f64,
+}
+
+/// A time-indexed trajectory: slot n (1-based) is due at t0 + (n-1)·Δdp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// One cell per slot; `cells[0]` is g(start), the last is g(goal).
+    pub cells: Vec<Cell>,
+    pub t0_s: f64,
+    /// Δdp, seconds per slot.
+    pub slot_s: f64,
+    /// Σ SE over the cells (bit/s/Hz), the objective of (P2).
+    pub objective: f64,
+}
+
+impl Trajectory {
+    /// N, the number of slots.
+    pub fn slots(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// τ_t0 = N·Δdp, the planned travel time (the normalisation of Fig. 3).
+    pub fn travel_time_s(&self) -> f64 {
+        self.slots() as f64 * self.slot_s
+    }
+
+    /// The 1-based slot of the first cell due at or after `t_s`, clamped to
+    /// [1, N]: ceil((t - t0)/Δdp) + 1.
+    pub fn slot_due(&self, t_s: f64) -> usize {
+        // A nanosecond of slack keeps float noise from skipping a slot that is
+        // due exactly at t (t - t0 = k·Δdp up to rounding).
+        let x = ((t_s - self.t0_s) / self.slot_s - 1e-9).ceil();
+        let n = if x.is_nan() || x < 0.0 { 1.0 } else { x + 1.0 };
+        (n as usize).clamp(1, self.slots().max(1))
+    }
+
+    /// The cell of the first slot due at or after `t_s`.
+    pub fn cell_due(&self, t_s: f64) -> Cell {
+        self.cells[self.slot_due(t_s) - 1]
+    }
+
+    /// Cell centres, one per slot.
+    pub fn points<'a>(&'a self, geometry: &'a GridGeometry) -> impl Iterator<Item = DVec2> + 'a {
+        self.cells.iter().map(|&c| geometry.centre(c))
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("start ({}, {}) m is outside the area", .0.x, .0.y)]
+    StartOutside(DVec2),
+    #[error("goal ({}, {}) m is outside the area", .0.x, .0.y)]
+    GoalOutside(DVec2),
+    #[error("the map has no free cell at all")]
+    NoFreeCell,
+    #[error("goal cell ({}, {}) cannot be reached from start cell ({}, {})", .to.i, .to.j, .from.i, .from.j)]
+    Unreachable { from: Cell, to: Cell },
+    #[error("slot slack must be a finite number >= 1, got {0}")]
+    InvalidSlack(f64),
+    #[error("{slots} slots are too few: reaching the goal takes at least {needed}")]
+    TooFewSlots { slots: usize, needed: usize },
+}
+
+impl PlanError {
+    /// Turns a failed g(u) into the planner's error for the start or the goal.
+    pub fn from_map(err: MapError, is_start: bool) -> Self {
+        match err {
+            MapError::Outside(p) if is_start => PlanError::StartOutside(p),
+            MapError::Outside(p) => PlanError::GoalOutside(p),
+            MapError::NoFreeCell => PlanError::NoFreeCell,
+        }
+    }
+}
+
+/// A global planner (Nav2's planner plugin): a whole task at once, on the
+/// relaxed problem (P2).
+pub trait GlobalPlanner: Send + Sync {
+    /// A short name for outputs, e.g. `"dp"` or `"astar"`.
+    fn name(&self) -> &str;
+
+    fn plan(
+        &self,
+        request: &PlanRequest,
+        map: &dyn PlanningMap,
+        radio: &dyn RadioMap,
+    ) -> Result<Trajectory, PlanError>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn traj(n: usize) -> Trajectory {
+        Trajectory {
+            cells: (0..n as u32).map(|i| Cell::new(i, 0)).collect(),
+            t0_s: 10.0,
+            slot_s: std::f64::consts::FRAC_1_SQRT_2,
+            objective: 0.0,
+        }
+    }
+
+    #[test]
+    fn slot_due_follows_the_spec() {
+        let t = traj(10);
+        // At t0, one sampling time ahead: ceil(1/0.7071) + 1 = 3.
+        assert_eq!(t.slot_due(10.0 + 1.0), 3);
+        assert_eq!(t.slot_due(10.0), 1);
+        assert_eq!(t.slot_due(5.0), 1);
+        // Exactly on a slot boundary: slot 5 is due at t0 + 4·Δdp.
+        assert_eq!(t.slot_due(10.0 + 4.0 * std::f64::consts::FRAC_1_SQRT_2), 5);
+        assert_eq!(t.slot_due(1e6), 10);
+        assert!((t.travel_time_s() - 10.0 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+    }
+}

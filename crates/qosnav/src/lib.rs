@@ -1,0 +1,1 @@
+//! The façade: wires a scenario to concrete maps and planners.
