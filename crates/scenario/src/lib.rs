@@ -1,1 +1,55 @@
-//! Scenario files of qosnav: serde types with units in every field name, defaults, validation
+//! Scenario files: the factory, the radio link and every parameter of a run.
+//!
+//! A scenario is JSON in which every field carries its unit in its name
+//! (`height_m`, `carrier_ghz`), so a file says what it means without this
+//! crate at hand. Every parameter has the default of the SPEC (the paper's
+//! Table I with the SPEC's completions); only the layout (`obstacles`,
+//! `transport_points`) must be given. Unknown fields are refused: a misspelt
+//! or wrongly-united field must never be silently replaced by its default.
+//!
+//! [`Scenario::from_json`] checks everything that can be checked from the file
+//! alone and names the field path of the first problem. Whether transport
+//! points are free needs the occupancy grid: that check is the façade's.
+//!
+//! The crate reads the one file it is asked to read and does no other I/O.
+
+mod model;
+mod validate;
+
+pub use model::*;
+pub use validate::{ScenarioError, ScenarioErrorKind};
+
+use std::path::Path;
+
+impl Scenario {
+    /// Parses and validates a scenario from JSON text.
+    pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let scenario: Scenario =
+            serde_path_to_error::deserialize(de).map_err(ScenarioError::from_serde)?;
+        // serde accepts trailing text after the value only if we ask it not to.
+        let mut rest = serde_json::Deserializer::from_str(text).into_iter::<serde_json::Value>();
+        if let (Some(_), Some(Ok(_)) | Some(Err(_))) = (rest.next(), rest.next()) {
+            return Err(ScenarioError::new(
+                "",
+                ScenarioErrorKind::Invalid("trailing content after the scenario object".into()),
+            ));
+        }
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(path, &e))?;
+        Self::from_json(&text)
+    }
+
+    /// The scenario as pretty JSON, every default spelt out.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a scenario always serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,275 @@
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario. Field names carry their units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub area: Area,
+    #[serde(default)]
+    pub base_station: BaseStation,
+    #[serde(default)]
+    pub agvs: Agvs,
+    #[serde(default)]
+    pub radio: Radio,
+    #[serde(default)]
+    pub planning: Planning,
+    #[serde(default)]
+    pub dwa: Dwa,
+    #[serde(default)]
+    pub simulation: Simulation,
+    /// Walls, shelves, pillars: walls are obstacles like any other.
+    pub obstacles: Vec<Obstacle>,
+    pub transport_points: Vec<Point>,
+}
+
+/// The hall `[0, width] x [0, height]` and the planning lattice over it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Area {
+    pub width_m: f64,
+    pub height_m: f64,
+    /// Δarea.
+    pub grid_step_m: f64,
+}
+
+impl Default for Area {
+    fn default() -> Self {
+        Self {
+            width_m: 50.0,
+            height_m: 50.0,
+            grid_step_m: 0.5,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaseStation {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub height_m: f64,
+}
+
+impl Default for BaseStation {
+    fn default() -> Self {
+        Self {
+            x_m: 25.0,
+            y_m: 25.0,
+            height_m: 15.0,
+        }
+    }
+}
+
+/// The fleet: how many AGVs and their motion limits (eqs. 2a-2d).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Agvs {
+    pub count: usize,
+    pub antenna_height_m: f64,
+    /// V.
+    pub max_speed_mps: f64,
+    /// Ω.
+    pub max_yaw_rate_degps: f64,
+    /// A^v.
+    pub max_accel_mps2: f64,
+    /// A^ω.
+    pub max_yaw_accel_degps2: f64,
+    /// A task is finished when the AGV is this near its destination.
+    pub arrival_radius_m: f64,
+}
+
+impl Default for Agvs {
+    fn default() -> Self {
+        Self {
+            count: 3,
+            antenna_height_m: 1.0,
+            max_speed_mps: 1.0,
+            max_yaw_rate_degps: 40.0,
+            max_accel_mps2: 0.2,
+            max_yaw_accel_degps2: 40.0,
+            arrival_radius_m: 0.5,
+        }
+    }
+}
+
+/// The uplink of eq. (3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Radio {
+    pub tx_power_mw: f64,
+    pub carrier_ghz: f64,
+    /// Spectral efficiency does not depend on it; it is kept so a rate can be
+    /// derived (rate = B·SE).
+    pub bandwidth_mhz: f64,
+    pub noise_dbm: f64,
+    pub path_loss: PathLoss,
+    pub shadowing: Shadowing,
+}
+
+impl Default for Radio {
+    fn default() -> Self {
+        Self {
+            tx_power_mw: 20.0,
+            carrier_ghz: 6.0,
+            bandwidth_mhz: 100.0,
+            noise_dbm: -94.0,
+            path_loss: PathLoss::InfShNlos,
+            shadowing: Shadowing::default(),
+        }
+    }
+}
+
+/// 3GPP TR 38.901 indoor-factory path-loss models, or the paper's formula
+/// with custom coefficients: PL_dB = 10a·log10(d) + b + 10c·log10(f_GHz).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PathLoss {
+    InfShNlos,
+    InfSlNlos,
+    InfDlNlos,
+    InfDhNlos,
+    InfLos,
+    Custom {
+        /// Distance coefficient (dimensionless; 10a dB per decade).
+        a: f64,
+        b_db: f64,
+        /// Frequency coefficient (dimensionless; 10c dB per decade of GHz).
+        c: f64,
+    },
+}
+
+/// Spatially correlated log-normal shadowing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Shadowing {
+    pub enabled: bool,
+    /// Standard deviation; `null` takes the path-loss model's own.
+    pub std_db: Option<f64>,
+    /// Correlation exp(-Δd / decorrelation).
+    pub decorrelation_m: f64,
+}
+
+impl Default for Shadowing {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            std_db: None,
+            decorrelation_m: 20.0,
+        }
+    }
+}
+
+/// The global planners' parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Planning {
+    /// D_hit: nearer than this to an obstacle or another AGV is a violation.
+    pub hit_distance_m: f64,
+    /// D_safe: the extra margin of eq. (5f), and the scale of stob and dyob.
+    pub safety_margin_m: f64,
+    /// Δdp.
+    pub dp_slot_s: f64,
+    /// N = ceil(slack · P).
+    pub slot_slack: f64,
+}
+
+impl Default for Planning {
+    fn default() -> Self {
+        Self {
+            hit_distance_m: 1.0,
+            safety_margin_m: 2.0,
+            dp_slot_s: std::f64::consts::FRAC_1_SQRT_2,
+            slot_slack: 1.3,
+        }
+    }
+}
+
+/// The local planner's parameters (eqs. 10-12).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dwa {
+    /// Δt.
+    pub sampling_time_s: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    pub epsilon: f64,
+    /// K, in sampling times.
+    pub horizon_steps: u32,
+    /// Samples of v across the window, both ends included.
+    pub v_samples: u32,
+    /// Samples of ω across the window, both ends included.
+    pub omega_samples: u32,
+}
+
+impl Default for Dwa {
+    fn default() -> Self {
+        Self {
+            sampling_time_s: 1.0,
+            alpha: 0.2,
+            beta: 1.0,
+            epsilon: 0.25,
+            horizon_steps: 3,
+            v_samples: 11,
+            omega_samples: 21,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Simulation {
+    pub duration_s: f64,
+    pub trials: u64,
+    /// A task not finished within this many τ_t0 is abandoned.
+    pub abandon_after_planned_times: f64,
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Self {
+            duration_s: 3600.0,
+            trials: 1000,
+            abandon_after_planned_times: 5.0,
+        }
+    }
+}
+
+/// An obstacle shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Obstacle {
+    Rectangle {
+        #[serde(default, skip_serializing_if = "String::is_empty")]
+        name: String,
+        min_x_m: f64,
+        min_y_m: f64,
+        max_x_m: f64,
+        max_y_m: f64,
+    },
+    Circle {
+        #[serde(default, skip_serializing_if = "String::is_empty")]
+        name: String,
+        centre_x_m: f64,
+        centre_y_m: f64,
+        radius_m: f64,
+    },
+    /// A convex polygon, vertices in order (either orientation).
+    Polygon {
+        #[serde(default, skip_serializing_if = "String::is_empty")]
+        name: String,
+        vertices_m: Vec<[f64; 2]>,
+    },
+}
+
+/// A point of the floor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
+    pub x_m: f64,
+    pub y_m: f64,
+}

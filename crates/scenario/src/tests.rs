@@ -1,0 +1,240 @@
+use super::*;
+use std::path::Path;
+
+const PAPER: &str = include_str!("../../../scenarios/paper.json");
+const MINIMAL: &str = r#"{
+  "obstacles": [],
+  "transport_points": [{"x_m": 5, "y_m": 5}, {"x_m": 45, "y_m": 5}, {"x_m": 5, "y_m": 45}]
+}"#;
+
+fn err(text: &str) -> String {
+    Scenario::from_json(text).unwrap_err().to_string()
+}
+
+/// The minimal scenario with one JSON pointer replaced: the way each test
+/// below breaks exactly one thing.
+fn with(pointer: &str, value: serde_json::Value) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+    *v.pointer_mut(pointer).unwrap() = value;
+    v.to_string()
+}
+
+#[test]
+fn paper_scenario_is_the_spec_layout() {
+    let s = Scenario::from_json(PAPER).unwrap();
+    assert_eq!(s.obstacles.len(), 4 + 8 + 4);
+    assert_eq!(s.transport_points.len(), 8);
+    // Every parameter of the file equals its default: the file spells out SPEC §1.
+    let d = Scenario::from_json(MINIMAL).unwrap();
+    assert_eq!(s.area, d.area);
+    assert_eq!(s.base_station, d.base_station);
+    assert_eq!(s.agvs, d.agvs);
+    assert_eq!(s.planning, d.planning);
+    assert_eq!(s.dwa, d.dwa);
+    assert_eq!(s.simulation, d.simulation);
+    assert_eq!(s.radio.shadowing.std_db, Some(5.9));
+    assert_eq!(
+        d.radio.shadowing.std_db, None,
+        "the default takes the model's own std"
+    );
+}
+
+#[test]
+fn round_trips_through_json() {
+    let s = Scenario::from_json(PAPER).unwrap();
+    assert_eq!(Scenario::from_json(&s.to_json_pretty()).unwrap(), s);
+}
+
+#[test]
+fn unknown_field_is_named_with_its_path() {
+    let e = err(&with("/agvs/count", serde_json::json!(3))
+        .replace("\"antenna_height_m\"", "\"antenna_hieght_m\""));
+    assert!(e.starts_with("agvs.antenna_hieght_m: unknown field"), "{e}");
+}
+
+#[test]
+fn wrong_unit_is_called_a_wrong_unit() {
+    let e = err(&PAPER.replacen("\"height_m\": 15.0", "\"height_ft\": 49.2", 1));
+    assert_eq!(
+        e,
+        "base_station.height_ft: unknown field `height_ft` (wrong unit? this field is `height_m`)"
+    );
+}
+
+#[test]
+fn unknown_obstacle_field_and_kind() {
+    let e = err(&PAPER.replacen("\"radius_m\": 0.4", "\"radius_cm\": 40", 1));
+    assert!(
+        e.starts_with("obstacles[12].radius_cm: unknown field"),
+        "{e}"
+    );
+    let e = err(&PAPER.replacen("\"kind\": \"circle\"", "\"kind\": \"blob\"", 1));
+    assert!(
+        e.starts_with("obstacles[12].kind: unknown variant `blob`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_type_names_the_field() {
+    let e = err(&with(
+        "/area/grid_step_m",
+        serde_json::json!("half a metre"),
+    ));
+    assert!(
+        e.starts_with("area.grid_step_m: invalid type: string"),
+        "{e}"
+    );
+}
+
+#[test]
+fn malformed_json_gives_line_and_column() {
+    let e = err("{\n  \"obstacles\": [,]\n}");
+    assert_eq!(e, "malformed JSON at line 2, column 17: expected value");
+    let e = err(&format!("{PAPER} {{}}"));
+    assert_eq!(e, "trailing content after the scenario object");
+}
+
+#[test]
+fn missing_layout_is_refused() {
+    let e = err(r#"{"obstacles": []}"#);
+    assert!(e.contains("missing field `transport_points`"), "{e}");
+}
+
+#[test]
+fn bad_values_are_refused_with_their_path() {
+    let cases = [
+        (
+            "/area/grid_step_m",
+            serde_json::json!(0.0),
+            "area.grid_step_m: must be positive, got 0",
+        ),
+        (
+            "/area/grid_step_m",
+            serde_json::json!(-0.5),
+            "area.grid_step_m: must be positive, got -0.5",
+        ),
+        (
+            "/area/grid_step_m",
+            serde_json::json!(0.3),
+            "area.grid_step_m: area 50 m x 50 m is not a whole number of 0.3 m cells",
+        ),
+        (
+            "/base_station/x_m",
+            serde_json::json!(60.0),
+            "base_station: (60, 25) m is outside the area",
+        ),
+        (
+            "/transport_points/3/y_m",
+            serde_json::json!(-1.0),
+            "transport_points[3]: (45, -1) m is outside the area",
+        ),
+        (
+            "/transport_points/3/x_m",
+            serde_json::json!(5.0),
+            "transport_points[3]: (5, 45) m duplicates transport_points[1]",
+        ),
+        (
+            "/transport_points",
+            serde_json::json!([{"x_m": 5, "y_m": 5}, {"x_m": 6, "y_m": 5}]),
+            "transport_points: 2 transport points are too few for 3 AGVs (each AGV starts at its own point, and a task needs another)",
+        ),
+        (
+            "/obstacles/12/radius_m",
+            serde_json::json!(-0.4),
+            "obstacles[12].radius_m: must be positive, got -0.4",
+        ),
+        (
+            "/obstacles/5/max_x_m",
+            serde_json::json!(8.0),
+            "obstacles[5]: rectangle must have max_x_m > min_x_m and max_y_m > min_y_m",
+        ),
+        (
+            "/planning/slot_slack",
+            serde_json::json!(0.9),
+            "planning.slot_slack: must be at least 1, got 0.9",
+        ),
+        (
+            "/agvs/count",
+            serde_json::json!(0),
+            "agvs.count: must be at least 1, got 0",
+        ),
+        (
+            "/dwa/v_samples",
+            serde_json::json!(1),
+            "dwa.v_samples: must be at least 2, got 1",
+        ),
+        (
+            "/simulation/duration_s",
+            serde_json::json!(10.5),
+            "simulation.duration_s: 10.5 s is not a whole number of sampling times of 1 s",
+        ),
+        (
+            "/radio/shadowing/decorrelation_m",
+            serde_json::json!(0),
+            "radio.shadowing.decorrelation_m: must be positive, got 0",
+        ),
+    ];
+    for (pointer, value, expected) in cases {
+        assert_eq!(err(&with(pointer, value)), expected, "{pointer}");
+    }
+}
+
+#[test]
+fn negative_count_is_a_type_error() {
+    let e = err(&with("/agvs/count", serde_json::json!(-3)));
+    assert!(
+        e.starts_with("agvs.count: invalid value: integer `-3`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn polygons_must_be_convex() {
+    let poly = |v: serde_json::Value| {
+        with(
+            "/obstacles/0",
+            serde_json::json!({"kind": "polygon", "vertices_m": v}),
+        )
+    };
+    assert!(
+        Scenario::from_json(&poly(serde_json::json!([[1, 1], [3, 1], [3, 3], [1, 3]]))).is_ok()
+    );
+    assert!(
+        Scenario::from_json(&poly(serde_json::json!([[1, 1], [1, 3], [3, 3], [3, 1]]))).is_ok()
+    );
+    let e = err(&poly(serde_json::json!([
+        [1, 1],
+        [3, 1],
+        [2, 2],
+        [3, 3],
+        [1, 3]
+    ])));
+    assert!(
+        e.starts_with("obstacles[0].vertices_m: polygon must be convex"),
+        "{e}"
+    );
+    let e = err(&poly(serde_json::json!([[1, 1], [3, 1]])));
+    assert_eq!(
+        e,
+        "obstacles[0].vertices_m: a polygon needs at least 3 vertices, got 2"
+    );
+    // A pentagram turns the same way at every vertex but winds twice.
+    let star: Vec<[f64; 2]> = (0..5)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k * 2) / 5.0;
+            [10.0 + 3.0 * a.cos(), 10.0 + 3.0 * a.sin()]
+        })
+        .collect();
+    let e = err(&poly(serde_json::json!(star)));
+    assert!(e.contains("convex"), "{e}");
+}
+
+#[test]
+fn missing_file_names_the_file() {
+    let e = Scenario::load(Path::new("no/such/scenario.json")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "cannot read no/such/scenario.json: no such file"
+    );
+}
