@@ -1,1 +1,183 @@
-//! Shortest-path (A*) global planner: the benchmark of qosnav
+//! Shortest-path (A*) global planner: the benchmark of qosnav.
+//!
+//! [`AStar`] plans from g(start) to g(goal) the shortest 8-connected path
+//! through free cells, with step cost Δ along an axis and √2·Δ on a diagonal
+//! (a diagonal move needs only its two end cells free). Its trajectory is the
+//! path's P cells, one per DP slot Δdp, and its objective is the sum of SE
+//! over them, so that it compares directly with the DP planner's.
+//!
+//! * Lengths are exact: [`PathLength`] keeps the counts of straight and
+//!   diagonal moves and compares `a + b·√2` in integers. Every shortest path
+//!   therefore has the same length and the same P, whatever the tie-breaking.
+//! * Ties are broken deterministically (see [`shortest_path`]).
+//! * [`path_objective`] sums SE from the last slot to the first, the order in
+//!   which the DP planner accumulates its values, so objectives of the two
+//!   planners are compared without rounding differences.
+//!
+//! ```
+//! use astar_planner::{AStar, shortest_path};
+//! use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
+//! use nav_core::{Cell, GlobalPlanner, GridGeometry, PlanRequest, DVec2};
+//!
+//! let geometry = GridGeometry::new(5.0, 5.0, 0.5).unwrap();
+//! let map = RasterPlanningMap::new(geometry, vec![false; geometry.len()], 0.0);
+//! let path = shortest_path(&map, Cell::new(0, 0), Cell::new(9, 3)).unwrap();
+//! assert_eq!((path.length.straight, path.length.diagonal), (6, 3));
+//!
+//! let radio = RasterRadioMap::new(geometry, vec![1.0; geometry.len()]);
+//! let request = PlanRequest { start: DVec2::new(0.2, 0.2), goal: DVec2::new(4.7, 1.7), t0_s: 0.0 };
+//! let trajectory = AStar::default().plan(&request, &map, &radio).unwrap();
+//! assert_eq!(trajectory.slots(), 10);
+//! ```
+
+mod length;
+mod search;
+
+pub use length::PathLength;
+pub use search::{ShortestPath, shortest_path};
+
+use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
+
+/// Δdp of SPEC §1: 1/√2 s, so that a slot at V = 1 m/s covers one diagonal
+/// step of 0.5 m cells.
+pub const DEFAULT_SLOT_S: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// A planner configuration that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// Δdp must be a positive, finite number of seconds.
+    #[error("slot duration must be a positive finite number of seconds, got {0}")]
+    InvalidSlotDuration(f64),
+}
+
+/// Checks a slot duration Δdp: positive and finite.
+pub fn validate_slot_s(slot_s: f64) -> Result<f64, ConfigError> {
+    if slot_s.is_finite() && slot_s > 0.0 {
+        Ok(slot_s)
+    } else {
+        Err(ConfigError::InvalidSlotDuration(slot_s))
+    }
+}
+
+/// Configuration of [`AStar`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AStarConfig {
+    slot_s: f64,
+}
+
+impl AStarConfig {
+    /// A configuration with slot duration `slot_s` (Δdp, seconds).
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidSlotDuration`] unless `slot_s` is positive and finite.
+    pub fn new(slot_s: f64) -> Result<Self, ConfigError> {
+        Ok(Self {
+            slot_s: validate_slot_s(slot_s)?,
+        })
+    }
+
+    /// Δdp, seconds per slot.
+    pub fn slot_s(&self) -> f64 {
+        self.slot_s
+    }
+}
+
+impl Default for AStarConfig {
+    /// The SPEC's Δdp = 1/√2 s.
+    fn default() -> Self {
+        Self {
+            slot_s: DEFAULT_SLOT_S,
+        }
+    }
+}
+
+/// The A* global planner (name `"astar"`), the paper's benchmark.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AStar {
+    config: AStarConfig,
+}
+
+impl AStar {
+    pub fn new(config: AStarConfig) -> Self {
+        Self { config }
+    }
+
+    pub fn config(&self) -> &AStarConfig {
+        &self.config
+    }
+}
+
+/// g(start) and g(goal) of a request, with map errors turned into the
+/// planner's errors for the start or the goal.
+pub fn discretize_request(
+    map: &dyn PlanningMap,
+    request: &PlanRequest,
+) -> Result<(Cell, Cell), PlanError> {
+    let start = map
+        .discretize(request.start)
+        .map_err(|e| PlanError::from_map(e, true))?;
+    let goal = map
+        .discretize(request.goal)
+        .map_err(|e| PlanError::from_map(e, false))?;
+    Ok((start, goal))
+}
+
+/// The objective of a trajectory, Σ SE over its slots, summed from the last
+/// slot to the first: `se[0] + (se[1] + (… + se[N-1]))`.
+///
+/// That is the order in which the DP planner's values-to-go accumulate, so
+/// the DP's objective equals this sum of its own cells bit for bit, and the
+/// objectives of different trajectories are comparable exactly.
+pub fn path_objective(se_along_path: impl DoubleEndedIterator<Item = f64>) -> f64 {
+    se_along_path.rev().fold(0.0, |to_go, se| se + to_go)
+}
+
+/// Σ SE of `cells` on `radio` in the order of [`path_objective`].
+///
+/// # Panics
+/// If a cell lies off the radio map's lattice: planners pass cells of a
+/// planning map, and a radio map of another lattice is a programming error.
+pub fn radio_objective(radio: &dyn RadioMap, cells: &[Cell]) -> f64 {
+    path_objective(cells.iter().map(|&c| radio.se_cell(c)))
+}
+
+/// Asserts that the two maps of a plan share one lattice, the precondition of
+/// [`GlobalPlanner::plan`] for the planners of this workspace.
+///
+/// # Panics
+/// If the lattices differ: the maps then describe different areas, which no
+/// plan can reconcile.
+pub fn assert_same_lattice(map: &dyn PlanningMap, radio: &dyn RadioMap) {
+    assert_eq!(
+        map.geometry(),
+        radio.geometry(),
+        "the planning map and the radio map must share one lattice"
+    );
+}
+
+impl GlobalPlanner for AStar {
+    fn name(&self) -> &str {
+        "astar"
+    }
+
+    /// The shortest path from g(start) to g(goal), one cell per slot.
+    ///
+    /// # Panics
+    /// If `map` and `radio` are on different lattices (see [`assert_same_lattice`]).
+    fn plan(
+        &self,
+        request: &PlanRequest,
+        map: &dyn PlanningMap,
+        radio: &dyn RadioMap,
+    ) -> Result<Trajectory, PlanError> {
+        assert_same_lattice(map, radio);
+        let (start, goal) = discretize_request(map, request)?;
+        let path = shortest_path(map, start, goal)?;
+        Ok(Trajectory {
+            objective: radio_objective(radio, &path.cells),
+            cells: path.cells,
+            t0_s: request.t0_s,
+            slot_s: self.config.slot_s,
+        })
+    }
+}

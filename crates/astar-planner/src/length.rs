@@ -1,0 +1,151 @@
+use std::cmp::Ordering;
+
+/// The exact length of an 8-connected path, in cells: `straight + diagonal·√2`.
+///
+/// Path lengths are kept as this pair rather than as a float because √2 is
+/// irrational: two lengths are equal exactly when both counts are equal, and
+/// [`Ord`] compares the real numbers they stand for without rounding. Integer
+/// weights such as 10/14 would rank some paths wrongly (14/10 is not √2), and
+/// float sums would depend on the order of the additions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct PathLength {
+    /// Moves along an axis, each one cell step Δ long.
+    pub straight: u32,
+    /// Diagonal moves, each √2·Δ long.
+    pub diagonal: u32,
+}
+
+impl PathLength {
+    /// The length of no move at all.
+    pub const ZERO: PathLength = PathLength {
+        straight: 0,
+        diagonal: 0,
+    };
+    /// One move along an axis.
+    pub const STRAIGHT: PathLength = PathLength {
+        straight: 1,
+        diagonal: 0,
+    };
+    /// One diagonal move.
+    pub const DIAGONAL: PathLength = PathLength {
+        straight: 0,
+        diagonal: 1,
+    };
+
+    /// The octile distance between two cells: the exact length of the
+    /// shortest 8-connected path when nothing is in the way, `|dx - dy|`
+    /// straight moves and `min(dx, dy)` diagonal ones.
+    pub fn octile(di: u32, dj: u32) -> PathLength {
+        PathLength {
+            straight: di.abs_diff(dj),
+            diagonal: di.min(dj),
+        }
+    }
+
+    /// The number of moves: a path of this length visits `moves() + 1` cells.
+    pub fn moves(self) -> u32 {
+        self.straight + self.diagonal
+    }
+
+    /// The length in cells as a float (for output only; compare with [`Ord`]).
+    pub fn cells_f64(self) -> f64 {
+        f64::from(self.straight) + f64::from(self.diagonal) * std::f64::consts::SQRT_2
+    }
+
+    /// The length in metres on a lattice of step `step_m`.
+    pub fn metres(self, step_m: f64) -> f64 {
+        self.cells_f64() * step_m
+    }
+}
+
+impl std::ops::Add for PathLength {
+    type Output = PathLength;
+    fn add(self, rhs: PathLength) -> PathLength {
+        PathLength {
+            straight: self.straight + rhs.straight,
+            diagonal: self.diagonal + rhs.diagonal,
+        }
+    }
+}
+
+impl Ord for PathLength {
+    /// Compares `a1 + b1·√2` with `a2 + b2·√2`, that is `x = a1 - a2` with
+    /// `y·√2` where `y = b2 - b1`, by signs and then by squares (`x²` against
+    /// `2·y²`), all in integers.
+    fn cmp(&self, other: &Self) -> Ordering {
+        let x = i128::from(self.straight) - i128::from(other.straight);
+        let y = i128::from(other.diagonal) - i128::from(self.diagonal);
+        match (x.signum(), y.signum()) {
+            (0, 0) => Ordering::Equal,
+            // x and y·√2 on opposite sides of zero (or one of them zero).
+            (sx, sy) if sx <= 0 && sy >= 0 => Ordering::Less,
+            (sx, sy) if sx >= 0 && sy <= 0 => Ordering::Greater,
+            // Same sign: the larger magnitude wins; never equal since √2 is irrational.
+            (1, 1) => (x * x).cmp(&(2 * y * y)),
+            _ => (2 * y * y).cmp(&(x * x)),
+        }
+    }
+}
+
+impl PartialOrd for PathLength {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn len(straight: u32, diagonal: u32) -> PathLength {
+        PathLength { straight, diagonal }
+    }
+
+    #[test]
+    fn compares_close_pairs_exactly() {
+        // 7 vs 5·√2 = 7.07...: in 10/14 weights these are 70 vs 70, a tie.
+        assert!(len(7, 0) < len(0, 5));
+        assert!(len(3, 2) == len(3, 2));
+        assert!(len(2, 3) > len(3, 2));
+        // The convergents p/q of √2 (Pell numbers) are the hardest cases: p and
+        // q·√2 differ by less than 1/(2q), and they alternate in sign.
+        let convergents = [
+            (3, 2),
+            (7, 5),
+            (17, 12),
+            (41, 29),
+            (99, 70),
+            (239, 169),
+            (577, 408),
+            (1393, 985),
+            (3363, 2378),
+            (8119, 5741),
+            (19601, 13860),
+        ];
+        for (k, &(p, q)) in convergents.iter().enumerate() {
+            let straight_is_shorter = k % 2 == 1;
+            assert_eq!(len(p, 0) < len(0, q), straight_is_shorter, "{p} vs {q}·√2");
+            assert_eq!(len(p + 5, 3) < len(5, q + 3), straight_is_shorter);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn order_agrees_with_the_real_numbers(a1 in 0u32..10_000, b1 in 0u32..10_000,
+                                             a2 in 0u32..10_000, b2 in 0u32..10_000) {
+            let (p, q) = (len(a1, b1), len(a2, b2));
+            // Distinct lengths below 2·10⁴ differ by more than 1e-5 (|x - y·√2| >
+            // 1/(3y) for integers), far above the rounding of cells_f64, so the
+            // float order is the true one.
+            let gap = p.cells_f64() - q.cells_f64();
+            if (a1, b1) == (a2, b2) {
+                prop_assert_eq!(p.cmp(&q), Ordering::Equal);
+            } else {
+                prop_assert!(gap.abs() > 1e-6);
+                prop_assert_eq!(p.cmp(&q), gap.partial_cmp(&0.0).unwrap());
+            }
+            prop_assert_eq!(p.cmp(&q), q.cmp(&p).reverse());
+        }
+    }
+}

@@ -1,0 +1,222 @@
+use crate::PathLength;
+use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
+use std::cell::RefCell;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A shortest path: its cells from start to goal and its exact length.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ShortestPath {
+    /// P cells, both ends included; a single cell when start and goal coincide.
+    pub cells: Vec<Cell>,
+    /// The length, `cells.len() - 1` moves.
+    pub length: PathLength,
+}
+
+/// The 8 moves in the order A* relaxes them: straight moves first, then
+/// diagonals, each group counter-clockwise from +x.
+const MOVES: [(i32, i32, PathLength); 8] = [
+    (1, 0, PathLength::STRAIGHT),
+    (0, 1, PathLength::STRAIGHT),
+    (-1, 0, PathLength::STRAIGHT),
+    (0, -1, PathLength::STRAIGHT),
+    (1, 1, PathLength::DIAGONAL),
+    (-1, 1, PathLength::DIAGONAL),
+    (-1, -1, PathLength::DIAGONAL),
+    (1, -1, PathLength::DIAGONAL),
+];
+
+const NO_PARENT: u32 = u32::MAX;
+
+/// An open-list entry. The heap pops the smallest f = g + h first; among
+/// equal f the smallest h (the node nearest the goal, so the search dives
+/// instead of widening over the many equal-f cells of an open floor); among
+/// those the smallest flat index. The order is total, so the search is
+/// deterministic.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Open {
+    f: PathLength,
+    h: PathLength,
+    index: u32,
+}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Reversed: BinaryHeap is a max-heap.
+        other
+            .f
+            .cmp(&self.f)
+            .then_with(|| other.h.cmp(&self.h))
+            .then_with(|| other.index.cmp(&self.index))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// Per-thread buffers, so that repeated plans on one map do not allocate and
+/// clear a lattice-sized array each time: a cell's entries are valid only
+/// when its `stamp` equals the current search's.
+#[derive(Default)]
+struct Scratch {
+    stamp: Vec<u32>,
+    current: u32,
+    g: Vec<PathLength>,
+    parent: Vec<u32>,
+    closed: Vec<bool>,
+    heap: BinaryHeap<Open>,
+}
+
+impl Scratch {
+    fn begin(&mut self, cells: usize) {
+        if self.stamp.len() != cells || self.current == u32::MAX {
+            self.stamp = vec![0; cells];
+            self.g = vec![PathLength::ZERO; cells];
+            self.parent = vec![NO_PARENT; cells];
+            self.closed = vec![false; cells];
+            self.current = 0;
+        }
+        self.current += 1;
+        self.heap.clear();
+    }
+
+    fn touch(&mut self, k: usize) {
+        if self.stamp[k] != self.current {
+            self.stamp[k] = self.current;
+            self.g[k] = PathLength {
+                straight: u32::MAX,
+                diagonal: u32::MAX,
+            };
+            self.parent[k] = NO_PARENT;
+            self.closed[k] = false;
+        }
+    }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Checks that a cell given by the caller lies on the lattice, and names it
+/// by its centre (outside the area) if not.
+pub(crate) fn check_on_lattice(
+    geometry: &GridGeometry,
+    c: Cell,
+    is_start: bool,
+) -> Result<(), PlanError> {
+    if c.i < geometry.nx() && c.j < geometry.ny() {
+        return Ok(());
+    }
+    let p = geometry.centre(c);
+    Err(if is_start {
+        PlanError::StartOutside(p)
+    } else {
+        PlanError::GoalOutside(p)
+    })
+}
+
+/// The shortest 8-connected path from `start` to `goal` through free cells,
+/// with step costs Δ (straight) and √2·Δ (diagonal), by A* with the octile
+/// heuristic (admissible and consistent on this lattice, so the first time
+/// the goal is popped its length is optimal).
+///
+/// Lengths are exact ([`PathLength`]), so all shortest paths have the same
+/// length and the same number of cells, P. Which of several shortest paths is
+/// returned is fixed by the open-list order (smallest f, then smallest h, then
+/// smallest flat index), the relaxation order of [`MOVES`] and the rule that a
+/// cell's parent changes only on a strictly shorter route.
+///
+/// # Errors
+/// [`PlanError::StartOutside`] / [`PlanError::GoalOutside`] for a cell off the
+/// lattice, [`PlanError::Unreachable`] when no path exists (also when start or
+/// goal is not a free cell).
+pub fn shortest_path(
+    map: &dyn PlanningMap,
+    start: Cell,
+    goal: Cell,
+) -> Result<ShortestPath, PlanError> {
+    let geometry = *map.geometry();
+    check_on_lattice(&geometry, start, true)?;
+    check_on_lattice(&geometry, goal, false)?;
+    let free = map.free_mask();
+    let unreachable = PlanError::Unreachable {
+        from: start,
+        to: goal,
+    };
+    let (s, t) = (geometry.index(start), geometry.index(goal));
+    if !free[s] || !free[t] {
+        return Err(unreachable);
+    }
+    if s == t {
+        return Ok(ShortestPath {
+            cells: vec![start],
+            length: PathLength::ZERO,
+        });
+    }
+    let heuristic = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
+    let (nx, ny) = (geometry.nx() as i64, geometry.ny() as i64);
+
+    SCRATCH.with_borrow_mut(|sc| {
+        sc.begin(geometry.len());
+        sc.touch(s);
+        sc.g[s] = PathLength::ZERO;
+        let h0 = heuristic(start);
+        sc.heap.push(Open {
+            f: h0,
+            h: h0,
+            index: s as u32,
+        });
+        while let Some(Open { index, .. }) = sc.heap.pop() {
+            let k = index as usize;
+            if sc.closed[k] {
+                // A stale entry: the cell was reached again by a shorter route.
+                continue;
+            }
+            sc.closed[k] = true;
+            if k == t {
+                let length = sc.g[t];
+                let mut cells = Vec::with_capacity(length.moves() as usize + 1);
+                let mut at = t as u32;
+                while at != NO_PARENT {
+                    cells.push(geometry.cell(at as usize));
+                    at = sc.parent[at as usize];
+                }
+                cells.reverse();
+                return Ok(ShortestPath { cells, length });
+            }
+            let c = geometry.cell(k);
+            let gk = sc.g[k];
+            for &(di, dj, step) in &MOVES {
+                let (ni, nj) = (
+                    i64::from(c.i) + i64::from(di),
+                    i64::from(c.j) + i64::from(dj),
+                );
+                if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+                    continue;
+                }
+                let next = Cell::new(ni as u32, nj as u32);
+                let m = geometry.index(next);
+                if !free[m] {
+                    continue;
+                }
+                sc.touch(m);
+                let g = gk + step;
+                if sc.closed[m] || g >= sc.g[m] {
+                    continue;
+                }
+                sc.g[m] = g;
+                sc.parent[m] = index;
+                let h = heuristic(next);
+                sc.heap.push(Open {
+                    f: g + h,
+                    h,
+                    index: m as u32,
+                });
+            }
+        }
+        Err(unreachable)
+    })
+}
