@@ -1,0 +1,231 @@
+use nav_core::MotionLimits;
+
+/// The most samples per axis of the window. The per-ω predictions of one
+/// decision live in a stack buffer of this size, so a decision never
+/// allocates; 64 x 64 = 4096 candidates is far beyond what a 1 s window needs.
+pub const MAX_SAMPLES: usize = 64;
+
+/// The longest dyob horizon K, in sampling times (a stack buffer again).
+pub const MAX_HORIZON_STEPS: usize = 32;
+
+/// Everything that parameterises the planner: eqs. (2a)-(2d), (10) and (11).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DwaConfig {
+    /// V, Ω, A^v and A^ω of eqs. (2a)-(2d).
+    pub limits: MotionLimits,
+    /// Δt, the time a control is held for, s.
+    pub sampling_time_s: f64,
+    /// α, the weight of prog.
+    pub alpha: f64,
+    /// β, the weight of stob.
+    pub beta: f64,
+    /// ε, the weight of dyob.
+    pub epsilon: f64,
+    /// D_safe of eqs. (11b)-(11c), m.
+    pub safe_distance_m: f64,
+    /// K, the dyob horizon in sampling times.
+    pub horizon_steps: usize,
+    /// Samples of v across the window, both ends included.
+    pub v_samples: usize,
+    /// Samples of ω across the window, both ends included.
+    pub omega_samples: usize,
+}
+
+impl Default for DwaConfig {
+    /// SPEC §1's values. The sample counts were chosen by measurement (see the
+    /// crate documentation): 11 x 11 tracks the test trajectories as well as
+    /// the finer grids tried, at a third of the cost of 21 x 21. Both counts are
+    /// odd so that ω = 0 (and v = 0 from rest) is a sample: straight driving
+    /// and standing still stay exactly reachable.
+    fn default() -> Self {
+        Self {
+            limits: MotionLimits::PAPER,
+            sampling_time_s: 1.0,
+            alpha: 0.2,
+            beta: 1.0,
+            epsilon: 0.25,
+            safe_distance_m: 2.0,
+            horizon_steps: 3,
+            v_samples: 11,
+            omega_samples: 11,
+        }
+    }
+}
+
+/// Why a configuration or a planning query was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DwaError {
+    /// A real-valued parameter outside its domain.
+    #[error("{name} must be {expected}, got {value}")]
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    /// A count outside its range.
+    #[error("{name} must be in {min}..={max}, got {value}")]
+    InvalidCount {
+        name: &'static str,
+        value: usize,
+        min: usize,
+        max: usize,
+    },
+    /// `me` does not index the fleet snapshot.
+    #[error("AGV {me} is not in a fleet of {len}")]
+    NoSuchAgv { me: usize, len: usize },
+    /// An AGV of the snapshot whose pose or control is NaN or infinite.
+    #[error("the pose or control of AGV {agv} is not finite")]
+    NonFiniteState { agv: usize },
+    /// A target that is NaN or infinite.
+    #[error("the target ({}, {}) m is not finite", .0.x, .0.y)]
+    NonFiniteTarget(nav_core::DVec2),
+    /// A trajectory without cells has no target.
+    #[error("the trajectory has no cells")]
+    EmptyTrajectory,
+}
+
+impl DwaConfig {
+    /// Checks every field; [`crate::Dwa::new`] calls this.
+    ///
+    /// Weights must be non-negative: the planner skips the obstacle-distance
+    /// query of a candidate that cannot win even with stob = 1, which is only
+    /// sound when β ≥ 0, and a negative weight would reward collisions anyway.
+    pub fn validate(&self) -> Result<(), DwaError> {
+        let l = &self.limits;
+        let non_negative = [
+            ("limits.max_speed_mps", l.max_speed_mps),
+            ("limits.max_yaw_rate_radps", l.max_yaw_rate_radps),
+            ("limits.max_accel_mps2", l.max_accel_mps2),
+            ("limits.max_yaw_accel_radps2", l.max_yaw_accel_radps2),
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("epsilon", self.epsilon),
+        ];
+        for (name, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(DwaError::InvalidParameter {
+                    name,
+                    value,
+                    expected: "finite and >= 0",
+                });
+            }
+        }
+        let positive = [
+            ("sampling_time_s", self.sampling_time_s),
+            ("safe_distance_m", self.safe_distance_m),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(DwaError::InvalidParameter {
+                    name,
+                    value,
+                    expected: "finite and > 0",
+                });
+            }
+        }
+        let counts = [
+            ("horizon_steps", self.horizon_steps, 1, MAX_HORIZON_STEPS),
+            ("v_samples", self.v_samples, 2, MAX_SAMPLES),
+            ("omega_samples", self.omega_samples, 2, MAX_SAMPLES),
+        ];
+        for (name, value, min, max) in counts {
+            if !(min..=max).contains(&value) {
+                return Err(DwaError::InvalidCount {
+                    name,
+                    value,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_follows_the_spec() {
+        let c = DwaConfig::default();
+        assert_eq!(c.validate(), Ok(()));
+        assert_eq!(c.limits, MotionLimits::PAPER);
+        assert_eq!(
+            (c.alpha, c.beta, c.epsilon, c.safe_distance_m),
+            (0.2, 1.0, 0.25, 2.0)
+        );
+        assert_eq!((c.horizon_steps, c.sampling_time_s), (3, 1.0));
+    }
+
+    #[test]
+    fn refuses_each_bad_field() {
+        let base = DwaConfig::default();
+        let bad: [(&str, DwaConfig); 9] = [
+            ("beta", DwaConfig { beta: -0.1, ..base }),
+            (
+                "alpha",
+                DwaConfig {
+                    alpha: f64::NAN,
+                    ..base
+                },
+            ),
+            (
+                "sampling_time_s",
+                DwaConfig {
+                    sampling_time_s: 0.0,
+                    ..base
+                },
+            ),
+            (
+                "safe_distance_m",
+                DwaConfig {
+                    safe_distance_m: f64::INFINITY,
+                    ..base
+                },
+            ),
+            (
+                "limits.max_accel_mps2",
+                DwaConfig {
+                    limits: MotionLimits {
+                        max_accel_mps2: -1.0,
+                        ..base.limits
+                    },
+                    ..base
+                },
+            ),
+            (
+                "horizon_steps",
+                DwaConfig {
+                    horizon_steps: 0,
+                    ..base
+                },
+            ),
+            (
+                "horizon_steps",
+                DwaConfig {
+                    horizon_steps: MAX_HORIZON_STEPS + 1,
+                    ..base
+                },
+            ),
+            (
+                "v_samples",
+                DwaConfig {
+                    v_samples: 1,
+                    ..base
+                },
+            ),
+            (
+                "omega_samples",
+                DwaConfig {
+                    omega_samples: MAX_SAMPLES + 1,
+                    ..base
+                },
+            ),
+        ];
+        for (field, config) in bad {
+            let err = config.validate().expect_err(field);
+            assert!(err.to_string().starts_with(field), "{field}: {err}");
+        }
+    }
+}
