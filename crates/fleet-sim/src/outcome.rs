@@ -1,0 +1,220 @@
+use nav_core::{Control, DVec2, PlanError, Pose};
+
+/// How a task ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TaskStatus {
+    /// The AGV came within the arrival radius of its destination at `end_s`.
+    Finished,
+    /// The task was older than `abandon_factor`·τ_t0 at `end_s`.
+    Abandoned,
+    /// The trial ended first (censored at `end_s` = D).
+    Unfinished,
+    /// The global planner refused the task at t0 (`end_s` = t0); the AGV stood
+    /// still for one sampling time and then got its next task.
+    PlanFailed(PlanError),
+}
+
+/// One task of one AGV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskRecord {
+    pub agv: usize,
+    /// Counts the AGV's tasks from 0, as the trace's `task` column does.
+    pub index: u32,
+    /// Where the AGV was at t0.
+    pub start: DVec2,
+    /// Index of the destination in the configuration's transport points.
+    pub destination: usize,
+    pub t0_s: f64,
+    /// N, the slots of the global plan (0 when planning failed).
+    pub slots: usize,
+    /// τ_t0 = N·Δdp (0 when planning failed).
+    pub planned_travel_s: f64,
+    pub end_s: f64,
+    pub status: TaskStatus,
+}
+
+impl TaskRecord {
+    /// (arrival - t0)/τ_t0 for a finished task, the quantity of Fig. 3.
+    pub fn normalised_time(&self) -> Option<f64> {
+        (self.status == TaskStatus::Finished)
+            .then(|| (self.end_s - self.t0_s) / self.planned_travel_s)
+    }
+}
+
+/// One AGV at one sampling time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceRow {
+    pub t_s: f64,
+    pub agv: usize,
+    /// The pose at `t_s`, after any task change at `t_s`.
+    pub pose: Pose,
+    /// The control decided at `t_s`, applied over [t_s, t_s + Δt).
+    pub control: Control,
+    pub se_bps_hz: f64,
+    /// The AGV's task, counted from 0.
+    pub task: u32,
+}
+
+/// Everything one trial measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialOutcome {
+    pub trial: u64,
+    /// Δt of the trial: step k of `se` is at t = k·Δt.
+    pub sampling_time_s: f64,
+    /// SE in bit/s/Hz, `se[agv][k]` at t_k = k·Δt for k = 0..=K.
+    pub se: Vec<Vec<f64>>,
+    /// Every task, ordered by AGV and then by index.
+    pub tasks: Vec<TaskRecord>,
+    /// (4f): AGV-sampling times nearer than D_hit to an obstacle.
+    pub obstacle_violations: u64,
+    /// (4g): AGV-sampling times nearer than D_hit to some other AGV; a pair
+    /// too close counts once for each of its two AGVs.
+    pub agv_violations: u64,
+    /// Path length per AGV: Σ |v|·Δt, the exact arc length of eq. (9).
+    pub distance_m: Vec<f64>,
+    /// One row per AGV per sampling time, time outer and AGV inner; empty
+    /// unless the trace was asked for.
+    pub trace: Vec<TraceRow>,
+}
+
+impl TrialOutcome {
+    fn count(&self, keep: impl Fn(&TaskStatus) -> bool) -> u64 {
+        self.tasks.iter().filter(|t| keep(&t.status)).count() as u64
+    }
+
+    pub fn tasks_finished(&self) -> u64 {
+        self.count(|s| *s == TaskStatus::Finished)
+    }
+
+    pub fn tasks_abandoned(&self) -> u64 {
+        self.count(|s| *s == TaskStatus::Abandoned)
+    }
+
+    pub fn tasks_unfinished(&self) -> u64 {
+        self.count(|s| *s == TaskStatus::Unfinished)
+    }
+
+    pub fn plan_failures(&self) -> u64 {
+        self.count(|s| matches!(s, TaskStatus::PlanFailed(_)))
+    }
+
+    /// Mean SE over every AGV and sampling time.
+    pub fn mean_se(&self) -> f64 {
+        let samples: usize = self.se.iter().map(Vec::len).sum();
+        let total: f64 = self.se.iter().flatten().sum();
+        total / samples as f64
+    }
+
+    /// The normalised times of the finished tasks, in task order.
+    pub fn normalised_times(&self) -> impl Iterator<Item = f64> + '_ {
+        self.tasks.iter().filter_map(TaskRecord::normalised_time)
+    }
+
+    /// Fig. 4 for this trial: at step k, the mean over AGVs of
+    /// (1/(k+1))·Σ_{s=0..k} SE_i(s).
+    pub fn running_average_se(&self) -> Vec<f64> {
+        let steps = self.se.first().map_or(0, Vec::len);
+        let agvs = self.se.len() as f64;
+        let mut cumulative = vec![0.0; self.se.len()];
+        (0..steps)
+            .map(|k| {
+                let mut total = 0.0;
+                for (sum, series) in cumulative.iter_mut().zip(&self.se) {
+                    *sum += series[k];
+                    total += *sum;
+                }
+                total / (agvs * (k + 1) as f64)
+            })
+            .collect()
+    }
+}
+
+/// Totals over the trials of a run, added one trial at a time in trial order
+/// (the order fixes the float sums, so a run's summary is reproducible).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunSummary {
+    pub trials: u64,
+    pub tasks_finished: u64,
+    pub tasks_abandoned: u64,
+    pub tasks_unfinished: u64,
+    pub plan_failures: u64,
+    pub obstacle_violations: u64,
+    pub agv_violations: u64,
+    /// Distance travelled by all AGVs of all trials.
+    pub distance_m: f64,
+    /// Normalised times of every finished task, trial by trial (Fig. 3).
+    pub normalised_times: Vec<f64>,
+    se_sum: f64,
+    se_samples: u64,
+    running_sum: Vec<f64>,
+    running_trials: Vec<u64>,
+}
+
+impl RunSummary {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn add(&mut self, outcome: &TrialOutcome) {
+        self.trials += 1;
+        self.tasks_finished += outcome.tasks_finished();
+        self.tasks_abandoned += outcome.tasks_abandoned();
+        self.tasks_unfinished += outcome.tasks_unfinished();
+        self.plan_failures += outcome.plan_failures();
+        self.obstacle_violations += outcome.obstacle_violations;
+        self.agv_violations += outcome.agv_violations;
+        self.distance_m += outcome.distance_m.iter().sum::<f64>();
+        self.normalised_times.extend(outcome.normalised_times());
+        self.se_sum += outcome.se.iter().flatten().sum::<f64>();
+        self.se_samples += outcome.se.iter().map(|s| s.len() as u64).sum::<u64>();
+        let series = outcome.running_average_se();
+        if self.running_sum.len() < series.len() {
+            self.running_sum.resize(series.len(), 0.0);
+            self.running_trials.resize(series.len(), 0);
+        }
+        for ((sum, n), x) in self
+            .running_sum
+            .iter_mut()
+            .zip(&mut self.running_trials)
+            .zip(series)
+        {
+            *sum += x;
+            *n += 1;
+        }
+    }
+
+    /// Mean SE over every AGV, sampling time and trial.
+    pub fn mean_se(&self) -> f64 {
+        self.se_sum / self.se_samples as f64
+    }
+
+    /// Fig. 4: per step, the mean over trials of each trial's
+    /// [`TrialOutcome::running_average_se`] (over the trials that reach it).
+    pub fn running_average_se(&self) -> Vec<f64> {
+        self.running_sum
+            .iter()
+            .zip(&self.running_trials)
+            .map(|(s, &n)| s / n as f64)
+            .collect()
+    }
+}
+
+impl FromIterator<TrialOutcome> for RunSummary {
+    fn from_iter<I: IntoIterator<Item = TrialOutcome>>(iter: I) -> Self {
+        let mut summary = Self::new();
+        for outcome in iter {
+            summary.add(&outcome);
+        }
+        summary
+    }
+}
+
+impl<'a> FromIterator<&'a TrialOutcome> for RunSummary {
+    fn from_iter<I: IntoIterator<Item = &'a TrialOutcome>>(iter: I) -> Self {
+        let mut summary = Self::new();
+        for outcome in iter {
+            summary.add(outcome);
+        }
+        summary
+    }
+}

@@ -1,0 +1,342 @@
+use crate::draw::{Destinations, distinct_starts};
+use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+use nav_core::seed::{Stream, stream_seed};
+use nav_core::{
+    AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, PlanError, PlanRequest,
+    PlanningMap, Pose, RadioMap, Trajectory,
+};
+use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
+
+/// The global planner of a trial, with the optional memo of its plans.
+struct Plans<'a> {
+    global: &'a dyn GlobalPlanner,
+    map: &'a dyn PlanningMap,
+    radio: &'a dyn RadioMap,
+    /// Plans by (g(start), g(goal)); `None` when memoization is off.
+    memo: Option<BTreeMap<(Cell, Cell), Result<Trajectory, PlanError>>>,
+    /// g of every transport point, the goal half of the memo key.
+    goal_cells: Vec<Result<Cell, MapError>>,
+}
+
+impl<'a> Plans<'a> {
+    fn new(
+        cfg: &FleetConfig,
+        global: &'a dyn GlobalPlanner,
+        map: &'a dyn PlanningMap,
+        radio: &'a dyn RadioMap,
+    ) -> Self {
+        let memoize = cfg.memoize_plans;
+        Self {
+            global,
+            map,
+            radio,
+            memo: memoize.then(BTreeMap::new),
+            goal_cells: if memoize {
+                cfg.transport_points
+                    .iter()
+                    .map(|&p| map.discretize(p))
+                    .collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    fn plan(
+        &mut self,
+        start: DVec2,
+        destination: usize,
+        goal: DVec2,
+        t0_s: f64,
+    ) -> Result<Trajectory, PlanError> {
+        let request = PlanRequest { start, goal, t0_s };
+        let Some(memo) = &mut self.memo else {
+            return self.global.plan(&request, self.map, self.radio);
+        };
+        let from = self
+            .map
+            .discretize(start)
+            .map_err(|e| PlanError::from_map(e, true))?;
+        let to = self.goal_cells[destination]
+            .clone()
+            .map_err(|e| PlanError::from_map(e, false))?;
+        match memo.entry((from, to)) {
+            Entry::Occupied(hit) => {
+                let mut plan = hit.get().clone();
+                if let Ok(trajectory) = &mut plan {
+                    trajectory.t0_s = t0_s;
+                }
+                plan
+            }
+            Entry::Vacant(slot) => slot
+                .insert(self.global.plan(&request, self.map, self.radio))
+                .clone(),
+        }
+    }
+}
+
+/// The task an AGV is on.
+#[derive(Debug)]
+struct Task {
+    index: u32,
+    destination: usize,
+    start: DVec2,
+    t0_s: f64,
+    /// `None` when planning failed: the AGV stands still until the next
+    /// sampling time.
+    plan: Option<Trajectory>,
+}
+
+/// Everything of the fleet that changes during a trial.
+struct Fleet<'a> {
+    cfg: &'a FleetConfig,
+    plans: Plans<'a>,
+    /// The shared snapshot: pose and current velocity of every AGV.
+    states: Vec<AgvState>,
+    tasks: Vec<Task>,
+    destinations: Vec<Destinations>,
+    /// Closed tasks per AGV, in index order.
+    records: Vec<Vec<TaskRecord>>,
+}
+
+impl Fleet<'_> {
+    /// Starts task `index` of `agv` at `t_s`: (4c)-(4e) and a fresh plan.
+    fn assign(&mut self, agv: usize, index: u32, previous: usize, t_s: f64) -> Task {
+        let destination = self.destinations[agv].next(previous);
+        let goal = self.cfg.transport_points[destination];
+        let start = self.states[agv].pose.position;
+        let to_goal = goal - start;
+        self.states[agv] = AgvState {
+            pose: Pose {
+                position: start,
+                theta: to_goal.y.atan2(to_goal.x),
+            },
+            control: Control::default(),
+        };
+        let plan = match self.plans.plan(start, destination, goal, t_s) {
+            // `cell_due` needs a cell; an empty plan is the planner's failure.
+            Ok(trajectory) if trajectory.cells.is_empty() => Err(PlanError::TooFewSlots {
+                slots: 0,
+                needed: 1,
+            }),
+            other => other,
+        };
+        let plan = match plan {
+            Ok(trajectory) => Some(trajectory),
+            Err(error) => {
+                self.records[agv].push(TaskRecord {
+                    agv,
+                    index,
+                    start,
+                    destination,
+                    t0_s: t_s,
+                    slots: 0,
+                    planned_travel_s: 0.0,
+                    end_s: t_s,
+                    status: TaskStatus::PlanFailed(error),
+                });
+                None
+            }
+        };
+        Task {
+            index,
+            destination,
+            start,
+            t0_s: t_s,
+            plan,
+        }
+    }
+
+    /// Step (1) of the time line for one AGV: closes a finished, overdue or
+    /// unplanned task and starts the next at once.
+    fn close_or_keep(&mut self, agv: usize, t_s: f64) {
+        let task = &self.tasks[agv];
+        let status = match &task.plan {
+            None => None,
+            Some(trajectory) => {
+                let position = self.states[agv].pose.position;
+                let goal = self.cfg.transport_points[task.destination];
+                if position.distance(goal) <= self.cfg.arrival_radius_m {
+                    Some(TaskStatus::Finished)
+                } else if t_s - task.t0_s > self.cfg.abandon_factor * trajectory.travel_time_s() {
+                    Some(TaskStatus::Abandoned)
+                } else {
+                    return;
+                }
+            }
+        };
+        if let Some(status) = status {
+            self.close(agv, t_s, status);
+        }
+        let (next, previous) = (self.tasks[agv].index + 1, self.tasks[agv].destination);
+        self.tasks[agv] = self.assign(agv, next, previous, t_s);
+    }
+
+    fn close(&mut self, agv: usize, end_s: f64, status: TaskStatus) {
+        let task = &self.tasks[agv];
+        if let Some(trajectory) = &task.plan {
+            self.records[agv].push(TaskRecord {
+                agv,
+                index: task.index,
+                start: task.start,
+                destination: task.destination,
+                t0_s: task.t0_s,
+                slots: trajectory.slots(),
+                planned_travel_s: trajectory.travel_time_s(),
+                end_s,
+                status,
+            });
+        }
+    }
+}
+
+/// Whether `p` is nearer than `hit_m` to an obstacle: (4f). The fast field
+/// settles every case but those within its error bound of `hit_m`; only those
+/// pay for an exact query.
+fn hits_obstacle(map: &dyn PlanningMap, bound_m: f64, hit_m: f64, p: DVec2) -> bool {
+    let fast = map.obstacle_distance(p);
+    if fast - bound_m >= hit_m {
+        false
+    } else if fast + bound_m < hit_m {
+        true
+    } else {
+        // Also the path of a NaN bound or distance: trust only the exact one.
+        map.exact_obstacle_distance(p) < hit_m
+    }
+}
+
+/// Runs trial `trial` of a run seeded `run_seed`: the time line of the crate
+/// documentation, with `global` planning every task and `local` steering
+/// every AGV.
+///
+/// `radio` should be the trial's own radio map (its shadowing drawn from the
+/// same (run_seed, trial)); the start points and destinations are drawn here.
+pub fn run_trial(
+    cfg: &FleetConfig,
+    map: &dyn PlanningMap,
+    radio: &dyn RadioMap,
+    global: &dyn GlobalPlanner,
+    local: &dyn LocalPlanner,
+    run_seed: u64,
+    trial: u64,
+) -> Result<TrialOutcome, SimError> {
+    let dt = local.sampling_time_s();
+    let last = cfg.last_step(dt)?;
+    if map.geometry() != radio.geometry() {
+        return Err(SimError::GeometryMismatch);
+    }
+    cfg.validate(map.geometry())?;
+    let n = cfg.agv_count;
+    let points = cfg.transport_points.len();
+    let starts = distinct_starts(stream_seed(run_seed, trial, Stream::Starts), n, points);
+    let mut fleet = Fleet {
+        cfg,
+        plans: Plans::new(cfg, global, map, radio),
+        states: starts
+            .iter()
+            .map(|&s| AgvState {
+                pose: Pose {
+                    position: cfg.transport_points[s],
+                    theta: 0.0,
+                },
+                control: Control::default(),
+            })
+            .collect(),
+        tasks: Vec::with_capacity(n),
+        destinations: (0..n)
+            .map(|agv| {
+                // `validate` has checked that the count fits in u32.
+                let stream = Stream::Destinations(agv as u32);
+                Destinations::new(stream_seed(run_seed, trial, stream), points)
+            })
+            .collect(),
+        records: vec![Vec::new(); n],
+    };
+    for (agv, &start) in starts.iter().enumerate() {
+        let task = fleet.assign(agv, 0, start, 0.0);
+        fleet.tasks.push(task);
+    }
+
+    let geometry = *map.geometry();
+    let bound_m = map.distance_error_bound_m();
+    let hit_m = cfg.hit_distance_m;
+    let mut se: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(last + 1)).collect();
+    let mut trace = Vec::with_capacity(if cfg.record_trace { n * (last + 1) } else { 0 });
+    let mut controls = vec![Control::default(); n];
+    let mut distance_m = vec![0.0; n];
+    let (mut obstacle_violations, mut agv_violations) = (0u64, 0u64);
+
+    for k in 0..=last {
+        // From k, not by accumulation, so that t_k carries no drift.
+        let t_s = k as f64 * dt;
+        if k > 0 {
+            for agv in 0..n {
+                fleet.close_or_keep(agv, t_s);
+            }
+        }
+        let states = &fleet.states;
+        for (agv, state) in states.iter().enumerate() {
+            let p = state.pose.position;
+            se[agv].push(radio.se_at(p));
+            obstacle_violations += u64::from(hits_obstacle(map, bound_m, hit_m, p));
+            let crowded = states
+                .iter()
+                .enumerate()
+                .any(|(other, s)| other != agv && s.pose.position.distance(p) < hit_m);
+            agv_violations += u64::from(crowded);
+        }
+        for (agv, control) in controls.iter_mut().enumerate() {
+            *control = match &fleet.tasks[agv].plan {
+                Some(trajectory) => {
+                    let target = geometry.centre(trajectory.cell_due(t_s + dt));
+                    local.decide(agv, states, target, map)
+                }
+                None => Control::default(),
+            };
+            if !(control.v.is_finite() && control.omega.is_finite()) {
+                return Err(SimError::BadControl {
+                    agv,
+                    t_s,
+                    control: *control,
+                });
+            }
+        }
+        if cfg.record_trace {
+            trace.extend(states.iter().zip(&controls).enumerate().map(
+                |(agv, (state, &control))| TraceRow {
+                    t_s,
+                    agv,
+                    pose: state.pose,
+                    control,
+                    se_bps_hz: se[agv][k],
+                    task: fleet.tasks[agv].index,
+                },
+            ));
+        }
+        if k < last {
+            for ((state, &control), travelled) in
+                fleet.states.iter_mut().zip(&controls).zip(&mut distance_m)
+            {
+                state.pose = state.pose.advance(control, dt);
+                state.control = control;
+                *travelled += control.v.abs() * dt;
+            }
+        }
+    }
+
+    let end_s = last as f64 * dt;
+    for agv in 0..n {
+        fleet.close(agv, end_s, TaskStatus::Unfinished);
+    }
+    Ok(TrialOutcome {
+        trial,
+        sampling_time_s: dt,
+        se,
+        tasks: fleet.records.into_iter().flatten().collect(),
+        obstacle_violations,
+        agv_violations,
+        distance_m,
+        trace,
+    })
+}
