@@ -151,8 +151,11 @@ impl Dwa {
             position: DVec2::ZERO,
             theta: state.pose.theta,
         };
-        let unit_step =
-            |omega: f64, k: usize| heading.advance(Control { v: 1.0, omega }, k as f64 * dt).position;
+        let unit_step = |omega: f64, k: usize| {
+            heading
+                .advance(Control { v: 1.0, omega }, k as f64 * dt)
+                .position
+        };
 
         let mut v_of = [0.0; MAX_SAMPLES];
         for (b, v) in v_of.iter_mut().take(n_v).enumerate() {

@@ -28,7 +28,11 @@ fn grid_point(lo: f64, hi: f64, k: usize, n: usize) -> f64 {
 /// `[x - reach, x + reach] ∩ [-limit, limit]`, with `x` first clamped into
 /// the limits so the intersection is never empty.
 fn range(x: f64, reach: f64, limit: f64) -> (f64, f64) {
-    let x = if x.is_nan() { 0.0 } else { x.clamp(-limit, limit) };
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-limit, limit)
+    };
     ((x - reach).max(-limit), (x + reach).min(limit))
 }
 
@@ -157,7 +161,16 @@ mod tests {
 
     #[test]
     fn window_is_cut_by_the_limits() {
-        let w = Window::new(&L, 1.0, Control { v: 0.9, omega: -0.6 }, 3, 3);
+        let w = Window::new(
+            &L,
+            1.0,
+            Control {
+                v: 0.9,
+                omega: -0.6,
+            },
+            3,
+            3,
+        );
         assert_eq!(w.v_range(), (0.9 - 0.2, 1.0));
         assert_eq!(
             w.omega_range(),
@@ -167,7 +180,16 @@ mod tests {
         let w = Window::new(&L, 1.0, Control { v: 3.0, omega: 0.0 }, 3, 3);
         assert_eq!(w.v_range(), (0.8, 1.0));
         assert_eq!(w.brake().v, 0.8);
-        let w = Window::new(&L, 1.0, Control { v: f64::NAN, omega: 0.0 }, 3, 3);
+        let w = Window::new(
+            &L,
+            1.0,
+            Control {
+                v: f64::NAN,
+                omega: 0.0,
+            },
+            3,
+            3,
+        );
         assert_eq!(w.v_range(), (-0.2, 0.2));
     }
 }
