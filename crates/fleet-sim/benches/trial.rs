@@ -1,1 +1,59 @@
-fn main() {}
+//! One 3600 s, three-AGV trial per method on SPEC §5's layout, and the same
+//! trial with trivial planners to show the cost of the loop itself.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use astar_planner::AStar;
+use common::{
+    FieldMap, Pursuit, StraightPlanner, paper_layout, paper_open_hall, paper_points, paper_radio,
+};
+use criterion::{Criterion, criterion_group, criterion_main};
+use dwa_planner::{Dwa, DwaConfig};
+use fleet_sim::{FleetConfig, run_trial};
+use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let cfg = FleetConfig::paper(paper_points());
+    let memo = FleetConfig {
+        memoize_plans: true,
+        ..cfg.clone()
+    };
+    // The raster map's own distance is a scan of every blocked cell; the
+    // interpolated field stands in for the grid crate's fast field.
+    let layout = FieldMap::new(paper_layout());
+    let open = FieldMap::new(paper_open_hall());
+    let radio = paper_radio(*layout.geometry());
+    let dwa = Dwa::new(DwaConfig::default()).expect("default DWA configuration");
+    let astar = AStar::default();
+    let straight = StraightPlanner::new(1.3);
+    let pursuit = Pursuit::paper();
+
+    let mut group = c.benchmark_group("trial_3600s_3agv");
+    group.sample_size(10);
+    let mut run = |name: &str,
+                   cfg: &FleetConfig,
+                   map: &dyn PlanningMap,
+                   global: &dyn GlobalPlanner,
+                   local: &dyn LocalPlanner| {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                run_trial(cfg, map, &radio, global, local, 0, black_box(0)).expect("a valid trial")
+            })
+        });
+    };
+    run(
+        "loop_straight_pursuit_open_hall",
+        &cfg,
+        &open,
+        &straight,
+        &pursuit,
+    );
+    run("astar_dwa", &cfg, &layout, &astar, &dwa);
+    run("astar_dwa_memoized", &memo, &layout, &astar, &dwa);
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
