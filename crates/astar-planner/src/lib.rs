@@ -34,7 +34,7 @@ mod length;
 mod search;
 
 pub use length::PathLength;
-pub use search::{ShortestPath, shortest_path};
+pub use search::{ShortestPath, check_on_lattice, shortest_path};
 
 use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
 

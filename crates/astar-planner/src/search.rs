@@ -100,13 +100,12 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
-/// Checks that a cell given by the caller lies on the lattice, and names it
-/// by its centre (outside the area) if not.
-pub(crate) fn check_on_lattice(
-    geometry: &GridGeometry,
-    c: Cell,
-    is_start: bool,
-) -> Result<(), PlanError> {
+/// Checks that a start (`is_start`) or goal cell given by a caller lies on the
+/// lattice; if not, the error names the cell's centre, a point outside the area.
+///
+/// # Errors
+/// [`PlanError::StartOutside`] or [`PlanError::GoalOutside`].
+pub fn check_on_lattice(geometry: &GridGeometry, c: Cell, is_start: bool) -> Result<(), PlanError> {
     if c.i < geometry.nx() && c.j < geometry.ny() {
         return Ok(());
     }

@@ -1,1 +1,250 @@
-//! Dynamic-programming global planner maximising the sum of spectral efficiency (the paper's Algorithm 1)
+//! Dynamic-programming global planner maximising the sum of spectral
+//! efficiency: the paper's Algorithm 1, exactly.
+//!
+//! Given N slots, [`optimal_cells`] finds the trajectory u[1..N] with
+//! u[1] = start, u[N] = goal, each step a stay or a move to one of the 8
+//! neighbours, every cell free, that maximises Σ_{n=1..N} SE(u[n]) (SPEC §2).
+//! [`DpPlanner`] (name `"dp"`) takes N = ceil(slack · P) with P the cell count
+//! of the A* path, slack 1.3 by default.
+//!
+//! # How it is exact and fast
+//!
+//! * Values-to-go V_n(c) run backward from V_N = SE(goal) at the goal and -inf
+//!   elsewhere, by eq. (8): V_n(c) = SE(c) + max over the 3 x 3 block around c
+//!   of V_{n+1}. Blocked cells and the lattice border hold -inf, so the moves
+//!   of SPEC §2 are exactly the 3 x 3 block and the max is separable: a
+//!   horizontal max of 3, then a vertical max of 3, both straight loops over
+//!   contiguous rows that the compiler vectorises.
+//! * Slot n visits only the rectangle of cells within n - 1 moves of the start
+//!   and N - n moves of the goal (Chebyshev balls); no other cell can be on a
+//!   feasible trajectory at that slot, so the result is the same as a pass over
+//!   the whole lattice.
+//! * The policy is a 4-bit move code per visited cell and slot, not N x M
+//!   floats; values are kept for two slots only.
+//! * The objective is V_1(start) as the pass accumulated it, which is
+//!   `SE(u[1]) + (SE(u[2]) + (… + SE(u[N])))`: exactly
+//!   [`astar_planner::path_objective`] of the returned cells. Float addition is
+//!   monotone, so no feasible trajectory has a larger sum in that order: the
+//!   optimum is exact in floating point, not just up to rounding.
+//!
+//! # Ties
+//!
+//! Among moves of equal value the planner prefers to stay, then the moves in
+//! the order (di, dj) = (-1, 0), (+1, 0), (0, -1), (-1, -1), (+1, -1), (0, +1),
+//! (-1, +1), (+1, +1): lexicographic in (dj, di) with 0 before -1 before +1.
+//! Applied slot by slot from the start, this makes the trajectory a function
+//! of the inputs alone. With equal SE everywhere it waits at the start while
+//! the goal can still be reached in time.
+//!
+//! ```
+//! use dp_planner::optimal_cells;
+//! use nav_core::raster::RasterPlanningMap;
+//! use nav_core::{Cell, GridGeometry};
+//!
+//! let geometry = GridGeometry::new(3.0, 1.0, 1.0).unwrap();
+//! let map = RasterPlanningMap::new(geometry, vec![false; 3], 0.0);
+//! // The far cell has the best SE: go there, wait, come back.
+//! let plan = optimal_cells(&map, &[1.0, 2.0, 5.0], Cell::new(0, 0), Cell::new(0, 0), 6).unwrap();
+//! let i: Vec<u32> = plan.cells.iter().map(|c| c.i).collect();
+//! assert_eq!(i, [0, 1, 2, 2, 1, 0]);
+//! assert_eq!(plan.objective, 1.0 + 2.0 + 5.0 + 5.0 + 2.0 + 1.0);
+//! ```
+
+mod hops;
+mod solve;
+
+pub use solve::{DpPlan, MAX_SLOT_CELLS};
+
+use astar_planner::{
+    ConfigError, DEFAULT_SLOT_S, assert_same_lattice, check_on_lattice, discretize_request,
+    shortest_path, validate_slot_s,
+};
+use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
+
+/// The paper's slack: N = ceil(1.3 · P).
+pub const DEFAULT_SLACK: f64 = 1.3;
+
+/// Why the DP planner could not plan.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DpError {
+    /// The task itself cannot be planned (outside, unreachable, too few slots,
+    /// bad slack).
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// The configuration cannot be used.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The SE slice does not have one value per cell.
+    #[error("expected one SE value per cell ({expected}), got {actual}")]
+    SeLength { expected: usize, actual: usize },
+    /// A free cell has an SE that is NaN or infinite.
+    #[error("SE at free cell ({}, {}) is {value}, not a finite number", .cell.i, .cell.j)]
+    NonFiniteSe { cell: Cell, value: f64 },
+    /// N is so large that the policy would not fit in memory.
+    #[error("the plan would visit {slot_cells} slot-cells, more than the limit of {limit}")]
+    TooManySlotCells { slot_cells: usize, limit: usize },
+}
+
+/// N = ceil(slack · P) for a path of `path_cells` cells (SPEC §1).
+///
+/// A product within 1e-9 (relative) of an integer counts as that integer: the
+/// slack arrives as a decimal such as 1.1, whose binary value makes 1.1 · 50
+/// come out as 55.000000000000007, and the SPEC's ceil(1.1 · 50) is 55.
+///
+/// # Errors
+/// [`PlanError::InvalidSlack`] unless `slack` is finite and at least 1.
+pub fn slot_count(path_cells: usize, slack: f64) -> Result<usize, PlanError> {
+    let slack = validate_slack(slack)?;
+    let x = slack * path_cells as f64;
+    let nearest = x.round();
+    let n = if (x - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+        nearest
+    } else {
+        x.ceil()
+    };
+    // slack >= 1, so n >= path_cells; the cast saturates for absurd slacks,
+    // which the slot-cell limit then refuses.
+    Ok(n as usize)
+}
+
+fn validate_slack(slack: f64) -> Result<f64, PlanError> {
+    if slack.is_finite() && slack >= 1.0 {
+        Ok(slack)
+    } else {
+        Err(PlanError::InvalidSlack(slack))
+    }
+}
+
+/// Configuration of [`DpPlanner`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DpConfig {
+    slot_s: f64,
+    slack: f64,
+}
+
+impl DpConfig {
+    /// Slot duration Δdp `slot_s` (seconds) and slack (N = ceil(slack · P)).
+    ///
+    /// # Errors
+    /// [`DpError::Config`] for a slot duration that is not positive and
+    /// finite, [`DpError::Plan`] with [`PlanError::InvalidSlack`] for a slack
+    /// that is not finite and at least 1.
+    pub fn new(slot_s: f64, slack: f64) -> Result<Self, DpError> {
+        Ok(Self {
+            slot_s: validate_slot_s(slot_s)?,
+            slack: validate_slack(slack)?,
+        })
+    }
+
+    /// Δdp, seconds per slot.
+    pub fn slot_s(&self) -> f64 {
+        self.slot_s
+    }
+
+    /// The slack of N = ceil(slack · P).
+    pub fn slack(&self) -> f64 {
+        self.slack
+    }
+}
+
+impl Default for DpConfig {
+    /// The SPEC's values: Δdp = 1/√2 s, slack 1.3.
+    fn default() -> Self {
+        Self {
+            slot_s: DEFAULT_SLOT_S,
+            slack: DEFAULT_SLACK,
+        }
+    }
+}
+
+/// The N-slot trajectory from `start` to `goal` that maximises Σ SE
+/// (see the crate documentation for the model, the exactness and the ties).
+///
+/// `se` holds one value per cell, indexed by [`nav_core::GridGeometry::index`];
+/// values of blocked cells are ignored.
+///
+/// # Errors
+/// * [`PlanError::StartOutside`] / [`PlanError::GoalOutside`]: a cell off the lattice;
+/// * [`PlanError::Unreachable`]: no path from start to goal through free cells
+///   (also when either is blocked);
+/// * [`PlanError::TooFewSlots`]: fewer slots than the fewest moves to the goal plus one;
+/// * [`DpError::SeLength`], [`DpError::NonFiniteSe`]: unusable SE values;
+/// * [`DpError::TooManySlotCells`]: a plan too large to hold its policy.
+pub fn optimal_cells(
+    map: &dyn PlanningMap,
+    se: &[f64],
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+) -> Result<DpPlan, DpError> {
+    let geometry = map.geometry();
+    check_on_lattice(geometry, start, true)?;
+    check_on_lattice(geometry, goal, false)?;
+    if se.len() != geometry.len() {
+        return Err(DpError::SeLength {
+            expected: geometry.len(),
+            actual: se.len(),
+        });
+    }
+    match solve::solve(map, se, start, goal, slots)? {
+        Some(plan) => Ok(plan),
+        None => Err(hops::explain_infeasible(map, start, goal, slots).into()),
+    }
+}
+
+/// The DP global planner (name `"dp"`): Algorithm 1 with N from the A* path.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DpPlanner {
+    config: DpConfig,
+}
+
+impl DpPlanner {
+    pub fn new(config: DpConfig) -> Self {
+        Self { config }
+    }
+
+    pub fn config(&self) -> &DpConfig {
+        &self.config
+    }
+}
+
+impl GlobalPlanner for DpPlanner {
+    fn name(&self) -> &str {
+        "dp"
+    }
+
+    /// g(start) and g(goal), P from A*, N = ceil(slack · P), then
+    /// [`optimal_cells`].
+    ///
+    /// # Panics
+    /// If `map` and `radio` are on different lattices, or the radio map gives
+    /// an SE that is not finite at a free cell: both break the contract of
+    /// [`RadioMap`], and [`PlanError`] has no variant for a broken map.
+    fn plan(
+        &self,
+        request: &PlanRequest,
+        map: &dyn PlanningMap,
+        radio: &dyn RadioMap,
+    ) -> Result<Trajectory, PlanError> {
+        assert_same_lattice(map, radio);
+        let (start, goal) = discretize_request(map, request)?;
+        let path = shortest_path(map, start, goal)?;
+        let slots = slot_count(path.cells.len(), self.config.slack)?;
+        let plan = match optimal_cells(map, radio.se_cells(), start, goal, slots) {
+            Ok(plan) => plan,
+            Err(DpError::Plan(e)) => return Err(e),
+            // Only a slack of thousands on a large lattice gets here; it is
+            // the slack that is unusable.
+            Err(DpError::TooManySlotCells { .. }) => {
+                return Err(PlanError::InvalidSlack(self.config.slack));
+            }
+            Err(e) => panic!("the radio map breaks its contract: {e}"),
+        };
+        Ok(Trajectory {
+            cells: plan.cells,
+            t0_s: request.t0_s,
+            slot_s: self.config.slot_s,
+            objective: plan.objective,
+        })
+    }
+}
