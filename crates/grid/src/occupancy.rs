@@ -1,0 +1,323 @@
+use crate::field::DistanceField;
+use crate::index::BlockIndex;
+use crate::shape::{Obstacle, Shape, ShapeError};
+use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap};
+
+/// The distance field's step is the largest divisor of the grid step that is
+/// at most this, so that cell corners are raster nodes.
+pub const TARGET_FIELD_STEP_M: f64 = 0.1;
+
+/// More raster nodes than this (128 MiB of f32) is refused rather than
+/// allocated.
+pub const MAX_FIELD_NODES: u64 = 1 << 25;
+
+/// Raster intervals per side of an index block: small blocks prune better,
+/// large ones cost fewer block-centre queries.
+const NODES_PER_BLOCK: usize = 8;
+
+/// Why an [`OccupancyGrid`] cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GridError {
+    #[error("obstacle {index}: {reason}")]
+    Obstacle { index: usize, reason: ShapeError },
+    #[error("clearance must be finite and non-negative, got {0} m")]
+    BadClearance(f64),
+    #[error("distance-field step must be finite and positive, got {0} m")]
+    BadFieldStep(f64),
+    #[error(
+        "distance-field step {step_m} m needs {nodes} raster nodes, more than the {MAX_FIELD_NODES} allowed"
+    )]
+    FieldTooLarge { step_m: f64, nodes: u64 },
+}
+
+/// The planning map built from obstacle shapes (SPEC §2).
+///
+/// A cell is free when the exact distance from its centre to every obstacle is
+/// at least the clearance (and, for a zero clearance, when its centre is not
+/// in or on an obstacle). [`PlanningMap::obstacle_distance`] reads a bilinear
+/// raster; [`PlanningMap::exact_obstacle_distance`] asks parry2d.
+#[derive(Clone, Debug)]
+pub struct OccupancyGrid {
+    geometry: GridGeometry,
+    clearance_m: f64,
+    shapes: Vec<Shape>,
+    obstacles: Vec<Obstacle>,
+    /// `None` without obstacles: the distance is then infinite everywhere,
+    /// and a raster of infinities would interpolate to NaN.
+    field: Option<DistanceField>,
+    field_step_m: f64,
+    index: Option<BlockIndex>,
+    /// Bound on the rounding error of one exact query on the raster.
+    roundoff_m: f64,
+    free: Vec<bool>,
+    free_count: usize,
+}
+
+impl OccupancyGrid {
+    /// Builds the map with the default field step (see [`TARGET_FIELD_STEP_M`]).
+    pub fn new(
+        geometry: GridGeometry,
+        shapes: &[Shape],
+        clearance_m: f64,
+    ) -> Result<Self, GridError> {
+        Self::with_field_step(geometry, shapes, clearance_m, default_field_step(&geometry))
+    }
+
+    /// Builds the map with a distance-field raster of step `field_step_m`;
+    /// [`PlanningMap::distance_error_bound_m`] grows as `field_step_m / √2`.
+    pub fn with_field_step(
+        geometry: GridGeometry,
+        shapes: &[Shape],
+        clearance_m: f64,
+        field_step_m: f64,
+    ) -> Result<Self, GridError> {
+        let obstacles = shapes
+            .iter()
+            .enumerate()
+            .map(|(index, s)| {
+                Obstacle::new(s).map_err(|reason| GridError::Obstacle { index, reason })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        if !(clearance_m.is_finite() && clearance_m >= 0.0) {
+            return Err(GridError::BadClearance(clearance_m));
+        }
+        if !(field_step_m.is_finite() && field_step_m > 0.0) {
+            return Err(GridError::BadFieldStep(field_step_m));
+        }
+        // Whole intervals covering the area; the tolerance keeps 50 / 0.1
+        // (500.00000000000006 in binary) at 500.
+        let intervals = |len: f64| ((len / field_step_m) * (1.0 - 1e-12)).ceil().max(1.0);
+        let (fx, fy) = (
+            intervals(geometry.width_m()),
+            intervals(geometry.height_m()),
+        );
+        let nodes = (fx + 1.0) * (fy + 1.0);
+        if nodes > MAX_FIELD_NODES as f64 {
+            return Err(GridError::FieldTooLarge {
+                step_m: field_step_m,
+                nodes: nodes as u64,
+            });
+        }
+        let (nx, ny) = (fx as usize, fy as usize);
+
+        let mut grid = Self {
+            geometry,
+            clearance_m,
+            shapes: shapes.to_vec(),
+            roundoff_m: roundoff_bound(&obstacles, nx, ny, field_step_m),
+            obstacles,
+            field: None,
+            field_step_m,
+            index: None,
+            free: Vec::new(),
+            free_count: 0,
+        };
+        if !grid.obstacles.is_empty() {
+            let (nbx, nby) = (nx.div_ceil(NODES_PER_BLOCK), ny.div_ceil(NODES_PER_BLOCK));
+            grid.index = Some(BlockIndex::build(
+                &grid.obstacles,
+                nbx,
+                nby,
+                NODES_PER_BLOCK as f64 * field_step_m,
+                8.0 * grid.roundoff_m,
+            ));
+            grid.field = Some(DistanceField::build(field_step_m, nx, ny, |p| {
+                grid.indexed_distance(p)
+            }));
+        }
+        grid.free = (0..geometry.len())
+            .map(|k| {
+                let d = grid.exact_obstacle_distance(geometry.centre(geometry.cell(k)));
+                d >= clearance_m && d > 0.0
+            })
+            .collect();
+        grid.free_count = grid.free.iter().filter(|f| **f).count();
+        Ok(grid)
+    }
+
+    /// The obstacles as given.
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
+    /// Number of cells free for global planning.
+    pub fn free_count(&self) -> usize {
+        self.free_count
+    }
+
+    pub fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+
+    /// Step of the distance-field raster.
+    pub fn field_step_m(&self) -> f64 {
+        self.field_step_m
+    }
+
+    /// The minimum over the block's candidates, or over all obstacles off
+    /// the indexed square. Both give the same value: the nearest obstacle is
+    /// always a candidate.
+    fn indexed_distance(&self, p: DVec2) -> f32 {
+        match self.index.as_ref().and_then(|ix| ix.candidates(p)) {
+            Some(ids) => ids
+                .iter()
+                .map(|&k| self.obstacles[k as usize].distance(p))
+                .fold(f32::INFINITY, f32::min),
+            None => self.brute_force_distance(p),
+        }
+    }
+
+    fn brute_force_distance(&self, p: DVec2) -> f32 {
+        self.obstacles
+            .iter()
+            .map(|o| o.distance(p))
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    /// The free cell nearest to `p`, scanning square rings around `c`, the
+    /// cell that contains `p`, until no farther ring can hold a nearer centre.
+    fn nearest_free(&self, p: DVec2, c: Cell) -> Result<Cell, MapError> {
+        if self.free_count == 0 {
+            return Err(MapError::NoFreeCell);
+        }
+        let g = &self.geometry;
+        let h = g.step_m();
+        let (nx, ny) = (i64::from(g.nx()), i64::from(g.ny()));
+        let (ci, cj) = (i64::from(c.i), i64::from(c.j));
+        let max_ring = ci.max(nx - 1 - ci).max(cj).max(ny - 1 - cj);
+        // (squared distance, flat index): the flat index runs j outer, i
+        // inner, so the smaller pair is the SPEC's winner of a tie.
+        let mut best: Option<(f64, usize)> = None;
+        let consider = |best: &mut Option<(f64, usize)>, i: i64, j: i64| {
+            if i < 0 || j < 0 || i >= nx || j >= ny {
+                return;
+            }
+            let cell = Cell::new(i as u32, j as u32);
+            let k = g.index(cell);
+            if self.free[k] {
+                // The same expression as the brute-force reference, so that
+                // ties are ties in floating point too.
+                let d2 = g.centre(cell).distance_squared(p);
+                if best.is_none_or(|b| (d2, k) < b) {
+                    *best = Some((d2, k));
+                }
+            }
+        };
+        for r in 1..=max_ring {
+            if let Some((d2, _)) = best {
+                // p lies in the closed cell c, so every centre of ring r is at
+                // least (r - 1/2)·h away; the slack keeps rounding from
+                // skipping an exact tie.
+                let lower = (r as f64 - 0.5) * h;
+                if lower * lower > d2 * (1.0 + 1e-9) {
+                    break;
+                }
+            }
+            for i in ci - r..=ci + r {
+                consider(&mut best, i, cj - r);
+                consider(&mut best, i, cj + r);
+            }
+            for j in cj - r + 1..cj + r {
+                consider(&mut best, ci - r, j);
+                consider(&mut best, ci + r, j);
+            }
+        }
+        best.map(|(_, k)| g.cell(k)).ok_or(MapError::NoFreeCell)
+    }
+}
+
+/// The default raster step: the grid step divided by the fewest whole parts
+/// that bring it to [`TARGET_FIELD_STEP_M`] or below.
+pub fn default_field_step(geometry: &GridGeometry) -> f64 {
+    let step = geometry.step_m();
+    step / (step / TARGET_FIELD_STEP_M * (1.0 - 1e-12)).ceil().max(1.0)
+}
+
+/// A bound on |parry2d's f32 distance - the true distance| for any point of
+/// the raster and any obstacle. The local point is rounded to f32 (half an
+/// ulp of its magnitude per coordinate), the shape's parameters too, and the
+/// closed-form query adds a few roundings of the same magnitude L, the
+/// largest reach from a shape's centre to a raster corner plus its radius.
+/// 2^-20·L is sixteen f32 ulps of L (2^-24·L each), a generous cover; the
+/// unit tests check it against f64 references.
+fn roundoff_bound(obstacles: &[Obstacle], nx: usize, ny: usize, step_m: f64) -> f64 {
+    let (w, h) = (nx as f64 * step_m, ny as f64 * step_m);
+    let corners = [
+        DVec2::ZERO,
+        DVec2::new(w, 0.0),
+        DVec2::new(0.0, h),
+        DVec2::new(w, h),
+    ];
+    let reach = obstacles
+        .iter()
+        .map(|o| {
+            corners
+                .iter()
+                .map(|c| c.distance(o.centre()))
+                .fold(0.0, f64::max)
+                + o.bounding_radius_m()
+        })
+        .fold(1.0, f64::max);
+    reach * (-20f64).exp2()
+}
+
+impl PlanningMap for OccupancyGrid {
+    fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    fn free_mask(&self) -> &[bool] {
+        &self.free
+    }
+
+    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
+        let c = self
+            .geometry
+            .cell_containing(p)
+            .ok_or(MapError::Outside(p))?;
+        if self.free[self.geometry.index(c)] {
+            return Ok(c);
+        }
+        self.nearest_free(p, c)
+    }
+
+    #[inline]
+    fn obstacle_distance(&self, p: DVec2) -> f64 {
+        match &self.field {
+            Some(field) => field
+                .sample(p)
+                .unwrap_or_else(|| self.exact_obstacle_distance(p)),
+            None => f64::INFINITY,
+        }
+    }
+
+    /// h/√2 + 3ε for raster step h and per-query rounding ε.
+    ///
+    /// For p in a raster square with corners v_k and bilinear weights w_k
+    /// (non-negative, sum 1, reproducing affine functions), and the true
+    /// distance f, which is 1-Lipschitz:
+    /// |Σ w_k f(v_k) - f(p)| <= Σ w_k |v_k - p| <= (Σ w_k |v_k - p|²)^½
+    /// = h·(s(1-s) + t(1-t))^½ <= h/√2, with (s, t) the position of p in the
+    /// square; equality at the centre for a point obstacle there. The nodes
+    /// and the reference hold parry2d's values f + e, |e| <= ε, which adds ε
+    /// at the nodes and ε at p; the last ε covers the f64 arithmetic of the
+    /// interpolation (orders of magnitude smaller). Off the raster the exact
+    /// distance is returned, with no error.
+    fn distance_error_bound_m(&self) -> f64 {
+        self.field_step_m * std::f64::consts::FRAC_1_SQRT_2 + 3.0 * self.roundoff_m
+    }
+
+    fn exact_obstacle_distance(&self, p: DVec2) -> f64 {
+        if p.is_nan() {
+            return f64::NAN;
+        }
+        if !p.is_finite() {
+            // Infinitely far from every bounded shape; f32 would give NaN.
+            return f64::INFINITY;
+        }
+        f64::from(self.indexed_distance(p))
+    }
+}
+
+#[cfg(test)]
+mod tests;
