@@ -50,7 +50,9 @@
 //!   AGV's previous destination (its start point for the first task). An
 //!   abandoned or unplannable task's destination counts as previous too,
 //!   although the AGV may be far from it: the draw stays one per task and
-//!   independent of where the AGV stopped.
+//!   independent of where the AGV stopped. One consequence: an AGV abandoned
+//!   while standing on another transport point may draw that point, and the
+//!   task then finishes at the next sampling time (normalised time Δt/τ_t0).
 //! * A global plan that fails (e.g. from a free pocket cut off from the goal,
 //!   or an empty trajectory) does not stop the trial: the task is recorded as
 //!   [`TaskStatus::PlanFailed`] at t0 (counted apart from abandonment), the

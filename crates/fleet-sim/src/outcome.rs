@@ -17,6 +17,7 @@ pub enum TaskStatus {
 /// One task of one AGV.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskRecord {
+    /// The AGV, an index into the fleet.
     pub agv: usize,
     /// Counts the AGV's tasks from 0, as the trace's `task` column does.
     pub index: u32,
@@ -24,11 +25,13 @@ pub struct TaskRecord {
     pub start: DVec2,
     /// Index of the destination in the configuration's transport points.
     pub destination: usize,
+    /// t0, when the task was assigned.
     pub t0_s: f64,
     /// N, the slots of the global plan (0 when planning failed).
     pub slots: usize,
     /// τ_t0 = N·Δdp (0 when planning failed).
     pub planned_travel_s: f64,
+    /// When the task ended (see [`TaskStatus`]).
     pub end_s: f64,
     pub status: TaskStatus,
 }
@@ -44,12 +47,14 @@ impl TaskRecord {
 /// One AGV at one sampling time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TraceRow {
+    /// The sampling time t_k = k·Δt.
     pub t_s: f64,
     pub agv: usize,
     /// The pose at `t_s`, after any task change at `t_s`.
     pub pose: Pose,
     /// The control decided at `t_s`, applied over [t_s, t_s + Δt).
     pub control: Control,
+    /// SE at the pose's position, bit/s/Hz.
     pub se_bps_hz: f64,
     /// The AGV's task, counted from 0.
     pub task: u32,
@@ -58,6 +63,7 @@ pub struct TraceRow {
 /// Everything one trial measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialOutcome {
+    /// The trial number k of the run.
     pub trial: u64,
     /// Δt of the trial: step k of `se` is at t = k·Δt.
     pub sampling_time_s: f64,
@@ -82,18 +88,22 @@ impl TrialOutcome {
         self.tasks.iter().filter(|t| keep(&t.status)).count() as u64
     }
 
+    /// Tasks that arrived.
     pub fn tasks_finished(&self) -> u64 {
         self.count(|s| *s == TaskStatus::Finished)
     }
 
+    /// Tasks abandoned after `abandon_factor`·τ_t0.
     pub fn tasks_abandoned(&self) -> u64 {
         self.count(|s| *s == TaskStatus::Abandoned)
     }
 
+    /// Tasks still open at the end of the trial.
     pub fn tasks_unfinished(&self) -> u64 {
         self.count(|s| *s == TaskStatus::Unfinished)
     }
 
+    /// Tasks the global planner refused.
     pub fn plan_failures(&self) -> u64 {
         self.count(|s| matches!(s, TaskStatus::PlanFailed(_)))
     }
@@ -110,8 +120,8 @@ impl TrialOutcome {
         self.tasks.iter().filter_map(TaskRecord::normalised_time)
     }
 
-    /// Fig. 4 for this trial: at step k, the mean over AGVs of
-    /// (1/(k+1))·Σ_{s=0..k} SE_i(s).
+    /// Fig. 4 for this trial: at step k (t = k·Δt, so per second at Δt = 1 s),
+    /// the mean over AGVs of (1/(k+1))·Σ_{s=0..k} SE_i(s).
     pub fn running_average_se(&self) -> Vec<f64> {
         let steps = self.se.first().map_or(0, Vec::len);
         let agvs = self.se.len() as f64;
@@ -133,7 +143,9 @@ impl TrialOutcome {
 /// (the order fixes the float sums, so a run's summary is reproducible).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunSummary {
+    /// Trials added.
     pub trials: u64,
+    /// Sums of the per-trial counts of [`TrialOutcome`].
     pub tasks_finished: u64,
     pub tasks_abandoned: u64,
     pub tasks_unfinished: u64,
@@ -151,10 +163,12 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
+    /// An empty summary.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Adds the next trial.
     pub fn add(&mut self, outcome: &TrialOutcome) {
         self.trials += 1;
         self.tasks_finished += outcome.tasks_finished();
