@@ -1,0 +1,239 @@
+//! The radio map of one trial: SNR and SE per cell and at any point.
+
+use crate::pathloss::PathLossCurve;
+use crate::{RadioConfig, RadioError, ShadowingField};
+use nav_core::{DVec2, GridGeometry, RadioMap, raster, se_from_snr_db};
+
+/// SNR (eq. 3) and spectral efficiency of the link to the BS over the area,
+/// for one shadowing draw.
+///
+/// Per-cell values are computed once at construction; a query at a
+/// continuous position costs one square root, one `log10` and a bilinear
+/// look-up (plus the `powf` and `ln_1p` of Shannon's formula for SE).
+#[derive(Clone, Debug)]
+pub struct RadioGrid {
+    geometry: GridGeometry,
+    config: RadioConfig,
+    curve: PathLossCurve,
+    /// P - σ², dB: the part of the SNR that does not depend on position.
+    budget_db: f64,
+    shadowing_db: Vec<f64>,
+    snr_db: Vec<f64>,
+    se: Vec<f64>,
+}
+
+impl RadioGrid {
+    /// The map of `config` over `geometry` with the shadowing draw `shadowing`.
+    ///
+    /// Fails if the configuration is invalid or the field is for another
+    /// lattice.
+    pub fn new(
+        config: &RadioConfig,
+        geometry: GridGeometry,
+        shadowing: &ShadowingField,
+    ) -> Result<Self, RadioError> {
+        config.validate()?;
+        if *shadowing.geometry() != geometry {
+            let g = shadowing.geometry();
+            return Err(RadioError::GeometryMismatch {
+                map: (geometry.nx(), geometry.ny(), geometry.step_m()),
+                field: (g.nx(), g.ny(), g.step_m()),
+            });
+        }
+        let mut grid = Self {
+            geometry,
+            config: *config,
+            curve: config.path_loss.at_carrier(config.carrier_ghz),
+            budget_db: config.tx_power_dbm - config.noise_dbm,
+            shadowing_db: shadowing.values_db().to_vec(),
+            snr_db: Vec::new(),
+            se: Vec::new(),
+        };
+        grid.snr_db = (0..geometry.len())
+            .map(|k| {
+                let p = geometry.centre(geometry.cell(k));
+                grid.snr_without_shadowing_db(p) - grid.shadowing_db[k]
+            })
+            .collect();
+        grid.se = grid.snr_db.iter().map(|&s| se_from_snr_db(s)).collect();
+        Ok(grid)
+    }
+
+    pub fn config(&self) -> &RadioConfig {
+        &self.config
+    }
+
+    /// ξ in dB per cell, indexed by [`GridGeometry::index`].
+    pub fn shadowing_db(&self) -> &[f64] {
+        &self.shadowing_db
+    }
+
+    /// Path loss in dB at the exact position `p` (3-D distance to the BS).
+    pub fn path_loss_db_at(&self, p: DVec2) -> f64 {
+        self.curve.path_loss_db(self.config.distance_3d_m(p))
+    }
+
+    #[inline]
+    fn snr_without_shadowing_db(&self, p: DVec2) -> f64 {
+        self.budget_db - self.path_loss_db_at(p)
+    }
+}
+
+impl RadioMap for RadioGrid {
+    fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    fn se_cells(&self) -> &[f64] {
+        &self.se
+    }
+
+    fn snr_db_cells(&self) -> &[f64] {
+        &self.snr_db
+    }
+
+    /// P - PL(d3(p)) - ξ(p) - σ², with ξ bilinear between centres and
+    /// clamped at the border. Outside the area the path loss is still exact
+    /// and ξ is the border's.
+    fn snr_db_at(&self, p: DVec2) -> f64 {
+        self.snr_without_shadowing_db(p) - raster::bilinear(&self.geometry, &self.shadowing_db, p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PathLossModel;
+    use nav_core::Cell;
+    use proptest::prelude::*;
+
+    fn paper() -> GridGeometry {
+        GridGeometry::new(50.0, 50.0, 0.5).unwrap()
+    }
+
+    fn clear(config: &RadioConfig) -> RadioGrid {
+        RadioGrid::new(config, paper(), &ShadowingField::zero(paper())).unwrap()
+    }
+
+    #[test]
+    fn hand_checked_values_without_shadowing() {
+        // SNR = 13.0103 - PL + 94 dB with PL = 32.4 + 23·log10(d) + 20·log10(6):
+        // d = 14 m (under the BS): PL = 74.324, SNR = 32.686 dB, SE = 10.859;
+        // d = √(50² + 14²) = 51.92 m: PL = 87.416, SNR = 19.594 dB, SE = 6.525;
+        // d = √(2·50² + 14²) = 72.08 m: PL = 90.694, SNR = 16.316 dB, SE = 5.453.
+        let centre = clear(&RadioConfig::default());
+        assert!((centre.se_at(DVec2::new(25.0, 25.0)) - 10.859).abs() < 1e-3);
+        let corner = clear(&RadioConfig {
+            bs_position: DVec2::ZERO,
+            ..RadioConfig::default()
+        });
+        assert!((corner.snr_db_at(DVec2::new(30.0, 40.0)) - 19.594).abs() < 1e-3);
+        assert!((corner.se_at(DVec2::new(30.0, 40.0)) - 6.525).abs() < 1e-3);
+        assert!((corner.se_at(DVec2::new(50.0, 50.0)) - 5.453).abs() < 1e-3);
+    }
+
+    #[test]
+    fn cells_agree_with_points_at_their_centres() {
+        let config = RadioConfig::default();
+        let field = crate::trial_field(paper(), 5.9, 20.0, 5, 1).unwrap();
+        let map = RadioGrid::new(&config, paper(), &field).unwrap();
+        for k in (0..paper().len()).step_by(97) {
+            let c = paper().cell(k);
+            let p = paper().centre(c);
+            assert!((map.snr_db_at(p) - map.snr_db_cells()[k]).abs() < 1e-9);
+            assert!((map.se_at(p) - map.se_cell(c)).abs() < 1e-9);
+            let clear_snr = clear(&config).snr_db_cells()[k];
+            assert!((map.snr_db_cells()[k] - (clear_snr - field.values_db()[k])).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn path_loss_is_exact_and_shadowing_bilinear_between_centres() {
+        let geo = GridGeometry::new(3.0, 2.0, 1.0).unwrap();
+        let xi: Vec<f64> = vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0];
+        let field = ShadowingField::from_values(geo, xi).unwrap();
+        let config = RadioConfig {
+            bs_position: DVec2::new(0.2, 0.3),
+            ..RadioConfig::default()
+        };
+        let map = RadioGrid::new(&config, geo, &field).unwrap();
+        // A quarter of the way from centre (0, 0) to (1, 0) and halfway up to
+        // (0, 1): ξ = 0.25·2 + 0.5·6 = 3.5 dB.
+        let p = DVec2::new(0.75, 1.0);
+        let d = ((0.55f64).powi(2) + 0.7f64.powi(2) + 14.0 * 14.0).sqrt();
+        let pl = 32.4 + 23.0 * d.log10() + 20.0 * 6f64.log10();
+        let expect = config.tx_power_dbm - pl - 3.5 + 94.0;
+        assert!((map.snr_db_at(p) - expect).abs() < 1e-12);
+        assert!((map.path_loss_db_at(p) - pl).abs() < 1e-12);
+    }
+
+    #[test]
+    fn refuses_a_field_of_another_lattice_and_bad_config() {
+        let other = GridGeometry::new(50.0, 49.5, 0.5).unwrap();
+        let err = RadioGrid::new(
+            &RadioConfig::default(),
+            paper(),
+            &ShadowingField::zero(other),
+        );
+        assert!(matches!(err, Err(RadioError::GeometryMismatch { .. })));
+        let bad = RadioConfig {
+            carrier_ghz: -6.0,
+            ..RadioConfig::default()
+        };
+        let err = RadioGrid::new(&bad, paper(), &ShadowingField::zero(paper()));
+        assert!(matches!(err, Err(RadioError::InvalidParameter { .. })));
+    }
+
+    fn model() -> impl Strategy<Value = PathLossModel> {
+        prop_oneof![
+            Just(PathLossModel::InfShNlos),
+            Just(PathLossModel::InfSlNlos),
+            Just(PathLossModel::InfDlNlos),
+            Just(PathLossModel::InfDhNlos),
+            Just(PathLossModel::InfLos),
+            (0.5..4.0f64, 0.0..60.0f64, 0.0..3.0f64)
+                .prop_map(|(a, b_db, c)| PathLossModel::Custom { a, b_db, c }),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Without shadowing, the farther point from the BS never has the
+        /// better link, for every model, BS placement and height.
+        #[test]
+        fn se_falls_with_distance_from_the_bs(
+            m in model(),
+            bs in (0.0..50.0f64, 0.0..50.0f64),
+            bs_height in 1.5..20.0f64,
+            points in proptest::collection::vec((0.0..50.0f64, 0.0..50.0f64), 2..40),
+        ) {
+            let config = RadioConfig {
+                bs_position: DVec2::new(bs.0, bs.1),
+                bs_height_m: bs_height,
+                path_loss: m,
+                ..RadioConfig::default()
+            };
+            let map = clear(&config);
+            let mut by_distance: Vec<(f64, f64)> = points
+                .iter()
+                .map(|&(x, y)| {
+                    let p = DVec2::new(x, y);
+                    (config.distance_3d_m(p), map.se_at(p))
+                })
+                .collect();
+            by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for w in by_distance.windows(2) {
+                prop_assert!(w[1].1 <= w[0].1, "{w:?}");
+                // Beyond the 1 m clamp the decrease is strict.
+                if w[1].0 > w[0].0 + 1e-9 && w[0].0 >= 1.0 {
+                    prop_assert!(w[1].1 < w[0].1, "{w:?}");
+                }
+            }
+            // The cell arrays follow the same order.
+            let far = Cell::new(0, 0);
+            let near = paper().cell_containing(config.bs_position).unwrap();
+            prop_assert!(map.se_cell(near) >= map.se_cell(far));
+        }
+    }
+}

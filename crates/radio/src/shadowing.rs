@@ -1,0 +1,572 @@
+//! Shadowing fields with the exact covariance σ²·exp(-d/d_cor) between cell
+//! centres, by circulant embedding.
+//!
+//! The lattice is embedded in a torus of `Mx x My` cells. The covariance
+//! between torus cells at wrapped offsets (dx, dy) is c(dx, dy) =
+//! σ²·exp(-Δ·√(dx² + dy²)/d_cor), which for `M >= 2(n - 1)` is the target for
+//! every pair of lattice cells. That matrix is block circulant, so the 2-D DFT
+//! diagonalises it: its eigenvalues λ are the DFT of c. When none is
+//! negative, Y = DFT(√(λ/N)·Z) with complex white noise Z (N = Mx·My) has
+//! real and imaginary parts that are two independent Gaussian fields with
+//! exactly that covariance; restricted to the lattice, they are two trials.
+
+use crate::normal::normal_pair;
+use crate::{RadioConfig, RadioError, check};
+use nav_core::seed::{Stream, stream_seed};
+use nav_core::{Cell, DVec2, GridGeometry, raster};
+use rand_core::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use rustfft::num_complex::Complex;
+// The scalar planner, not the SIMD one: the SIMD planner picks AVX, SSE or
+// NEON kernels at run time, whose round-off differs, so the same seed would
+// give different fields on different CPUs. The scalar kernels cost about
+// 0.7 ms more per pair of 100 x 100 fields.
+use rustfft::{Fft, FftPlannerScalar};
+use std::sync::Arc;
+
+/// The largest torus the search tries, in cells (64 MiB of complex numbers).
+pub const MAX_TORUS_CELLS: usize = 1 << 22;
+
+/// The most negative eigenvalue mass (relative to σ², summed over all
+/// eigenvalues of the normalised spectrum) that is taken for round-off and
+/// clipped to zero. Clipping changes every covariance of the embedded field
+/// by at most this much times σ² (see
+/// [`ShadowingGenerator::covariance_error_bound_db2`]), far below anything a
+/// simulation could detect; a torus too small for the covariance has negative
+/// eigenvalues orders of magnitude larger.
+pub const NEGATIVE_MASS_TOLERANCE: f64 = 1e-9;
+
+pub(crate) fn check_shadowing(std_db: f64, decorrelation_m: f64) -> Result<(), RadioError> {
+    check(
+        "shadowing std (dB)",
+        std_db,
+        std_db.is_finite() && std_db >= 0.0,
+        ">= 0",
+    )?;
+    check(
+        "decorrelation distance (m)",
+        decorrelation_m,
+        decorrelation_m.is_finite() && decorrelation_m > 0.0,
+        "> 0",
+    )
+}
+
+/// One shadowing draw ξ in dB at every cell centre of a lattice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowingField {
+    geometry: GridGeometry,
+    values_db: Vec<f64>,
+}
+
+impl ShadowingField {
+    /// No shadowing at all (`--no-shadowing`).
+    pub fn zero(geometry: GridGeometry) -> Self {
+        Self {
+            geometry,
+            values_db: vec![0.0; geometry.len()],
+        }
+    }
+
+    /// A field given cell by cell, indexed by [`GridGeometry::index`].
+    pub fn from_values(geometry: GridGeometry, values_db: Vec<f64>) -> Result<Self, RadioError> {
+        if values_db.len() != geometry.len() {
+            return Err(RadioError::WrongLength {
+                expected: geometry.len(),
+                got: values_db.len(),
+            });
+        }
+        if let Some(&v) = values_db.iter().find(|v| !v.is_finite()) {
+            check("shadowing value (dB)", v, false, "finite")?;
+        }
+        Ok(Self {
+            geometry,
+            values_db,
+        })
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// ξ in dB per cell, indexed by [`GridGeometry::index`].
+    pub fn values_db(&self) -> &[f64] {
+        &self.values_db
+    }
+
+    /// ξ at a cell centre.
+    pub fn at_cell(&self, c: Cell) -> f64 {
+        self.values_db[self.geometry.index(c)]
+    }
+
+    /// ξ at a continuous position: bilinear in the four nearest centres,
+    /// clamped at the border (SPEC §1).
+    pub fn at(&self, p: DVec2) -> f64 {
+        raster::bilinear(&self.geometry, &self.values_db, p)
+    }
+}
+
+/// Draws the shadowing fields of the trials of a run on one lattice.
+///
+/// The spectrum depends only on the lattice, σ and d_cor, so it is computed
+/// once here and every trial costs one noise draw and one 2-D FFT (shared by
+/// two trials).
+///
+/// Trials come in pairs (2m, 2m + 1): the real part of the complex white
+/// noise of pair m is drawn from trial 2m's shadowing seed and the imaginary
+/// part from trial 2m + 1's, and the two halves of one FFT are the two
+/// fields. Either way of asking ([`field`](Self::field) or
+/// [`field_pair`](Self::field_pair)) gives the same field for a trial.
+pub struct ShadowingGenerator {
+    geometry: GridGeometry,
+    std_db: f64,
+    decorrelation_m: f64,
+    torus: (usize, usize),
+    /// σ·√(λ/N) per torus cell, y outer and x inner.
+    amplitude: Vec<f64>,
+    negative_mass: f64,
+    fft_x: Arc<dyn Fft<f64>>,
+    fft_y: Arc<dyn Fft<f64>>,
+}
+
+impl std::fmt::Debug for ShadowingGenerator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShadowingGenerator")
+            .field("geometry", &self.geometry)
+            .field("std_db", &self.std_db)
+            .field("decorrelation_m", &self.decorrelation_m)
+            .field("torus", &self.torus)
+            .field("negative_mass", &self.negative_mass)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Whether n has no prime factor other than 2, 3 and 5: the sizes rustfft
+/// handles with its fastest butterflies.
+fn is_smooth(mut n: usize) -> bool {
+    if n == 0 {
+        return false;
+    }
+    for p in [2, 3, 5] {
+        while n.is_multiple_of(p) {
+            n /= p;
+        }
+    }
+    n == 1
+}
+
+fn smooth_at_least(n: usize) -> usize {
+    (n.max(1)..).find(|&m| is_smooth(m)).unwrap_or(usize::MAX)
+}
+
+/// The spectrum of the unit-variance covariance on an `mx x my` torus:
+/// eigenvalues divided by N, y outer. They are real (c is even in both
+/// axes), so the imaginary parts, pure round-off, are dropped.
+fn normalised_spectrum(
+    planner: &mut FftPlannerScalar<f64>,
+    geometry: &GridGeometry,
+    decorrelation_m: f64,
+    (mx, my): (usize, usize),
+) -> Vec<f64> {
+    let k = geometry.step_m() / decorrelation_m;
+    let wrap = |i: usize, m: usize| i.min(m - i) as f64;
+    let mut c: Vec<Complex<f64>> = (0..my)
+        .flat_map(|j| {
+            (0..mx).map(move |i| {
+                let (dx, dy) = (wrap(i, mx), wrap(j, my));
+                Complex::new((-k * dx.hypot(dy)).exp(), 0.0)
+            })
+        })
+        .collect();
+    fft_2d(planner, &mut c, mx, my);
+    let n = (mx * my) as f64;
+    c.iter().map(|z| z.re / n).collect()
+}
+
+/// In-place 2-D forward DFT of a y-outer array.
+fn fft_2d(planner: &mut FftPlannerScalar<f64>, data: &mut [Complex<f64>], mx: usize, my: usize) {
+    let fx = planner.plan_fft_forward(mx);
+    let fy = planner.plan_fft_forward(my);
+    let mut scratch = vec![
+        Complex::default();
+        fx.get_inplace_scratch_len()
+            .max(fy.get_inplace_scratch_len())
+    ];
+    fx.process_with_scratch(data, &mut scratch);
+    let mut column = vec![Complex::default(); my];
+    for i in 0..mx {
+        for (j, z) in column.iter_mut().enumerate() {
+            *z = data[j * mx + i];
+        }
+        fy.process_with_scratch(&mut column, &mut scratch);
+        for (j, z) in column.iter().enumerate() {
+            data[j * mx + i] = *z;
+        }
+    }
+}
+
+/// The negative part of a normalised spectrum: Σ max(0, -μ).
+fn negative_mass(spectrum: &[f64]) -> f64 {
+    spectrum.iter().map(|&m| (-m).max(0.0)).sum()
+}
+
+impl ShadowingGenerator {
+    /// Searches the torus and computes the spectrum.
+    ///
+    /// The torus is the first of a sequence of `Mx x My` sizes (products of
+    /// 2, 3 and 5, at least `2(n - 1)` per axis) whose spectrum has a negative
+    /// mass of at most [`NEGATIVE_MASS_TOLERANCE`]; the sequence grows the
+    /// axis with the smaller padding beyond `2(n - 1)` first, so both axes get
+    /// about the same padding in metres. Fails with
+    /// [`RadioError::TorusSearchFailed`] if none up to [`MAX_TORUS_CELLS`]
+    /// cells qualifies (a decorrelation distance far larger than the area).
+    pub fn new(
+        geometry: GridGeometry,
+        std_db: f64,
+        decorrelation_m: f64,
+    ) -> Result<Self, RadioError> {
+        Self::with_max_torus_cells(geometry, std_db, decorrelation_m, MAX_TORUS_CELLS)
+    }
+
+    fn with_max_torus_cells(
+        geometry: GridGeometry,
+        std_db: f64,
+        decorrelation_m: f64,
+        max_cells: usize,
+    ) -> Result<Self, RadioError> {
+        check_shadowing(std_db, decorrelation_m)?;
+        let (nx, ny) = (geometry.nx() as usize, geometry.ny() as usize);
+        let minimum = |n: usize| (2 * n.saturating_sub(1)).max(1);
+        let (min_x, min_y) = (minimum(nx), minimum(ny));
+        let mut planner = FftPlannerScalar::new();
+        let mut torus = (smooth_at_least(min_x), smooth_at_least(min_y));
+        let (spectrum, negative) = loop {
+            if torus.0.saturating_mul(torus.1) > max_cells {
+                return Err(RadioError::TorusSearchFailed {
+                    nx: geometry.nx(),
+                    ny: geometry.ny(),
+                    decorrelation_m,
+                    max_cells,
+                });
+            }
+            let spectrum = normalised_spectrum(&mut planner, &geometry, decorrelation_m, torus);
+            let negative = negative_mass(&spectrum);
+            if negative <= NEGATIVE_MASS_TOLERANCE {
+                break (spectrum, negative);
+            }
+            // A single row or column needs no padding across it: the
+            // covariance there is 1-D, which embeds at the minimum size.
+            let grow_x = nx > 1 && (ny == 1 || torus.0 - min_x <= torus.1 - min_y);
+            if grow_x {
+                torus.0 = smooth_at_least(torus.0 + 1);
+            } else {
+                torus.1 = smooth_at_least(torus.1 + 1);
+            }
+        };
+        let amplitude = spectrum
+            .iter()
+            .map(|&m| std_db * m.max(0.0).sqrt())
+            .collect();
+        Ok(Self {
+            geometry,
+            std_db,
+            decorrelation_m,
+            torus,
+            amplitude,
+            negative_mass: negative,
+            fft_x: planner.plan_fft_forward(torus.0),
+            fft_y: planner.plan_fft_forward(torus.1),
+        })
+    }
+
+    /// The generator for a configuration's shadowing std and decorrelation.
+    pub fn for_config(config: &RadioConfig, geometry: GridGeometry) -> Result<Self, RadioError> {
+        Self::new(geometry, config.shadowing_std_db, config.decorrelation_m)
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    pub fn std_db(&self) -> f64 {
+        self.std_db
+    }
+
+    pub fn decorrelation_m(&self) -> f64 {
+        self.decorrelation_m
+    }
+
+    /// The torus the lattice is embedded in, (Mx, My) cells.
+    pub fn torus_size(&self) -> (usize, usize) {
+        self.torus
+    }
+
+    /// The largest difference, in dB², between any covariance of the
+    /// generated fields and σ²·exp(-d/d_cor): the eigenvalues clipped to zero
+    /// change every entry of the circulant covariance by at most the sum of
+    /// their magnitudes over N.
+    pub fn covariance_error_bound_db2(&self) -> f64 {
+        self.negative_mass * self.std_db * self.std_db
+    }
+
+    /// Which pair a trial belongs to, and which half of it it is (0: the real
+    /// part, 1: the imaginary part).
+    pub const fn pair_of(trial: u64) -> (u64, usize) {
+        (trial >> 1, (trial & 1) as usize)
+    }
+
+    /// The shadowing field of trial `trial` of a run seeded `run_seed`: a pure
+    /// function of the lattice, σ, d_cor, `run_seed` and `trial`.
+    ///
+    /// It costs as much as [`field_pair`](Self::field_pair), whose other half
+    /// it drops; a simulation running both trials of a pair should ask for
+    /// the pair.
+    pub fn field(&self, run_seed: u64, trial: u64) -> ShadowingField {
+        let (pair, half) = Self::pair_of(trial);
+        let [re, im] = self.field_pair(run_seed, pair);
+        if half == 0 { re } else { im }
+    }
+
+    /// The fields of trials 2·`pair` and 2·`pair` + 1 (`pair` is taken
+    /// modulo 2^63, as trial numbers are u64).
+    pub fn field_pair(&self, run_seed: u64, pair: u64) -> [ShadowingField; 2] {
+        let first = pair << 1;
+        let mut rng_re = Pcg64Mcg::seed_from_u64(stream_seed(run_seed, first, Stream::Shadowing));
+        let mut rng_im =
+            Pcg64Mcg::seed_from_u64(stream_seed(run_seed, first | 1, Stream::Shadowing));
+        // Normal draws come two at a time; an odd torus drops the last half pair.
+        let mut noise: Vec<Complex<f64>> = Vec::with_capacity(self.amplitude.len());
+        for amp in self.amplitude.chunks(2) {
+            let (a0, a1) = normal_pair(&mut rng_re);
+            let (b0, b1) = normal_pair(&mut rng_im);
+            noise.push(Complex::new(a0, b0) * amp[0]);
+            if let Some(&amp1) = amp.get(1) {
+                noise.push(Complex::new(a1, b1) * amp1);
+            }
+        }
+        self.transform(noise)
+    }
+
+    /// The lattice part of the 2-D DFT of the scaled noise, split into its
+    /// real and imaginary parts.
+    fn transform(&self, mut noise: Vec<Complex<f64>>) -> [ShadowingField; 2] {
+        let (mx, my) = self.torus;
+        let (nx, ny) = (self.geometry.nx() as usize, self.geometry.ny() as usize);
+        let mut scratch = vec![
+            Complex::default();
+            self.fft_x
+                .get_inplace_scratch_len()
+                .max(self.fft_y.get_inplace_scratch_len())
+        ];
+        // Rows first, then only the nx columns the lattice covers: the other
+        // Mx - nx columns of the torus are never looked at.
+        self.fft_x.process_with_scratch(&mut noise, &mut scratch);
+        let mut columns: Vec<Complex<f64>> = (0..nx)
+            .flat_map(|i| noise[i..].iter().step_by(mx).copied())
+            .collect();
+        self.fft_y.process_with_scratch(&mut columns, &mut scratch);
+        let mut re = Vec::with_capacity(nx * ny);
+        let mut im = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let z = columns[i * my + j];
+                re.push(z.re);
+                im.push(z.im);
+            }
+        }
+        [re, im].map(|values_db| ShadowingField {
+            geometry: self.geometry,
+            values_db,
+        })
+    }
+}
+
+/// The shadowing field of trial `trial` of a run seeded `run_seed`, from
+/// scratch: what `qosnav radio-map --seed S --trial K` needs. A simulation
+/// drawing many trials keeps one [`ShadowingGenerator`] instead.
+pub fn trial_field(
+    geometry: GridGeometry,
+    std_db: f64,
+    decorrelation_m: f64,
+    run_seed: u64,
+    trial: u64,
+) -> Result<ShadowingField, RadioError> {
+    Ok(ShadowingGenerator::new(geometry, std_db, decorrelation_m)?.field(run_seed, trial))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> GridGeometry {
+        GridGeometry::new(50.0, 50.0, 0.5).unwrap()
+    }
+
+    /// The covariance of the generated field at every torus offset: the DFT
+    /// of the clipped spectrum (which is even, so forward and inverse agree).
+    fn embedded_covariance(g: &ShadowingGenerator) -> Vec<f64> {
+        let (mx, my) = g.torus;
+        let mut c: Vec<Complex<f64>> = g
+            .amplitude
+            .iter()
+            .map(|a| Complex::new(a * a, 0.0))
+            .collect();
+        fft_2d(&mut FftPlannerScalar::new(), &mut c, mx, my);
+        c.iter().map(|z| z.re).collect()
+    }
+
+    /// Checks, lag by lag, that the field's covariance between any two cell
+    /// centres is σ²·exp(-d/d_cor), with d from the lattice's own centres.
+    fn assert_exact_covariance(g: &ShadowingGenerator) {
+        let geo = g.geometry;
+        let cov = embedded_covariance(g);
+        let origin = geo.centre(Cell::new(0, 0));
+        let s2 = g.std_db * g.std_db;
+        let mut worst: f64 = 0.0;
+        for dj in 0..geo.ny() {
+            for di in 0..geo.nx() {
+                let d = geo.centre(Cell::new(di, dj)).distance(origin);
+                let target = s2 * (-d / g.decorrelation_m).exp();
+                let got = cov[dj as usize * g.torus.0 + di as usize];
+                worst = worst.max((got - target).abs());
+            }
+        }
+        assert!(worst < 1e-10 * s2, "worst covariance error {worst}");
+        assert!(g.covariance_error_bound_db2() <= NEGATIVE_MASS_TOLERANCE * s2);
+    }
+
+    #[test]
+    fn paper_lattice_embeds_exactly_on_375_squared() {
+        let g = ShadowingGenerator::new(paper(), 5.9, 20.0).unwrap();
+        assert_eq!(g.torus_size(), (375, 375));
+        assert_exact_covariance(&g);
+        // The sizes just before it in the search do have negative
+        // eigenvalues, far above the round-off tolerance.
+        let mut planner = FftPlannerScalar::new();
+        for torus in [(200, 200), (375, 360), (360, 375)] {
+            let spectrum = normalised_spectrum(&mut planner, &paper(), 20.0, torus);
+            assert!(
+                negative_mass(&spectrum) > 1e3 * NEGATIVE_MASS_TOLERANCE,
+                "{torus:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn non_square_and_degenerate_lattices_embed_exactly() {
+        for (w, h, step, d) in [
+            (50.0, 30.0, 0.5, 20.0),
+            (7.0, 3.0, 1.0, 2.0),
+            (20.0, 0.5, 0.5, 20.0),
+            (0.5, 20.0, 0.5, 20.0),
+            (1.0, 1.0, 1.0, 20.0),
+        ] {
+            let geo = GridGeometry::new(w, h, step).unwrap();
+            let g = ShadowingGenerator::new(geo, 2.0, d).unwrap();
+            let (mx, my) = g.torus_size();
+            assert!(mx >= 2 * (geo.nx() as usize - 1) && my >= 2 * (geo.ny() as usize - 1));
+            assert_exact_covariance(&g);
+            let f = g.field(9, 4);
+            assert_eq!(f.values_db().len(), geo.len());
+            assert!(f.values_db().iter().all(|v| v.is_finite()));
+        }
+    }
+
+    #[test]
+    fn transform_is_the_2d_dft_restricted_to_the_lattice() {
+        let geo = GridGeometry::new(3.0, 4.0, 1.0).unwrap();
+        let g = ShadowingGenerator::new(geo, 1.0, 1.5).unwrap();
+        let (mx, my) = g.torus;
+        // Arbitrary but distinct complex inputs.
+        let noise: Vec<Complex<f64>> = (0..mx * my)
+            .map(|k| Complex::new((k as f64 * 0.37).sin(), (k as f64 * 0.11).cos()))
+            .collect();
+        let [re, im] = g.transform(noise.clone());
+        let tau = std::f64::consts::TAU;
+        for j in 0..geo.ny() as usize {
+            for i in 0..geo.nx() as usize {
+                let mut sum = Complex::new(0.0, 0.0);
+                for l in 0..my {
+                    for k in 0..mx {
+                        let phase =
+                            -tau * ((k * i) as f64 / mx as f64 + (l * j) as f64 / my as f64);
+                        sum += noise[l * mx + k] * Complex::from_polar(1.0, phase);
+                    }
+                }
+                let c = Cell::new(i as u32, j as u32);
+                assert!((re.at_cell(c) - sum.re).abs() < 1e-12);
+                assert!((im.at_cell(c) - sum.im).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn a_trial_is_a_pure_function_of_seed_and_trial() {
+        let g = ShadowingGenerator::new(paper(), 5.9, 20.0).unwrap();
+        let a = g.field(42, 7);
+        assert_eq!(a, g.field(42, 7));
+        // The same trial from a generator built afresh, and from the pair.
+        assert_eq!(a, trial_field(paper(), 5.9, 20.0, 42, 7).unwrap());
+        let [p6, p7] = g.field_pair(42, 3);
+        assert_eq!(a, p7);
+        assert_eq!(g.field(42, 6), p6);
+        // Other trials, halves and run seeds differ everywhere.
+        for other in [p6, g.field(42, 8), g.field(43, 7)] {
+            let same = a
+                .values_db()
+                .iter()
+                .zip(other.values_db())
+                .filter(|(x, y)| x == y)
+                .count();
+            assert_eq!(same, 0);
+        }
+        assert_eq!(ShadowingGenerator::pair_of(7), (3, 1));
+        assert_eq!(ShadowingGenerator::pair_of(u64::MAX), (u64::MAX >> 1, 1));
+    }
+
+    #[test]
+    fn zero_std_gives_zero_shadowing() {
+        let g = ShadowingGenerator::new(paper(), 0.0, 20.0).unwrap();
+        assert_eq!(g.field(1, 2), ShadowingField::zero(paper()));
+    }
+
+    #[test]
+    fn refuses_bad_parameters_and_too_long_correlation() {
+        for (s, d) in [
+            (-1.0, 20.0),
+            (f64::NAN, 20.0),
+            (5.9, 0.0),
+            (5.9, f64::INFINITY),
+        ] {
+            assert!(matches!(
+                ShadowingGenerator::new(paper(), s, d),
+                Err(RadioError::InvalidParameter { .. })
+            ));
+        }
+        // A correlation far longer than the lattice needs a torus far larger
+        // than the lattice; the limit is lowered to keep the test fast.
+        let small = GridGeometry::new(10.0, 10.0, 1.0).unwrap();
+        let err = ShadowingGenerator::with_max_torus_cells(small, 5.9, 1e3, 1 << 14);
+        assert!(
+            matches!(err, Err(RadioError::TorusSearchFailed { .. })),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn fields_given_by_value_are_checked() {
+        let geo = GridGeometry::new(2.0, 1.0, 1.0).unwrap();
+        assert!(ShadowingField::from_values(geo, vec![0.0]).is_err());
+        assert!(ShadowingField::from_values(geo, vec![0.0, f64::NAN]).is_err());
+        let f = ShadowingField::from_values(geo, vec![1.0, 3.0]).unwrap();
+        assert_eq!(f.at(DVec2::new(1.0, 0.5)), 2.0);
+        assert_eq!(f.at(DVec2::new(-4.0, 9.0)), 1.0);
+    }
+
+    #[test]
+    fn smooth_sizes() {
+        assert_eq!(smooth_at_least(0), 1);
+        assert_eq!(smooth_at_least(198), 200);
+        assert_eq!(smooth_at_least(361), 375);
+        assert!(!is_smooth(7 * 64));
+    }
+}
