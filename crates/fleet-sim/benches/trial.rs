@@ -1,5 +1,7 @@
-//! One 3600 s, three-AGV trial per method on SPEC §5's layout, and the same
-//! trial with trivial planners to show the cost of the loop itself.
+//! One 3600 s, three-AGV trial per method (`astar` = A* + DWA, `proposed` =
+//! DP + DWA) on SPEC §5's layout with a smooth SE map, with and without plan
+//! memoization, and the same trial with trivial planners to show the cost of
+//! the loop itself.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -9,6 +11,7 @@ use common::{
     FieldMap, Pursuit, StraightPlanner, paper_layout, paper_open_hall, paper_points, paper_radio,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
+use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig};
 use fleet_sim::{FleetConfig, run_trial};
 use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap};
@@ -27,6 +30,7 @@ fn bench(c: &mut Criterion) {
     let radio = paper_radio(*layout.geometry());
     let dwa = Dwa::new(DwaConfig::default()).expect("default DWA configuration");
     let astar = AStar::default();
+    let dp = DpPlanner::new(DpConfig::default());
     let straight = StraightPlanner::new(1.3);
     let pursuit = Pursuit::paper();
 
@@ -52,6 +56,8 @@ fn bench(c: &mut Criterion) {
     );
     run("astar_dwa", &cfg, &layout, &astar, &dwa);
     run("astar_dwa_memoized", &memo, &layout, &astar, &dwa);
+    run("proposed_dp_dwa", &cfg, &layout, &dp, &dwa);
+    run("proposed_dp_dwa_memoized", &memo, &layout, &dp, &dwa);
     group.finish();
 }
 
