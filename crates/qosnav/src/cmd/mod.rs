@@ -1,0 +1,4 @@
+//! One module per subcommand; each parses nothing itself (clap does) and
+//! returns [`qosnav::Error`] for the binary to print.
+
+pub mod validate;
