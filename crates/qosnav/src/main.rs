@@ -64,10 +64,10 @@ fn usage_error(e: clap::Error) -> ExitCode {
             let mut line = first.trim_start_matches("error: ").to_string();
             // "the following required arguments were not provided:" names
             // them on the next line.
-            if line.ends_with(':') {
-                if let Some(next) = lines.next() {
-                    line = format!("{line} {next}");
-                }
+            if line.ends_with(':')
+                && let Some(next) = lines.next()
+            {
+                line = format!("{line} {next}");
             }
             eprintln!("qosnav: error: {line}");
             ExitCode::from(2)
