@@ -46,8 +46,8 @@ impl Default for DwaConfig {
             epsilon: 0.25,
             safe_distance_m: 2.0,
             horizon_steps: 3,
-            v_samples: 11,
-            omega_samples: 11,
+            v_samples: 9,
+            omega_samples: 9,
         }
     }
 }

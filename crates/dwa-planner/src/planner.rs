@@ -115,12 +115,8 @@ impl Dwa {
         self.scan(me, fleet, target, map, true, |_| {})
     }
 
-    /// The shared engine of [`Dwa::best`] and [`Dwa::for_each_candidate`].
-    ///
-    /// Eq. (9) is linear in v at a fixed ω: the displacement after k·Δt is
-    /// v times that at unit speed. So [`Pose::advance`] runs once per ω sample
-    /// and step k (not per candidate), and the other AGVs are predicted once
-    /// per decision; the candidate loop is then plain arithmetic.
+    /// The shared engine of [`Dwa::best`] and [`Dwa::for_each_candidate`]:
+    /// every candidate with `prune` false, else only those that might win.
     fn scan(
         &self,
         me: usize,
@@ -130,60 +126,19 @@ impl Dwa {
         prune: bool,
         mut visit: impl FnMut(&Candidate),
     ) -> Result<Candidate, DwaError> {
-        let cfg = &self.config;
-        let state = fleet.get(me).ok_or(DwaError::NoSuchAgv {
-            me,
-            len: fleet.len(),
-        })?;
+        if me >= fleet.len() {
+            return Err(DwaError::NoSuchAgv {
+                me,
+                len: fleet.len(),
+            });
+        }
         if let Some(agv) = fleet.iter().position(|s| !is_finite(s)) {
             return Err(DwaError::NonFiniteState { agv });
         }
         if !target.is_finite() {
             return Err(DwaError::NonFiniteTarget(target));
         }
-
-        let window = self.window(state.control);
-        let (n_omega, n_v) = (window.omega_samples(), window.v_samples());
-        let dt = cfg.sampling_time_s;
-        let horizon = cfg.horizon_steps;
-        let here = state.pose.position;
-        let heading = Pose {
-            position: DVec2::ZERO,
-            theta: state.pose.theta,
-        };
-        let unit_step = |omega: f64, k: usize| {
-            heading
-                .advance(Control { v: 1.0, omega }, k as f64 * dt)
-                .position
-        };
-
-        let mut v_of = [0.0; MAX_SAMPLES];
-        for (b, v) in v_of.iter_mut().take(n_v).enumerate() {
-            *v = window.v(b);
-        }
-        let mut omega_of = [0.0; MAX_SAMPLES];
-        let mut first_step = [DVec2::ZERO; MAX_SAMPLES];
-        // The denominator of eq. (11a) needs every sample before any prog;
-        // the nearest sample seeds the pruned search with a strong candidate.
-        let to_target = here - target;
-        let (mut d2_max, mut d2_min, mut nearest) = (0.0f64, f64::INFINITY, (0, 0));
-        for a in 0..n_omega {
-            omega_of[a] = window.omega(a);
-            first_step[a] = unit_step(omega_of[a], 1);
-            for (b, &v) in v_of[..n_v].iter().enumerate() {
-                let d2 = (to_target + v * first_step[a]).length_squared();
-                d2_max = d2_max.max(d2);
-                if d2 < d2_min {
-                    (d2_min, nearest) = (d2, (a, b));
-                }
-            }
-        }
-        let d_max = d2_max.sqrt();
-
-        // u_i(t) - u_j(t + kΔt) for every other AGV j, k-major, so that the
-        // separation at step k is this plus v times the unit step.
-        let others = fleet.len() - 1;
-        let needed = others * horizon;
+        let needed = (fleet.len() - 1) * self.config.horizon_steps;
         let mut on_stack = [DVec2::ZERO; OTHERS_ON_STACK];
         let mut on_heap = Vec::new();
         let relative: &mut [DVec2] = if needed <= OTHERS_ON_STACK {
@@ -192,6 +147,137 @@ impl Dwa {
             on_heap.resize(needed, DVec2::ZERO);
             &mut on_heap
         };
+        let scene = Scene::new(self, me, fleet, target, map, relative);
+
+        let mut best: Option<Candidate> = None;
+        let mut row = Row::default();
+        if prune {
+            let (a, b) = scene.nearest;
+            best = scene.candidate(a, b, &mut row, None);
+        }
+        for a in 0..scene.n_omega {
+            for b in 0..scene.n_v {
+                if prune && (a, b) == scene.nearest {
+                    continue;
+                }
+                let beat = if prune {
+                    best.as_ref().map(|c| c.score)
+                } else {
+                    None
+                };
+                if let Some(c) = scene.candidate(a, b, &mut row, beat) {
+                    visit(&c);
+                    if best
+                        .as_ref()
+                        .is_none_or(|b| c.preference(b) == Ordering::Greater)
+                    {
+                        best = Some(c);
+                    }
+                }
+            }
+        }
+        Ok(best.expect("a window has at least 2 x 2 samples"))
+    }
+}
+
+/// What one decision computes once, before the candidate loop.
+///
+/// Eq. (9) is linear in v at a fixed ω: the displacement after k·Δt is v
+/// times that at unit speed. So [`Pose::advance`] runs once per ω sample and
+/// step (not per candidate), the other AGVs are predicted once per decision,
+/// and a candidate costs plain arithmetic plus, if it might win, one map query.
+struct Scene<'a> {
+    config: &'a DwaConfig,
+    map: &'a dyn PlanningMap,
+    here: DVec2,
+    /// This AGV's heading, placed at the origin: advancing it at unit speed
+    /// gives the displacement per m/s.
+    heading: Pose,
+    to_target: DVec2,
+    /// The denominator of eq. (11a).
+    d_max: f64,
+    n_v: usize,
+    n_omega: usize,
+    v_of: [f64; MAX_SAMPLES],
+    omega_of: [f64; MAX_SAMPLES],
+    /// Displacement per m/s after one sampling time, per ω sample.
+    first_step: [DVec2; MAX_SAMPLES],
+    /// u_i(t) - u_j(t + kΔt) for the other AGVs j, k-major, so that the
+    /// separation at step k is this plus v times the unit-speed step.
+    relative: &'a [DVec2],
+    others: usize,
+    /// The sample nearest the target: a strong first candidate to prune with.
+    nearest: (usize, usize),
+}
+
+/// The unit-speed steps k = 1..K of one ω sample, computed on first use:
+/// only dyob needs k > 1, and pruning often settles a whole row without it.
+struct Row {
+    filled: Option<usize>,
+    steps: [DVec2; MAX_HORIZON_STEPS],
+}
+
+impl Default for Row {
+    fn default() -> Self {
+        Self {
+            filled: None,
+            steps: [DVec2::ZERO; MAX_HORIZON_STEPS],
+        }
+    }
+}
+
+impl<'a> Scene<'a> {
+    fn new(
+        dwa: &'a Dwa,
+        me: usize,
+        fleet: &[AgvState],
+        target: DVec2,
+        map: &'a dyn PlanningMap,
+        relative: &'a mut [DVec2],
+    ) -> Self {
+        let config = &dwa.config;
+        let state = fleet[me];
+        let window = dwa.window(state.control);
+        let here = state.pose.position;
+        let mut scene = Scene {
+            config,
+            map,
+            here,
+            heading: Pose {
+                position: DVec2::ZERO,
+                theta: state.pose.theta,
+            },
+            to_target: here - target,
+            d_max: 0.0,
+            n_v: window.v_samples(),
+            n_omega: window.omega_samples(),
+            v_of: [0.0; MAX_SAMPLES],
+            omega_of: [0.0; MAX_SAMPLES],
+            first_step: [DVec2::ZERO; MAX_SAMPLES],
+            relative: &[],
+            others: fleet.len() - 1,
+            nearest: (0, 0),
+        };
+        for b in 0..scene.n_v {
+            scene.v_of[b] = window.v(b);
+        }
+        // Eq. (11a) normalises by the farthest sample, so every distance comes
+        // before any prog.
+        let (mut d2_max, mut d2_min) = (0.0f64, f64::INFINITY);
+        for a in 0..scene.n_omega {
+            scene.omega_of[a] = window.omega(a);
+            scene.first_step[a] = scene.unit_step(a, 1);
+            for b in 0..scene.n_v {
+                let d2 = (scene.to_target + scene.v_of[b] * scene.first_step[a]).length_squared();
+                d2_max = d2_max.max(d2);
+                if d2 < d2_min {
+                    (d2_min, scene.nearest) = (d2, (a, b));
+                }
+            }
+        }
+        scene.d_max = d2_max.sqrt();
+
+        let (dt, horizon, others) = (config.sampling_time_s, config.horizon_steps, scene.others);
         for (slot, other) in fleet
             .iter()
             .enumerate()
@@ -204,87 +290,86 @@ impl Dwa {
                 relative[k * others + slot] = here - ahead.position;
             }
         }
-        let relative = &*relative;
+        scene.relative = relative;
+        scene
+    }
 
-        let mut steps = [DVec2::ZERO; MAX_HORIZON_STEPS];
-        let fill_steps = |a: usize, steps: &mut [DVec2; MAX_HORIZON_STEPS]| {
-            steps[0] = first_step[a];
-            for (k, step) in steps.iter_mut().enumerate().take(horizon).skip(1) {
-                *step = unit_step(omega_of[a], k + 1);
-            }
+    /// Displacement per m/s after k sampling times at ω sample `a`.
+    fn unit_step(&self, a: usize, k: usize) -> DVec2 {
+        let control = Control {
+            v: 1.0,
+            omega: self.omega_of[a],
         };
-        // The candidate (a, b), or None when pruning shows it cannot beat `best`.
-        let score = |a: usize,
-                     b: usize,
-                     steps: &[DVec2; MAX_HORIZON_STEPS],
-                     best: Option<&Candidate>|
-         -> Option<Candidate> {
-            let v = v_of[b];
-            let step = steps[0];
-            let d = (to_target + v * step).length();
-            let prog = if d_max > 0.0 { -d / d_max } else { 0.0 };
-            let dyob = if others == 0 {
-                1.0
-            } else {
-                let mut m2 = f64::INFINITY;
-                for (k, step_k) in steps[..horizon].iter().enumerate() {
-                    let mine = v * *step_k;
-                    for r in &relative[k * others..(k + 1) * others] {
-                        m2 = m2.min((*r + mine).length_squared());
-                    }
-                }
-                (m2.sqrt() / cfg.safe_distance_m).min(1.0)
-            };
-            let combine = |stob: f64| cfg.alpha * prog + cfg.beta * stob + cfg.epsilon * dyob;
-            // Rounding is monotone, so combine(1) bounds every combine(stob ≤ 1).
-            if best.is_some_and(|best| combine(1.0) < best.score) {
-                return None;
-            }
-            let position = here + v * step;
-            let clearance = map.obstacle_distance(position);
-            // An unknown (NaN) distance is treated as touching an obstacle.
-            let stob = if clearance.is_nan() {
-                0.0
-            } else {
-                (clearance / cfg.safe_distance_m).clamp(0.0, 1.0)
-            };
-            Some(Candidate {
-                control: Control {
-                    v,
-                    omega: omega_of[a],
-                },
-                position,
-                prog,
-                stob,
-                dyob,
-                score: combine(stob),
-            })
-        };
+        let t = k as f64 * self.config.sampling_time_s;
+        self.heading.advance(control, t).position
+    }
 
-        let mut best: Option<Candidate> = None;
-        if prune {
-            fill_steps(nearest.0, &mut steps);
-            best = score(nearest.0, nearest.1, &steps, None);
+    fn steps<'r>(&self, a: usize, row: &'r mut Row) -> &'r [DVec2] {
+        let horizon = self.config.horizon_steps;
+        if row.filled != Some(a) {
+            row.steps[0] = self.first_step[a];
+            for k in 1..horizon {
+                row.steps[k] = self.unit_step(a, k + 1);
+            }
+            row.filled = Some(a);
         }
-        for a in 0..n_omega {
-            fill_steps(a, &mut steps);
-            for b in 0..n_v {
-                if prune && (a, b) == nearest {
-                    continue;
-                }
-                let bound = if prune { best.as_ref() } else { None };
-                if let Some(c) = score(a, b, &steps, bound) {
-                    visit(&c);
-                    if best
-                        .as_ref()
-                        .is_none_or(|b| c.preference(b) == Ordering::Greater)
-                    {
-                        best = Some(c);
-                    }
+        &row.steps[..horizon]
+    }
+
+    /// Candidate (ω sample `a`, v sample `b`), or None when it cannot beat
+    /// the score `beat` (a tie still can, by the tie-break order).
+    ///
+    /// G is non-decreasing in stob and dyob (β, ε ≥ 0) and rounding is
+    /// monotone, so G with either term replaced by its cap 1 bounds the true
+    /// G: dyob and the map query are skipped as soon as the bound loses.
+    fn candidate(&self, a: usize, b: usize, row: &mut Row, beat: Option<f64>) -> Option<Candidate> {
+        let c = self.config;
+        let (v, step) = (self.v_of[b], self.first_step[a]);
+        let d = (self.to_target + v * step).length();
+        let prog = if self.d_max > 0.0 {
+            -d / self.d_max
+        } else {
+            0.0
+        };
+        let g = |stob: f64, dyob: f64| c.alpha * prog + c.beta * stob + c.epsilon * dyob;
+        let loses = |bound: f64| beat.is_some_and(|s| bound < s);
+        if loses(g(1.0, 1.0)) {
+            return None;
+        }
+        let dyob = if self.others == 0 {
+            1.0
+        } else {
+            let mut m2 = f64::INFINITY;
+            for (k, step_k) in self.steps(a, row).iter().enumerate() {
+                let mine = v * *step_k;
+                for r in &self.relative[k * self.others..(k + 1) * self.others] {
+                    m2 = m2.min((*r + mine).length_squared());
                 }
             }
+            (m2.sqrt() / c.safe_distance_m).min(1.0)
+        };
+        if loses(g(1.0, dyob)) {
+            return None;
         }
-        Ok(best.expect("a window has at least 2 x 2 samples"))
+        let position = self.here + v * step;
+        let clearance = self.map.obstacle_distance(position);
+        // An unknown (NaN) distance counts as touching an obstacle.
+        let stob = if clearance.is_nan() {
+            0.0
+        } else {
+            (clearance / c.safe_distance_m).clamp(0.0, 1.0)
+        };
+        Some(Candidate {
+            control: Control {
+                v,
+                omega: self.omega_of[a],
+            },
+            position,
+            prog,
+            stob,
+            dyob,
+            score: g(stob, dyob),
+        })
     }
 }
 

@@ -53,7 +53,9 @@ fn fractions(n: std::ops::Range<usize>) -> impl Strategy<Value = Vec<[f64; 5]>> 
 }
 
 fn best_of(all: &[Candidate]) -> Candidate {
-    *all.iter().max_by(|a, b| a.preference(b)).unwrap()
+    *all.iter()
+        .max_by(|a, b| a.preference(b))
+        .expect("a window is never empty")
 }
 
 proptest! {
