@@ -1,7 +1,8 @@
 //! Build of the paper's map, one fast distance query, one g(u) of a blocked
 //! point.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use grid::OccupancyGrid;
 use nav_core::{DVec2, PlanningMap};
 use std::hint::black_box;
@@ -15,6 +16,19 @@ fn paper_map() -> OccupancyGrid {
         .expect("the paper's layout is valid")
 }
 
+/// Generic rather than `dyn`, so that the query inlines as it would in a
+/// planner.
+fn per_query(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    points: &[DVec2],
+    query: impl Fn(DVec2) -> f64,
+) {
+    group.bench_function(name, |b| {
+        b.iter(|| points.iter().map(|&p| query(black_box(p))).sum::<f64>())
+    });
+}
+
 fn bench(c: &mut Criterion) {
     let shapes = paper::shapes();
     c.bench_function("build_paper_layout", |b| {
@@ -25,27 +39,25 @@ fn bench(c: &mut Criterion) {
     });
 
     let map = paper_map();
-    // Points along a diagonal sweep, so that successive queries hit
-    // different raster squares as a moving AGV's would.
+    // Points spread over the hall, so that successive queries touch
+    // different parts of the raster: no help from the cache.
     let points: Vec<DVec2> = (0..1024)
         .map(|k| {
             let t = f64::from(k) / 1024.0;
             DVec2::new(1.0 + 48.0 * t, 1.0 + 48.0 * ((7.0 * t) % 1.0))
         })
         .collect();
-    let mut k = 0;
-    c.bench_function("obstacle_distance", |b| {
-        b.iter(|| {
-            k = (k + 1) % points.len();
-            map.obstacle_distance(black_box(points[k]))
-        })
+    // Per batch of 1024 queries: criterion's per-iteration overhead would
+    // otherwise be as large as one query. Divide the time by 1024.
+    let mut group = c.benchmark_group("per_1024_queries");
+    group.throughput(Throughput::Elements(points.len() as u64));
+    per_query(&mut group, "obstacle_distance", &points, |p| {
+        map.obstacle_distance(p)
     });
-    c.bench_function("exact_obstacle_distance", |b| {
-        b.iter(|| {
-            k = (k + 1) % points.len();
-            map.exact_obstacle_distance(black_box(points[k]))
-        })
+    per_query(&mut group, "exact_obstacle_distance", &points, |p| {
+        map.exact_obstacle_distance(p)
     });
+    group.finish();
 
     // Inside a shelf: the nearest free centre is about 3.75 m away.
     let blocked = DVec2::new(8.6, 15.1);

@@ -26,20 +26,10 @@ impl std::fmt::Debug for DistanceField {
 }
 
 impl DistanceField {
-    /// Samples `distance` at every node; `nx`, `ny` >= 1.
-    pub(crate) fn build(
-        step_m: f64,
-        nx: usize,
-        ny: usize,
-        mut distance: impl FnMut(DVec2) -> f32,
-    ) -> Self {
-        let mut values = Vec::with_capacity((nx + 1) * (ny + 1));
-        for b in 0..=ny {
-            let y = b as f64 * step_m;
-            for a in 0..=nx {
-                values.push(distance(DVec2::new(a as f64 * step_m, y)));
-            }
-        }
+    /// A raster of `nx` x `ny` intervals from its node values, row by row;
+    /// `nx`, `ny` >= 1.
+    pub(crate) fn from_values(step_m: f64, nx: usize, ny: usize, values: Vec<f32>) -> Self {
+        debug_assert_eq!(values.len(), (nx + 1) * (ny + 1));
         Self {
             step_m,
             inv_step: 1.0 / step_m,
@@ -80,7 +70,11 @@ mod tests {
         // Bilinear interpolation is exact on affine functions, at nodes and
         // on the borders of the raster alike.
         let f = |p: DVec2| (2.0 * p.x - 0.5 * p.y + 3.0) as f32;
-        let field = DistanceField::build(0.25, 8, 4, f);
+        let values = (0..=4)
+            .flat_map(|b| (0..=8).map(move |a| DVec2::new(f64::from(a), f64::from(b)) * 0.25))
+            .map(f)
+            .collect();
+        let field = DistanceField::from_values(0.25, 8, 4, values);
         for p in [
             DVec2::new(0.0, 0.0),
             DVec2::new(2.0, 1.0),

@@ -74,8 +74,17 @@ impl BlockIndex {
         // The far edge belongs to the last block, which is closed.
         let bx = (fx as usize).min(self.nbx - 1);
         let by = (fy as usize).min(self.nby - 1);
+        Some(self.block(bx, by))
+    }
+
+    pub(crate) fn blocks(&self) -> (usize, usize) {
+        (self.nbx, self.nby)
+    }
+
+    /// The candidates of block (bx, by).
+    pub(crate) fn block(&self, bx: usize, by: usize) -> &[u32] {
         let k = by * self.nbx + bx;
-        Some(&self.ids[self.offsets[k]..self.offsets[k + 1]])
+        &self.ids[self.offsets[k]..self.offsets[k + 1]]
     }
 
     /// Mean number of candidates per block.

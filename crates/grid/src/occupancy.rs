@@ -36,7 +36,7 @@ pub enum GridError {
 /// at least the clearance (and, for a zero clearance, when its centre is not
 /// in or on an obstacle). [`PlanningMap::obstacle_distance`] reads a bilinear
 /// raster; [`PlanningMap::exact_obstacle_distance`] asks parry2d.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct OccupancyGrid {
     geometry: GridGeometry,
     clearance_m: f64,
@@ -51,6 +51,19 @@ pub struct OccupancyGrid {
     roundoff_m: f64,
     free: Vec<bool>,
     free_count: usize,
+}
+
+impl std::fmt::Debug for OccupancyGrid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The per-cell and per-node arrays would bury everything else.
+        f.debug_struct("OccupancyGrid")
+            .field("geometry", &self.geometry)
+            .field("clearance_m", &self.clearance_m)
+            .field("shapes", &self.shapes)
+            .field("field_step_m", &self.field_step_m)
+            .field("free_count", &self.free_count)
+            .finish_non_exhaustive()
+    }
 }
 
 impl OccupancyGrid {
@@ -121,9 +134,8 @@ impl OccupancyGrid {
                 NODES_PER_BLOCK as f64 * field_step_m,
                 8.0 * grid.roundoff_m,
             ));
-            grid.field = Some(DistanceField::build(field_step_m, nx, ny, |p| {
-                grid.indexed_distance(p)
-            }));
+            let values = grid.node_distances(nx, ny);
+            grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, values));
         }
         grid.free = (0..geometry.len())
             .map(|k| {
@@ -152,6 +164,41 @@ impl OccupancyGrid {
     /// Step of the distance-field raster.
     pub fn field_step_m(&self) -> f64 {
         self.field_step_m
+    }
+
+    /// Exact distances at the raster nodes, row by row, block by block so
+    /// that each block's candidates are looked up once.
+    fn node_distances(&self, nx: usize, ny: usize) -> Vec<f32> {
+        let row = nx + 1;
+        let mut values = vec![f32::INFINITY; row * (ny + 1)];
+        let Some(index) = &self.index else {
+            return values;
+        };
+        let (nbx, nby) = index.blocks();
+        // Block b owns nodes [b·B, (b + 1)·B), the last one also its far edge.
+        let span = |b: usize, nb: usize, n: usize| {
+            b * NODES_PER_BLOCK..if b + 1 == nb {
+                n + 1
+            } else {
+                (b + 1) * NODES_PER_BLOCK
+            }
+        };
+        let h = self.field_step_m;
+        for by in 0..nby {
+            for bx in 0..nbx {
+                let ids = index.block(bx, by);
+                for b in span(by, nby, ny) {
+                    for a in span(bx, nbx, nx) {
+                        let p = DVec2::new(a as f64 * h, b as f64 * h);
+                        values[b * row + a] = ids
+                            .iter()
+                            .map(|&k| self.obstacles[k as usize].distance(p))
+                            .fold(f32::INFINITY, f32::min);
+                    }
+                }
+            }
+        }
+        values
     }
 
     /// The minimum over the block's candidates, or over all obstacles off
@@ -291,18 +338,8 @@ impl PlanningMap for OccupancyGrid {
         }
     }
 
-    /// h/√2 + 3ε for raster step h and per-query rounding ε.
-    ///
-    /// For p in a raster square with corners v_k and bilinear weights w_k
-    /// (non-negative, sum 1, reproducing affine functions), and the true
-    /// distance f, which is 1-Lipschitz:
-    /// |Σ w_k f(v_k) - f(p)| <= Σ w_k |v_k - p| <= (Σ w_k |v_k - p|²)^½
-    /// = h·(s(1-s) + t(1-t))^½ <= h/√2, with (s, t) the position of p in the
-    /// square; equality at the centre for a point obstacle there. The nodes
-    /// and the reference hold parry2d's values f + e, |e| <= ε, which adds ε
-    /// at the nodes and ε at p; the last ε covers the f64 arithmetic of the
-    /// interpolation (orders of magnitude smaller). Off the raster the exact
-    /// distance is returned, with no error.
+    /// h/√2 + 3ε for raster step h and f32 rounding ε of one parry2d query;
+    /// the proof is in the crate documentation.
     fn distance_error_bound_m(&self) -> f64 {
         self.field_step_m * std::f64::consts::FRAC_1_SQRT_2 + 3.0 * self.roundoff_m
     }

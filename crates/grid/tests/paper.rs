@@ -39,6 +39,13 @@ fn transport_points_are_free() {
 }
 
 #[test]
+fn fast_distance_is_within_seven_centimetres() {
+    // 0.1 m raster: h/√2 = 0.0707 m, plus the f32 rounding allowance.
+    let bound = map().distance_error_bound_m();
+    assert!((0.0707..0.071).contains(&bound), "{bound}");
+}
+
+#[test]
 fn known_distances_and_cells() {
     let map = map();
     // Midway between two shelves (x in [8, 9] and [16, 17]).

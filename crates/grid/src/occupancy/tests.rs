@@ -170,8 +170,8 @@ fn error_bound_is_nearly_attained_by_a_point_obstacle() {
 fn paper_layout_index_prunes_to_a_few_shapes() {
     let map = OccupancyGrid::new(paper::geometry(), &paper::shapes(), paper::CLEARANCE_M).unwrap();
     let mean = map.index.as_ref().unwrap().mean_candidates();
-    // 16 shapes; the walls alone are 4.
-    assert!(mean < 4.0, "{mean} candidates per block");
+    // Of 16 shapes, mostly the one nearest wall, shelf or pillar remains.
+    assert!(mean < 2.0, "{mean} candidates per block");
 }
 
 /// A layout and query points over and around it.
