@@ -10,6 +10,34 @@
 //! * [`RadioGrid`]: the [`nav_core::RadioMap`] of one trial: SNR (eq. 3) and
 //!   SE = log2(1 + SNR) per cell and at any point.
 //!
+//! # Choices the model leaves open
+//!
+//! * **Distance.** d is the 3-D distance between the antennas, clamped below
+//!   at 1 m ([`MIN_DISTANCE_M`], the lower validity limit of the InF
+//!   formulas), so a BS at AGV height gives a finite SNR right under it.
+//! * **Torus.** The smallest sizes of the search sequence (2/3/5-smooth, at
+//!   least 2(n - 1) per axis, the axis with less padding grown first) whose
+//!   spectrum has a negative mass of at most [`NEGATIVE_MASS_TOLERANCE`]; the
+//!   rest is clipped, which moves any covariance by at most that times σ².
+//!   For the paper's lattice (100 x 100 at 0.5 m, d_cor = 20 m) that is
+//!   375 x 375, with no negative eigenvalue at all; 360 x 375 still has some.
+//!   A torus beyond [`MAX_TORUS_CELLS`] is refused with an error, not
+//!   approximated.
+//! * **Trials in pairs.** Trials 2m and 2m + 1 share one complex FFT: the
+//!   real part of the noise comes from trial 2m's shadowing seed
+//!   (`nav_core::seed::stream_seed(S, 2m, Stream::Shadowing)`), the imaginary
+//!   part from trial 2m + 1's, each through its own `Pcg64Mcg`. The field of
+//!   a trial is therefore a function of both seeds of its pair, and still a
+//!   pure function of (lattice, σ, d_cor, S, trial).
+//! * **Reproducibility.** Normal draws use Marsaglia's polar method (no
+//!   tables, one `ln` per pair), the FFT rustfft's scalar kernels (the SIMD
+//!   ones are picked per CPU and round differently). A seed gives the same
+//!   bits on every run of a build; across machines only the platform's libm
+//!   (`ln`, `exp`, and the `sin`/`cos` of rustfft's twiddles) can move the
+//!   last bits.
+//! * **Positions outside the area** get the exact path loss and the border's
+//!   shadowing (the bilinear look-up is clamped).
+//!
 //! ```
 //! use nav_core::{GridGeometry, RadioMap};
 //! use radio::{RadioConfig, RadioGrid, ShadowingGenerator};
@@ -38,14 +66,25 @@ pub use shadowing::{
 /// What can go wrong building a radio map.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RadioError {
+    /// A parameter outside its domain.
     #[error("{name} must be {expected}, got {value}")]
     InvalidParameter {
+        /// The parameter, with its unit.
         name: &'static str,
+        /// The value given.
         value: f64,
+        /// What it must be.
         expected: &'static str,
     },
+    /// A field given by value with the wrong number of cells.
     #[error("a shadowing field needs one value per cell: {expected}, got {got}")]
-    WrongLength { expected: usize, got: usize },
+    WrongLength {
+        /// Cells of the lattice.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A shadowing field drawn for another lattice than the map's.
     #[error(
         "the shadowing field is for a {}x{} lattice of {} m cells, the map for {}x{} of {} m",
         .field.0, .field.1, .field.2, .map.0, .map.1, .map.2
@@ -56,15 +95,20 @@ pub enum RadioError {
         /// (nx, ny, step) of the field.
         field: (u32, u32, f64),
     },
+    /// The covariance cannot be embedded exactly within the size limit.
     #[error(
         "no torus of at most {max_cells} cells embeds the exponential covariance with \
          d_cor = {decorrelation_m} m for the {nx}x{ny} lattice without negative eigenvalues; \
          a shorter decorrelation distance or a coarser lattice would fit"
     )]
     TorusSearchFailed {
+        /// Cells of the lattice along x.
         nx: u32,
+        /// Cells of the lattice along y.
         ny: u32,
+        /// d_cor, m.
         decorrelation_m: f64,
+        /// The largest torus tried, [`MAX_TORUS_CELLS`].
         max_cells: usize,
     },
 }

@@ -59,6 +59,7 @@ impl RadioGrid {
         Ok(grid)
     }
 
+    /// The (validated) configuration the map was built from.
     pub fn config(&self) -> &RadioConfig {
         &self.config
     }

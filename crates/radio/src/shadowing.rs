@@ -84,6 +84,7 @@ impl ShadowingField {
         })
     }
 
+    /// The lattice the field is drawn on.
     pub fn geometry(&self) -> &GridGeometry {
         &self.geometry
     }
@@ -116,6 +117,9 @@ impl ShadowingField {
 /// part from trial 2m + 1's, and the two halves of one FFT are the two
 /// fields. Either way of asking ([`field`](Self::field) or
 /// [`field_pair`](Self::field_pair)) gives the same field for a trial.
+///
+/// Drawing takes `&self` and allocates its own buffers, so one generator
+/// serves the trials of all threads.
 pub struct ShadowingGenerator {
     geometry: GridGeometry,
     std_db: f64,
@@ -283,14 +287,17 @@ impl ShadowingGenerator {
         Self::new(geometry, config.shadowing_std_db, config.decorrelation_m)
     }
 
+    /// The lattice the fields are drawn on.
     pub fn geometry(&self) -> &GridGeometry {
         &self.geometry
     }
 
+    /// σ, the standard deviation of ξ, dB.
     pub fn std_db(&self) -> f64 {
         self.std_db
     }
 
+    /// d_cor, the decorrelation distance, m.
     pub fn decorrelation_m(&self) -> f64 {
         self.decorrelation_m
     }
@@ -560,6 +567,13 @@ mod tests {
         let f = ShadowingField::from_values(geo, vec![1.0, 3.0]).unwrap();
         assert_eq!(f.at(DVec2::new(1.0, 0.5)), 2.0);
         assert_eq!(f.at(DVec2::new(-4.0, 9.0)), 1.0);
+    }
+
+    #[test]
+    fn one_generator_serves_every_thread() {
+        fn shared<T: Send + Sync>() {}
+        shared::<ShadowingGenerator>();
+        shared::<ShadowingField>();
     }
 
     #[test]

@@ -96,52 +96,59 @@ fn diagonal_lattice() -> GridGeometry {
     GridGeometry::new(120.0 * step, 100.0 * step, step).expect("valid lattice")
 }
 
-fn expected_correlation(d_m: f64) -> f64 {
-    (-d_m / DECORRELATION_M).exp()
+/// Pools `pairs` pairs of fields and checks the correlation at 5, 10, 20 and
+/// 40 m along both `directions`, unit lattice offsets that span
+/// `metres_per_offset` each. Returns the moments at lag 0.
+fn assert_correlations(
+    lattice: GridGeometry,
+    run_seed: u64,
+    pairs: u64,
+    directions: [(&str, (i64, i64)); 2],
+    metres_per_offset: f64,
+) -> Moments {
+    let distances = [5.0, 10.0, 20.0, 40.0];
+    let generator = ShadowingGenerator::new(lattice, STD_DB, DECORRELATION_M).expect("torus");
+    let mut offsets = vec![(0, 0)];
+    for (_, (di, dj)) in directions {
+        for d in distances {
+            let k = (d / metres_per_offset).round();
+            assert!(
+                (k * metres_per_offset - d).abs() < 1e-9,
+                "{d} m is on the lattice"
+            );
+            offsets.push((k as i64 * di, k as i64 * dj));
+        }
+    }
+    let m = pooled(&generator, run_seed, pairs, &offsets);
+    for (n, (direction, _)) in directions.iter().enumerate() {
+        for (l, &d) in distances.iter().enumerate() {
+            let r = m[1 + n * distances.len() + l].correlation();
+            let expect = (-d / DECORRELATION_M).exp();
+            assert!(
+                (r - expect).abs() < 0.02,
+                "{d} m {direction}: {r} vs {expect}"
+            );
+        }
+    }
+    m[0]
 }
 
 #[test]
 fn std_and_axis_correlations_match_the_model() {
-    let generator =
-        ShadowingGenerator::new(axis_lattice(), STD_DB, DECORRELATION_M).expect("torus");
-    let lags = [2, 4, 8, 16];
-    let mut offsets = vec![(0, 0)];
-    offsets.extend(lags.iter().map(|&k| (k, 0)));
-    offsets.extend(lags.iter().map(|&k| (0, k)));
-    let m = pooled(&generator, 1, PAIRS_AXIS, &offsets);
-    let std = m[0].std();
+    let axes = [("along x", (1, 0)), ("along y", (0, 1))];
+    let lag0 = assert_correlations(axis_lattice(), 1, PAIRS_AXIS, axes, 2.5);
+    let std = lag0.std();
     assert!((std / STD_DB - 1.0).abs() < 0.03, "std {std} dB");
-    for (n, &k) in lags.iter().enumerate() {
-        let d = 2.5 * k as f64;
-        for (axis, moments) in [("x", m[1 + n]), ("y", m[1 + lags.len() + n])] {
-            let (r, expect) = (moments.correlation(), expected_correlation(d));
-            assert!(
-                (r - expect).abs() < 0.02,
-                "{d} m along {axis}: {r} vs {expect}"
-            );
-        }
-    }
 }
 
 #[test]
 fn diagonal_correlations_match_the_model() {
-    let generator =
-        ShadowingGenerator::new(diagonal_lattice(), STD_DB, DECORRELATION_M).expect("torus");
-    let lags = [1, 2, 4, 8];
-    let mut offsets: Vec<_> = lags.iter().map(|&k| (k, k)).collect();
-    offsets.extend(lags.iter().map(|&k| (k, -k)));
-    let m = pooled(&generator, 2, PAIRS_DIAGONAL, &offsets);
-    for (n, &k) in lags.iter().enumerate() {
-        // The lattice step makes a diagonal offset of k cells exactly 5·k m.
-        let d = 5.0 * k as f64;
-        for (diagonal, moments) in [("rising", m[n]), ("falling", m[lags.len() + n])] {
-            let (r, expect) = (moments.correlation(), expected_correlation(d));
-            assert!(
-                (r - expect).abs() < 0.02,
-                "{d} m on the {diagonal} diagonal: {r} vs {expect}"
-            );
-        }
-    }
+    // The lattice step makes a diagonal offset of one cell exactly 5 m.
+    let diagonals = [
+        ("on the rising diagonal", (1, 1)),
+        ("on the falling diagonal", (1, -1)),
+    ];
+    assert_correlations(diagonal_lattice(), 2, PAIRS_DIAGONAL, diagonals, 5.0);
 }
 
 #[test]
