@@ -5,13 +5,18 @@ use nav_core::DVec2;
 /// Exact distances at the nodes `(a·h, b·h)`, a = 0..=nx, b = 0..=ny, stored
 /// row by row (b outer). f32 loses nothing: the distances come from parry2d
 /// in f32, and half the memory keeps more of the raster in cache.
+///
+/// Each row and the whole raster carry one padding node more, a copy of the
+/// last: a point on the far edge then reads its interval at parameter 0 with
+/// no clamping of indices on the hot path.
 #[derive(Clone)]
 pub(crate) struct DistanceField {
     step_m: f64,
     inv_step: f64,
-    /// Intervals along x and y; there is one node more on each axis.
-    nx: usize,
-    ny: usize,
+    /// Intervals along x and y, as floats for the range test.
+    extent: DVec2,
+    /// Stored nodes per row: nx + 2.
+    row: usize,
     values: Vec<f32>,
 }
 
@@ -20,41 +25,45 @@ impl std::fmt::Debug for DistanceField {
         // The values are hundreds of thousands of numbers: show the shape only.
         f.debug_struct("DistanceField")
             .field("step_m", &self.step_m)
-            .field("nodes", &(self.nx + 1, self.ny + 1))
+            .field("intervals", &self.extent)
             .finish_non_exhaustive()
     }
 }
 
 impl DistanceField {
-    /// A raster of `nx` x `ny` intervals from its node values, row by row;
-    /// `nx`, `ny` >= 1.
-    pub(crate) fn from_values(step_m: f64, nx: usize, ny: usize, values: Vec<f32>) -> Self {
+    /// A raster of `nx` x `ny` intervals from its (nx + 1)·(ny + 1) node
+    /// values, row by row.
+    pub(crate) fn from_values(step_m: f64, nx: usize, ny: usize, values: &[f32]) -> Self {
         debug_assert_eq!(values.len(), (nx + 1) * (ny + 1));
+        let row = nx + 2;
+        let mut padded = Vec::with_capacity(row * (ny + 2));
+        for b in 0..=ny + 1 {
+            let src = &values[b.min(ny) * (nx + 1)..][..nx + 1];
+            padded.extend_from_slice(src);
+            padded.push(src[nx]);
+        }
         Self {
             step_m,
             inv_step: 1.0 / step_m,
-            nx,
-            ny,
-            values,
+            extent: DVec2::new(nx as f64, ny as f64),
+            row,
+            values: padded,
         }
     }
 
     /// The bilinear interpolant at `p`, or `None` off the raster (or for NaN).
     #[inline]
     pub(crate) fn sample(&self, p: DVec2) -> Option<f64> {
-        let fx = p.x * self.inv_step;
-        let fy = p.y * self.inv_step;
-        if !(fx >= 0.0 && fy >= 0.0 && fx <= self.nx as f64 && fy <= self.ny as f64) {
+        let f = p * self.inv_step;
+        if !(f.x >= 0.0 && f.y >= 0.0 && f.x <= self.extent.x && f.y <= self.extent.y) {
             return None;
         }
-        // On the far edge the last interval is used, at parameter 1.
-        let a = (fx as usize).min(self.nx - 1);
-        let b = (fy as usize).min(self.ny - 1);
-        let (tx, ty) = (fx - a as f64, fy - b as f64);
-        let row = self.nx + 1;
-        let k = b * row + a;
+        let (a, b) = (f.x as u32, f.y as u32);
+        let (tx, ty) = (f.x - f64::from(a), f.y - f64::from(b));
+        let k = b as usize * self.row + a as usize;
         let at = |k: usize| f64::from(self.values[k]);
-        let (v00, v10, v01, v11) = (at(k), at(k + 1), at(k + row), at(k + row + 1));
+        let (v00, v10) = (at(k), at(k + 1));
+        let (v01, v11) = (at(k + self.row), at(k + self.row + 1));
         let bottom = v00 + (v10 - v00) * tx;
         let top = v01 + (v11 - v01) * tx;
         Some(bottom + (top - bottom) * ty)
@@ -73,8 +82,8 @@ mod tests {
         let values = (0..=4)
             .flat_map(|b| (0..=8).map(move |a| DVec2::new(f64::from(a), f64::from(b)) * 0.25))
             .map(f)
-            .collect();
-        let field = DistanceField::from_values(0.25, 8, 4, values);
+            .collect::<Vec<_>>();
+        let field = DistanceField::from_values(0.25, 8, 4, &values);
         for p in [
             DVec2::new(0.0, 0.0),
             DVec2::new(2.0, 1.0),

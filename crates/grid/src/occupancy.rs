@@ -135,7 +135,7 @@ impl OccupancyGrid {
                 8.0 * grid.roundoff_m,
             ));
             let values = grid.node_distances(nx, ny);
-            grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, values));
+            grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, &values));
         }
         grid.free = (0..geometry.len())
             .map(|k| {
