@@ -23,6 +23,10 @@ struct Cli {
 enum Command {
     /// Check a scenario file and print a short summary of it.
     Validate(cmd::validate::Args),
+    /// Write the SNR and SE of every cell as CSV.
+    RadioMap(cmd::radio_map::Args),
+    /// Plan one task with a global planner and print its trajectory as JSON.
+    Plan(cmd::plan::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +36,8 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Validate(args) => cmd::validate::run(&args),
+        Command::RadioMap(args) => cmd::radio_map::run(&args),
+        Command::Plan(args) => cmd::plan::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

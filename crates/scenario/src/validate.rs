@@ -240,8 +240,15 @@ impl Scenario {
             Check::finite("radio.path_loss.b_db", b_db)?;
             Check::finite("radio.path_loss.c", c)?;
         }
-        if let Some(std) = r.shadowing.std_db {
-            Check::non_negative("radio.shadowing.std_db", std)?;
+        match (r.shadowing.std_db, &r.path_loss) {
+            (Some(std), _) => Check::non_negative("radio.shadowing.std_db", std)?,
+            (None, crate::PathLoss::Custom { .. }) => {
+                return Err(ScenarioError::invalid(
+                    "radio.shadowing.std_db",
+                    "a custom path-loss model has no standard shadowing std: give one",
+                ));
+            }
+            (None, _) => {}
         }
         Check::positive(
             "radio.shadowing.decorrelation_m",

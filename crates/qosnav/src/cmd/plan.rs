@@ -1,0 +1,87 @@
+use nav_core::{DVec2, PlanRequest, PlanningMap};
+use qosnav::{Error, Scenario, World, output};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The scenario file (JSON).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// The global planner.
+    #[arg(long, value_parser = ["dp", "astar"])]
+    pub planner: String,
+    /// Start position, metres.
+    #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+    pub from: DVec2,
+    /// Goal position, metres.
+    #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+    pub to: DVec2,
+    /// The run seed S of the radio map.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The trial K of the radio map.
+    #[arg(long, default_value_t = 0)]
+    pub trial: u64,
+    /// Path loss only, no shadowing.
+    #[arg(long)]
+    pub no_shadowing: bool,
+    /// DP slots N = ceil(slack · P); the scenario's by default.
+    #[arg(long)]
+    pub slack: Option<f64>,
+}
+
+fn parse_point(s: &str) -> Result<DVec2, String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("`{s}` is not X,Y (two numbers in metres, comma-separated)"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{t}` in `{s}` is not a finite number"))
+    };
+    Ok(DVec2::new(num(x)?, num(y)?))
+}
+
+pub fn run(args: &Args) -> Result<(), Error> {
+    let world = World::new(Scenario::load(&args.scenario)?)?;
+    let planner = world.planner_by_name(&args.planner, args.slack)?;
+    let radio = world.radio_map(args.seed, args.trial, !args.no_shadowing)?;
+    let request = PlanRequest {
+        start: args.from,
+        goal: args.to,
+        t0_s: 0.0,
+    };
+    // g(u) moves a point that is merely too near an obstacle to the nearest
+    // free cell (SPEC §2); a point inside an obstacle is a mistake.
+    for (flag, p) in [("--from", args.from), ("--to", args.to)] {
+        if world.geometry.contains(p) && world.grid.exact_obstacle_distance(p) <= 0.0 {
+            return Err(Error::Usage(format!(
+                "{flag} ({}, {}) m is inside an obstacle",
+                p.x, p.y
+            )));
+        }
+    }
+    let plan = planner.plan(&request, &world.grid, &radio)?;
+    let json = PlanJson {
+        planner: planner.name(),
+        slots: plan.slots(),
+        slot_s: plan.slot_s,
+        objective: plan.objective,
+        cells: plan.points(&world.geometry).map(|p| [p.x, p.y]).collect(),
+    };
+    let text = serde_json::to_string(&json).map_err(|e| Error::Usage(e.to_string()))?;
+    output::write_to(None, |w| writeln!(w, "{text}"))?;
+    Ok(())
+}
+
+/// SPEC §6's plan output, fields in the SPEC's order.
+#[derive(serde::Serialize)]
+struct PlanJson<'a> {
+    planner: &'a str,
+    slots: usize,
+    slot_s: f64,
+    objective: f64,
+    cells: Vec<[f64; 2]>,
+}

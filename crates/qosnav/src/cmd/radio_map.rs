@@ -1,0 +1,49 @@
+use nav_core::{PlanningMap, RadioMap};
+use qosnav::{Error, Scenario, World, output};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The scenario file (JSON).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// The run seed S: the field is trial K's of a run seeded S.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The trial K.
+    #[arg(long, default_value_t = 0)]
+    pub trial: u64,
+    /// Path loss only, no shadowing.
+    #[arg(long)]
+    pub no_shadowing: bool,
+    /// Write the CSV here instead of stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(args: &Args) -> Result<(), Error> {
+    let world = World::new(Scenario::load(&args.scenario)?)?;
+    let map = world.radio_map(args.seed, args.trial, !args.no_shadowing)?;
+    let g = world.geometry;
+    let (snr, se, free) = (map.snr_db_cells(), map.se_cells(), world.grid.free_mask());
+    output::write_to(args.out.as_deref(), |w| {
+        writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
+        // Index order is j outer, i inner: the SPEC's row order.
+        for k in 0..g.len() {
+            let c = g.centre(g.cell(k));
+            // `{}` prints the shortest text that reads back to the same f64,
+            // so sums over the CSV equal sums over the map.
+            writeln!(
+                w,
+                "{},{},{},{},{}",
+                c.x,
+                c.y,
+                snr[k],
+                se[k],
+                u8::from(free[k])
+            )?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}
