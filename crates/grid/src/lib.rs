@@ -48,9 +48,9 @@
 //! with equality at the centre of a square for a point obstacle there (a
 //! unit test gets within 1 % of it with a 0.1 mm disc). parry2d computes
 //! f + e in f32 with |e| <= ε, ε = 2^-20·L, L the largest reach from a
-//! shape's centre to a raster corner plus the shape's radius: sixteen f32
-//! ulps of L, four times more than the largest error observed against f64
-//! references in the tests. The nodes hold f + e (one ε) and the reference
+//! shape's centre to a raster corner plus the shape's radius: sixteen units
+//! of f32 rounding of L, four times the largest error the tests observe
+//! against f64 references. (A shape far outside the area inflates L.) The nodes hold f + e (one ε) and the reference
 //! [`PlanningMap::exact_obstacle_distance`] is f + e too (another ε); the
 //! third ε covers the f64 interpolation arithmetic, orders of magnitude
 //! smaller. For the paper's hall L is about 81 m and ε about 0.08 mm, so the

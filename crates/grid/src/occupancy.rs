@@ -157,6 +157,7 @@ impl OccupancyGrid {
         self.free_count
     }
 
+    /// The clearance a free cell's centre keeps from every obstacle.
     pub fn clearance_m(&self) -> f64 {
         self.clearance_m
     }
@@ -285,8 +286,8 @@ pub fn default_field_step(geometry: &GridGeometry) -> f64 {
 /// ulp of its magnitude per coordinate), the shape's parameters too, and the
 /// closed-form query adds a few roundings of the same magnitude L, the
 /// largest reach from a shape's centre to a raster corner plus its radius.
-/// 2^-20·L is sixteen f32 ulps of L (2^-24·L each), a generous cover; the
-/// unit tests check it against f64 references.
+/// 2^-20·L is sixteen units of f32 rounding (2^-24·L each); against f64
+/// references the unit tests observe up to 2^-22·L.
 fn roundoff_bound(obstacles: &[Obstacle], nx: usize, ny: usize, step_m: f64) -> f64 {
     let (w, h) = (nx as f64 * step_m, ny as f64 * step_m);
     let corners = [
