@@ -5,7 +5,9 @@
 //! Everything here is deterministic; the only I/O is in [`output`], which
 //! writes a file whole or not at all.
 
+pub mod experiment;
 pub mod output;
+pub mod progress;
 mod world;
 
 pub use scenario::Scenario;

@@ -27,6 +27,8 @@ enum Command {
     RadioMap(cmd::radio_map::Args),
     /// Plan one task with a global planner and print its trajectory as JSON.
     Plan(cmd::plan::Args),
+    /// Run fleet trials of one method and write a summary and a trace.
+    Simulate(cmd::simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::RadioMap(args) => cmd::radio_map::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
+        Command::Simulate(args) => cmd::simulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

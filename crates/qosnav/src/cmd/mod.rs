@@ -3,4 +3,5 @@
 
 pub mod plan;
 pub mod radio_map;
+pub mod simulate;
 pub mod validate;

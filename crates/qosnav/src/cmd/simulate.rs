@@ -1,0 +1,171 @@
+use fleet_sim::{RunSummary, TrialOutcome};
+use qosnav::experiment::{self, MethodSummary, RunOptions};
+use qosnav::{Error, Method, Scenario, World, output, progress};
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum MethodArg {
+    /// DP global planner + DWA.
+    Proposed,
+    /// A* global planner + DWA.
+    Astar,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The scenario file (JSON).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    #[arg(long, value_enum)]
+    pub method: MethodArg,
+    /// Number of trials; the scenario's by default.
+    #[arg(long)]
+    pub trials: Option<u64>,
+    /// The run seed S.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Simulated time per trial, s; the scenario's by default.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Write the JSON summary here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write one CSV row per AGV per sampling time here.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct SimulateJson<'a> {
+    scenario: &'a str,
+    seed: u64,
+    summary: MethodSummary,
+    per_trial: Vec<TrialJson>,
+    /// Every finished task's (arrival - t0)/τ_t0, trial by trial.
+    normalised_times: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct TrialJson {
+    trial: u64,
+    mean_se_bps_hz: f64,
+    tasks_finished: u64,
+    tasks_abandoned: u64,
+    tasks_unfinished: u64,
+    plan_failures: u64,
+    obstacle_violations: u64,
+    agv_violations: u64,
+    distance_m: f64,
+}
+
+impl TrialJson {
+    fn of(o: &TrialOutcome) -> Self {
+        Self {
+            trial: o.trial,
+            mean_se_bps_hz: o.mean_se(),
+            tasks_finished: o.tasks_finished(),
+            tasks_abandoned: o.tasks_abandoned(),
+            tasks_unfinished: o.tasks_unfinished(),
+            plan_failures: o.plan_failures(),
+            obstacle_violations: o.obstacle_violations,
+            agv_violations: o.agv_violations,
+            distance_m: o.distance_m.iter().sum(),
+        }
+    }
+}
+
+pub fn run(args: &Args) -> Result<(), Error> {
+    let world = World::new(Scenario::load(&args.scenario)?)?;
+    let method = match args.method {
+        MethodArg::Proposed => Method::Proposed,
+        MethodArg::Astar => Method::Astar,
+    };
+    let defaults = RunOptions::from_world(&world);
+    let options = RunOptions {
+        seed: args.seed,
+        trials: args.trials.unwrap_or(defaults.trials),
+        duration_s: args.duration_s.unwrap_or(defaults.duration_s),
+        record_trace: args.trace.is_some(),
+    };
+    if options.trials == 0 {
+        return Err(Error::Usage("--trials: must be at least 1".into()));
+    }
+    if !(options.duration_s.is_finite() && options.duration_s > 0.0) {
+        return Err(Error::Usage(format!(
+            "--duration-s: must be a positive number of seconds, got {}",
+            options.duration_s
+        )));
+    }
+    let bar = progress::trials_bar(options.trials, method.name());
+    let outcomes: Vec<TrialOutcome> =
+        experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1))?
+            .into_iter()
+            .flatten()
+            .collect();
+    bar.finish_and_clear();
+
+    let summary: RunSummary = outcomes.iter().collect();
+    if let Some(path) = &args.out {
+        let json = SimulateJson {
+            scenario: &world.scenario.name,
+            seed: options.seed,
+            summary: MethodSummary::new(
+                method,
+                world.scenario.agvs.count,
+                options.duration_s,
+                &summary,
+            ),
+            per_trial: outcomes.iter().map(TrialJson::of).collect(),
+            normalised_times: &summary.normalised_times,
+        };
+        let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Usage(e.to_string()))?;
+        output::write_atomic(path, |w| writeln!(w, "{text}"))?;
+    }
+    if let Some(path) = &args.trace {
+        output::write_atomic(path, |w| {
+            writeln!(
+                w,
+                "trial,t_s,agv,x_m,y_m,theta_rad,v_mps,omega_radps,se_bps_hz,task"
+            )?;
+            for o in &outcomes {
+                for r in &o.trace {
+                    writeln!(
+                        w,
+                        "{},{},{},{},{},{},{},{},{},{}",
+                        o.trial,
+                        r.t_s,
+                        r.agv,
+                        r.pose.position.x,
+                        r.pose.position.y,
+                        r.pose.theta,
+                        r.control.v,
+                        r.control.omega,
+                        r.se_bps_hz,
+                        r.task
+                    )?;
+                }
+            }
+            Ok(())
+        })?;
+    }
+    if args.out.is_none() && args.trace.is_none() {
+        let s = MethodSummary::new(
+            method,
+            world.scenario.agvs.count,
+            options.duration_s,
+            &summary,
+        );
+        println!(
+            "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}",
+            s.method,
+            s.trials,
+            s.mean_se_bps_hz,
+            s.tasks_finished,
+            s.tasks_abandoned,
+            s.obstacle_violations,
+            s.agv_violations
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,230 @@
+//! The end-to-end check of `qosnav simulate`: the trace obeys the
+//! motion model, the limits and the radio map, and the summary agrees with it.
+
+mod common;
+
+use common::*;
+use nav_core::{Control, DVec2, Pose, RadioMap};
+use qosnav::{Scenario, World};
+use std::path::Path;
+
+struct Row {
+    trial: u64,
+    t_s: f64,
+    agv: usize,
+    pose: Pose,
+    control: Control,
+    se: f64,
+    task: u32,
+}
+
+fn read_trace(path: &Path) -> Vec<Row> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("trial,t_s,agv,x_m,y_m,theta_rad,v_mps,omega_radps,se_bps_hz,task")
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |k: usize| f[k].parse::<f64>().unwrap();
+            Row {
+                trial: f[0].parse().unwrap(),
+                t_s: n(1),
+                agv: f[2].parse().unwrap(),
+                pose: Pose::new(n(3), n(4), n(5)),
+                control: Control {
+                    v: n(6),
+                    omega: n(7),
+                },
+                se: n(8),
+                task: f[9].parse().unwrap(),
+            }
+        })
+        .collect()
+}
+
+fn simulate(
+    dir: &Path,
+    method: &str,
+    tag: &str,
+    threads: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let (out, trace) = (
+        dir.join(format!("{tag}.json")),
+        dir.join(format!("{tag}.csv")),
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_qosnav"))
+        .args([
+            "simulate",
+            "--scenario",
+            "scenarios/paper.json",
+            "--method",
+            method,
+        ])
+        .args(["--trials", "2", "--duration-s", "600", "--seed", "7"])
+        .arg("--out")
+        .arg(&out)
+        .arg("--trace")
+        .arg(&trace)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(workspace_root())
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (out, trace)
+}
+
+fn check_method(method: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, trace) = simulate(dir.path(), method, "a", "2");
+    let world = World::new(Scenario::load(&paper()).unwrap()).unwrap();
+    let limits = world.local_planner().config().limits;
+    let dt = world.scenario.dwa.sampling_time_s;
+    let rows = read_trace(&trace);
+    // 2 trials x 601 sampling times x 3 AGVs.
+    assert_eq!(rows.len(), 2 * 601 * 3);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+
+    let eps = 1e-9;
+    let mut task_changes = 0u64;
+    for trial in 0..2u64 {
+        let radio = world.radio_map(7, trial, true).unwrap();
+        for agv in 0..3 {
+            let mine: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.trial == trial && r.agv == agv)
+                .collect();
+            assert_eq!(mine.len(), 601);
+            assert_eq!(mine[0].task, 0);
+            // At a task's start v = ω = 0, so the first control is within one
+            // acceleration step of rest.
+            let mut previous = Control::default();
+            for (k, r) in mine.iter().enumerate() {
+                assert!((r.t_s - k as f64 * dt).abs() < eps);
+                assert!(
+                    r.control.v.abs() <= limits.max_speed_mps + eps,
+                    "{}",
+                    r.control.v
+                );
+                assert!(
+                    r.control.omega.abs() <= limits.max_yaw_rate_radps + eps,
+                    "{}",
+                    r.control.omega
+                );
+                let new_task = k > 0 && r.task != mine[k - 1].task;
+                if new_task {
+                    assert_eq!(r.task, mine[k - 1].task + 1, "tasks count up by one");
+                    task_changes += 1;
+                    previous = Control::default();
+                }
+                assert!((r.control.v - previous.v).abs() <= limits.max_accel_mps2 * dt + eps);
+                assert!(
+                    (r.control.omega - previous.omega).abs()
+                        <= limits.max_yaw_accel_radps2 * dt + eps
+                );
+                previous = r.control;
+                if k > 0 {
+                    let before = mine[k - 1];
+                    let predicted = before.pose.advance(before.control, dt);
+                    assert!(
+                        (predicted.position - r.pose.position).length() < 1e-9,
+                        "eq. 9 at t = {}",
+                        r.t_s
+                    );
+                    if !new_task {
+                        assert!((predicted.theta - r.pose.theta).abs() < 1e-9);
+                    }
+                }
+                let se = radio.se_at(DVec2::new(r.pose.position.x, r.pose.position.y));
+                assert!(
+                    (se - r.se).abs() <= 1e-12 * se,
+                    "SE at t = {}: {se} vs {}",
+                    r.t_s,
+                    r.se
+                );
+            }
+        }
+    }
+    let s = &summary["summary"];
+    let count = |k: &str| s[k].as_u64().unwrap();
+    assert!(count("tasks_finished") >= 6, "tasks get finished: {s}");
+    // Every task change ends a task; the 6 tasks open at the end are unfinished.
+    assert_eq!(
+        count("tasks_finished") + count("tasks_abandoned") + count("plan_failures"),
+        task_changes
+    );
+    assert_eq!(count("tasks_unfinished"), 6);
+    assert_eq!(
+        summary["normalised_times"].as_array().unwrap().len() as u64,
+        count("tasks_finished")
+    );
+    let mean_se: f64 = rows.iter().map(|r| r.se).sum::<f64>() / rows.len() as f64;
+    assert!((mean_se - s["mean_se_bps_hz"].as_f64().unwrap()).abs() < 1e-9);
+}
+
+#[test]
+fn proposed_trace_obeys_the_model() {
+    check_method("proposed");
+}
+
+#[test]
+fn astar_trace_obeys_the_model() {
+    check_method("astar");
+}
+
+#[test]
+fn repeated_runs_and_thread_counts_give_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o1, t1) = simulate(dir.path(), "proposed", "one", "1");
+    let (o2, t2) = simulate(dir.path(), "proposed", "two", "2");
+    let (o3, t3) = simulate(dir.path(), "proposed", "again", "2");
+    let read = |p: &Path| std::fs::read(p).unwrap();
+    assert_eq!(read(&o1), read(&o2));
+    assert_eq!(read(&t1), read(&t2));
+    assert_eq!(read(&o2), read(&o3));
+    assert_eq!(read(&t2), read(&t3));
+}
+
+#[test]
+fn bad_flags_are_refused_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let o = out.to_str().unwrap();
+    let base = [
+        "simulate",
+        "--scenario",
+        "scenarios/paper.json",
+        "--method",
+        "proposed",
+        "--out",
+        o,
+    ];
+    let run = |extra: &[&str]| {
+        let mut v = base.to_vec();
+        v.extend_from_slice(extra);
+        qosnav(&v)
+    };
+    assert_refused(&run(&["--duration-s", "10.5"]), "--duration-s");
+    assert_refused(&run(&["--duration-s=-5"]), "--duration-s");
+    assert_refused(&run(&["--trials", "0"]), "--trials");
+    assert_refused(&run(&["--trials", "many"]), "--trials");
+    assert_refused(
+        &qosnav(&[
+            "simulate",
+            "--scenario",
+            "scenarios/paper.json",
+            "--method",
+            "rrt",
+        ]),
+        "rrt",
+    );
+    assert!(!out.exists());
+}
