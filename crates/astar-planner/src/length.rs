@@ -68,11 +68,11 @@ impl std::ops::Add for PathLength {
     }
 }
 
-impl Ord for PathLength {
-    /// Compares `a1 + b1·√2` with `a2 + b2·√2`, that is `x = a1 - a2` with
-    /// `y·√2` where `y = b2 - b1`, by signs and then by squares (`x²` against
-    /// `2·y²`), all in integers.
-    fn cmp(&self, other: &Self) -> Ordering {
+impl PathLength {
+    /// The exact comparison of `a1 + b1·√2` with `a2 + b2·√2`: `x = a1 - a2`
+    /// against `y·√2` where `y = b2 - b1`, by signs and then by squares (`x²`
+    /// against `2·y²`), all in integers.
+    fn exact_cmp(&self, other: &Self) -> Ordering {
         let x = i128::from(self.straight) - i128::from(other.straight);
         let y = i128::from(other.diagonal) - i128::from(self.diagonal);
         match (x.signum(), y.signum()) {
@@ -84,6 +84,56 @@ impl Ord for PathLength {
             (1, 1) => (x * x).cmp(&(2 * y * y)),
             _ => (2 * y * y).cmp(&(x * x)),
         }
+    }
+}
+
+/// A length with its float value computed once, for orders that compare the
+/// same length many times (A*'s open list).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Keyed {
+    value: f64,
+    length: PathLength,
+}
+
+impl From<PathLength> for Keyed {
+    fn from(length: PathLength) -> Self {
+        Keyed {
+            value: length.cells_f64(),
+            length,
+        }
+    }
+}
+
+impl Keyed {
+    /// The order of the real numbers, exactly (see [`PathLength::cmp`]).
+    pub(crate) fn cmp(&self, other: &Keyed) -> Ordering {
+        // Equal lengths are the common case in A*'s open list (many cells
+        // share one f on a lattice): settle them first.
+        if self.length == other.length {
+            return Ordering::Equal;
+        }
+        let (a, b) = (self.value, other.value);
+        // Each value is within 1.5 ulp of the real number it stands for, so
+        // 4·ε of the larger is a safe margin.
+        let margin = 4.0 * f64::EPSILON * a.max(b);
+        if a < b - margin {
+            Ordering::Less
+        } else if a > b + margin {
+            Ordering::Greater
+        } else {
+            self.length.exact_cmp(&other.length)
+        }
+    }
+}
+
+impl Ord for PathLength {
+    /// The order of the real numbers `straight + diagonal·√2`, exactly.
+    ///
+    /// The float values decide when they are apart by more than their
+    /// rounding error; only near-ties take the integer route, which is
+    /// several times slower.
+    fn cmp(&self, other: &Self) -> Ordering {
+        Keyed::from(*self).cmp(&Keyed::from(*other))
     }
 }
 
@@ -127,6 +177,7 @@ mod tests {
             let straight_is_shorter = k % 2 == 1;
             assert_eq!(len(p, 0) < len(0, q), straight_is_shorter, "{p} vs {q}·√2");
             assert_eq!(len(p + 5, 3) < len(5, q + 3), straight_is_shorter);
+            assert_eq!(len(p, 0).exact_cmp(&len(0, q)), len(p, 0).cmp(&len(0, q)));
         }
     }
 
@@ -146,6 +197,7 @@ mod tests {
                 prop_assert_eq!(p.cmp(&q), gap.partial_cmp(&0.0).unwrap());
             }
             prop_assert_eq!(p.cmp(&q), q.cmp(&p).reverse());
+            prop_assert_eq!(p.cmp(&q), p.exact_cmp(&q));
         }
     }
 }

@@ -1,4 +1,5 @@
 use crate::PathLength;
+use crate::length::Keyed;
 use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
 use std::cell::RefCell;
 use std::cmp::Ordering;
@@ -33,10 +34,10 @@ const NO_PARENT: u32 = u32::MAX;
 /// instead of widening over the many equal-f cells of an open floor); among
 /// those the smallest flat index. The order is total, so the search is
 /// deterministic.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy)]
 struct Open {
-    f: PathLength,
-    h: PathLength,
+    f: Keyed,
+    h: Keyed,
     index: u32,
 }
 
@@ -50,6 +51,14 @@ impl Ord for Open {
             .then_with(|| other.index.cmp(&self.index))
     }
 }
+
+impl PartialEq for Open {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Open {}
 
 impl PartialOrd for Open {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
@@ -164,8 +173,8 @@ pub fn shortest_path(
         sc.g[s] = PathLength::ZERO;
         let h0 = heuristic(start);
         sc.heap.push(Open {
-            f: h0,
-            h: h0,
+            f: h0.into(),
+            h: h0.into(),
             index: s as u32,
         });
         while let Some(Open { index, .. }) = sc.heap.pop() {
@@ -210,8 +219,8 @@ pub fn shortest_path(
                 sc.parent[m] = index;
                 let h = heuristic(next);
                 sc.heap.push(Open {
-                    f: g + h,
-                    h,
+                    f: (g + h).into(),
+                    h: h.into(),
                     index: m as u32,
                 });
             }

@@ -1,1 +1,45 @@
-fn main() {}
+//! The DP planner on the paper scenario: corner to corner and a short task,
+//! as a whole plan (g(u), A* for P, DP) and as the DP alone.
+
+#[path = "../../astar-planner/benches/paper_map.rs"]
+mod paper_map;
+
+use astar_planner::{discretize_request, shortest_path};
+use criterion::{Criterion, criterion_group, criterion_main};
+use dp_planner::{DpPlanner, optimal_cells, slot_count};
+use nav_core::{GlobalPlanner, PlanningMap, RadioMap};
+use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
+use std::hint::black_box;
+
+fn dp(c: &mut Criterion) {
+    let (map, radio) = paper_maps();
+    let planner = DpPlanner::default();
+    for (name, request) in [("corner_to_corner", CORNER_TO_CORNER), ("short", SHORT)] {
+        let (start, goal) = discretize_request(&map, &request).expect("free transport points");
+        let p = shortest_path(&map, start, goal)
+            .expect("a path")
+            .cells
+            .len();
+        let slots = slot_count(p, planner.config().slack()).expect("the default slack");
+        let plan = optimal_cells(&map, radio.se_cells(), start, goal, slots).expect("a plan");
+        let g = map.geometry();
+        let lattice_bytes = 3 * (g.nx() as usize + 2) * (g.ny() as usize + 2) * 8;
+        eprintln!(
+            "dp {name}: P = {p}, N = {slots}, slot-cells = {} ({:.0} per slot), \
+             policy = {} B, value/SE buffers = {lattice_bytes} B, objective {:.3}",
+            plan.slot_cells,
+            plan.slot_cells as f64 / slots as f64,
+            plan.policy_bytes,
+            plan.objective,
+        );
+        c.bench_function(&format!("dp/plan/{name}"), |b| {
+            b.iter(|| planner.plan(black_box(&request), &map, &radio))
+        });
+        c.bench_function(&format!("dp/optimal_cells/{name}"), |b| {
+            b.iter(|| optimal_cells(&map, radio.se_cells(), black_box(start), goal, slots))
+        });
+    }
+}
+
+criterion_group!(benches, dp);
+criterion_main!(benches);

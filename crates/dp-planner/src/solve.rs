@@ -5,77 +5,106 @@
 //! neighbourhood of any cell is read without bounds tests. -inf stands for
 //! "cannot reach the goal in time" and for blocked cells; SE values are finite,
 //! so no sum is ever NaN.
+//!
+//! # Which cells a slot visits
+//!
+//! Only cells with `ds(c) <= n - 1` and `dg(c) <= N - n` can be on a feasible
+//! trajectory at slot n, where ds and dg are the fewest moves from the start
+//! and to the goal through free cells (breadth-first searches, cut at depth
+//! N - 1). Slot n visits, in each row, the span between the outermost such
+//! cells, or rather the intersection of the row's spans of `ds <= n - 1` and
+//! of `dg <= N - n`, which contains it and costs O(rows · N) to find.
+//!
+//! Visiting a superset of those cells is exact: for a cell c of the set, a
+//! neighbour c' that lies outside the set of slot n + 1 has `ds(c') <= n`, so
+//! it must have `dg(c') > N - n - 1`: its true value is -inf, which is what
+//! the buffer holds outside the visited spans. Values of visited cells
+//! outside the set are never larger than their true values (fewer options),
+//! so they cannot win a max that matters. Values on the set, ties included,
+//! are those of a pass over the whole lattice.
 
 use crate::DpError;
 use nav_core::{Cell, GridGeometry, PlanningMap};
 use std::cell::RefCell;
 
-/// The most slot-cells (Σ over slots of the cells the pass visits) a plan may
-/// need; their policy codes take half a byte each, so 2²⁶ of them are 32 MiB.
-/// On the paper's 100 x 100 lattice that allows N up to about 6700 even when
-/// every slot visits the whole lattice.
+/// The most slot-cells (Σ over slots of the cells the pass visits, plus one
+/// per row and slot for the span table) a plan may need; their policy codes
+/// take half a byte each, so 2²⁶ of them are 32 MiB. On the paper's 100 x 100
+/// lattice that allows N in the thousands even if every slot visited the
+/// whole lattice.
 pub const MAX_SLOT_CELLS: usize = 1 << 26;
 
 /// Policy code → move. Code `3·dj_rank + di_rank`, rank 0 = no change,
 /// 1 = -1, 2 = +1: code 0 is "stay".
 const RANK_TO_DELTA: [i32; 3] = [0, -1, 1];
 
-/// The cells a slot's pass visits: the rectangle `[i0, i1] x [j0, j1]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Window {
-    i0: u32,
-    i1: u32,
-    j0: u32,
-    j1: u32,
+/// Unreached in a breadth-first search.
+const FAR: u32 = u32::MAX;
+
+/// The columns `lo..=hi` of one row that one slot visits (empty if lo > hi),
+/// and where their packed codes start in the policy.
+#[derive(Clone, Copy, Debug, Default)]
+struct Span {
+    lo: u32,
+    hi: u32,
+    code_at: u32,
 }
 
-impl Window {
+impl Span {
+    /// Empty, and the identity of [`Span::union`].
+    const EMPTY: Span = Span {
+        lo: u32::MAX,
+        hi: 0,
+        code_at: 0,
+    };
+
+    fn at(i: u32) -> Span {
+        Span {
+            lo: i,
+            hi: i,
+            code_at: 0,
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.lo > self.hi
+    }
+
     fn width(&self) -> usize {
-        (self.i1 - self.i0 + 1) as usize
+        if self.is_empty() {
+            0
+        } else {
+            (self.hi - self.lo + 1) as usize
+        }
     }
-    fn height(&self) -> usize {
-        (self.j1 - self.j0 + 1) as usize
+
+    fn union(self, other: Span) -> Span {
+        Span {
+            lo: self.lo.min(other.lo),
+            hi: self.hi.max(other.hi),
+            code_at: 0,
+        }
     }
-    fn cells(&self) -> usize {
-        self.width() * self.height()
-    }
-    /// Bytes of policy codes: each row packed two codes to a byte.
-    fn code_bytes(&self) -> usize {
-        self.width().div_ceil(2) * self.height()
+
+    fn intersection(self, other: Span) -> Span {
+        Span {
+            lo: self.lo.max(other.lo),
+            hi: self.hi.min(other.hi),
+            code_at: 0,
+        }
     }
 }
 
-/// The window of slot n (1-based) of an N-slot plan: the cells within n - 1
-/// moves of the start and within N - n moves of the goal, ignoring obstacles
-/// (Chebyshev balls, so the intersection is a rectangle). No other cell can lie
-/// on a feasible trajectory at slot n, so leaving them at -inf changes nothing
-/// (see `backward_pass`). `None` when the two balls do not meet.
-fn window(
-    geometry: &GridGeometry,
-    start: Cell,
-    goal: Cell,
-    n: usize,
-    slots: usize,
-) -> Option<Window> {
-    let from_start = u32::try_from(n - 1).unwrap_or(u32::MAX);
-    let to_goal = u32::try_from(slots - n).unwrap_or(u32::MAX);
-    let lo = |s: u32, g: u32| s.saturating_sub(from_start).max(g.saturating_sub(to_goal));
-    let hi = |s: u32, g: u32, len: u32| {
-        s.saturating_add(from_start)
-            .min(g.saturating_add(to_goal))
-            .min(len - 1)
-    };
-    let w = Window {
-        i0: lo(start.i, goal.i),
-        i1: hi(start.i, goal.i, geometry.nx()),
-        j0: lo(start.j, goal.j),
-        j1: hi(start.j, goal.j, geometry.ny()),
-    };
-    (w.i0 <= w.i1 && w.j0 <= w.j1).then_some(w)
+/// One row of the horizontal 3-max: its first column, and per column the
+/// max and its rank (buffers as wide as the lattice, used up to the span).
+#[derive(Default)]
+struct RowMax {
+    lo: u32,
+    max: Vec<f64>,
+    rank: Vec<u64>,
 }
 
-/// Buffers of one plan, kept per thread and reused while the lattice size
-/// stays the same.
+/// Buffers of one plan, kept per thread and reused.
 #[derive(Default)]
 struct Workspace {
     /// Padded width and height.
@@ -83,18 +112,24 @@ struct Workspace {
     ph: usize,
     /// SE of free cells, -inf for blocked cells and the padding.
     se: Vec<f64>,
-    /// V_{n+1} (read) and V_n (written); -inf outside their windows.
+    /// V_{n+1} (read) and V_n (written); -inf outside their spans.
     next: Vec<f64>,
     cur: Vec<f64>,
-    /// Three rows of the horizontal 3-max and its codes, for rows j-1, j, j+1.
-    row_max: [Vec<f64>; 3],
-    row_code: [Vec<u8>; 3],
-    /// One row of combined codes before packing.
-    codes: Vec<u8>,
-    /// Packed codes of every slot 1..N-1, slot after slot.
+    /// Fewest moves from the start and to the goal, on the padded lattice.
+    from_start: Vec<u32>,
+    to_goal: Vec<u32>,
+    queue: Vec<u32>,
+    /// Spans of one row's cells with `ds <= d` and `dg <= d`, indexed by d.
+    hull_s: Vec<Span>,
+    hull_g: Vec<Span>,
+    /// The span of every (slot, row), slot-major.
+    spans: Vec<Span>,
+    /// The first and last row with a non-empty span, per slot.
+    slot_rows: Vec<(u32, u32)>,
+    ring: [RowMax; 3],
+    codes: Vec<u64>,
+    /// Packed codes of every slot 1..N-1.
     policy: Vec<u8>,
-    windows: Vec<Window>,
-    offsets: Vec<usize>,
 }
 
 impl Workspace {
@@ -107,20 +142,30 @@ impl Workspace {
                 se: vec![f64::NEG_INFINITY; pw * ph],
                 next: vec![f64::NEG_INFINITY; pw * ph],
                 cur: vec![f64::NEG_INFINITY; pw * ph],
+                from_start: vec![FAR; pw * ph],
+                to_goal: vec![FAR; pw * ph],
+                ring: std::array::from_fn(|_| RowMax {
+                    lo: 0,
+                    max: vec![f64::NEG_INFINITY; pw],
+                    rank: vec![0; pw],
+                }),
+                codes: vec![0; pw],
                 ..Workspace::default()
             };
         }
     }
 
-    fn padded(&self, i: u32, j: u32) -> usize {
-        (j as usize + 1) * self.pw + i as usize + 1
+    fn padded(&self, c: Cell) -> usize {
+        (c.j as usize + 1) * self.pw + c.i as usize + 1
     }
 
-    /// Sets every value of `w` in `buf` back to -inf.
-    fn clear(buf: &mut [f64], pw: usize, w: &Window) {
-        for j in w.j0..=w.j1 {
-            let at = (j as usize + 1) * pw + w.i0 as usize + 1;
-            buf[at..at + w.width()].fill(f64::NEG_INFINITY);
+    /// Sets the values of `spans` (one per row) in `buf` back to -inf.
+    fn clear(buf: &mut [f64], pw: usize, spans: &[Span]) {
+        for (j, span) in spans.iter().enumerate() {
+            if !span.is_empty() {
+                let at = (j + 1) * pw + span.lo as usize + 1;
+                buf[at..at + span.width()].fill(f64::NEG_INFINITY);
+            }
         }
     }
 }
@@ -129,42 +174,94 @@ thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
 }
 
-/// The horizontal 3-max of one padded row, with its argmax as a rank
-/// (0: same column, 1: column - 1, 2: column + 1; ties to the lower rank).
-/// `row` holds the values of columns i0 - 1 ..= i1 + 1.
-#[inline]
-fn row_pass(row: &[f64], max: &mut [f64], code: &mut [u8]) {
-    let w = max.len();
-    let (left, mid, right) = (&row[..w], &row[1..w + 1], &row[2..w + 2]);
-    for x in 0..w {
-        let (l, m, r) = (left[x], mid[x], right[x]);
-        // Plain comparisons rather than f64::max: no NaN can occur, and these
-        // compile to packed max/compare instructions.
-        let take_left = l >= r;
-        let side = if take_left { l } else { r };
-        let take_mid = m >= side;
-        max[x] = if take_mid { m } else { side };
-        code[x] = if take_mid {
-            0
-        } else if take_left {
-            1
-        } else {
-            2
-        };
+/// Breadth-first search over free cells (finite `se`) from `from`, to depth
+/// `max_depth`; `dist` must be all [`FAR`] on entry. Returns the cells it
+/// reached (padded indices), so that the caller can reset them.
+fn bfs(se: &[f64], pw: usize, from: usize, max_depth: u32, dist: &mut [u32], queue: &mut Vec<u32>) {
+    let offsets = [
+        1,
+        -1,
+        pw as isize,
+        -(pw as isize),
+        pw as isize + 1,
+        pw as isize - 1,
+        -(pw as isize) + 1,
+        -(pw as isize) - 1,
+    ];
+    queue.clear();
+    queue.push(from as u32);
+    dist[from] = 0;
+    let mut head = 0;
+    while head < queue.len() {
+        let k = queue[head] as usize;
+        head += 1;
+        let d = dist[k];
+        if d == max_depth {
+            continue;
+        }
+        for off in offsets {
+            // Never off the buffer: free cells are inside the padding.
+            let m = k.wrapping_add_signed(off);
+            if dist[m] == FAR && se[m] != f64::NEG_INFINITY {
+                dist[m] = d + 1;
+                queue.push(m as u32);
+            }
+        }
     }
 }
 
-/// The vertical 3-max of three row maxima, plus SE: V_n over one row of the
-/// window, and the combined move code `3·dj_rank + di_rank` of each cell.
+/// The fewest moves from `start` to `goal` through free cells, if any.
+pub(crate) fn fewest_moves(map: &dyn PlanningMap, start: Cell, goal: Cell) -> Option<usize> {
+    let geometry = map.geometry();
+    let (pw, ph) = (geometry.nx() as usize + 2, geometry.ny() as usize + 2);
+    let mut free = vec![f64::NEG_INFINITY; pw * ph];
+    for (k, &f) in map.free_mask().iter().enumerate() {
+        let c = geometry.cell(k);
+        if f {
+            free[(c.j as usize + 1) * pw + c.i as usize + 1] = 0.0;
+        }
+    }
+    let at = |c: Cell| (c.j as usize + 1) * pw + c.i as usize + 1;
+    if free[at(start)] != 0.0 {
+        return None;
+    }
+    let mut dist = vec![FAR; pw * ph];
+    bfs(&free, pw, at(start), FAR - 1, &mut dist, &mut Vec::new());
+    (dist[at(goal)] != FAR).then(|| dist[at(goal)] as usize)
+}
+
+/// The horizontal 3-max of one padded row, with its argmax as a rank
+/// (0: same column, 1: column - 1, 2: column + 1; ties to the lower rank).
+/// `row` holds the values of columns lo - 1 ..= hi + 1.
+///
+/// Ranks are u64 so that every lane of the loop has the width of an f64 and
+/// the compiler vectorises it; they are narrowed when packed.
 #[inline]
-#[allow(clippy::too_many_arguments)]
+fn row_pass(row: &[f64], max: &mut [f64], rank: &mut [u64]) {
+    let w = max.len();
+    let (left, mid, right) = (&row[..w], &row[1..w + 1], &row[2..w + 2]);
+    let rank = &mut rank[..w];
+    for x in 0..w {
+        let (l, m, r) = (left[x], mid[x], right[x]);
+        // Plain comparisons rather than f64::max: no NaN can occur.
+        let right_wins = r > l;
+        let side = if right_wins { r } else { l };
+        let side_wins = side > m;
+        max[x] = if side_wins { side } else { m };
+        rank[x] = u64::from(side_wins) + u64::from(side_wins & right_wins);
+    }
+}
+
+/// The vertical 3-max of three row maxima, plus SE: V_n over one span, and
+/// the combined code `3·dj_rank + di_rank` of each cell.
+#[inline]
 fn column_pass(
-    below: (&[f64], &[u8]),
-    here: (&[f64], &[u8]),
-    above: (&[f64], &[u8]),
+    below: (&[f64], &[u64]),
+    here: (&[f64], &[u64]),
+    above: (&[f64], &[u64]),
     se: &[f64],
     out: &mut [f64],
-    codes: &mut [u8],
+    codes: &mut [u64],
 ) {
     let w = out.len();
     let (b, bc) = (&below.0[..w], &below.1[..w]);
@@ -173,21 +270,31 @@ fn column_pass(
     let se = &se[..w];
     let codes = &mut codes[..w];
     for x in 0..w {
-        let take_below = b[x] >= a[x];
-        let side = if take_below { b[x] } else { a[x] };
-        let side_code = if take_below { 3 + bc[x] } else { 6 + ac[x] };
-        let take_here = h[x] >= side;
-        let best = if take_here { h[x] } else { side };
-        codes[x] = if take_here { hc[x] } else { side_code };
+        let above_wins = a[x] > b[x];
+        let side = if above_wins { a[x] } else { b[x] };
+        let side_wins = side > h[x];
+        let best = if side_wins { side } else { h[x] };
         out[x] = se[x] + best;
+        // The integer selects as masks: written as branches, they keep the
+        // compiler from vectorising the loop.
+        let above = 0u64.wrapping_sub(u64::from(above_wins));
+        let side_code = 3 + (above & 3) + ((ac[x] & above) | (bc[x] & !above));
+        let side = 0u64.wrapping_sub(u64::from(side_wins));
+        codes[x] = (side_code & side) | (hc[x] & !side);
     }
 }
 
 /// Packs codes two to a byte, the lower nibble first.
 #[inline]
-fn pack(codes: &[u8], packed: &mut [u8]) {
-    for (byte, pair) in packed.iter_mut().zip(codes.chunks(2)) {
-        *byte = pair[0] | pair.get(1).map_or(0, |hi| hi << 4);
+fn pack(codes: &[u64], packed: &mut [u8]) {
+    // Codes are below 9: the casts keep every bit.
+    let pairs = codes.chunks_exact(2);
+    let odd = pairs.remainder().first().copied();
+    for (byte, pair) in packed.iter_mut().zip(pairs) {
+        *byte = pair[0] as u8 | (pair[1] as u8) << 4;
+    }
+    if let (Some(code), Some(byte)) = (odd, packed.last_mut()) {
+        *byte = code as u8;
     }
 }
 
@@ -199,11 +306,15 @@ pub struct DpPlan {
     /// Σ SE over `cells`, summed from the last slot to the first (it is
     /// V_1(start), accumulated by the backward pass in that order).
     pub objective: f64,
+    /// The work of the plan: Σ over slots of the cells the backward pass visited.
+    pub slot_cells: usize,
+    /// Bytes of the stored policy (4-bit codes, each row span padded to whole bytes).
+    pub policy_bytes: usize,
 }
 
-/// Runs the DP. The caller has checked the cells, the SE slice and the slot
-/// count; returns `None` when no trajectory exists (goal unreachable or too
-/// few slots), which the caller then explains.
+/// Runs the DP. The caller has checked the cells and the SE slice; returns
+/// `None` when no trajectory exists (goal unreachable or too few slots),
+/// which the caller then explains.
 pub(crate) fn solve(
     map: &dyn PlanningMap,
     se: &[f64],
@@ -221,45 +332,48 @@ pub(crate) fn solve(
         return Ok((s == g).then(|| DpPlan {
             cells: vec![start],
             objective: se[s],
+            slot_cells: 1,
+            policy_bytes: 0,
         }));
     }
+    let rows = geometry.ny() as usize;
+    let table = slots.saturating_mul(rows);
     let too_many = |slot_cells| DpError::TooManySlotCells {
         slot_cells,
         limit: MAX_SLOT_CELLS,
     };
-    // Every slot visits at least one cell: refuse absurd N before allocating.
-    if slots > MAX_SLOT_CELLS {
-        return Err(too_many(slots));
-    }
-    let mut windows = Vec::with_capacity(slots);
-    let mut slot_cells = 0usize;
-    for n in 1..=slots {
-        let Some(w) = window(&geometry, start, goal, n, slots) else {
-            return Ok(None);
-        };
-        slot_cells += w.cells();
-        windows.push(w);
-    }
-    if slot_cells > MAX_SLOT_CELLS {
-        return Err(too_many(slot_cells));
+    // Refuse absurd N before allocating anything of its size.
+    if table > MAX_SLOT_CELLS {
+        return Err(too_many(table));
     }
     WORKSPACE.with_borrow_mut(|ws| {
         ws.prepare(&geometry);
-        ws.windows = windows;
         fill_se(ws, &geometry, free, se)?;
-        let objective = backward_pass(ws, goal, slots, se[g]);
-        if objective == f64::NEG_INFINITY {
+        let feasible = find_spans(ws, rows, start, goal, slots);
+        if !feasible {
             return Ok(None);
         }
+        let (slot_cells, policy_bytes) = lay_out_policy(ws, rows, slots);
+        if slot_cells + table > MAX_SLOT_CELLS {
+            clear_values(ws, rows, slots);
+            return Err(too_many(slot_cells + table));
+        }
+        ws.policy.clear();
+        ws.policy.resize(policy_bytes, 0);
+        let objective = backward_pass(ws, start, goal, slots, se[g]);
         let cells = forward_walk(ws, start, slots);
         debug_assert_eq!(cells.last(), Some(&goal));
-        Ok(Some(DpPlan { cells, objective }))
+        clear_values(ws, rows, slots);
+        Ok(Some(DpPlan {
+            cells,
+            objective,
+            slot_cells,
+            policy_bytes,
+        }))
     })
 }
 
-/// Copies SE into the padded lattice, -inf on blocked cells. Only the union
-/// of the windows is ever read, but a whole-lattice copy is a few
-/// microseconds and keeps the buffer valid for any window.
+/// Copies SE into the padded lattice, -inf on blocked cells.
 fn fill_se(
     ws: &mut Workspace,
     geometry: &GridGeometry,
@@ -287,101 +401,206 @@ fn fill_se(
     Ok(())
 }
 
+/// Breadth-first searches from the start and the goal, then the span of
+/// every (slot, row) (see the module documentation). Returns whether the goal
+/// is within N - 1 moves of the start.
+fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: usize) -> bool {
+    let depth = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
+    let (s, g, pw) = (ws.padded(start), ws.padded(goal), ws.pw);
+    bfs(&ws.se, pw, s, depth, &mut ws.from_start, &mut ws.queue);
+    if ws.from_start[g] == FAR {
+        reset(&mut ws.from_start, &ws.queue);
+        return false;
+    }
+    let reached_from_start = std::mem::take(&mut ws.queue);
+    let mut reached_to_goal = Vec::new();
+    bfs(&ws.se, pw, g, depth, &mut ws.to_goal, &mut reached_to_goal);
+
+    // The box of the cells both searches reached.
+    let bounds = |reached: &[u32]| {
+        reached
+            .iter()
+            .fold((usize::MAX, 0, usize::MAX, 0), |(i0, i1, j0, j1), &k| {
+                let (j, i) = (k as usize / pw, k as usize % pw);
+                (i0.min(i), i1.max(i), j0.min(j), j1.max(j))
+            })
+    };
+    let (a, b) = (bounds(&reached_from_start), bounds(&reached_to_goal));
+    let (i0, i1, j0, j1) = (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2), a.3.min(b.3));
+
+    ws.spans.clear();
+    ws.spans.resize(slots * rows, Span::EMPTY);
+    ws.slot_rows.clear();
+    ws.slot_rows.resize(slots, (u32::MAX, 0));
+    for hull in [&mut ws.hull_s, &mut ws.hull_g] {
+        hull.clear();
+        hull.resize(slots, Span::EMPTY);
+    }
+    // Padded rows j0..=j1, padded columns i0..=i1.
+    for pj in j0..=j1 {
+        let row = pj * pw;
+        // hull[d]: the span of the row's cells at distance d, then (after
+        // the running union) at distance <= d. Returns the least d.
+        let hull_of = |hull: &mut [Span], dist: &[u32]| {
+            hull.fill(Span::EMPTY);
+            let mut least = FAR;
+            for (pi, &d) in dist[row + i0..=row + i1].iter().enumerate() {
+                if d != FAR {
+                    let at = &mut hull[d as usize];
+                    *at = at.union(Span::at((pi + i0 - 1) as u32));
+                    least = least.min(d);
+                }
+            }
+            for d in (least as usize).saturating_add(1)..hull.len() {
+                hull[d] = hull[d].union(hull[d - 1]);
+            }
+            least
+        };
+        let least_s = hull_of(&mut ws.hull_s, &ws.from_start);
+        let least_g = hull_of(&mut ws.hull_g, &ws.to_goal);
+        if least_s == FAR || least_g == FAR {
+            continue;
+        }
+        // Non-empty only for n - 1 >= least_s and N - n >= least_g.
+        let j = (pj - 1) as u32;
+        for n in least_s as usize + 1..=slots.saturating_sub(least_g as usize) {
+            let span = ws.hull_s[n - 1].intersection(ws.hull_g[slots - n]);
+            if !span.is_empty() {
+                ws.spans[(n - 1) * rows + j as usize] = span;
+                let r = &mut ws.slot_rows[n - 1];
+                *r = (r.0.min(j), r.1.max(j));
+            }
+        }
+    }
+    reset(&mut ws.from_start, &reached_from_start);
+    reset(&mut ws.to_goal, &reached_to_goal);
+    ws.queue = reached_from_start;
+    true
+}
+
+/// Sets the distances of the cells a search reached back to [`FAR`].
+fn reset(dist: &mut [u32], reached: &[u32]) {
+    for &k in reached {
+        dist[k as usize] = FAR;
+    }
+}
+
+/// Assigns every span of slots 1..N-1 its place in the policy; returns the
+/// slot-cells of the plan (all N slots) and the policy's size in bytes.
+fn lay_out_policy(ws: &mut Workspace, rows: usize, slots: usize) -> (usize, usize) {
+    let mut bytes = 0usize;
+    let mut cells = 0usize;
+    for (k, span) in ws.spans.iter_mut().enumerate() {
+        cells += span.width();
+        if k < (slots - 1) * rows {
+            span.code_at = u32::try_from(bytes).unwrap_or(u32::MAX);
+            bytes += span.width().div_ceil(2);
+        }
+    }
+    (cells, bytes)
+}
+
+/// Leaves both value buffers at -inf for the next plan.
+fn clear_values(ws: &mut Workspace, rows: usize, slots: usize) {
+    for n in 1..=slots.min(2) {
+        let spans = &ws.spans[(n - 1) * rows..n * rows];
+        Workspace::clear(&mut ws.next, ws.pw, spans);
+        Workspace::clear(&mut ws.cur, ws.pw, spans);
+    }
+}
+
+/// The span of `(slot, row)` with rows off the lattice empty.
+fn span_of(spans: &[Span], rows: usize, slot: usize, row: i64) -> Span {
+    if row < 0 || row as usize >= rows {
+        Span::EMPTY
+    } else {
+        spans[(slot - 1) * rows + row as usize]
+    }
+}
+
 /// Eq. (8) from slot N - 1 down to 1, storing the argmax codes; returns
-/// V_1(start) (the window of slot 1 is the start cell alone).
-///
-/// Why the windows lose nothing: a cell c in the window of slot n has every
-/// neighbour within n moves of the start; a neighbour outside the window of
-/// slot n + 1 is therefore more than N - n - 1 moves from the goal, so its
-/// true value is -inf, which is what the buffer holds. Values on windows are
-/// thus exact, ties included.
-fn backward_pass(ws: &mut Workspace, goal: Cell, slots: usize, se_goal: f64) -> f64 {
+/// V_1(start).
+fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_goal: f64) -> f64 {
     let pw = ws.pw;
+    let rows = ws.ph - 2;
+    let goal_at = ws.padded(goal);
     // The buffers are -inf everywhere when a plan starts.
-    let goal_at = ws.padded(goal.i, goal.j);
     ws.next[goal_at] = se_goal;
 
-    ws.offsets.clear();
-    ws.offsets.resize(slots, 0);
-    let mut total = 0;
-    for n in 1..slots {
-        ws.offsets[n - 1] = total;
-        total += ws.windows[n - 1].code_bytes();
-    }
-    ws.policy.clear();
-    ws.policy.resize(total, 0);
-
     for n in (1..slots).rev() {
-        let w = ws.windows[n - 1];
-        // `cur` still holds V_{n+2}: reset its window before writing V_n.
+        // `cur` still holds V_{n+2}: reset its spans before writing V_n.
         if n + 2 <= slots {
-            Workspace::clear(&mut ws.cur, pw, &ws.windows[n + 1]);
+            let old = &ws.spans[(n + 1) * rows..(n + 2) * rows];
+            Workspace::clear(&mut ws.cur, pw, old);
         }
-        let width = w.width();
-        for buf in ws.row_max.iter_mut() {
-            buf.resize(width, f64::NEG_INFINITY);
-        }
-        for buf in ws.row_code.iter_mut() {
-            buf.resize(width, 0);
-        }
-        ws.codes.resize(width, 0);
-        let stride = width.div_ceil(2);
-        let row_start = |j_padded: usize| j_padded * pw + w.i0 as usize;
-
-        // Ring slot of padded row r: r % 3. Rows j0 - 1 and j0 first (padded j0, j0 + 1).
-        let first = w.j0 as usize;
-        for r in first..first + 2 {
-            let at = row_start(r);
-            let k = r % 3;
-            row_pass(
-                &ws.next[at..at + width + 2],
-                &mut ws.row_max[k],
-                &mut ws.row_code[k],
-            );
-        }
-        for (y, j) in (w.j0..=w.j1).enumerate() {
-            let r = j as usize + 1; // padded row of j
-            let at = row_start(r + 1);
-            let k_above = (r + 1) % 3;
-            row_pass(
-                &ws.next[at..at + width + 2],
-                &mut ws.row_max[k_above],
-                &mut ws.row_code[k_above],
-            );
-            let (kb, kh, ka) = ((r + 2) % 3, r % 3, k_above);
-            let out_at = r * pw + w.i0 as usize + 1;
+        let (first, last) = ws.slot_rows[n - 1];
+        let (first, last) = (i64::from(first), i64::from(last));
+        // Sweep lattice rows q = first - 1 ..= last + 1: the horizontal max of
+        // row q (over the union of the spans of the output rows next to it)
+        // goes to ring slot (q + 1) % 3; once rows j - 1, j, j + 1 are in, the
+        // output row j = q - 1 is done.
+        for q in first - 1..=last + 1 {
+            let need = span_of(&ws.spans, rows, n, q - 1)
+                .union(span_of(&ws.spans, rows, n, q))
+                .union(span_of(&ws.spans, rows, n, q + 1));
+            let padded_row = (q + 1) as usize;
+            let ring = &mut ws.ring[padded_row % 3];
+            ring.lo = need.lo;
+            let w = need.width();
+            if w > 0 {
+                // Columns lo - 1 ..= hi + 1 of the padded row start at padded column lo.
+                let at = padded_row * pw + need.lo as usize;
+                row_pass(
+                    &ws.next[at..at + w + 2],
+                    &mut ring.max[..w],
+                    &mut ring.rank[..w],
+                );
+            }
+            let j = q - 1;
+            if j < first {
+                continue;
+            }
+            let span = span_of(&ws.spans, rows, n, j);
+            let w = span.width();
+            if w == 0 {
+                continue;
+            }
+            let r = (j + 1) as usize;
+            let [r0, r1, r2] = &ws.ring;
+            let rings = [r0, r1, r2];
+            let take = |padded: usize| {
+                let ring = rings[padded % 3];
+                let off = (span.lo - ring.lo) as usize;
+                (&ring.max[off..off + w], &ring.rank[off..off + w])
+            };
+            let out_at = r * pw + span.lo as usize + 1;
             column_pass(
-                (&ws.row_max[kb], &ws.row_code[kb]),
-                (&ws.row_max[kh], &ws.row_code[kh]),
-                (&ws.row_max[ka], &ws.row_code[ka]),
-                &ws.se[out_at..out_at + width],
-                &mut ws.cur[out_at..out_at + width],
-                &mut ws.codes,
+                take(r - 1),
+                take(r),
+                take(r + 1),
+                &ws.se[out_at..out_at + w],
+                &mut ws.cur[out_at..out_at + w],
+                &mut ws.codes[..w],
             );
-            let p = ws.offsets[n - 1] + y * stride;
-            pack(&ws.codes, &mut ws.policy[p..p + stride]);
+            let p = span.code_at as usize;
+            pack(&ws.codes[..w], &mut ws.policy[p..p + w.div_ceil(2)]);
         }
         std::mem::swap(&mut ws.cur, &mut ws.next);
     }
-    let start_window = ws.windows[0];
-    let value = ws.next[ws.padded(start_window.i0, start_window.j0)];
-    // Leave both buffers at -inf for the next plan: `next` holds V_1 on
-    // window 1 and `cur` V_2 on window 2 (every later window was cleared).
-    Workspace::clear(&mut ws.next, pw, &ws.windows[0]);
-    Workspace::clear(&mut ws.cur, pw, &ws.windows[1]);
-    value
+    ws.next[ws.padded(start)]
 }
 
 /// Algorithm 1, lines 13-17: follows the stored codes from the start.
 fn forward_walk(ws: &Workspace, start: Cell, slots: usize) -> Vec<Cell> {
+    let rows = ws.ph - 2;
     let mut cells = Vec::with_capacity(slots);
     let mut c = start;
     cells.push(c);
     for n in 1..slots {
-        let w = ws.windows[n - 1];
-        let (x, y) = ((c.i - w.i0) as usize, (c.j - w.j0) as usize);
-        let byte = ws.policy[ws.offsets[n - 1] + y * w.width().div_ceil(2) + x / 2];
-        let code = if x % 2 == 0 { byte & 0x0f } else { byte >> 4 };
+        let span = ws.spans[(n - 1) * rows + c.j as usize];
+        let x = (c.i - span.lo) as usize;
+        let byte = ws.policy[span.code_at as usize + x / 2];
+        let code = if x.is_multiple_of(2) { byte & 0x0f } else { byte >> 4 };
         let (di, dj) = (
             RANK_TO_DELTA[usize::from(code % 3)],
             RANK_TO_DELTA[usize::from(code / 3)],
