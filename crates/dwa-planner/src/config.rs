@@ -32,11 +32,11 @@ pub struct DwaConfig {
 }
 
 impl Default for DwaConfig {
-    /// SPEC §1's values. The sample counts were chosen by measurement (see the
-    /// crate documentation): 11 x 11 tracks the test trajectories as well as
-    /// the finer grids tried, at a third of the cost of 21 x 21. Both counts are
-    /// odd so that ω = 0 (and v = 0 from rest) is a sample: straight driving
-    /// and standing still stay exactly reachable.
+    /// SPEC §1's values, and 9 x 9 samples: the measured knee of tracking
+    /// quality against cost (see "Default sample counts" in the crate
+    /// documentation). Both counts are odd so that ω = 0 (and v = 0 from
+    /// rest) is a sample: straight driving and standing still stay exactly
+    /// reachable.
     fn default() -> Self {
         Self {
             limits: MotionLimits::PAPER,

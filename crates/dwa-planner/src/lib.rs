@@ -39,9 +39,25 @@
 //! A decision does not allocate (up to 21 other AGVs at K = 3). Eq. (9) is
 //! linear in v at fixed ω, so the trigonometry runs once per ω sample and
 //! step, not per candidate, and the other AGVs are predicted once per
-//! decision. [`Dwa::best`] skips the map query of every candidate that
-//! cannot win even with stob = 1, with a result identical to the maximum over
-//! [`Dwa::evaluate`].
+//! decision. [`Dwa::best`] skips dyob and the map query of every candidate
+//! that cannot win even with those terms at their cap 1, with a result
+//! identical to the maximum over [`Dwa::evaluate`]; in the measurements
+//! below that left 1.1 to 1.5 map queries per decision at 9 x 9.
+//!
+//! # Default sample counts
+//!
+//! Measured with `examples/sample_counts.rs`: 222 scenes (the pillar
+//! example, a zig-zag, 200 random polylines of straight and diagonal legs, 20
+//! head-on passes on rows 0.5 to 1.5 m apart), each AGV driven until it
+//! arrives. Against 3 x 3 ... 31 x 31 grids, the mean lag behind the cell due
+//! (1.10 m at 3 x 3, 1.03 at 5 x 5) levels off from 7 x 7 at 0.96 to 0.99 m,
+//! the mean largest deviation from the path at 0.86 to 0.90 m and the
+//! arrival time at 0.98 τ; finer grids only add cost, which grows with the
+//! number of candidates. 9 x 9 (steps of 0.05 m/s and 10 °/s) is the knee,
+//! with some margin: on the head-on passes alone it lags 11 % less than
+//! 7 x 7. Whether two AGVs passing on rows 0.5 m apart come nearer than 1 m
+//! depends on the grid erratically (not monotonically): their symmetric
+//! manoeuvres amplify small differences.
 //!
 //! ```
 //! use dwa_planner::{Dwa, DwaConfig};

@@ -183,9 +183,10 @@ impl Dwa {
 /// What one decision computes once, before the candidate loop.
 ///
 /// Eq. (9) is linear in v at a fixed ω: the displacement after k·Δt is v
-/// times that at unit speed. So [`Pose::advance`] runs once per ω sample and
-/// step (not per candidate), the other AGVs are predicted once per decision,
-/// and a candidate costs plain arithmetic plus, if it might win, one map query.
+/// times that at unit speed. So [`Pose::advance`] runs once per ω sample (not
+/// per candidate), later steps follow by [`chain`], the other AGVs are
+/// predicted once per decision, and a candidate costs plain arithmetic plus,
+/// if it might win, one map query.
 struct Scene<'a> {
     config: &'a DwaConfig,
     map: &'a dyn PlanningMap,
@@ -261,18 +262,29 @@ impl<'a> Scene<'a> {
         for b in 0..scene.n_v {
             scene.v_of[b] = window.v(b);
         }
-        // Eq. (11a) normalises by the farthest sample, so every distance comes
-        // before any prog.
+        // Eq. (11a) normalises by the farthest sample, so it comes before any
+        // prog. Along a row (fixed ω) the squared distance is a convex
+        // quadratic in v: the farthest sample is an end of the row, and the
+        // nearest, which only seeds the pruning, is the one nearest the vertex.
         let (mut d2_max, mut d2_min) = (0.0f64, f64::INFINITY);
+        let (v_lo, v_hi) = window.v_range();
+        let last = scene.n_v - 1;
         for a in 0..scene.n_omega {
             scene.omega_of[a] = window.omega(a);
-            scene.first_step[a] = scene.unit_step(a, 1);
-            for b in 0..scene.n_v {
-                let d2 = (scene.to_target + scene.v_of[b] * scene.first_step[a]).length_squared();
-                d2_max = d2_max.max(d2);
-                if d2 < d2_min {
-                    (d2_min, scene.nearest) = (d2, (a, b));
-                }
+            let step = scene.unit_step(a);
+            scene.first_step[a] = step;
+            let d2 = |b: usize| (scene.to_target + scene.v_of[b] * step).length_squared();
+            d2_max = d2_max.max(d2(0)).max(d2(last));
+            let ee = step.length_squared();
+            let b = if ee > 0.0 && v_hi > v_lo {
+                let vertex = -scene.to_target.dot(step) / ee;
+                let f = (vertex - v_lo) / (v_hi - v_lo) * last as f64;
+                f.round().clamp(0.0, last as f64) as usize
+            } else {
+                0
+            };
+            if d2(b) < d2_min {
+                (d2_min, scene.nearest) = (d2(b), (a, b));
             }
         }
         scene.d_max = d2_max.sqrt();
@@ -285,32 +297,34 @@ impl<'a> Scene<'a> {
             .map(|(_, s)| s)
             .enumerate()
         {
-            for k in 0..horizon {
-                let ahead = other.pose.advance(other.control, (k + 1) as f64 * dt);
-                relative[k * others + slot] = here - ahead.position;
+            let first = other.pose.advance(other.control, dt).position - other.pose.position;
+            let mut moved = [DVec2::ZERO; MAX_HORIZON_STEPS];
+            chain(first, other.control.omega * dt, &mut moved[..horizon]);
+            for (k, m) in moved[..horizon].iter().enumerate() {
+                relative[k * others + slot] = here - (other.pose.position + *m);
             }
         }
         scene.relative = relative;
         scene
     }
 
-    /// Displacement per m/s after k sampling times at ω sample `a`.
-    fn unit_step(&self, a: usize, k: usize) -> DVec2 {
+    /// Displacement per m/s after one sampling time at ω sample `a`.
+    fn unit_step(&self, a: usize) -> DVec2 {
         let control = Control {
             v: 1.0,
             omega: self.omega_of[a],
         };
-        let t = k as f64 * self.config.sampling_time_s;
-        self.heading.advance(control, t).position
+        self.heading
+            .advance(control, self.config.sampling_time_s)
+            .position
     }
 
+    /// The unit-speed displacements after 1..=K sampling times at ω sample `a`.
     fn steps<'r>(&self, a: usize, row: &'r mut Row) -> &'r [DVec2] {
         let horizon = self.config.horizon_steps;
         if row.filled != Some(a) {
-            row.steps[0] = self.first_step[a];
-            for k in 1..horizon {
-                row.steps[k] = self.unit_step(a, k + 1);
-            }
+            let turn = self.omega_of[a] * self.config.sampling_time_s;
+            chain(self.first_step[a], turn, &mut row.steps[..horizon]);
             row.filled = Some(a);
         }
         &row.steps[..horizon]
@@ -326,8 +340,10 @@ impl<'a> Scene<'a> {
         let c = self.config;
         let (v, step) = (self.v_of[b], self.first_step[a]);
         let d = (self.to_target + v * step).length();
+        // The clamp only absorbs rounding: d_max is the largest d in exact
+        // arithmetic, but was evaluated at the ends of the rows only.
         let prog = if self.d_max > 0.0 {
-            -d / self.d_max
+            (-d / self.d_max).max(-1.0)
         } else {
             0.0
         };
@@ -370,6 +386,23 @@ impl<'a> Scene<'a> {
             dyob,
             score: g(stob, dyob),
         })
+    }
+}
+
+/// Fills `out[k]` with the displacement after k + 1 sampling times at a
+/// constant control, from `first`, the displacement of the first one, and
+/// `turn`, the heading change per sampling time ω·Δt.
+///
+/// A constant control repeats one rigid motion: each arc is the previous one
+/// turned by ω·Δt. That costs one sin_cos for all K steps, where advancing
+/// by k·Δt afresh would cost two transcendental calls per step.
+fn chain(first: DVec2, turn: f64, out: &mut [DVec2]) {
+    let rotation = DVec2::from_angle(turn);
+    let (mut arc, mut total) = (first, DVec2::ZERO);
+    for slot in out {
+        total += arc;
+        *slot = total;
+        arc = rotation.rotate(arc);
     }
 }
 

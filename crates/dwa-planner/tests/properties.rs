@@ -6,7 +6,7 @@ use std::cmp::Ordering;
 
 use common::{agv, open_map, path, raster};
 use dwa_planner::{Candidate, Dwa, DwaConfig};
-use nav_core::{AgvState, Control, DVec2, LocalPlanner, MotionLimits};
+use nav_core::{AgvState, Control, DVec2, LocalPlanner, MotionLimits, PlanningMap};
 use proptest::prelude::*;
 
 fn config() -> impl Strategy<Value = DwaConfig> {
@@ -92,9 +92,14 @@ proptest! {
         let best = best_of(&all);
         prop_assert_eq!(best.control, u);
         prop_assert_eq!(dwa.best(me, &fleet, target, &map).unwrap(), best);
+        // Eqs. (11a)-(11b) from each candidate's own predicted position.
+        let d_max = all.iter().map(|c| c.position.distance(target)).fold(0.0, f64::max);
         for c in &all {
-            prop_assert!((-1.0..=0.0).contains(&c.prog));
-            prop_assert!((0.0..=1.0).contains(&c.stob) && (0.0..=1.0).contains(&c.dyob));
+            let prog = if d_max > 0.0 { -c.position.distance(target) / d_max } else { 0.0 };
+            prop_assert!((c.prog - prog).abs() < 1e-12, "{:?} vs prog {}", c, prog);
+            let stob = (map.obstacle_distance(c.position) / cfg.safe_distance_m).min(1.0);
+            prop_assert_eq!(c.stob, stob);
+            prop_assert!((0.0..=1.0).contains(&c.dyob));
         }
     }
 
