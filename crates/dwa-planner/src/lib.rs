@@ -24,8 +24,8 @@
 //!   ([`Window`]).
 //! * Ties of G are broken by a documented total order:
 //!   [`Candidate::preference`].
-//! * Other AGVs are predicted by one closed-form step of k·Δt at their
-//!   current control, as eq. (9) with Δt replaced by k·Δt.
+//! * Other AGVs are predicted at their current control for k·Δt, k = 1..K
+//!   (eq. 9 applied k times), from the same snapshot as this AGV.
 //! * A NaN obstacle distance counts as stob = 0; input the planner cannot
 //!   plan from makes [`LocalPlanner::decide`](nav_core::LocalPlanner::decide)
 //!   brake ([`Window::brake`]) instead of panicking, while [`Dwa::best`]
@@ -37,12 +37,14 @@
 //! # Cost
 //!
 //! A decision does not allocate (up to 21 other AGVs at K = 3). Eq. (9) is
-//! linear in v at fixed ω, so the trigonometry runs once per ω sample and
-//! step, not per candidate, and the other AGVs are predicted once per
-//! decision. [`Dwa::best`] skips dyob and the map query of every candidate
-//! that cannot win even with those terms at their cap 1, with a result
-//! identical to the maximum over [`Dwa::evaluate`]; in the measurements
-//! below that left 1.1 to 1.5 map queries per decision at 9 x 9.
+//! linear in v at fixed ω, so the trigonometry runs per ω sample, not per
+//! candidate: one [`Pose::advance`](nav_core::Pose::advance) for the first
+//! step and one sin_cos for the K - 1 later ones, which repeat the first arc
+//! turned by ω·Δt. The other AGVs are predicted once per decision.
+//! [`Dwa::best`] skips dyob and the map query of every candidate that cannot
+//! win even with those terms at their cap 1, with a result identical to the
+//! maximum over [`Dwa::evaluate`]. In the measurements below that left about
+//! 1.1 map queries per decision of 81 candidates at 9 x 9.
 //!
 //! # Default sample counts
 //!
@@ -53,11 +55,11 @@
 //! (1.10 m at 3 x 3, 1.03 at 5 x 5) levels off from 7 x 7 at 0.96 to 0.99 m,
 //! the mean largest deviation from the path at 0.86 to 0.90 m and the
 //! arrival time at 0.98 τ; finer grids only add cost, which grows with the
-//! number of candidates. 9 x 9 (steps of 0.05 m/s and 10 °/s) is the knee,
-//! with some margin: on the head-on passes alone it lags 11 % less than
-//! 7 x 7. Whether two AGVs passing on rows 0.5 m apart come nearer than 1 m
-//! depends on the grid erratically (not monotonically): their symmetric
-//! manoeuvres amplify small differences.
+//! number of candidates. 9 x 9 (steps of 0.05 m/s and 10 °/s) is the knee
+//! with a margin of one step beyond 7 x 7, where the curves flatten. Whether
+//! two AGVs passing on rows 0.5 m apart come nearer than 1 m depends on the
+//! grid erratically (not monotonically): their mirror-image manoeuvres
+//! amplify small differences.
 //!
 //! ```
 //! use dwa_planner::{Dwa, DwaConfig};
