@@ -1,1 +1,77 @@
-fn main() {}
+//! Project tasks, run as `cargo xtask <task>` (matklad's xtask convention: a
+//! plain binary of the workspace behind a cargo alias).
+//!
+//! `cargo xtask reproduce` regenerates the paper's Fig. 3 and Fig. 4: it runs
+//! both methods on the same trials and writes the data, the figures, a layout
+//! picture and a summary into one directory. The files are written into a
+//! staging directory first and moved into place only when all of them are
+//! complete, so a failed run leaves no half-written output.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+mod figures;
+mod plot;
+mod reproduce;
+
+#[derive(Parser, Debug)]
+#[command(name = "cargo xtask", about = "qosnav project tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand, Debug)]
+enum Task {
+    /// Run the paper's experiment and write Fig. 3, Fig. 4, a layout picture and a summary.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReproduceArgs {
+    /// The scenario file [default: scenarios/paper.json of the workspace].
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Number of trials; the scenario's (1000 for the paper) by default.
+    #[arg(long)]
+    pub trials: Option<u64>,
+    /// The run seed S.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Simulated time per trial, s; the scenario's (3600 for the paper) by default.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Output directory [default: results/ of the workspace].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let rendered = e.render().to_string();
+            let line = rendered.lines().next().unwrap_or("invalid arguments");
+            eprintln!("xtask: {}", line.trim_start_matches("error: "));
+            return ExitCode::from(2);
+        }
+    };
+    // `cargo xtask` runs from anywhere in the workspace: given paths are taken
+    // as usual (from the current directory), the defaults from the root.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let result = match cli.task {
+        Task::Reproduce(args) => reproduce::run(&root, &args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -212,8 +212,9 @@ impl Default for Dwa {
             beta: 1.0,
             epsilon: 0.25,
             horizon_steps: 3,
-            v_samples: 11,
-            omega_samples: 21,
+            // The DWA's own defaults, chosen by measurement (see docs/model.md).
+            v_samples: 9,
+            omega_samples: 9,
         }
     }
 }

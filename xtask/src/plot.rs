@@ -1,0 +1,349 @@
+//! The figures, drawn with plotters into SVG and PNG alike. The font is
+//! DejaVu Sans, embedded in the binary, so the PNGs render on a machine
+//! without any font installed.
+
+use crate::figures::{Fig3, Fig4};
+use fleet_sim::TrialOutcome;
+use nav_core::{PlanningMap, RadioMap};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use qosnav::{Method, World};
+use scenario::Obstacle;
+use std::path::Path;
+
+type R = Result<(), String>;
+
+/// plotters' errors carry the backend's error type; a message is all we need.
+macro_rules! t {
+    ($e:expr) => {
+        $e.map_err(|e| e.to_string())?
+    };
+}
+
+const FONT: &str = "sans-serif";
+const PROPOSED: RGBColor = RGBColor(214, 39, 40);
+const ASTAR: RGBColor = RGBColor(31, 119, 180);
+
+fn register_font() -> R {
+    static ONCE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+            .map_err(|_| "the embedded font does not load".to_string())
+    })
+    .clone()
+}
+
+/// Draws one figure into `name.svg` and `name.png` in `dir`.
+fn render(
+    dir: &Path,
+    name: &str,
+    size: (u32, u32),
+    svg: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> R,
+    png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> R,
+) -> R {
+    register_font()?;
+    let svg_path = dir.join(format!("{name}.svg"));
+    let root = SVGBackend::new(&svg_path, size).into_drawing_area();
+    svg(&root)?;
+    t!(root.present());
+    let png_path = dir.join(format!("{name}.png"));
+    let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+    png(&root)?;
+    t!(root.present());
+    Ok(())
+}
+
+pub fn fig3(dir: &Path, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        dir,
+        "fig3",
+        (800, 520),
+        |r| draw_fig3(r, f),
+        |r| draw_fig3(r, f),
+    )?)
+}
+
+fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig3) -> R {
+    t!(root.fill(&WHITE));
+    let x_max = f.x.last().copied().unwrap_or(3.0);
+    let mut chart = t!(ChartBuilder::on(root)
+        .caption("Fig. 3: normalised time of each task", (FONT, 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0.0..x_max, 0.0..1.0));
+    t!(chart
+        .configure_mesh()
+        .x_desc("(arrival time - t0) / planned travel time")
+        .y_desc("CDF over finished tasks")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw());
+    for (label, colour, cdf) in [
+        ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
+        ("A* + DWA", ASTAR, &f.astar),
+    ] {
+        let points: Vec<(f64, f64)> =
+            f.x.iter()
+                .copied()
+                .zip(cdf.iter().copied())
+                .filter(|(_, y)| y.is_finite())
+                .collect();
+        t!(chart.draw_series(LineSeries::new(points, colour.stroke_width(2))))
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+            });
+    }
+    t!(chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw());
+    Ok(())
+}
+
+pub fn fig4(dir: &Path, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        dir,
+        "fig4",
+        (800, 520),
+        |r| draw_fig4(r, f, duration_s),
+        |r| draw_fig4(r, f, duration_s),
+    )?)
+}
+
+fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, duration_s: f64) -> R {
+    t!(root.fill(&WHITE));
+    let all = f
+        .proposed
+        .iter()
+        .chain(&f.astar)
+        .filter(|(m, h)| m.is_finite() && h.is_finite());
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (m, h)| {
+        (lo.min(m - h), hi.max(m + h))
+    });
+    let (lo, hi) = if lo.is_finite() {
+        (lo - 0.1, hi + 0.1)
+    } else {
+        (0.0, 1.0)
+    };
+    let mut chart = t!(ChartBuilder::on(root)
+        .caption(
+            "Fig. 4: average SE per AGV (bands: 95 % CI of the mean over trials)",
+            (FONT, 20)
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..duration_s, lo..hi));
+    t!(chart
+        .configure_mesh()
+        .x_desc("total sampling time t [s]")
+        .y_desc("running average SE [bit/s/Hz]")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw());
+    for (label, colour, series) in [
+        ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
+        ("A* + DWA", ASTAR, &f.astar),
+    ] {
+        // The 95 % band across trials, then the mean over it.
+        let band: Vec<(f64, f64)> = f
+            .t_s
+            .iter()
+            .zip(series)
+            .filter(|(_, (m, h))| m.is_finite() && h.is_finite())
+            .map(|(&t, &(m, h))| (t, m + h))
+            .chain(
+                f.t_s
+                    .iter()
+                    .zip(series)
+                    .rev()
+                    .filter(|(_, (m, h))| m.is_finite() && h.is_finite())
+                    .map(|(&t, &(m, h))| (t, m - h)),
+            )
+            .collect();
+        if !band.is_empty() {
+            t!(chart.draw_series(std::iter::once(Polygon::new(
+                band,
+                colour.mix(0.2).filled()
+            ))));
+        }
+        let mean: Vec<(f64, f64)> = f
+            .t_s
+            .iter()
+            .zip(series)
+            .map(|(&t, &(m, _))| (t, m))
+            .collect();
+        t!(chart.draw_series(LineSeries::new(mean, colour.stroke_width(2))))
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+            });
+    }
+    t!(chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw());
+    Ok(())
+}
+
+pub fn layout(
+    dir: &Path,
+    world: &World,
+    radio: &dyn RadioMap,
+    traces: &[TrialOutcome],
+) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        dir,
+        "layout",
+        (760, 700),
+        |r| draw_layout(r, world, radio, traces),
+        |r| draw_layout(r, world, radio, traces),
+    )?)
+}
+
+fn draw_layout<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    world: &World,
+    radio: &dyn RadioMap,
+    traces: &[TrialOutcome],
+) -> R {
+    t!(root.fill(&WHITE));
+    let g = world.geometry;
+    let (w, h) = (g.width_m(), g.height_m());
+    let se = radio.se_cells();
+    let (se_lo, se_hi) = se
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let caption = format!(
+        "Trial 0: SE map ({se_lo:.1} to {se_hi:.1} bit/s/Hz, dark to light) and the first tasks"
+    );
+    let mut chart = t!(ChartBuilder::on(root)
+        .caption(caption, (FONT, 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..w, 0.0..h));
+    t!(chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .draw());
+    let step = g.step_m();
+    let free = world.grid.free_mask();
+    t!(chart.draw_series((0..g.len()).map(|k| {
+        let c = g.cell(k);
+        let (x0, y0) = (f64::from(c.i) * step, f64::from(c.j) * step);
+        let v = ((se[k] - se_lo) / (se_hi - se_lo).max(1e-12)) as f32;
+        let RGBColor(r, gg, b) = ViridisRGB::get_color_normalized(v, 0.0, 1.0);
+        // Cells the global planner may not use are paled.
+        let colour = if free[k] {
+            RGBColor(r, gg, b)
+        } else {
+            let pale = |x: u8| ((u16::from(x) + 255) / 2) as u8;
+            RGBColor(pale(r), pale(gg), pale(b))
+        };
+        Rectangle::new([(x0, y0), (x0 + step, y0 + step)], colour.filled())
+    })));
+    let px_per_m = f64::from(chart.plotting_area().dim_in_pixel().0) / w;
+    for o in &world.scenario.obstacles {
+        match o {
+            Obstacle::Rectangle {
+                min_x_m,
+                min_y_m,
+                max_x_m,
+                max_y_m,
+                ..
+            } => {
+                t!(chart.draw_series(std::iter::once(Rectangle::new(
+                    [(*min_x_m, *min_y_m), (*max_x_m, *max_y_m)],
+                    RGBColor(40, 40, 40).filled()
+                ))));
+            }
+            Obstacle::Circle {
+                centre_x_m,
+                centre_y_m,
+                radius_m,
+                ..
+            } => {
+                let r = (radius_m * px_per_m).round().max(1.0) as i32;
+                t!(chart.draw_series(std::iter::once(Circle::new(
+                    (*centre_x_m, *centre_y_m),
+                    r,
+                    RGBColor(40, 40, 40).filled()
+                ))));
+            }
+            Obstacle::Polygon { vertices_m, .. } => {
+                let v: Vec<(f64, f64)> = vertices_m.iter().map(|p| (p[0], p[1])).collect();
+                t!(chart.draw_series(std::iter::once(Polygon::new(
+                    v,
+                    RGBColor(40, 40, 40).filled()
+                ))));
+            }
+        }
+    }
+    for (o, m) in traces.iter().zip(Method::ALL) {
+        let colour = match m {
+            Method::Proposed => PROPOSED,
+            Method::Astar => BLACK,
+        };
+        let label = match m {
+            Method::Proposed => "Proposed (DP + DWA), first task of each AGV",
+            Method::Astar => "A* + DWA, first task of each AGV",
+        };
+        let agvs = o.distance_m.len();
+        for agv in 0..agvs {
+            let path: Vec<(f64, f64)> = o
+                .trace
+                .iter()
+                .filter(|r| r.agv == agv && r.task == 0)
+                .map(|r| (r.pose.position.x, r.pose.position.y))
+                .collect();
+            let series = t!(chart.draw_series(LineSeries::new(path, colour.stroke_width(3))));
+            if agv == 0 {
+                series.label(label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
+            }
+        }
+    }
+    for (k, t) in world.scenario.transport_points.iter().enumerate() {
+        let p = (t.x_m, t.y_m);
+        t!(chart.draw_series(std::iter::once(Circle::new(p, 6, BLACK.stroke_width(2)))));
+        t!(chart.draw_series(std::iter::once(Text::new(
+            format!("{k}"),
+            (t.x_m + 0.8, t.y_m + 0.8),
+            (FONT, 14).into_font().color(&BLACK)
+        ))));
+    }
+    let bs = &world.scenario.base_station;
+    const BS: RGBColor = RGBColor(255, 0, 255);
+    t!(chart.draw_series(std::iter::once(TriangleMarker::new(
+        (bs.x_m, bs.y_m),
+        9,
+        BS.filled()
+    ))))
+    .label("base station")
+    .legend(|(x, y)| TriangleMarker::new((x + 12, y), 6, BS.filled()));
+    t!(chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw());
+    Ok(())
+}

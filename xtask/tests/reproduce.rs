@@ -1,0 +1,154 @@
+#![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+//! A small reproduce, run as a user runs it: every output is there and parses.
+
+use std::process::Command;
+
+fn numbers(csv: &str, columns: usize) -> Vec<Vec<f64>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            assert_eq!(v.len(), columns, "{l}");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn small_reproduce_writes_every_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let run = |out: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args([
+                "reproduce",
+                "--trials",
+                "3",
+                "--duration-s",
+                "120",
+                "--seed",
+                "5",
+                "--out",
+            ])
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = run(&out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+    let fig3 = numbers(&read("fig3.csv"), 3);
+    assert_eq!(fig3.len(), 601);
+    for w in fig3.windows(2) {
+        assert!(
+            w[1][0] > w[0][0] && w[1][1] >= w[0][1] && w[1][2] >= w[0][2],
+            "a CDF never falls"
+        );
+    }
+    let fig4 = numbers(&read("fig4.csv"), 7);
+    assert_eq!(fig4.len(), 121, "t = 0..=120 s");
+    for r in &fig4 {
+        assert!(
+            r[2] <= r[1] && r[1] <= r[3] && r[5] <= r[4] && r[4] <= r[6],
+            "the mean lies in its band: {r:?}"
+        );
+    }
+    let summary: serde_json::Value = serde_json::from_str(&read("summary.json")).unwrap();
+    assert_eq!(summary["trials"], 3);
+    assert_eq!(summary["seed"], 5);
+    assert_eq!(summary["methods"][0]["method"], "proposed");
+    assert_eq!(summary["methods"][1]["method"], "astar");
+    assert_eq!(summary["se_gain_percent"]["paired_trials"], 3);
+    assert!(
+        summary["se_gain_percent"]["estimate"]
+            .as_f64()
+            .unwrap()
+            .is_finite()
+    );
+    assert!(
+        summary["command"]
+            .as_str()
+            .unwrap()
+            .starts_with("cargo xtask reproduce --trials 3")
+    );
+    // Fig. 4's last point is the mean SE over the run, per method.
+    let last = fig4.last().unwrap();
+    for (m, col) in [(0, 1), (1, 4)] {
+        let mean = summary["methods"][m]["mean_se_bps_hz"].as_f64().unwrap();
+        assert!(
+            (last[col] - mean).abs() < 1e-9 * mean,
+            "{} vs {mean}",
+            last[col]
+        );
+    }
+    for name in ["fig3", "fig4", "layout"] {
+        let png = std::fs::read(out.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png is a PNG");
+        assert!(
+            read(&format!("{name}.svg")).contains("<svg"),
+            "{name}.svg is an SVG"
+        );
+    }
+    assert!(read("trial0-tasks.csv").starts_with("method,agv,"));
+    // Nothing is left of the staging directory.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names.len(), 11, "{names:?}");
+
+    // Same seed, same files (the summary names the command, which differs only by --out).
+    let again = dir.path().join("again");
+    assert!(run(&again).status.success());
+    for name in [
+        "fig3.csv",
+        "fig4.csv",
+        "trial0-tasks.csv",
+        "fig3.svg",
+        "fig4.svg",
+        "layout.svg",
+    ] {
+        assert_eq!(
+            read(name),
+            std::fs::read_to_string(again.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    for (args, needle) in [
+        (vec!["reproduce", "--trials", "zero"], "--trials"),
+        (
+            vec!["reproduce", "--trials", "0"],
+            "--trials: must be at least 1",
+        ),
+        (
+            vec!["reproduce", "--duration-s", "10.5", "--trials", "1"],
+            "--duration-s",
+        ),
+        (
+            vec!["reproduce", "--scenario", "no/such.json"],
+            "no/such.json: no such file",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(needle), "{needle:?} in {stderr:?}");
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().count() == 0,
+            "no output on error"
+        );
+    }
+}
