@@ -87,8 +87,15 @@ impl PathLength {
     }
 }
 
-/// A length with its float value computed once, for orders that compare the
-/// same length many times (A*'s open list).
+/// A key of A*'s open list: a length in a form that orders quickly, and
+/// exactly on the lattices it is used for.
+pub(crate) trait OpenKey: Copy + From<PathLength> {
+    /// The order of the real lengths.
+    fn order(&self, other: &Self) -> Ordering;
+}
+
+/// A length with its float value computed once, exact on any lattice: the
+/// float decides when the two values are clearly apart, the integers when not.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Keyed {
     value: f64,
@@ -104,9 +111,8 @@ impl From<PathLength> for Keyed {
     }
 }
 
-impl Keyed {
-    /// The order of the real numbers, exactly (see [`PathLength::cmp`]).
-    pub(crate) fn cmp(&self, other: &Keyed) -> Ordering {
+impl OpenKey for Keyed {
+    fn order(&self, other: &Keyed) -> Ordering {
         // Equal lengths are the common case in A*'s open list (many cells
         // share one f on a lattice): settle them first.
         if self.length == other.length {
@@ -126,6 +132,34 @@ impl Keyed {
     }
 }
 
+/// The float value alone: exact for lengths of at most [`FLOAT_EXACT_MOVES`]
+/// straight and as many diagonal moves.
+///
+/// Two such lengths that differ, differ by `|x - y·√2| = |x² - 2y²| / (x +
+/// y·√2) >= 1 / (x + y·√2)` with integers x, y of at most that size, while
+/// each float is within 2·ε of its value; below the bound the rounding is
+/// smaller than the gap, so the float order is the real one, and equal
+/// lengths give equal floats (the same operations on the same integers).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FloatKey(f64);
+
+/// The largest move counts for which [`FloatKey`] is exact: at 2²³ the gap is
+/// at least 1/(2.42·2²³) ≈ 5·10⁻⁸, the two roundings at most 4ε·2.42·2²³ ≈
+/// 1.8·10⁻⁸.
+pub(crate) const FLOAT_EXACT_MOVES: u32 = 1 << 23;
+
+impl From<PathLength> for FloatKey {
+    fn from(length: PathLength) -> Self {
+        FloatKey(length.cells_f64())
+    }
+}
+
+impl OpenKey for FloatKey {
+    fn order(&self, other: &FloatKey) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 impl Ord for PathLength {
     /// The order of the real numbers `straight + diagonal·√2`, exactly.
     ///
@@ -133,7 +167,7 @@ impl Ord for PathLength {
     /// rounding error; only near-ties take the integer route, which is
     /// several times slower.
     fn cmp(&self, other: &Self) -> Ordering {
-        Keyed::from(*self).cmp(&Keyed::from(*other))
+        Keyed::from(*self).order(&Keyed::from(*other))
     }
 }
 
@@ -181,6 +215,29 @@ mod tests {
         }
     }
 
+    #[test]
+    fn float_keys_are_exact_up_to_their_bound() {
+        // Pell convergents up to the bound, the closest pairs there are; each
+        // also shifted by large counts, where the floats have least room.
+        let mut pell = vec![(1u32, 1u32)];
+        while let Some(&(p, q)) = pell.last() {
+            let next = (p + 2 * q, p + q);
+            if next.0 > FLOAT_EXACT_MOVES / 2 {
+                break;
+            }
+            pell.push(next);
+        }
+        assert!(pell.len() > 15);
+        for &(p, q) in &pell {
+            for shift in [0, FLOAT_EXACT_MOVES / 2 - p] {
+                let (a, b) = (len(p + shift, shift), len(shift, q + shift));
+                let float = FloatKey::from(a).order(&FloatKey::from(b));
+                assert_eq!(float, a.exact_cmp(&b), "{p} vs {q}·√2 shifted by {shift}");
+                assert_ne!(float, Ordering::Equal);
+            }
+        }
+    }
+
     proptest! {
         #[test]
         fn order_agrees_with_the_real_numbers(a1 in 0u32..10_000, b1 in 0u32..10_000,
@@ -198,6 +255,7 @@ mod tests {
             }
             prop_assert_eq!(p.cmp(&q), q.cmp(&p).reverse());
             prop_assert_eq!(p.cmp(&q), p.exact_cmp(&q));
+            prop_assert_eq!(FloatKey::from(p).order(&FloatKey::from(q)), p.exact_cmp(&q));
         }
     }
 }

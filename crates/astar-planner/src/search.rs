@@ -1,5 +1,5 @@
 use crate::PathLength;
-use crate::length::Keyed;
+use crate::length::{FLOAT_EXACT_MOVES, FloatKey, Keyed, OpenKey};
 use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
 use std::cell::RefCell;
 use std::cmp::Ordering;
@@ -34,36 +34,46 @@ const NO_PARENT: u32 = u32::MAX;
 /// instead of widening over the many equal-f cells of an open floor); among
 /// those the smallest flat index. The order is total, so the search is
 /// deterministic.
+///
+/// Lengths are [`FloatKey`]s (16-byte entries, plain float compares) on
+/// lattices small enough for them to be exact, [`Keyed`] ones otherwise.
 #[derive(Clone, Copy)]
-struct Open {
-    f: Keyed,
-    h: Keyed,
+struct Open<K> {
+    f: K,
+    h: K,
     index: u32,
 }
 
-impl Ord for Open {
+impl<K: OpenKey> Ord for Open<K> {
     fn cmp(&self, other: &Self) -> Ordering {
         // Reversed: BinaryHeap is a max-heap.
         other
             .f
-            .cmp(&self.f)
-            .then_with(|| other.h.cmp(&self.h))
+            .order(&self.f)
+            .then_with(|| other.h.order(&self.h))
             .then_with(|| other.index.cmp(&self.index))
     }
 }
 
-impl PartialEq for Open {
+impl<K: OpenKey> PartialEq for Open<K> {
     fn eq(&self, other: &Self) -> bool {
         self.cmp(other) == Ordering::Equal
     }
 }
 
-impl Eq for Open {}
+impl<K: OpenKey> Eq for Open<K> {}
 
-impl PartialOrd for Open {
+impl<K: OpenKey> PartialOrd for Open<K> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
+}
+
+/// Whether [`FloatKey`] is exact for every f = g + h of a search on a lattice
+/// of `cells` cells: g counts at most `cells` moves (a shortest path visits a
+/// cell once) and h at most as many.
+fn float_keys_are_exact(cells: usize) -> bool {
+    cells.saturating_mul(2) <= FLOAT_EXACT_MOVES as usize
 }
 
 /// Per-thread buffers, so that repeated plans on one map do not allocate and
@@ -76,7 +86,6 @@ struct Scratch {
     g: Vec<PathLength>,
     parent: Vec<u32>,
     closed: Vec<bool>,
-    heap: BinaryHeap<Open>,
 }
 
 impl Scratch {
@@ -89,7 +98,6 @@ impl Scratch {
             self.current = 0;
         }
         self.current += 1;
-        self.heap.clear();
     }
 
     fn touch(&mut self, k: usize) {
@@ -107,6 +115,8 @@ impl Scratch {
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+    static FLOAT_HEAP: RefCell<BinaryHeap<Open<FloatKey>>> = const { RefCell::new(BinaryHeap::new()) };
+    static KEYED_HEAP: RefCell<BinaryHeap<Open<Keyed>>> = const { RefCell::new(BinaryHeap::new()) };
 }
 
 /// Checks that a start (`is_start`) or goal cell given by a caller lies on the
@@ -164,67 +174,136 @@ pub fn shortest_path(
             length: PathLength::ZERO,
         });
     }
-    let heuristic = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
-    let (nx, ny) = (geometry.nx() as i64, geometry.ny() as i64);
+    let search = Search {
+        geometry,
+        free,
+        start,
+        goal,
+    };
+    let found = if float_keys_are_exact(geometry.len()) {
+        FLOAT_HEAP.with_borrow_mut(|heap| search.run(heap))
+    } else {
+        KEYED_HEAP.with_borrow_mut(|heap| search.run(heap))
+    };
+    found.ok_or(unreachable)
+}
 
-    SCRATCH.with_borrow_mut(|sc| {
-        sc.begin(geometry.len());
-        sc.touch(s);
-        sc.g[s] = PathLength::ZERO;
-        let h0 = heuristic(start);
-        sc.heap.push(Open {
-            f: h0.into(),
-            h: h0.into(),
-            index: s as u32,
-        });
-        while let Some(Open { index, .. }) = sc.heap.pop() {
-            let k = index as usize;
-            if sc.closed[k] {
-                // A stale entry: the cell was reached again by a shorter route.
-                continue;
-            }
-            sc.closed[k] = true;
-            if k == t {
-                let length = sc.g[t];
-                let mut cells = Vec::with_capacity(length.moves() as usize + 1);
-                let mut at = t as u32;
-                while at != NO_PARENT {
-                    cells.push(geometry.cell(at as usize));
-                    at = sc.parent[at as usize];
-                }
-                cells.reverse();
-                return Ok(ShortestPath { cells, length });
-            }
-            let c = geometry.cell(k);
-            let gk = sc.g[k];
-            for &(di, dj, step) in &MOVES {
-                let (ni, nj) = (
-                    i64::from(c.i) + i64::from(di),
-                    i64::from(c.j) + i64::from(dj),
-                );
-                if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+/// One A* search, with the open-list key type chosen by the caller.
+struct Search<'a> {
+    geometry: GridGeometry,
+    free: &'a [bool],
+    start: Cell,
+    goal: Cell,
+}
+
+impl Search<'_> {
+    fn run<K: OpenKey>(&self, heap: &mut BinaryHeap<Open<K>>) -> Option<ShortestPath> {
+        let Search {
+            geometry,
+            free,
+            start,
+            goal,
+        } = *self;
+        let (s, t) = (geometry.index(start), geometry.index(goal));
+        heap.clear();
+        let heuristic = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
+        let (nx, ny) = (geometry.nx() as i64, geometry.ny() as i64);
+
+        SCRATCH.with_borrow_mut(|sc| {
+            sc.begin(geometry.len());
+            sc.touch(s);
+            sc.g[s] = PathLength::ZERO;
+            let h0 = heuristic(start);
+            heap.push(Open {
+                f: h0.into(),
+                h: h0.into(),
+                index: s as u32,
+            });
+            while let Some(Open { index, .. }) = heap.pop() {
+                let k = index as usize;
+                if sc.closed[k] {
+                    // A stale entry: the cell was reached again by a shorter route.
                     continue;
                 }
-                let next = Cell::new(ni as u32, nj as u32);
-                let m = geometry.index(next);
-                if !free[m] {
-                    continue;
+                sc.closed[k] = true;
+                if k == t {
+                    let length = sc.g[t];
+                    let mut cells = Vec::with_capacity(length.moves() as usize + 1);
+                    let mut at = t as u32;
+                    while at != NO_PARENT {
+                        cells.push(geometry.cell(at as usize));
+                        at = sc.parent[at as usize];
+                    }
+                    cells.reverse();
+                    return Some(ShortestPath { cells, length });
                 }
-                sc.touch(m);
-                let g = gk + step;
-                if sc.closed[m] || g >= sc.g[m] {
-                    continue;
+                let c = geometry.cell(k);
+                let gk = sc.g[k];
+                for &(di, dj, step) in &MOVES {
+                    let (ni, nj) = (
+                        i64::from(c.i) + i64::from(di),
+                        i64::from(c.j) + i64::from(dj),
+                    );
+                    if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+                        continue;
+                    }
+                    let next = Cell::new(ni as u32, nj as u32);
+                    let m = geometry.index(next);
+                    if !free[m] {
+                        continue;
+                    }
+                    sc.touch(m);
+                    let g = gk + step;
+                    if sc.closed[m] || g >= sc.g[m] {
+                        continue;
+                    }
+                    sc.g[m] = g;
+                    sc.parent[m] = index;
+                    let h = heuristic(next);
+                    heap.push(Open {
+                        f: (g + h).into(),
+                        h: h.into(),
+                        index: m as u32,
+                    });
                 }
-                sc.g[m] = g;
-                sc.parent[m] = index;
-                let h = heuristic(next);
-                sc.heap.push(Open {
-                    f: (g + h).into(),
-                    h: h.into(),
-                    index: m as u32,
-                });
             }
+            None
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The float keys used on ordinary lattices and the exact keys used on
+        /// huge ones give the same search, path and all.
+        #[test]
+        fn both_key_types_search_alike(
+            nx in 1u32..14, ny in 1u32..14,
+            blocked in prop::collection::vec(prop::bool::weighted(0.3), 14 * 14),
+            s in any::<prop::sample::Index>(), t in any::<prop::sample::Index>(),
+        ) {
+            let geometry = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).unwrap();
+            let free: Vec<bool> = blocked[..geometry.len()].iter().map(|b| !b).collect();
+            let search = Search {
+                geometry,
+                free: &free,
+                start: geometry.cell(s.index(geometry.len())),
+                goal: geometry.cell(t.index(geometry.len())),
+            };
+            let float = search.run(&mut BinaryHeap::<Open<FloatKey>>::new());
+            let keyed = search.run(&mut BinaryHeap::<Open<Keyed>>::new());
+            prop_assert_eq!(float, keyed);
         }
-        Err(unreachable)
-    })
+    }
+
+    #[test]
+    fn float_keys_only_where_exact() {
+        assert!(float_keys_are_exact(10_000));
+        assert!(float_keys_are_exact(1 << 22));
+        assert!(!float_keys_are_exact((1 << 22) + 1));
+    }
 }

@@ -118,7 +118,9 @@ struct Workspace {
     /// Fewest moves from the start and to the goal, on the padded lattice.
     from_start: Vec<u32>,
     to_goal: Vec<u32>,
-    queue: Vec<u32>,
+    /// The cells each search labelled.
+    queue_s: Vec<u32>,
+    queue_g: Vec<u32>,
     /// Spans of one row's cells with `ds <= d` and `dg <= d`, indexed by d.
     hull_s: Vec<Span>,
     hull_g: Vec<Span>,
@@ -174,10 +176,23 @@ thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
 }
 
-/// Breadth-first search over free cells (finite `se`) from `from`, to depth
-/// `max_depth`; `dist` must be all [`FAR`] on entry. Returns the cells it
-/// reached (padded indices), so that the caller can reset them.
-fn bfs(se: &[f64], pw: usize, from: usize, max_depth: u32, dist: &mut [u32], queue: &mut Vec<u32>) {
+/// Breadth-first search over free cells (finite `se`) from `from`, labelling
+/// only cells within `budget` moves; with `other` (distances from another
+/// cell), only cells whose two distances add up to at most `budget`. `dist`
+/// must be all [`FAR`] on entry; `queue` ends up holding the labelled cells
+/// (padded indices), so that the caller can reset them.
+///
+/// The pruning keeps the labels exact: every cell on a shortest path to a
+/// labelled cell c has a sum of distances no larger than c's.
+fn bfs(
+    se: &[f64],
+    pw: usize,
+    from: usize,
+    budget: u32,
+    dist: &mut [u32],
+    queue: &mut Vec<u32>,
+    other: Option<&[u32]>,
+) {
     let offsets = [
         1,
         -1,
@@ -195,15 +210,16 @@ fn bfs(se: &[f64], pw: usize, from: usize, max_depth: u32, dist: &mut [u32], que
     while head < queue.len() {
         let k = queue[head] as usize;
         head += 1;
-        let d = dist[k];
-        if d == max_depth {
+        let d = dist[k] + 1;
+        if d > budget {
             continue;
         }
         for off in offsets {
             // Never off the buffer: free cells are inside the padding.
             let m = k.wrapping_add_signed(off);
-            if dist[m] == FAR && se[m] != f64::NEG_INFINITY {
-                dist[m] = d + 1;
+            let within = other.is_none_or(|o| o[m] != FAR && o[m] <= budget - d);
+            if dist[m] == FAR && se[m] != f64::NEG_INFINITY && within {
+                dist[m] = d;
                 queue.push(m as u32);
             }
         }
@@ -226,7 +242,15 @@ pub(crate) fn fewest_moves(map: &dyn PlanningMap, start: Cell, goal: Cell) -> Op
         return None;
     }
     let mut dist = vec![FAR; pw * ph];
-    bfs(&free, pw, at(start), FAR - 1, &mut dist, &mut Vec::new());
+    bfs(
+        &free,
+        pw,
+        at(start),
+        FAR - 1,
+        &mut dist,
+        &mut Vec::new(),
+        None,
+    );
     (dist[at(goal)] != FAR).then(|| dist[at(goal)] as usize)
 }
 
@@ -348,7 +372,10 @@ pub(crate) fn solve(
     }
     WORKSPACE.with_borrow_mut(|ws| {
         ws.prepare(&geometry);
-        fill_se(ws, &geometry, free, se)?;
+        let Some(reach) = reach(&geometry, start, goal, slots) else {
+            return Ok(None);
+        };
+        fill_se(ws, &geometry, free, se, reach)?;
         let feasible = find_spans(ws, rows, start, goal, slots);
         if !feasible {
             return Ok(None);
@@ -361,6 +388,12 @@ pub(crate) fn solve(
         ws.policy.clear();
         ws.policy.resize(policy_bytes, 0);
         let objective = backward_pass(ws, start, goal, slots, se[g]);
+        if objective == f64::NEG_INFINITY {
+            // Cannot happen when the searches found the goal in time; kept so
+            // that a broken invariant is an error, not a walk into -inf.
+            clear_values(ws, rows, slots);
+            return Ok(None);
+        }
         let cells = forward_walk(ws, start, slots);
         debug_assert_eq!(cells.last(), Some(&goal));
         clear_values(ws, rows, slots);
@@ -373,60 +406,109 @@ pub(crate) fn solve(
     })
 }
 
-/// Copies SE into the padded lattice, -inf on blocked cells.
+/// The box of cells within N - 1 moves of both the start and the goal when
+/// nothing is in the way (lattice columns i0..=i1, rows j0..=j1), or `None`
+/// if there is no such cell. No search or pass of the plan reaches beyond it.
+fn reach(geometry: &GridGeometry, start: Cell, goal: Cell, slots: usize) -> Option<[u32; 4]> {
+    let r = u32::try_from(slots - 1).unwrap_or(u32::MAX);
+    let lo = |a: u32, b: u32| a.saturating_sub(r).max(b.saturating_sub(r));
+    let hi = |a: u32, b: u32, len: u32| a.saturating_add(r).min(b.saturating_add(r)).min(len - 1);
+    let (i0, i1) = (lo(start.i, goal.i), hi(start.i, goal.i, geometry.nx()));
+    let (j0, j1) = (lo(start.j, goal.j), hi(start.j, goal.j, geometry.ny()));
+    (i0 <= i1 && j0 <= j1).then_some([i0, i1, j0, j1])
+}
+
+/// Copies SE into the padded lattice, -inf on blocked cells, over the box
+/// `reach` only, and fences the box with a ring of -inf. A cell beyond the
+/// box is more than N - 1 moves from the start or the goal, and so is every
+/// cell a shortest path through it could serve: fenced in, the searches
+/// label exactly the cells that matter, no span leaves the box, and what the
+/// buffer holds beyond the fence (an earlier plan's SE) is never read.
+///
+/// # Errors
+/// [`DpError::NonFiniteSe`] for a free cell of the box whose SE is not finite.
 fn fill_se(
     ws: &mut Workspace,
     geometry: &GridGeometry,
     free: &[bool],
     se: &[f64],
+    reach: [u32; 4],
 ) -> Result<(), DpError> {
     let nx = geometry.nx() as usize;
-    for (j, (se_row, free_row)) in se.chunks_exact(nx).zip(free.chunks_exact(nx)).enumerate() {
-        let at = (j + 1) * ws.pw + 1;
-        for (x, ((out, &v), &f)) in ws.se[at..at + nx]
-            .iter_mut()
-            .zip(se_row)
-            .zip(free_row)
-            .enumerate()
-        {
-            if f && !v.is_finite() {
-                return Err(DpError::NonFiniteSe {
-                    cell: Cell::new(x as u32, j as u32),
-                    value: v,
-                });
-            }
+    let [i0, i1, j0, j1] = reach.map(|v| v as usize);
+    let w = i1 - i0 + 1;
+    // The check is folded into a flag, not a branch, so the copy vectorises;
+    // the offending cell is looked up only when there is one.
+    let mut bad = false;
+    for j in j0..=j1 {
+        let (from, to) = (j * nx + i0, (j + 1) * ws.pw + i0 + 1);
+        let cells = ws.se[to..to + w].iter_mut().zip(&se[from..from + w]);
+        for ((out, &v), &f) in cells.zip(&free[from..from + w]) {
+            bad |= f & !v.is_finite();
             *out = if f { v } else { f64::NEG_INFINITY };
         }
     }
-    Ok(())
+    // The fence: padded rows j0 and j1 + 2, padded columns i0 and i1 + 2.
+    let pw = ws.pw;
+    for pj in [j0, j1 + 2] {
+        ws.se[pj * pw + i0..=pj * pw + i1 + 2].fill(f64::NEG_INFINITY);
+    }
+    for pj in j0 + 1..=j1 + 1 {
+        ws.se[pj * pw + i0] = f64::NEG_INFINITY;
+        ws.se[pj * pw + i1 + 2] = f64::NEG_INFINITY;
+    }
+    if !bad {
+        return Ok(());
+    }
+    let k = (j0..=j1)
+        .flat_map(|j| j * nx + i0..=j * nx + i1)
+        .find(|&k| free[k] && !se[k].is_finite())
+        .unwrap_or_default();
+    Err(DpError::NonFiniteSe {
+        cell: geometry.cell(k),
+        value: se[k],
+    })
 }
 
 /// Breadth-first searches from the start and the goal, then the span of
 /// every (slot, row) (see the module documentation). Returns whether the goal
 /// is within N - 1 moves of the start.
 fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: usize) -> bool {
-    let depth = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
+    let budget = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
     let (s, g, pw) = (ws.padded(start), ws.padded(goal), ws.pw);
-    bfs(&ws.se, pw, s, depth, &mut ws.from_start, &mut ws.queue);
-    if ws.from_start[g] == FAR {
-        reset(&mut ws.from_start, &ws.queue);
+    bfs(
+        &ws.se,
+        pw,
+        g,
+        budget,
+        &mut ws.to_goal,
+        &mut ws.queue_g,
+        None,
+    );
+    if ws.to_goal[s] == FAR {
+        reset(&mut ws.to_goal, &ws.queue_g);
         return false;
     }
-    let reached_from_start = std::mem::take(&mut ws.queue);
-    let mut reached_to_goal = Vec::new();
-    bfs(&ws.se, pw, g, depth, &mut ws.to_goal, &mut reached_to_goal);
+    // From the start, only the cells with ds + dg <= N - 1: no other cell can
+    // be on a trajectory, and the spans below consider these cells alone.
+    bfs(
+        &ws.se,
+        pw,
+        s,
+        budget,
+        &mut ws.from_start,
+        &mut ws.queue_s,
+        Some(&ws.to_goal),
+    );
 
-    // The box of the cells both searches reached.
-    let bounds = |reached: &[u32]| {
-        reached
+    // The box of those cells.
+    let (i0, i1, j0, j1) =
+        ws.queue_s
             .iter()
             .fold((usize::MAX, 0, usize::MAX, 0), |(i0, i1, j0, j1), &k| {
                 let (j, i) = (k as usize / pw, k as usize % pw);
                 (i0.min(i), i1.max(i), j0.min(j), j1.max(j))
-            })
-    };
-    let (a, b) = (bounds(&reached_from_start), bounds(&reached_to_goal));
-    let (i0, i1, j0, j1) = (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2), a.3.min(b.3));
+            });
 
     ws.spans.clear();
     ws.spans.resize(slots * rows, Span::EMPTY);
@@ -440,26 +522,29 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
     for pj in j0..=j1 {
         let row = pj * pw;
         // hull[d]: the span of the row's cells at distance d, then (after
-        // the running union) at distance <= d. Returns the least d.
-        let hull_of = |hull: &mut [Span], dist: &[u32]| {
-            hull.fill(Span::EMPTY);
-            let mut least = FAR;
-            for (pi, &d) in dist[row + i0..=row + i1].iter().enumerate() {
-                if d != FAR {
-                    let at = &mut hull[d as usize];
-                    *at = at.union(Span::at((pi + i0 - 1) as u32));
-                    least = least.min(d);
-                }
+        // the running union) at distance <= d; the least d of each.
+        ws.hull_s.fill(Span::EMPTY);
+        ws.hull_g.fill(Span::EMPTY);
+        let (mut least_s, mut least_g) = (FAR, FAR);
+        let cells = row + i0..=row + i1;
+        for (k, (&ds, &dg)) in cells
+            .clone()
+            .zip(ws.from_start[cells.clone()].iter().zip(&ws.to_goal[cells]))
+        {
+            if ds != FAR {
+                let i = Span::at((k - row - 1) as u32);
+                ws.hull_s[ds as usize] = ws.hull_s[ds as usize].union(i);
+                ws.hull_g[dg as usize] = ws.hull_g[dg as usize].union(i);
+                (least_s, least_g) = (least_s.min(ds), least_g.min(dg));
             }
-            for d in (least as usize).saturating_add(1)..hull.len() {
+        }
+        if least_s == FAR {
+            continue;
+        }
+        for (hull, least) in [(&mut ws.hull_s, least_s), (&mut ws.hull_g, least_g)] {
+            for d in least as usize + 1..slots {
                 hull[d] = hull[d].union(hull[d - 1]);
             }
-            least
-        };
-        let least_s = hull_of(&mut ws.hull_s, &ws.from_start);
-        let least_g = hull_of(&mut ws.hull_g, &ws.to_goal);
-        if least_s == FAR || least_g == FAR {
-            continue;
         }
         // Non-empty only for n - 1 >= least_s and N - n >= least_g.
         let j = (pj - 1) as u32;
@@ -472,9 +557,8 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
             }
         }
     }
-    reset(&mut ws.from_start, &reached_from_start);
-    reset(&mut ws.to_goal, &reached_to_goal);
-    ws.queue = reached_from_start;
+    reset(&mut ws.from_start, &ws.queue_s);
+    reset(&mut ws.to_goal, &ws.queue_g);
     true
 }
 
@@ -600,7 +684,11 @@ fn forward_walk(ws: &Workspace, start: Cell, slots: usize) -> Vec<Cell> {
         let span = ws.spans[(n - 1) * rows + c.j as usize];
         let x = (c.i - span.lo) as usize;
         let byte = ws.policy[span.code_at as usize + x / 2];
-        let code = if x.is_multiple_of(2) { byte & 0x0f } else { byte >> 4 };
+        let code = if x.is_multiple_of(2) {
+            byte & 0x0f
+        } else {
+            byte >> 4
+        };
         let (di, dj) = (
             RANK_TO_DELTA[usize::from(code % 3)],
             RANK_TO_DELTA[usize::from(code / 3)],

@@ -6,7 +6,7 @@ use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest, PlanningMap};
 use proptest::prelude::*;
-use support::{Case, cases, check_feasible, dijkstra_length};
+use support::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
 
 /// The largest Σ SE over every N-slot trajectory, by enumeration. Sums run
 /// from the last slot to the first, the order the planner documents, so the
@@ -193,20 +193,25 @@ proptest! {
         prop_assert!(plan.objective >= objective_of(&case, &padded));
     }
 
-    /// Plans do not depend on what the thread planned before, nor on the thread.
+    /// Plans do not depend on what the thread planned before (on a lattice of
+    /// the same size, whose buffers it reuses, or of another), nor on the thread.
     #[test]
-    fn dp_is_deterministic(a in cases(9), b in cases(12), extra in 0usize..6) {
+    fn dp_is_deterministic(
+        (a, b) in (1..=12u32, 1..=12u32).prop_flat_map(|(nx, ny)| (cases_of_size(nx, ny), cases_of_size(nx, ny))),
+        other in cases(12),
+        extra in 0usize..6,
+    ) {
         let run = move |c: &Case| {
             let p = shortest_path(&c.map, c.start, c.goal).ok()?.cells.len();
             optimal_cells(&c.map, &c.se, c.start, c.goal, p + extra).ok()
         };
-        let first = run(&a);
-        let _ = run(&b);
-        let again = run(&a);
         let a2 = a.clone();
-        let elsewhere = std::thread::spawn(move || run(&a2)).join().unwrap();
-        prop_assert_eq!(&first, &again);
-        prop_assert_eq!(first, elsewhere);
+        let fresh = std::thread::spawn(move || run(&a2)).join().unwrap();
+        let _ = run(&b);
+        prop_assert_eq!(&run(&a), &fresh);
+        let _ = run(&other);
+        let _ = run(&b);
+        prop_assert_eq!(run(&a), fresh);
     }
 }
 

@@ -38,18 +38,19 @@ fn se_values(len: usize) -> impl Strategy<Value = Vec<f64>> {
 /// Lattices of up to `max_side` x `max_side` cells with about a quarter of the
 /// cells blocked (clearance 0, so a cell is free exactly when not blocked).
 pub fn cases(max_side: u32) -> impl Strategy<Value = Case> {
-    (1..=max_side, 1..=max_side)
-        .prop_flat_map(|(nx, ny)| {
-            let len = (nx * ny) as usize;
-            (
-                Just((nx, ny)),
-                prop::collection::vec(prop::bool::weighted(0.25), len),
-                se_values(len),
-                any::<prop::sample::Index>(),
-                any::<prop::sample::Index>(),
-            )
-        })
-        .prop_filter_map("no free cell", |((nx, ny), mut blocked, se, s, g)| {
+    (1..=max_side, 1..=max_side).prop_flat_map(|(nx, ny)| cases_of_size(nx, ny))
+}
+
+/// Random cases on an `nx` x `ny` lattice.
+pub fn cases_of_size(nx: u32, ny: u32) -> impl Strategy<Value = Case> {
+    let len = (nx * ny) as usize;
+    (
+        prop::collection::vec(prop::bool::weighted(0.25), len),
+        se_values(len),
+        any::<prop::sample::Index>(),
+        any::<prop::sample::Index>(),
+    )
+        .prop_filter_map("no free cell", move |(mut blocked, se, s, g)| {
             let geometry = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).ok()?;
             // Keep at least one free cell: the first one is never blocked.
             blocked[0] = false;
