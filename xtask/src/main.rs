@@ -33,15 +33,8 @@ pub struct ReproduceArgs {
     /// The scenario file [default: scenarios/paper.json of the workspace].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Number of trials; the scenario's (1000 for the paper) by default.
-    #[arg(long)]
-    pub trials: Option<u64>,
-    /// The run seed S.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Simulated time per trial, s; the scenario's (3600 for the paper) by default.
-    #[arg(long)]
-    pub duration_s: Option<f64>,
+    #[command(flatten)]
+    pub run: qosnav::experiment::RunArgs,
     /// Output directory [default: results/ of the workspace].
     #[arg(long)]
     pub out: Option<PathBuf>,

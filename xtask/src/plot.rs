@@ -6,6 +6,7 @@ use crate::figures::{Fig3, Fig4};
 use fleet_sim::TrialOutcome;
 use nav_core::{PlanningMap, RadioMap};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use qosnav::{Method, World};
@@ -54,6 +55,61 @@ fn render(
     Ok(())
 }
 
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A white chart with a caption, labelled axes and a light mesh: the frame
+/// both figures share.
+fn line_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    (x_desc, y_desc): (&str, &str),
+) -> Result<Chart<'a, DB>, String> {
+    t!(root.fill(&WHITE));
+    let mut chart = t!(ChartBuilder::on(root)
+        .caption(caption, (FONT, 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y));
+    t!(chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw());
+    Ok(chart)
+}
+
+/// One method's curve, with its legend entry.
+fn method_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    label: &'static str,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+) -> R {
+    t!(chart.draw_series(LineSeries::new(points, colour.stroke_width(2))))
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2)));
+    Ok(())
+}
+
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> R {
+    t!(chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw());
+    Ok(())
+}
+
 pub fn fig3(dir: &Path, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
         dir,
@@ -65,45 +121,29 @@ pub fn fig3(dir: &Path, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig3) -> R {
-    t!(root.fill(&WHITE));
     let x_max = f.x.last().copied().unwrap_or(3.0);
-    let mut chart = t!(ChartBuilder::on(root)
-        .caption("Fig. 3: normalised time of each task", (FONT, 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(55)
-        .build_cartesian_2d(0.0..x_max, 0.0..1.0));
-    t!(chart
-        .configure_mesh()
-        .x_desc("(arrival time - t0) / planned travel time")
-        .y_desc("CDF over finished tasks")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .draw());
+    let mut chart = line_chart(
+        root,
+        "Fig. 3: normalised time of each task",
+        0.0..x_max,
+        0.0..1.0,
+        (
+            "(arrival time - t0) / planned travel time",
+            "CDF over finished tasks",
+        ),
+    )?;
     for (label, colour, cdf) in [
         ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
         ("A* + DWA", ASTAR, &f.astar),
     ] {
-        let points: Vec<(f64, f64)> =
+        let points =
             f.x.iter()
                 .copied()
                 .zip(cdf.iter().copied())
-                .filter(|(_, y)| y.is_finite())
-                .collect();
-        t!(chart.draw_series(LineSeries::new(points, colour.stroke_width(2))))
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
-            });
+                .filter(|(_, y)| y.is_finite());
+        method_line(&mut chart, label, colour, points.collect())?;
     }
-    t!(chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw());
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
 pub fn fig4(dir: &Path, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
@@ -117,55 +157,36 @@ pub fn fig4(dir: &Path, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::er
 }
 
 fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, duration_s: f64) -> R {
-    t!(root.fill(&WHITE));
-    let all = f
+    let finite = |(m, h): &&(f64, f64)| m.is_finite() && h.is_finite();
+    let (lo, hi) = f
         .proposed
         .iter()
         .chain(&f.astar)
-        .filter(|(m, h)| m.is_finite() && h.is_finite());
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (m, h)| {
-        (lo.min(m - h), hi.max(m + h))
-    });
+        .filter(finite)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (m, h)| {
+            (lo.min(m - h), hi.max(m + h))
+        });
     let (lo, hi) = if lo.is_finite() {
         (lo - 0.1, hi + 0.1)
     } else {
         (0.0, 1.0)
     };
-    let mut chart = t!(ChartBuilder::on(root)
-        .caption(
-            "Fig. 4: average SE per AGV (bands: 95 % CI of the mean over trials)",
-            (FONT, 20)
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..duration_s, lo..hi));
-    t!(chart
-        .configure_mesh()
-        .x_desc("total sampling time t [s]")
-        .y_desc("running average SE [bit/s/Hz]")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .draw());
+    let mut chart = line_chart(
+        root,
+        "Fig. 4: average SE per AGV (bands: 95 % CI of the mean over trials)",
+        0.0..duration_s,
+        lo..hi,
+        ("total sampling time t [s]", "running average SE [bit/s/Hz]"),
+    )?;
     for (label, colour, series) in [
         ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
         ("A* + DWA", ASTAR, &f.astar),
     ] {
-        // The 95 % band across trials, then the mean over it.
-        let band: Vec<(f64, f64)> = f
-            .t_s
-            .iter()
-            .zip(series)
-            .filter(|(_, (m, h))| m.is_finite() && h.is_finite())
+        // The 95 % band across trials: upper edge forward, lower edge back.
+        let points = || f.t_s.iter().zip(series).filter(|(_, mh)| finite(mh));
+        let band: Vec<(f64, f64)> = points()
             .map(|(&t, &(m, h))| (t, m + h))
-            .chain(
-                f.t_s
-                    .iter()
-                    .zip(series)
-                    .rev()
-                    .filter(|(_, (m, h))| m.is_finite() && h.is_finite())
-                    .map(|(&t, &(m, h))| (t, m - h)),
-            )
+            .chain(points().rev().map(|(&t, &(m, h))| (t, m - h)))
             .collect();
         if !band.is_empty() {
             t!(chart.draw_series(std::iter::once(Polygon::new(
@@ -173,26 +194,14 @@ fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, durati
                 colour.mix(0.2).filled()
             ))));
         }
-        let mean: Vec<(f64, f64)> = f
-            .t_s
-            .iter()
-            .zip(series)
-            .map(|(&t, &(m, _))| (t, m))
-            .collect();
-        t!(chart.draw_series(LineSeries::new(mean, colour.stroke_width(2))))
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
-            });
+        method_line(
+            &mut chart,
+            label,
+            colour,
+            points().map(|(&t, &(m, _))| (t, m)).collect(),
+        )?;
     }
-    t!(chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw());
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
 pub fn layout(

@@ -52,16 +52,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         .unwrap_or_else(|| root.join(DEFAULT_SCENARIO));
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     let world = World::new(Scenario::load(&scenario_path)?)?;
-    let defaults = RunOptions::from_world(&world);
-    let options = RunOptions {
-        seed: args.seed,
-        trials: args.trials.unwrap_or(defaults.trials),
-        duration_s: args.duration_s.unwrap_or(defaults.duration_s),
-        record_trace: false,
-    };
-    if options.trials == 0 {
-        return Err("--trials: must be at least 1".into());
-    }
+    let options = args.run.options(&world, false)?;
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     // Everything is written here first and moved into place at the end.
@@ -176,13 +167,13 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
 
 fn command_line(args: &ReproduceArgs) -> String {
     let mut c = String::from("cargo xtask reproduce");
-    if let Some(t) = args.trials {
+    if let Some(t) = args.run.trials {
         c += &format!(" --trials {t}");
     }
-    if args.seed != 0 {
-        c += &format!(" --seed {}", args.seed);
+    if args.run.seed != 0 {
+        c += &format!(" --seed {}", args.run.seed);
     }
-    if let Some(d) = args.duration_s {
+    if let Some(d) = args.run.duration_s {
         c += &format!(" --duration-s {d}");
     }
     if let Some(s) = &args.scenario {

@@ -28,6 +28,44 @@ impl RunOptions {
     }
 }
 
+/// The flags of a run that `qosnav simulate` and `cargo xtask reproduce`
+/// share; unset ones take the scenario's values.
+#[derive(clap::Args, Clone, Debug, PartialEq)]
+pub struct RunArgs {
+    /// Number of trials; the scenario's by default (1000 for the paper).
+    #[arg(long)]
+    pub trials: Option<u64>,
+    /// The run seed S.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Simulated time per trial, s; the scenario's by default (3600 for the paper).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+}
+
+impl RunArgs {
+    /// The run these flags ask for in `world`, or the flag that is wrong.
+    pub fn options(&self, world: &World, record_trace: bool) -> Result<RunOptions, Error> {
+        let defaults = RunOptions::from_world(world);
+        let options = RunOptions {
+            seed: self.seed,
+            trials: self.trials.unwrap_or(defaults.trials),
+            duration_s: self.duration_s.unwrap_or(defaults.duration_s),
+            record_trace,
+        };
+        if options.trials == 0 {
+            return Err(Error::Usage("--trials: must be at least 1".into()));
+        }
+        if !(options.duration_s.is_finite() && options.duration_s > 0.0) {
+            return Err(Error::Usage(format!(
+                "--duration-s: must be a positive number of seconds, got {}",
+                options.duration_s
+            )));
+        }
+        Ok(options)
+    }
+}
+
 /// Runs `methods` on trials 0..T and returns, per trial in trial order, what
 /// `digest` made of each method's outcome (in the order of `methods`).
 /// `digest` lets a large run keep only what it needs of each trial.

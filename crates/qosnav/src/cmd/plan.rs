@@ -1,12 +1,10 @@
 use nav_core::{DVec2, PlanRequest, PlanningMap};
-use qosnav::{Error, Scenario, World, output};
-use std::path::PathBuf;
+use qosnav::{Error, output};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The scenario file (JSON).
-    #[arg(long)]
-    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub map: super::MapArgs,
     /// The global planner.
     #[arg(long, value_parser = ["dp", "astar"])]
     pub planner: String,
@@ -16,15 +14,6 @@ pub struct Args {
     /// Goal position, metres.
     #[arg(long, value_name = "X,Y", value_parser = parse_point)]
     pub to: DVec2,
-    /// The run seed S of the radio map.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// The trial K of the radio map.
-    #[arg(long, default_value_t = 0)]
-    pub trial: u64,
-    /// Path loss only, no shadowing.
-    #[arg(long)]
-    pub no_shadowing: bool,
     /// DP slots N = ceil(slack · P); the scenario's by default.
     #[arg(long)]
     pub slack: Option<f64>,
@@ -45,9 +34,8 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
-    let world = World::new(Scenario::load(&args.scenario)?)?;
+    let (world, radio) = args.map.load()?;
     let planner = world.planner_by_name(&args.planner, args.slack)?;
-    let radio = world.radio_map(args.seed, args.trial, !args.no_shadowing)?;
     let request = PlanRequest {
         start: args.from,
         goal: args.to,

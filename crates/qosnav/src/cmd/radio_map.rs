@@ -1,29 +1,18 @@
 use nav_core::{PlanningMap, RadioMap};
-use qosnav::{Error, Scenario, World, output};
+use qosnav::{Error, output};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The scenario file (JSON).
-    #[arg(long)]
-    pub scenario: PathBuf,
-    /// The run seed S: the field is trial K's of a run seeded S.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// The trial K.
-    #[arg(long, default_value_t = 0)]
-    pub trial: u64,
-    /// Path loss only, no shadowing.
-    #[arg(long)]
-    pub no_shadowing: bool,
+    #[command(flatten)]
+    pub map: super::MapArgs,
     /// Write the CSV here instead of stdout.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
-    let world = World::new(Scenario::load(&args.scenario)?)?;
-    let map = world.radio_map(args.seed, args.trial, !args.no_shadowing)?;
+    let (world, map) = args.map.load()?;
     let g = world.geometry;
     let (snr, se, free) = (map.snr_db_cells(), map.se_cells(), world.grid.free_mask());
     output::write_to(args.out.as_deref(), |w| {

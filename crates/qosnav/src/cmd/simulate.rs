@@ -1,5 +1,5 @@
 use fleet_sim::{RunSummary, TrialOutcome};
-use qosnav::experiment::{self, MethodSummary, RunOptions};
+use qosnav::experiment::{self, MethodSummary, RunArgs};
 use qosnav::{Error, Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -19,15 +19,8 @@ pub struct Args {
     pub scenario: PathBuf,
     #[arg(long, value_enum)]
     pub method: MethodArg,
-    /// Number of trials; the scenario's by default.
-    #[arg(long)]
-    pub trials: Option<u64>,
-    /// The run seed S.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Simulated time per trial, s; the scenario's by default.
-    #[arg(long)]
-    pub duration_s: Option<f64>,
+    #[command(flatten)]
+    pub run: RunArgs,
     /// Write the JSON summary here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -81,22 +74,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         MethodArg::Proposed => Method::Proposed,
         MethodArg::Astar => Method::Astar,
     };
-    let defaults = RunOptions::from_world(&world);
-    let options = RunOptions {
-        seed: args.seed,
-        trials: args.trials.unwrap_or(defaults.trials),
-        duration_s: args.duration_s.unwrap_or(defaults.duration_s),
-        record_trace: args.trace.is_some(),
-    };
-    if options.trials == 0 {
-        return Err(Error::Usage("--trials: must be at least 1".into()));
-    }
-    if !(options.duration_s.is_finite() && options.duration_s > 0.0) {
-        return Err(Error::Usage(format!(
-            "--duration-s: must be a positive number of seconds, got {}",
-            options.duration_s
-        )));
-    }
+    let options = args.run.options(&world, args.trace.is_some())?;
     let bar = progress::trials_bar(options.trials, method.name());
     let outcomes: Vec<TrialOutcome> =
         experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1))?
