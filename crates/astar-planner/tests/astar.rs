@@ -121,30 +121,24 @@ fn errors_instead_of_panics() {
         t0_s: 0.0,
     };
     let planner = AStar::default();
-    assert!(matches!(
-        planner.plan(
-            &request(DVec2::new(-0.1, 1.0), DVec2::new(1.0, 1.0)),
-            &map,
-            &radio
-        ),
-        Err(PlanError::StartOutside(_))
-    ));
-    assert!(matches!(
-        planner.plan(
-            &request(DVec2::new(1.0, 1.0), DVec2::new(1.0, 4.5)),
-            &map,
-            &radio
-        ),
-        Err(PlanError::GoalOutside(_))
-    ));
-    assert!(matches!(
-        planner.plan(
-            &request(DVec2::new(0.5, 0.5), DVec2::new(3.5, 3.5)),
-            &map,
-            &radio
-        ),
-        Err(PlanError::Unreachable { .. })
-    ));
+    type Case = (DVec2, DVec2, fn(&PlanError) -> bool);
+    let cases: [Case; 3] = [
+        (DVec2::new(-0.1, 1.0), DVec2::new(1.0, 1.0), |e| {
+            matches!(e, PlanError::StartOutside(_))
+        }),
+        (DVec2::new(1.0, 1.0), DVec2::new(1.0, 4.5), |e| {
+            matches!(e, PlanError::GoalOutside(_))
+        }),
+        (DVec2::new(0.5, 0.5), DVec2::new(3.5, 3.5), |e| {
+            matches!(e, PlanError::Unreachable { .. })
+        }),
+    ];
+    for (start, goal, expected) in cases {
+        let err = planner
+            .plan(&request(start, goal), &map, &radio)
+            .unwrap_err();
+        assert!(expected(&err), "{start} -> {goal}: {err}");
+    }
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             AStarConfig::new(bad),

@@ -7,7 +7,7 @@ mod paper_map;
 use astar_planner::{discretize_request, shortest_path};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
-use nav_core::{GlobalPlanner, PlanningMap, RadioMap};
+use nav_core::{GlobalPlanner, RadioMap};
 use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
 use std::hint::black_box;
 
@@ -21,15 +21,21 @@ fn dp(c: &mut Criterion) {
             .cells
             .len();
         let slots = slot_count(p, planner.config().slack()).expect("the default slack");
-        let plan = optimal_cells(&map, radio.se_cells(), start, goal, slots).expect("a plan");
-        let g = map.geometry();
-        let lattice_bytes = 3 * (g.nx() as usize + 2) * (g.ny() as usize + 2) * 8;
+        // On a fresh thread, so that the buffers reported are this plan's alone.
+        let plan = std::thread::scope(|scope| {
+            scope
+                .spawn(|| optimal_cells(&map, radio.se_cells(), start, goal, slots))
+                .join()
+                .expect("the planning thread")
+        })
+        .expect("a plan");
         eprintln!(
             "dp {name}: P = {p}, N = {slots}, slot-cells = {} ({:.0} per slot), \
-             policy = {} B, value/SE buffers = {lattice_bytes} B, objective {:.3}",
+             policy = {} B, DP buffers = {} B, objective {:.3}",
             plan.slot_cells,
             plan.slot_cells as f64 / slots as f64,
             plan.policy_bytes,
+            plan.workspace_bytes,
             plan.objective,
         );
         c.bench_function(&format!("dp/plan/{name}"), |b| {

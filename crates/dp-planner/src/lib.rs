@@ -15,12 +15,17 @@
 //!   of SPEC §2 are exactly the 3 x 3 block and the max is separable: a
 //!   horizontal max of 3, then a vertical max of 3, both straight loops over
 //!   contiguous rows that the compiler vectorises.
-//! * Slot n visits only the rectangle of cells within n - 1 moves of the start
-//!   and N - n moves of the goal (Chebyshev balls); no other cell can be on a
-//!   feasible trajectory at that slot, so the result is the same as a pass over
-//!   the whole lattice.
+//! * Slot n visits, row by row, only the span of cells that can be on a
+//!   feasible trajectory then: within n - 1 moves of the start and N - n
+//!   moves of the goal, by breadth-first distances through free cells (cut at
+//!   N - 1 moves, and confined to the box of cells within N - 1 moves of both
+//!   ends). Any cell left out has value -inf at that slot, so the result is
+//!   that of a pass over the whole lattice, ties included. On the paper
+//!   scenario corner to corner this is about 116k slot-cells instead of the
+//!   1.66M of N x M.
 //! * The policy is a 4-bit move code per visited cell and slot, not N x M
-//!   floats; values are kept for two slots only.
+//!   floats; values are kept for two slots only. Buffers are per thread and
+//!   reused by the thread's next plan.
 //! * The objective is V_1(start) as the pass accumulated it, which is
 //!   `SE(u[1]) + (SE(u[2]) + (… + SE(u[N])))`: exactly
 //!   [`astar_planner::path_objective`] of the returned cells. Float addition is
@@ -77,7 +82,8 @@ pub enum DpError {
     /// The SE slice does not have one value per cell.
     #[error("expected one SE value per cell ({expected}), got {actual}")]
     SeLength { expected: usize, actual: usize },
-    /// A free cell has an SE that is NaN or infinite.
+    /// A free cell within reach of the plan (N - 1 moves of both ends) has
+    /// an SE that is NaN or infinite.
     #[error("SE at free cell ({}, {}) is {value}, not a finite number", .cell.i, .cell.j)]
     NonFiniteSe { cell: Cell, value: f64 },
     /// N is so large that the policy would not fit in memory.
@@ -161,7 +167,8 @@ impl Default for DpConfig {
 /// (see the crate documentation for the model, the exactness and the ties).
 ///
 /// `se` holds one value per cell, indexed by [`nav_core::GridGeometry::index`];
-/// values of blocked cells are ignored.
+/// values of blocked cells, and of cells more than N - 1 moves from the start
+/// or the goal, are not read.
 ///
 /// # Errors
 /// * [`PlanError::StartOutside`] / [`PlanError::GoalOutside`]: a cell off the lattice;

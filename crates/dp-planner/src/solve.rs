@@ -157,6 +157,29 @@ impl Workspace {
         }
     }
 
+    /// Bytes of the buffers in use (their lengths: capacities would depend
+    /// on what the thread planned before).
+    fn bytes(&self) -> usize {
+        fn held<T>(v: &[T]) -> usize {
+            size_of_val(v)
+        }
+        let ring: usize = self.ring.iter().map(|r| held(&r.max) + held(&r.rank)).sum();
+        held(&self.se)
+            + held(&self.next)
+            + held(&self.cur)
+            + held(&self.from_start)
+            + held(&self.to_goal)
+            + held(&self.queue_s)
+            + held(&self.queue_g)
+            + held(&self.hull_s)
+            + held(&self.hull_g)
+            + held(&self.spans)
+            + held(&self.slot_rows)
+            + ring
+            + held(&self.codes)
+            + held(&self.policy)
+    }
+
     fn padded(&self, c: Cell) -> usize {
         (c.j as usize + 1) * self.pw + c.i as usize + 1
     }
@@ -334,6 +357,10 @@ pub struct DpPlan {
     pub slot_cells: usize,
     /// Bytes of the stored policy (4-bit codes, each row span padded to whole bytes).
     pub policy_bytes: usize,
+    /// Bytes of DP buffers this plan used: values, SE and distances over the
+    /// padded lattice, the span table, the policy and smaller scratch (A*'s
+    /// buffers come on top). The thread keeps them for its next plan.
+    pub workspace_bytes: usize,
 }
 
 /// Runs the DP. The caller has checked the cells and the SE slice; returns
@@ -358,6 +385,7 @@ pub(crate) fn solve(
             objective: se[s],
             slot_cells: 1,
             policy_bytes: 0,
+            workspace_bytes: 0,
         }));
     }
     let rows = geometry.ny() as usize;
@@ -402,6 +430,7 @@ pub(crate) fn solve(
             objective,
             slot_cells,
             policy_bytes,
+            workspace_bytes: ws.bytes(),
         }))
     })
 }
