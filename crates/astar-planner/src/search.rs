@@ -144,7 +144,8 @@ pub fn check_on_lattice(geometry: &GridGeometry, c: Cell, is_start: bool) -> Res
 /// Lengths are exact ([`PathLength`]), so all shortest paths have the same
 /// length and the same number of cells, P. Which of several shortest paths is
 /// returned is fixed by the open-list order (smallest f, then smallest h, then
-/// smallest flat index), the relaxation order of [`MOVES`] and the rule that a
+/// smallest flat index), the relaxation order of moves (straight +x, +y, -x,
+/// -y, then diagonals counter-clockwise from (+1, +1)) and the rule that a
 /// cell's parent changes only on a strictly shorter route.
 ///
 /// # Errors

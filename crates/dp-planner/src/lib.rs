@@ -1,9 +1,9 @@
 //! Dynamic-programming global planner maximising the sum of spectral
 //! efficiency: the paper's Algorithm 1, exactly.
 //!
-//! Given N slots, [`optimal_cells`] finds the trajectory u[1..N] with
-//! u[1] = start, u[N] = goal, each step a stay or a move to one of the 8
-//! neighbours, every cell free, that maximises Σ_{n=1..N} SE(u[n]) (SPEC §2).
+//! Given N slots, [`optimal_cells`] finds the trajectory `u[1..N]` with
+//! `u[1]` = start, `u[N]` = goal, each step a stay or a move to one of the 8
+//! neighbours, every cell free, that maximises `Σ_{n=1..N} SE(u[n])` (SPEC §2).
 //! [`DpPlanner`] (name `"dp"`) takes N = ceil(slack · P) with P the cell count
 //! of the A* path, slack 1.3 by default.
 //!

@@ -348,7 +348,7 @@ fn pack(codes: &[u64], packed: &mut [u8]) {
 /// The result of the DP: one cell per slot and V_1(start).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DpPlan {
-    /// u[1..N]: `cells[0]` is the start, the last the goal.
+    /// `u[1..N]`: `cells[0]` is the start, the last the goal.
     pub cells: Vec<Cell>,
     /// Σ SE over `cells`, summed from the last slot to the first (it is
     /// V_1(start), accumulated by the backward pass in that order).
