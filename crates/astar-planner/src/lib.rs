@@ -98,10 +98,12 @@ pub struct AStar {
 }
 
 impl AStar {
+    /// A planner with the given configuration.
     pub fn new(config: AStarConfig) -> Self {
         Self { config }
     }
 
+    /// The planner's configuration.
     pub fn config(&self) -> &AStarConfig {
         &self.config
     }

@@ -206,10 +206,12 @@ pub struct DpPlanner {
 }
 
 impl DpPlanner {
+    /// A planner with the given configuration.
     pub fn new(config: DpConfig) -> Self {
         Self { config }
     }
 
+    /// The planner's configuration.
     pub fn config(&self) -> &DpConfig {
         &self.config
     }
