@@ -14,6 +14,8 @@ use std::process::ExitCode;
 mod figures;
 mod plot;
 mod reproduce;
+mod staging;
+mod sweep;
 
 #[derive(Parser, Debug)]
 #[command(name = "cargo xtask", about = "qosnav project tasks")]
@@ -26,6 +28,8 @@ struct Cli {
 enum Task {
     /// Run the paper's experiment and write Fig. 3, Fig. 4, a layout picture and a summary.
     Reproduce(ReproduceArgs),
+    /// Beyond the paper: the DP's slot slack against SE gain and tasks per hour.
+    Sweep(sweep::SweepArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -59,6 +63,7 @@ fn main() -> ExitCode {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let result = match cli.task {
         Task::Reproduce(args) => reproduce::run(&root, &args),
+        Task::Sweep(args) => sweep::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

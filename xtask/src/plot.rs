@@ -356,3 +356,76 @@ fn draw_layout<DB: DrawingBackend>(
         .draw());
     Ok(())
 }
+
+pub fn sweep(dir: &Path, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        dir,
+        "sweep",
+        (800, 540),
+        |r| draw_sweep(r, s),
+        |r| draw_sweep(r, s),
+    )?)
+}
+
+/// SE against tasks per AGV-hour: each slack a point of the proposed
+/// method's curve, A* a point of its own.
+fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::sweep::Sweep) -> R {
+    let xs = s
+        .points
+        .iter()
+        .map(|p| p.proposed.tasks_finished_per_agv_hour)
+        .chain([s.astar.tasks_finished_per_agv_hour]);
+    let ys = s
+        .points
+        .iter()
+        .map(|p| p.proposed.mean_se_bps_hz)
+        .chain([s.astar.mean_se_bps_hz]);
+    let span = |v: Vec<f64>| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let pad = ((hi - lo) * 0.1).max(0.1);
+        (lo - pad)..(hi + pad)
+    };
+    let mut chart = line_chart(
+        root,
+        "Slot slack: SE bought with task throughput (proposed vs A*)",
+        span(xs.collect()),
+        span(ys.collect()),
+        ("tasks finished per AGV-hour", "mean SE per AGV [bit/s/Hz]"),
+    )?;
+    let curve: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .map(|p| {
+            (
+                p.proposed.tasks_finished_per_agv_hour,
+                p.proposed.mean_se_bps_hz,
+            )
+        })
+        .collect();
+    method_line(
+        &mut chart,
+        "Proposed (DP + DWA), one point per slack",
+        PROPOSED,
+        curve.clone(),
+    )?;
+    t!(chart.draw_series(curve.iter().map(|&p| Circle::new(p, 4, PROPOSED.filled()))));
+    t!(chart.draw_series(s.points.iter().map(|p| {
+        Text::new(
+            format!("{}", p.slack),
+            (
+                p.proposed.tasks_finished_per_agv_hour,
+                p.proposed.mean_se_bps_hz,
+            ),
+            (FONT, 14).into_font().color(&BLACK),
+        )
+    })));
+    let a = (s.astar.tasks_finished_per_agv_hour, s.astar.mean_se_bps_hz);
+    t!(chart.draw_series(std::iter::once(Circle::new(a, 6, ASTAR.filled()))))
+        .label("A* + DWA")
+        .legend(|(x, y)| Circle::new((x + 12, y), 5, ASTAR.filled()));
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
+}

@@ -2,6 +2,7 @@
 
 use crate::ReproduceArgs;
 use crate::figures::{Fig3, Fig4, GainEstimate};
+use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunOptions};
 use qosnav::{Method, Scenario, World, progress};
@@ -53,13 +54,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     let world = World::new(Scenario::load(&scenario_path)?)?;
     let options = args.run.options(&world, false)?;
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    // Everything is written here first and moved into place at the end.
-    let staging = tempfile::Builder::new()
-        .prefix(".reproduce-")
-        .tempdir_in(&out_dir)
-        .map_err(|e| format!("cannot write into {}: {e}", out_dir.display()))?;
+    let staging = Staging::new(&out_dir)?;
 
     let started = Instant::now();
     let bar = progress::trials_bar(options.trials, "reproduce");
@@ -141,10 +136,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     crate::plot::layout(dir, &world, &radio, &traces)?;
     std::fs::write(dir.join("README.txt"), readme(&summary))?;
 
-    for name in OUTPUTS {
-        std::fs::rename(dir.join(name), out_dir.join(name))
-            .map_err(|e| format!("cannot move {name} into {}: {e}", out_dir.display()))?;
-    }
+    staging.commit(&OUTPUTS)?;
     let s = &summary;
     eprintln!(
         "{} trials x {} s x {} AGVs x 2 methods simulated in {:.1} s; files in {}",

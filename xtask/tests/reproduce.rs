@@ -152,3 +152,49 @@ fn bad_input_is_one_line_and_exit_2() {
         );
     }
 }
+
+#[test]
+fn small_sweep_writes_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args([
+            "sweep",
+            "--slacks",
+            "1.0,1.3",
+            "--trials",
+            "2",
+            "--duration-s",
+            "120",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = numbers(&std::fs::read_to_string(out.join("sweep.csv")).unwrap(), 11);
+    assert_eq!(rows.len(), 2);
+    assert_eq!((rows[0][0], rows[1][0]), (1.0, 1.3));
+    // The same A* trials serve every slack.
+    assert_eq!(rows[0][2], rows[1][2]);
+    for r in &rows {
+        assert!(
+            r[4] <= r[3] && r[3] <= r[5],
+            "the gain lies in its interval: {r:?}"
+        );
+    }
+    assert_eq!(
+        &std::fs::read(out.join("sweep.png")).unwrap()[..4],
+        b"\x89PNG"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["sweep", "--slacks", "1.0,0.8", "--out"])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("--slacks: planning.slot_slack: must be at least 1, got 0.8")
+    );
+}
