@@ -60,7 +60,8 @@ fn main() -> ExitCode {
     };
     // `cargo xtask` runs from anywhere in the workspace: given paths are taken
     // as usual (from the current directory), the defaults from the root.
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = manifest.parent().map_or(manifest.clone(), PathBuf::from);
     let result = match cli.task {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
