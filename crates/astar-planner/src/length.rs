@@ -87,15 +87,9 @@ impl PathLength {
     }
 }
 
-/// A key of A*'s open list: a length in a form that orders quickly, and
-/// exactly on the lattices it is used for.
-pub(crate) trait OpenKey: Copy + From<PathLength> {
-    /// The order of the real lengths.
-    fn order(&self, other: &Self) -> Ordering;
-}
-
 /// A length with its float value computed once, exact on any lattice: the
 /// float decides when the two values are clearly apart, the integers when not.
+/// The open list of A* on lattices too large for [`fixed_key`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Keyed {
     value: f64,
@@ -111,8 +105,9 @@ impl From<PathLength> for Keyed {
     }
 }
 
-impl OpenKey for Keyed {
-    fn order(&self, other: &Keyed) -> Ordering {
+impl Keyed {
+    /// The order of the real lengths.
+    pub(crate) fn order(&self, other: &Keyed) -> Ordering {
         // Equal lengths are the common case in A*'s open list (many cells
         // share one f on a lattice): settle them first.
         if self.length == other.length {
@@ -132,32 +127,34 @@ impl OpenKey for Keyed {
     }
 }
 
-/// The float value alone: exact for lengths of at most [`FLOAT_EXACT_MOVES`]
-/// straight and as many diagonal moves.
+/// The largest move counts (straight, and diagonal) for which [`fixed_key`]
+/// orders lengths exactly and stays below 2⁴⁸.
+pub(crate) const FIXED_EXACT_MOVES: u32 = 1 << 22;
+
+/// Bits of a [`fixed_key`].
+pub(crate) const FIXED_KEY_BITS: u32 = 48;
+
+/// The length in units of 2⁻²⁴ cells, truncated: a 48-bit integer whose order
+/// is that of the real lengths, for lengths of at most [`FIXED_EXACT_MOVES`]
+/// straight and as many diagonal moves. A* packs two of these and a cell
+/// index into one `u128`, which orders as fast as an integer can.
 ///
-/// Two such lengths that differ, differ by `|x - y·√2| = |x² - 2y²| / (x +
-/// y·√2) >= 1 / (x + y·√2)` with integers x, y of at most that size, while
-/// each float is within 2·ε of its value; below the bound the rounding is
-/// smaller than the gap, so the float order is the real one, and equal
-/// lengths give equal floats (the same operations on the same integers).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct FloatKey(f64);
-
-/// The largest move counts for which [`FloatKey`] is exact: at 2²³ the gap is
-/// at least 1/(2.42·2²³) ≈ 5·10⁻⁸, the two roundings at most 4ε·2.42·2²³ ≈
-/// 1.8·10⁻⁸.
-pub(crate) const FLOAT_EXACT_MOVES: u32 = 1 << 23;
-
-impl From<PathLength> for FloatKey {
-    fn from(length: PathLength) -> Self {
-        FloatKey(length.cells_f64())
-    }
+/// Two such lengths that differ, differ by `|x - y·√2| = |x² - 2y²| / (|x| +
+/// |y|·√2) >= 1 / (2.42·2²²) ≈ 2⁻²³·³` with integers |x|, |y| <= 2²², while
+/// each float is within 1.5 ulp (< 2⁻²⁸) of its value: the scaled floats lie
+/// more than 1.5 units apart, so their truncations differ and keep the order.
+/// Equal lengths give equal floats (the same operations on the same
+/// integers). The largest value, 2²²·(1 + √2)·2²⁴ < 2⁴⁸, fits the bits.
+pub(crate) fn fixed_key(length: PathLength) -> u64 {
+    // The scaling by a power of two is exact; the cast truncates.
+    (length.cells_f64() * (1u64 << 24) as f64) as u64
 }
 
-impl OpenKey for FloatKey {
-    fn order(&self, other: &FloatKey) -> Ordering {
-        self.0.total_cmp(&other.0)
-    }
+/// Whether the floats of two lengths of at most [`FIXED_EXACT_MOVES`] moves
+/// each order them exactly (`new < old`); the same argument as for
+/// [`fixed_key`], with the unscaled floats more than 2⁻²⁴ apart.
+pub(crate) fn float_shorter(new: PathLength, old: PathLength) -> bool {
+    new.cells_f64() < old.cells_f64()
 }
 
 impl Ord for PathLength {
@@ -216,26 +213,29 @@ mod tests {
     }
 
     #[test]
-    fn float_keys_are_exact_up_to_their_bound() {
+    fn fixed_keys_are_exact_up_to_their_bound() {
         // Pell convergents up to the bound, the closest pairs there are; each
         // also shifted by large counts, where the floats have least room.
         let mut pell = vec![(1u32, 1u32)];
         while let Some(&(p, q)) = pell.last() {
             let next = (p + 2 * q, p + q);
-            if next.0 > FLOAT_EXACT_MOVES / 2 {
+            if next.0 > FIXED_EXACT_MOVES {
                 break;
             }
             pell.push(next);
         }
         assert!(pell.len() > 15);
         for &(p, q) in &pell {
-            for shift in [0, FLOAT_EXACT_MOVES / 2 - p] {
+            for shift in [0, FIXED_EXACT_MOVES - p] {
                 let (a, b) = (len(p + shift, shift), len(shift, q + shift));
-                let float = FloatKey::from(a).order(&FloatKey::from(b));
-                assert_eq!(float, a.exact_cmp(&b), "{p} vs {q}·√2 shifted by {shift}");
-                assert_ne!(float, Ordering::Equal);
+                let fixed = fixed_key(a).cmp(&fixed_key(b));
+                assert_eq!(fixed, a.exact_cmp(&b), "{p} vs {q}·√2 shifted by {shift}");
+                assert_ne!(fixed, Ordering::Equal);
+                assert_eq!(float_shorter(a, b), fixed == Ordering::Less);
             }
         }
+        let longest = len(FIXED_EXACT_MOVES, FIXED_EXACT_MOVES);
+        assert!(fixed_key(longest) < 1 << FIXED_KEY_BITS);
     }
 
     proptest! {
@@ -255,7 +255,7 @@ mod tests {
             }
             prop_assert_eq!(p.cmp(&q), q.cmp(&p).reverse());
             prop_assert_eq!(p.cmp(&q), p.exact_cmp(&q));
-            prop_assert_eq!(FloatKey::from(p).order(&FloatKey::from(q)), p.exact_cmp(&q));
+            prop_assert_eq!(fixed_key(p).cmp(&fixed_key(q)), p.exact_cmp(&q));
         }
     }
 }

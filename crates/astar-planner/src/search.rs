@@ -1,8 +1,8 @@
 use crate::PathLength;
-use crate::length::{FLOAT_EXACT_MOVES, FloatKey, Keyed, OpenKey};
+use crate::length::{FIXED_EXACT_MOVES, FIXED_KEY_BITS, Keyed, fixed_key, float_shorter};
 use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
 use std::cell::RefCell;
-use std::cmp::Ordering;
+use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 /// A shortest path: its cells from start to goal and its exact length.
@@ -29,22 +29,56 @@ const MOVES: [(i32, i32, PathLength); 8] = [
 
 const NO_PARENT: u32 = u32::MAX;
 
-/// An open-list entry. The heap pops the smallest f = g + h first; among
-/// equal f the smallest h (the node nearest the goal, so the search dives
-/// instead of widening over the many equal-f cells of an open floor); among
-/// those the smallest flat index. The order is total, so the search is
-/// deterministic.
-///
-/// Lengths are [`FloatKey`]s (16-byte entries, plain float compares) on
-/// lattices small enough for them to be exact, [`Keyed`] ones otherwise.
+/// A*'s open list. It pops the smallest f = g + h first; among equal f the
+/// smallest h (the node nearest the goal, so the search dives instead of
+/// widening over the many equal-f cells of an open floor); among those the
+/// smallest flat index. The order is total, so the search is deterministic,
+/// and both implementations pop in the same order.
+trait OpenList {
+    fn clear(&mut self);
+    fn push(&mut self, f: PathLength, h: PathLength, index: u32);
+    fn pop(&mut self) -> Option<u32>;
+    /// Whether `new < old`, exactly.
+    fn shorter(new: PathLength, old: PathLength) -> bool;
+}
+
+/// The open list of ordinary lattices: (f, h, index) packed into one `u128`
+/// as two [`fixed_key`]s and the index, so that a comparison is one integer
+/// compare and an entry 16 bytes.
+#[derive(Default)]
+struct PackedHeap(BinaryHeap<Reverse<u128>>);
+
+impl OpenList for PackedHeap {
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+
+    fn push(&mut self, f: PathLength, h: PathLength, index: u32) {
+        let key = u128::from(fixed_key(f)) << (32 + FIXED_KEY_BITS)
+            | u128::from(fixed_key(h)) << 32
+            | u128::from(index);
+        self.0.push(Reverse(key));
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        // The low 32 bits are the index: the truncation is the unpacking.
+        self.0.pop().map(|Reverse(key)| key as u32)
+    }
+
+    fn shorter(new: PathLength, old: PathLength) -> bool {
+        float_shorter(new, old)
+    }
+}
+
+/// An entry of the open list of huge lattices, exact on any lattice.
 #[derive(Clone, Copy)]
-struct Open<K> {
-    f: K,
-    h: K,
+struct Open {
+    f: Keyed,
+    h: Keyed,
     index: u32,
 }
 
-impl<K: OpenKey> Ord for Open<K> {
+impl Ord for Open {
     fn cmp(&self, other: &Self) -> Ordering {
         // Reversed: BinaryHeap is a max-heap.
         other
@@ -55,68 +89,88 @@ impl<K: OpenKey> Ord for Open<K> {
     }
 }
 
-impl<K: OpenKey> PartialEq for Open<K> {
+impl PartialEq for Open {
     fn eq(&self, other: &Self) -> bool {
         self.cmp(other) == Ordering::Equal
     }
 }
 
-impl<K: OpenKey> Eq for Open<K> {}
+impl Eq for Open {}
 
-impl<K: OpenKey> PartialOrd for Open<K> {
+impl PartialOrd for Open {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
 
-/// Whether [`FloatKey`] is exact for every f = g + h of a search on a lattice
-/// of `cells` cells: g counts at most `cells` moves (a shortest path visits a
-/// cell once) and h at most as many.
-fn float_keys_are_exact(cells: usize) -> bool {
-    cells.saturating_mul(2) <= FLOAT_EXACT_MOVES as usize
+impl OpenList for BinaryHeap<Open> {
+    fn clear(&mut self) {
+        BinaryHeap::clear(self);
+    }
+
+    fn push(&mut self, f: PathLength, h: PathLength, index: u32) {
+        BinaryHeap::push(
+            self,
+            Open {
+                f: f.into(),
+                h: h.into(),
+                index,
+            },
+        );
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        BinaryHeap::pop(self).map(|open| open.index)
+    }
+
+    fn shorter(new: PathLength, old: PathLength) -> bool {
+        new < old
+    }
+}
+
+/// Whether [`PackedHeap`] is exact for every f = g + h of a search on a
+/// lattice of `cells` cells: g counts at most `cells` moves (a shortest path
+/// visits a cell once) and h at most as many.
+fn packed_keys_are_exact(cells: usize) -> bool {
+    cells.saturating_mul(2) <= FIXED_EXACT_MOVES as usize
+}
+
+/// A cell's state in one search, in one 16-byte record so that a relaxation
+/// reads one place. `stamp` is `2·search` while the cell is open and
+/// `2·search + 1` once closed; any other value means untouched by this
+/// search, so nothing is cleared between searches.
+#[derive(Clone, Copy, Default)]
+struct Node {
+    stamp: u32,
+    parent: u32,
+    g: PathLength,
 }
 
 /// Per-thread buffers, so that repeated plans on one map do not allocate and
-/// clear a lattice-sized array each time: a cell's entries are valid only
-/// when its `stamp` equals the current search's.
+/// clear a lattice-sized array each time.
 #[derive(Default)]
 struct Scratch {
-    stamp: Vec<u32>,
-    current: u32,
-    g: Vec<PathLength>,
-    parent: Vec<u32>,
-    closed: Vec<bool>,
+    nodes: Vec<Node>,
+    /// The current search's number, from 1.
+    search: u32,
 }
 
 impl Scratch {
-    fn begin(&mut self, cells: usize) {
-        if self.stamp.len() != cells || self.current == u32::MAX {
-            self.stamp = vec![0; cells];
-            self.g = vec![PathLength::ZERO; cells];
-            self.parent = vec![NO_PARENT; cells];
-            self.closed = vec![false; cells];
-            self.current = 0;
+    /// Starts a search; returns the stamp of its open cells.
+    fn begin(&mut self, cells: usize) -> u32 {
+        if self.nodes.len() != cells || self.search >= u32::MAX / 2 - 1 {
+            self.nodes = vec![Node::default(); cells];
+            self.search = 0;
         }
-        self.current += 1;
-    }
-
-    fn touch(&mut self, k: usize) {
-        if self.stamp[k] != self.current {
-            self.stamp[k] = self.current;
-            self.g[k] = PathLength {
-                straight: u32::MAX,
-                diagonal: u32::MAX,
-            };
-            self.parent[k] = NO_PARENT;
-            self.closed[k] = false;
-        }
+        self.search += 1;
+        2 * self.search
     }
 }
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-    static FLOAT_HEAP: RefCell<BinaryHeap<Open<FloatKey>>> = const { RefCell::new(BinaryHeap::new()) };
-    static KEYED_HEAP: RefCell<BinaryHeap<Open<Keyed>>> = const { RefCell::new(BinaryHeap::new()) };
+    static PACKED_HEAP: RefCell<PackedHeap> = RefCell::new(PackedHeap::default());
+    static KEYED_HEAP: RefCell<BinaryHeap<Open>> = const { RefCell::new(BinaryHeap::new()) };
 }
 
 /// Checks that a start (`is_start`) or goal cell given by a caller lies on the
@@ -181,8 +235,8 @@ pub fn shortest_path(
         start,
         goal,
     };
-    let found = if float_keys_are_exact(geometry.len()) {
-        FLOAT_HEAP.with_borrow_mut(|heap| search.run(heap))
+    let found = if packed_keys_are_exact(geometry.len()) {
+        PACKED_HEAP.with_borrow_mut(|heap| search.run(heap))
     } else {
         KEYED_HEAP.with_borrow_mut(|heap| search.run(heap))
     };
@@ -198,7 +252,7 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    fn run<K: OpenKey>(&self, heap: &mut BinaryHeap<Open<K>>) -> Option<ShortestPath> {
+    fn run<Q: OpenList>(&self, heap: &mut Q) -> Option<ShortestPath> {
         let Search {
             geometry,
             free,
@@ -211,35 +265,36 @@ impl Search<'_> {
         let (nx, ny) = (geometry.nx() as i64, geometry.ny() as i64);
 
         SCRATCH.with_borrow_mut(|sc| {
-            sc.begin(geometry.len());
-            sc.touch(s);
-            sc.g[s] = PathLength::ZERO;
+            let open = sc.begin(geometry.len());
+            let closed = open + 1;
+            let nodes = &mut sc.nodes;
+            nodes[s] = Node {
+                stamp: open,
+                parent: NO_PARENT,
+                g: PathLength::ZERO,
+            };
             let h0 = heuristic(start);
-            heap.push(Open {
-                f: h0.into(),
-                h: h0.into(),
-                index: s as u32,
-            });
-            while let Some(Open { index, .. }) = heap.pop() {
+            heap.push(h0, h0, s as u32);
+            while let Some(index) = heap.pop() {
                 let k = index as usize;
-                if sc.closed[k] {
+                if nodes[k].stamp == closed {
                     // A stale entry: the cell was reached again by a shorter route.
                     continue;
                 }
-                sc.closed[k] = true;
+                nodes[k].stamp = closed;
                 if k == t {
-                    let length = sc.g[t];
+                    let length = nodes[t].g;
                     let mut cells = Vec::with_capacity(length.moves() as usize + 1);
                     let mut at = t as u32;
                     while at != NO_PARENT {
                         cells.push(geometry.cell(at as usize));
-                        at = sc.parent[at as usize];
+                        at = nodes[at as usize].parent;
                     }
                     cells.reverse();
                     return Some(ShortestPath { cells, length });
                 }
                 let c = geometry.cell(k);
-                let gk = sc.g[k];
+                let gk = nodes[k].g;
                 for &(di, dj, step) in &MOVES {
                     let (ni, nj) = (
                         i64::from(c.i) + i64::from(di),
@@ -253,19 +308,18 @@ impl Search<'_> {
                     if !free[m] {
                         continue;
                     }
-                    sc.touch(m);
+                    let node = &mut nodes[m];
                     let g = gk + step;
-                    if sc.closed[m] || g >= sc.g[m] {
+                    if node.stamp == closed || (node.stamp == open && !Q::shorter(g, node.g)) {
                         continue;
                     }
-                    sc.g[m] = g;
-                    sc.parent[m] = index;
+                    *node = Node {
+                        stamp: open,
+                        parent: index,
+                        g,
+                    };
                     let h = heuristic(next);
-                    heap.push(Open {
-                        f: (g + h).into(),
-                        h: h.into(),
-                        index: m as u32,
-                    });
+                    heap.push(g + h, h, m as u32);
                 }
             }
             None
@@ -279,7 +333,7 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// The float keys used on ordinary lattices and the exact keys used on
+        /// The packed keys used on ordinary lattices and the exact keys used on
         /// huge ones give the same search, path and all.
         #[test]
         fn both_key_types_search_alike(
@@ -295,16 +349,16 @@ mod tests {
                 start: geometry.cell(s.index(geometry.len())),
                 goal: geometry.cell(t.index(geometry.len())),
             };
-            let float = search.run(&mut BinaryHeap::<Open<FloatKey>>::new());
-            let keyed = search.run(&mut BinaryHeap::<Open<Keyed>>::new());
-            prop_assert_eq!(float, keyed);
+            let packed = search.run(&mut PackedHeap::default());
+            let keyed = search.run(&mut BinaryHeap::<Open>::new());
+            prop_assert_eq!(packed, keyed);
         }
     }
 
     #[test]
-    fn float_keys_only_where_exact() {
-        assert!(float_keys_are_exact(10_000));
-        assert!(float_keys_are_exact(1 << 22));
-        assert!(!float_keys_are_exact((1 << 22) + 1));
+    fn packed_keys_only_where_exact() {
+        assert!(packed_keys_are_exact(10_000));
+        assert!(packed_keys_are_exact(1 << 21));
+        assert!(!packed_keys_are_exact((1 << 21) + 1));
     }
 }
