@@ -543,6 +543,7 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
     ws.spans.resize(slots * rows, Span::EMPTY);
     ws.slot_rows.clear();
     ws.slot_rows.resize(slots, (u32::MAX, 0));
+    // All empty between rows: each row empties what it used.
     for hull in [&mut ws.hull_s, &mut ws.hull_g] {
         hull.clear();
         hull.resize(slots, Span::EMPTY);
@@ -551,10 +552,9 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
     for pj in j0..=j1 {
         let row = pj * pw;
         // hull[d]: the span of the row's cells at distance d, then (after
-        // the running union) at distance <= d; the least d of each.
-        ws.hull_s.fill(Span::EMPTY);
-        ws.hull_g.fill(Span::EMPTY);
-        let (mut least_s, mut least_g) = (FAR, FAR);
+        // the running union) at distance <= d, for d from the least to the
+        // most distance of the row (beyond the most it stays the same).
+        let (mut least_s, mut least_g, mut most_s, mut most_g) = (FAR, FAR, 0, 0);
         let cells = row + i0..=row + i1;
         for (k, (&ds, &dg)) in cells
             .clone()
@@ -565,26 +565,35 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
                 ws.hull_s[ds as usize] = ws.hull_s[ds as usize].union(i);
                 ws.hull_g[dg as usize] = ws.hull_g[dg as usize].union(i);
                 (least_s, least_g) = (least_s.min(ds), least_g.min(dg));
+                (most_s, most_g) = (most_s.max(ds), most_g.max(dg));
             }
         }
         if least_s == FAR {
             continue;
         }
-        for (hull, least) in [(&mut ws.hull_s, least_s), (&mut ws.hull_g, least_g)] {
-            for d in least as usize + 1..slots {
+        let (least_s, least_g) = (least_s as usize, least_g as usize);
+        let (most_s, most_g) = (most_s as usize, most_g as usize);
+        for (hull, least, most) in [
+            (&mut ws.hull_s, least_s, most_s),
+            (&mut ws.hull_g, least_g, most_g),
+        ] {
+            for d in least + 1..=most {
                 hull[d] = hull[d].union(hull[d - 1]);
             }
         }
         // Non-empty only for n - 1 >= least_s and N - n >= least_g.
         let j = (pj - 1) as u32;
-        for n in least_s as usize + 1..=slots.saturating_sub(least_g as usize) {
-            let span = ws.hull_s[n - 1].intersection(ws.hull_g[slots - n]);
+        for n in least_s + 1..=slots.saturating_sub(least_g) {
+            let span =
+                ws.hull_s[(n - 1).min(most_s)].intersection(ws.hull_g[(slots - n).min(most_g)]);
             if !span.is_empty() {
                 ws.spans[(n - 1) * rows + j as usize] = span;
                 let r = &mut ws.slot_rows[n - 1];
                 *r = (r.0.min(j), r.1.max(j));
             }
         }
+        ws.hull_s[least_s..=most_s].fill(Span::EMPTY);
+        ws.hull_g[least_g..=most_g].fill(Span::EMPTY);
     }
     reset(&mut ws.from_start, &ws.queue_s);
     reset(&mut ws.to_goal, &ws.queue_g);
