@@ -143,18 +143,27 @@ pub fn radio_objective(radio: &dyn RadioMap, cells: &[Cell]) -> f64 {
     path_objective(cells.iter().map(|&c| radio.se_cell(c)))
 }
 
-/// Asserts that the two maps of a plan share one lattice, the precondition of
+/// Checks that the two maps of a plan share one lattice, the precondition of
 /// [`GlobalPlanner::plan`] for the planners of this workspace.
 ///
-/// # Panics
-/// If the lattices differ: the maps then describe different areas, which no
-/// plan can reconcile.
-pub fn assert_same_lattice(map: &dyn PlanningMap, radio: &dyn RadioMap) {
-    assert_eq!(
-        map.geometry(),
-        radio.geometry(),
-        "the planning map and the radio map must share one lattice"
-    );
+/// # Errors
+/// [`PlanError::InvalidMaps`] if the lattices differ: the maps then describe
+/// different areas, which no plan can reconcile.
+pub fn check_same_lattice(map: &dyn PlanningMap, radio: &dyn RadioMap) -> Result<(), PlanError> {
+    let (m, r) = (map.geometry(), radio.geometry());
+    if m == r {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidMaps(format!(
+            "the planning map is {}x{} cells of {} m, the radio map {}x{} of {} m",
+            m.nx(),
+            m.ny(),
+            m.step_m(),
+            r.nx(),
+            r.ny(),
+            r.step_m()
+        )))
+    }
 }
 
 impl GlobalPlanner for AStar {
@@ -164,15 +173,15 @@ impl GlobalPlanner for AStar {
 
     /// The shortest path from g(start) to g(goal), one cell per slot.
     ///
-    /// # Panics
-    /// If `map` and `radio` are on different lattices (see [`assert_same_lattice`]).
+    /// Maps on different lattices are [`PlanError::InvalidMaps`] (see
+    /// [`check_same_lattice`]).
     fn plan(
         &self,
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
     ) -> Result<Trajectory, PlanError> {
-        assert_same_lattice(map, radio);
+        check_same_lattice(map, radio)?;
         let (start, goal) = discretize_request(map, request)?;
         let path = shortest_path(map, start, goal)?;
         Ok(Trajectory {

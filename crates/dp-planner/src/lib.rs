@@ -61,7 +61,7 @@ mod solve;
 pub use solve::{DpPlan, MAX_SLOT_CELLS};
 
 use astar_planner::{
-    ConfigError, DEFAULT_SLOT_S, assert_same_lattice, check_on_lattice, discretize_request,
+    ConfigError, DEFAULT_SLOT_S, check_on_lattice, check_same_lattice, discretize_request,
     shortest_path, validate_slot_s,
 };
 use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
@@ -225,17 +225,15 @@ impl GlobalPlanner for DpPlanner {
     /// g(start) and g(goal), P from A*, N = ceil(slack · P), then
     /// [`optimal_cells`].
     ///
-    /// # Panics
-    /// If `map` and `radio` are on different lattices, or the radio map gives
-    /// an SE that is not finite at a free cell: both break the contract of
-    /// [`RadioMap`], and [`PlanError`] has no variant for a broken map.
+    /// Maps on different lattices, or a non-finite SE at a free cell, are
+    /// [`PlanError::InvalidMaps`].
     fn plan(
         &self,
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
     ) -> Result<Trajectory, PlanError> {
-        assert_same_lattice(map, radio);
+        check_same_lattice(map, radio)?;
         let (start, goal) = discretize_request(map, request)?;
         let path = shortest_path(map, start, goal)?;
         let slots = slot_count(path.cells.len(), self.config.slack)?;
@@ -247,7 +245,7 @@ impl GlobalPlanner for DpPlanner {
             Err(DpError::TooManySlotCells { .. }) => {
                 return Err(PlanError::InvalidSlack(self.config.slack));
             }
-            Err(e) => panic!("the radio map breaks its contract: {e}"),
+            Err(e) => return Err(PlanError::InvalidMaps(e.to_string())),
         };
         Ok(Trajectory {
             cells: plan.cells,

@@ -377,3 +377,30 @@ fn planner_uses_astar_for_n_and_fills_the_trajectory() {
         .unwrap();
     assert!(t.objective > astar.objective);
 }
+
+#[test]
+fn broken_map_pairs_are_errors_not_panics() {
+    let geometry = GridGeometry::new(4.0, 4.0, 1.0).unwrap();
+    let map = RasterPlanningMap::new(geometry, vec![false; geometry.len()], 0.0);
+    let request = PlanRequest {
+        start: DVec2::new(0.5, 0.5),
+        goal: DVec2::new(3.5, 3.5),
+        t0_s: 0.0,
+    };
+    let other = GridGeometry::new(4.0, 4.0, 0.5).unwrap();
+    let elsewhere = RasterRadioMap::new(other, vec![1.0; other.len()]);
+    let astar = astar_planner::AStar::default();
+    for planner in [&astar as &dyn GlobalPlanner, &DpPlanner::default()] {
+        let e = planner.plan(&request, &map, &elsewhere).unwrap_err();
+        assert!(
+            matches!(e, PlanError::InvalidMaps(_)),
+            "{}: {e}",
+            planner.name()
+        );
+    }
+    let mut se = vec![1.0; geometry.len()];
+    se[5] = f64::NAN;
+    let nan = RasterRadioMap::new(geometry, se);
+    let e = DpPlanner::default().plan(&request, &map, &nan).unwrap_err();
+    assert!(matches!(e, PlanError::InvalidMaps(_)), "{e}");
+}

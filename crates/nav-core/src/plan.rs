@@ -68,6 +68,11 @@ pub enum PlanError {
     InvalidSlack(f64),
     #[error("{slots} slots are too few: reaching the goal takes at least {needed}")]
     TooFewSlots { slots: usize, needed: usize },
+    /// The maps handed to the planner break their contract (different
+    /// lattices, a non-finite SE at a free cell): a caller's mistake, reported
+    /// rather than panicked on.
+    #[error("the maps cannot be planned on: {0}")]
+    InvalidMaps(String),
 }
 
 impl PlanError {
