@@ -99,8 +99,8 @@ impl PlanningMap for Counted<'_> {
     fn free_mask(&self) -> &[bool] {
         self.inner.free_mask()
     }
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
-        self.inner.discretize(p)
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
+        self.inner.nearest_free(p)
     }
     fn obstacle_distance(&self, p: DVec2) -> f64 {
         self.queries.fetch_add(1, Ordering::Relaxed);

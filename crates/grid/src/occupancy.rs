@@ -224,7 +224,7 @@ impl OccupancyGrid {
 
     /// The free cell nearest to `p`, scanning square rings around `c`, the
     /// cell that contains `p`, until no farther ring can hold a nearer centre.
-    fn nearest_free(&self, p: DVec2, c: Cell) -> Result<Cell, MapError> {
+    fn nearest_free_from(&self, p: DVec2, c: Cell) -> Result<Cell, MapError> {
         if self.free_count == 0 {
             return Err(MapError::NoFreeCell);
         }
@@ -318,15 +318,12 @@ impl PlanningMap for OccupancyGrid {
         &self.free
     }
 
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
         let c = self
             .geometry
             .cell_containing(p)
             .ok_or(MapError::Outside(p))?;
-        if self.free[self.geometry.index(c)] {
-            return Ok(c);
-        }
-        self.nearest_free(p, c)
+        self.nearest_free_from(p, c)
     }
 
     #[inline]

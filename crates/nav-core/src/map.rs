@@ -54,9 +54,24 @@ pub trait PlanningMap: Send + Sync {
         self.free_mask()[self.geometry().index(c)]
     }
 
-    /// g(u) of SPEC §2: the cell containing `p` if it is free, else the free
-    /// cell whose centre is nearest to `p` (ties: smaller j, then smaller i).
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError>;
+    /// g(u) of SPEC §2: the cell containing `p` if it is free, else
+    /// [`PlanningMap::nearest_free`]. Maps implement only the search.
+    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
+        let c = self
+            .geometry()
+            .cell_containing(p)
+            .ok_or(MapError::Outside(p))?;
+        if self.is_free(c) {
+            Ok(c)
+        } else {
+            self.nearest_free(p)
+        }
+    }
+
+    /// The free cell whose centre is nearest to `p`, ties to the smaller j,
+    /// then the smaller i (SPEC §2); [`MapError::NoFreeCell`] when there is
+    /// none, [`MapError::Outside`] for a point off the area.
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError>;
 
     /// Distance from `p` to the nearest obstacle (0 inside one), fast enough for
     /// the local planner's many queries; it may differ from the exact distance

@@ -53,13 +53,9 @@ impl PlanningMap for RasterPlanningMap {
         &self.free
     }
 
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
-        let c = self
-            .geometry
-            .cell_containing(p)
-            .ok_or(MapError::Outside(p))?;
-        if self.is_free(c) {
-            return Ok(c);
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
+        if !self.geometry.contains(p) {
+            return Err(MapError::Outside(p));
         }
         // Index order is (j, i) lexicographic, so a strict `<` keeps the first
         // of equally near cells: the SPEC's tie rule.

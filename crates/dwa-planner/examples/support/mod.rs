@@ -45,14 +45,7 @@ impl PlanningMap for PillarMap {
         &self.free
     }
 
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
-        let inside = self
-            .geometry
-            .cell_containing(p)
-            .ok_or(MapError::Outside(p))?;
-        if self.is_free(inside) {
-            return Ok(inside);
-        }
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
         // Index order is j outer, i inner: the first of equally near cells
         // wins, the SPEC's tie rule.
         (0..self.geometry.len())

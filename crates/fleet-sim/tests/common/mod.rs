@@ -218,8 +218,8 @@ impl<M: PlanningMap> PlanningMap for FieldMap<M> {
     fn free_mask(&self) -> &[bool] {
         self.inner.free_mask()
     }
-    fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
-        self.inner.discretize(p)
+    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
+        self.inner.nearest_free(p)
     }
     fn obstacle_distance(&self, p: DVec2) -> f64 {
         bilinear(self.inner.geometry(), &self.field, p)
