@@ -39,6 +39,16 @@ pub fn write_atomic(
         fill(&mut w).map_err(|e| OutputError::new(path, e))?;
         w.flush().map_err(|e| OutputError::new(path, e))?;
     }
+    // A temporary file is private (0600); the output should carry the mode a
+    // plainly created file would: the old file's, or read-write for the owner
+    // and readable by others.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode() & 0o7777);
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(mode))
+            .map_err(|e| OutputError::new(path, e))?;
+    }
     tmp.persist(path)
         .map_err(|e| OutputError::new(path, e.error))?;
     Ok(())
@@ -84,6 +94,24 @@ mod tests {
         let path = dir.path().join("out.csv");
         write_atomic(&path, |w| w.write_all(b"a,b\n1,2\n")).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "a,b\n1,2\n");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn output_is_readable_like_a_plain_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.csv");
+        write_atomic(&path, |w| w.write_all(b"x")).unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644);
+        // Rewriting keeps a mode the user chose.
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&path, |w| w.write_all(b"y")).unwrap();
+        assert_eq!(
+            std::fs::metadata(&path).unwrap().permissions().mode() & 0o777,
+            0o600
+        );
     }
 
     #[test]
