@@ -4,7 +4,7 @@
 
 use crate::figures::{Fig3, Fig4};
 use fleet_sim::TrialOutcome;
-use nav_core::{PlanningMap, RadioMap};
+use nav_core::RadioMap;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -86,7 +86,7 @@ fn line_chart<'a, DB: DrawingBackend>(
 /// One method's curve, with its legend entry.
 fn method_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
-    label: &'static str,
+    label: &str,
     colour: RGBColor,
     points: Vec<(f64, f64)>,
 ) -> R {
@@ -133,8 +133,8 @@ fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig3) -> R {
         ),
     )?;
     for (label, colour, cdf) in [
-        ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
-        ("A* + DWA", ASTAR, &f.astar),
+        (Method::PROPOSED.label, PROPOSED, &f.proposed),
+        (Method::ASTAR.label, ASTAR, &f.astar),
     ] {
         let points =
             f.x.iter()
@@ -179,8 +179,8 @@ fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, durati
         ("total sampling time t [s]", "running average SE [bit/s/Hz]"),
     )?;
     for (label, colour, series) in [
-        ("Proposed (DP + DWA)", PROPOSED, &f.proposed),
-        ("A* + DWA", ASTAR, &f.astar),
+        (Method::PROPOSED.label, PROPOSED, &f.proposed),
+        (Method::ASTAR.label, ASTAR, &f.astar),
     ] {
         // The 95 % band across trials: upper edge forward, lower edge back.
         let points = || f.t_s.iter().zip(series).filter(|(_, mh)| finite(mh));
@@ -226,7 +226,7 @@ fn draw_layout<DB: DrawingBackend>(
     traces: &[TrialOutcome],
 ) -> R {
     t!(root.fill(&WHITE));
-    let g = world.geometry;
+    let g = world.geometry();
     let (w, h) = (g.width_m(), g.height_m());
     let se = radio.se_cells();
     let (se_lo, se_hi) = se
@@ -252,7 +252,7 @@ fn draw_layout<DB: DrawingBackend>(
         .axis_desc_style((FONT, 15))
         .draw());
     let step = g.step_m();
-    let free = world.grid.free_mask();
+    let free = world.planning_map().free_mask();
     t!(chart.draw_series((0..g.len()).map(|k| {
         let c = g.cell(k);
         let (x0, y0) = (f64::from(c.i) * step, f64::from(c.j) * step);
@@ -268,7 +268,7 @@ fn draw_layout<DB: DrawingBackend>(
         Rectangle::new([(x0, y0), (x0 + step, y0 + step)], colour.filled())
     })));
     let px_per_m = f64::from(chart.plotting_area().dim_in_pixel().0) / w;
-    for o in &world.scenario.obstacles {
+    for o in &world.scenario().obstacles {
         match o {
             Obstacle::Rectangle {
                 min_x_m,
@@ -304,15 +304,8 @@ fn draw_layout<DB: DrawingBackend>(
             }
         }
     }
-    for (o, m) in traces.iter().zip(Method::ALL) {
-        let colour = match m {
-            Method::Proposed => PROPOSED,
-            Method::Astar => BLACK,
-        };
-        let label = match m {
-            Method::Proposed => "Proposed (DP + DWA), first task of each AGV",
-            Method::Astar => "A* + DWA, first task of each AGV",
-        };
+    for (o, (m, colour)) in traces.iter().zip(Method::ALL.iter().zip([PROPOSED, BLACK])) {
+        let label = format!("{}, first task of each AGV", m.label);
         let agvs = o.distance_m.len();
         for agv in 0..agvs {
             let path: Vec<(f64, f64)> = o
@@ -323,13 +316,13 @@ fn draw_layout<DB: DrawingBackend>(
                 .collect();
             let series = t!(chart.draw_series(LineSeries::new(path, colour.stroke_width(3))));
             if agv == 0 {
-                series.label(label).legend(move |(x, y)| {
+                series.label(label.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
                 });
             }
         }
     }
-    for (k, t) in world.scenario.transport_points.iter().enumerate() {
+    for (k, t) in world.scenario().transport_points.iter().enumerate() {
         let p = (t.x_m, t.y_m);
         t!(chart.draw_series(std::iter::once(Circle::new(p, 6, BLACK.stroke_width(2)))));
         t!(chart.draw_series(std::iter::once(Text::new(
@@ -338,7 +331,7 @@ fn draw_layout<DB: DrawingBackend>(
             (FONT, 14).into_font().color(&BLACK)
         ))));
     }
-    let bs = &world.scenario.base_station;
+    let bs = &world.scenario().base_station;
     const BS: RGBColor = RGBColor(255, 0, 255);
     t!(chart.draw_series(std::iter::once(TriangleMarker::new(
         (bs.x_m, bs.y_m),
@@ -406,12 +399,8 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::swee
             )
         })
         .collect();
-    method_line(
-        &mut chart,
-        "Proposed (DP + DWA), one point per slack",
-        PROPOSED,
-        curve.clone(),
-    )?;
+    let label = format!("{}, one point per slack", Method::PROPOSED.label);
+    method_line(&mut chart, &label, PROPOSED, curve.clone())?;
     t!(chart.draw_series(curve.iter().map(|&p| Circle::new(p, 4, PROPOSED.filled()))));
     t!(chart.draw_series(s.points.iter().map(|p| {
         Text::new(
@@ -425,7 +414,7 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::swee
     })));
     let a = (s.astar.tasks_finished_per_agv_hour, s.astar.mean_se_bps_hz);
     t!(chart.draw_series(std::iter::once(Circle::new(a, 6, ASTAR.filled()))))
-        .label("A* + DWA")
+        .label(Method::ASTAR.label)
         .legend(|(x, y)| Circle::new((x + 12, y), 5, ASTAR.filled()));
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }

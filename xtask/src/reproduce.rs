@@ -58,12 +58,17 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
 
     let started = Instant::now();
     let bar = progress::trials_bar(options.trials, "reproduce");
-    let agvs = world.scenario.agvs.count;
+    let agvs = options.agvs;
     // Whole outcomes are kept (without traces): 1000 trials x 2 methods hold
     // about 170 MB of SE samples, which this machine affords, and every
     // figure is then computed from the same data.
-    let per_trial = experiment::run(&world, &Method::ALL, &options, |_, o| o, || bar.inc(1))?;
+    let run = experiment::run(&world, &Method::ALL, &options, |_, o| o, || bar.inc(1));
     bar.finish_and_clear();
+    let run = run?;
+    for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
+        eprintln!("xtask: warning: {warning}");
+    }
+    let per_trial = run.per_trial;
     let simulated = started.elapsed();
 
     let per_method = |m: usize| per_trial.iter().map(|t| &t[m]).collect::<Vec<_>>();
@@ -94,13 +99,14 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         ..options.clone()
     };
     let traces: Vec<TrialOutcome> = experiment::run(&world, &Method::ALL, &first, |_, o| o, || ())?
+        .per_trial
         .into_iter()
         .flatten()
         .collect();
 
     let methods = [
-        MethodSummary::new(Method::Proposed, agvs, options.duration_s, &summaries[0]),
-        MethodSummary::new(Method::Astar, agvs, options.duration_s, &summaries[1]),
+        MethodSummary::new(Method::ALL[0], &options, &summaries[0]),
+        MethodSummary::new(Method::ALL[1], &options, &summaries[1]),
     ];
     let median_ratio = match (&methods[0].normalised_time, &methods[1].normalised_time) {
         (Some(p), Some(a)) => Some(p.median / a.median),
@@ -109,7 +115,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     let summary = Summary {
         command: command_line(args),
         code_version: code_version(root),
-        scenario: &world.scenario.name,
+        scenario: &world.scenario().name,
         scenario_file: args
             .scenario
             .as_ref()
@@ -204,7 +210,7 @@ fn first_tasks_csv(traces: &[TrialOutcome]) -> String {
         for t in o.tasks.iter().filter(|t| t.index == 0) {
             s += &format!(
                 "{},{},{},{},{},{},{},{},{:?}\n",
-                m.name(),
+                m.name,
                 t.agv,
                 t.start.x,
                 t.start.y,

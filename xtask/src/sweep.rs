@@ -59,19 +59,18 @@ fn run_method(
     what: &str,
 ) -> Result<Vec<TrialOutcome>, Error> {
     let bar = progress::trials_bar(options.trials, what);
-    let outcomes = experiment::run(world, &[method], options, |_, o| o, || bar.inc(1))?;
+    let run = experiment::run(world, &[method], options, |_, o| o, || bar.inc(1));
     bar.finish_and_clear();
-    Ok(outcomes.into_iter().flatten().collect())
+    let run = run?;
+    for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
+        eprintln!("xtask: warning: {what}: {warning}");
+    }
+    Ok(run.per_trial.into_iter().flatten().collect())
 }
 
-fn summary(
-    method: Method,
-    world: &World,
-    options: &RunOptions,
-    outcomes: &[TrialOutcome],
-) -> MethodSummary {
+fn summary(method: Method, options: &RunOptions, outcomes: &[TrialOutcome]) -> MethodSummary {
     let s: RunSummary = outcomes.iter().collect();
-    MethodSummary::new(method, world.scenario.agvs.count, options.duration_s, &s)
+    MethodSummary::new(method, options, &s)
 }
 
 pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
@@ -83,40 +82,37 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| root.join("results/sweep"));
-    let base = Scenario::load(&path)?;
+    let base = World::new(Scenario::load(&path)?)?;
     if args.slacks.is_empty() {
         return Err("--slacks: give at least one slack".into());
     }
-    // Every slack is checked before any work, so a typo fails at once.
+    // Every slack is checked before any work, so a typo fails at once; the
+    // variants share the base world's grid and radio model.
     let mut worlds = Vec::with_capacity(args.slacks.len());
     for &slack in &args.slacks {
-        let mut s = base.clone();
-        s.planning.slot_slack = slack;
-        s.validate().map_err(|e| format!("--slacks: {e}"))?;
-        worlds.push(World::new(s)?);
+        worlds.push(base.with_slot_slack(slack, "--slacks")?);
     }
-    let astar_world = World::new(base)?;
     let run = RunArgs {
         trials: args.run.trials.or(Some(DEFAULT_TRIALS)),
         ..args.run.clone()
     };
-    let options = run.options(&astar_world, false)?;
+    let options = run.options(&base, false)?;
     let staging = Staging::new(&out)?;
 
-    let astar = run_method(&astar_world, Method::Astar, &options, "A*")?;
+    let astar = run_method(&base, Method::ASTAR, &options, "A*")?;
     let astar_refs: Vec<&TrialOutcome> = astar.iter().collect();
     let mut points = Vec::with_capacity(worlds.len());
     for (world, &slack) in worlds.iter().zip(&args.slacks) {
-        let proposed = run_method(world, Method::Proposed, &options, &format!("slack {slack}"))?;
+        let proposed = run_method(world, Method::PROPOSED, &options, &format!("slack {slack}"))?;
         let refs: Vec<&TrialOutcome> = proposed.iter().collect();
         points.push(Point {
             slack,
-            proposed: summary(Method::Proposed, world, &options, &proposed),
+            proposed: summary(Method::PROPOSED, &options, &proposed),
             gain: GainEstimate::paired(&refs, &astar_refs),
         });
     }
     let sweep = Sweep {
-        astar: summary(Method::Astar, &astar_world, &options, &astar),
+        astar: summary(Method::ASTAR, &options, &astar),
         points,
     };
     std::fs::write(staging.path().join("sweep.csv"), sweep.csv())?;

@@ -240,10 +240,11 @@ impl GlobalPlanner for DpPlanner {
         let plan = match optimal_cells(map, radio.se_cells(), start, goal, slots) {
             Ok(plan) => plan,
             Err(DpError::Plan(e)) => return Err(e),
-            // Only a slack of thousands on a large lattice gets here; it is
-            // the slack that is unusable.
-            Err(DpError::TooManySlotCells { .. }) => {
-                return Err(PlanError::InvalidSlack(self.config.slack));
+            Err(DpError::TooManySlotCells { slot_cells, limit }) => {
+                return Err(PlanError::TooLarge {
+                    needed: slot_cells,
+                    limit,
+                });
             }
             Err(e) => return Err(PlanError::InvalidMaps(e.to_string())),
         };

@@ -75,8 +75,18 @@ impl FleetConfig {
         Ok(k as usize)
     }
 
+    /// Everything [`crate::run_trial`] checks before it starts (the time line
+    /// for a sampling time `dt_s`, and the fleet against the area of the
+    /// maps), for a caller that wants to refuse a configuration before any
+    /// work; returns K as [`FleetConfig::last_step`] does.
+    pub fn check(&self, geometry: &GridGeometry, dt_s: f64) -> Result<usize, SimError> {
+        let last = self.last_step(dt_s)?;
+        self.validate(geometry)?;
+        Ok(last)
+    }
+
     /// Checks everything but the time line against the area of the maps.
-    pub(crate) fn validate(&self, geometry: &GridGeometry) -> Result<(), SimError> {
+    fn validate(&self, geometry: &GridGeometry) -> Result<(), SimError> {
         if self.agv_count == 0 {
             return Err(SimError::NoAgv);
         }

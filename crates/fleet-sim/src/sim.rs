@@ -222,11 +222,10 @@ pub fn run_trial(
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
     let dt = local.sampling_time_s();
-    let last = cfg.last_step(dt)?;
     if map.geometry() != radio.geometry() {
         return Err(SimError::GeometryMismatch);
     }
-    cfg.validate(map.geometry())?;
+    let last = cfg.check(map.geometry(), dt)?;
     let n = cfg.agv_count;
     let points = cfg.transport_points.len();
     let starts = distinct_starts(stream_seed(run_seed, trial, Stream::Starts), n, points);

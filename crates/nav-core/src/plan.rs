@@ -66,6 +66,12 @@ pub enum PlanError {
     Unreachable { from: Cell, to: Cell },
     #[error("slot slack must be a finite number >= 1, got {0}")]
     InvalidSlack(f64),
+    /// The plan is larger than the planner can hold: N · cells beyond its
+    /// limit (a huge slack, or a long task on a huge lattice).
+    #[error(
+        "the plan needs {needed} slot-cells, more than the planner's limit of {limit}: use a smaller slot slack or a coarser lattice"
+    )]
+    TooLarge { needed: usize, limit: usize },
     #[error("{slots} slots are too few: reaching the goal takes at least {needed}")]
     TooFewSlots { slots: usize, needed: usize },
     /// The maps handed to the planner break their contract (different

@@ -24,7 +24,7 @@ fn planners(c: &mut Criterion) {
         ("short", DVec2::new(12.5, 15.0), DVec2::new(5.0, 5.0)),
     ];
     for method in Method::ALL {
-        let planner = world.global_planner(method);
+        let planner = world.global_planner(method.global);
         for (name, start, goal) in tasks {
             let request = PlanRequest {
                 start,
@@ -32,7 +32,7 @@ fn planners(c: &mut Criterion) {
                 t0_s: 0.0,
             };
             c.bench_function(&format!("paper/plan/{}/{name}", planner.name()), |b| {
-                b.iter(|| planner.plan(black_box(&request), &world.grid, &radio))
+                b.iter(|| planner.plan(black_box(&request), world.planning_map(), &radio))
             });
         }
     }
@@ -58,14 +58,14 @@ fn trials(c: &mut Criterion) {
     let mut group = c.benchmark_group("paper/trial_3600s_3agv");
     group.sample_size(10);
     for method in Method::ALL {
-        group.bench_function(method.name(), |b| {
+        group.bench_function(method.name, |b| {
             b.iter(|| {
                 fleet_sim::run_trial(
                     &fleet,
-                    &world.grid,
+                    world.planning_map(),
                     &radio,
-                    world.global_planner(method),
-                    world.local_planner(),
+                    world.global_planner(method.global),
+                    world.local_planner(method.local),
                     0,
                     0,
                 )

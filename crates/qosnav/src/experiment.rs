@@ -3,8 +3,8 @@
 //! order (bit-identical for any number of threads).
 
 use crate::{Error, Method, World};
-use fleet_sim::{FleetConfig, RunSummary, TrialOutcome};
-use nav_core::LocalPlanner;
+use fleet_sim::{FleetConfig, RunSummary, TaskStatus, TrialOutcome};
+use nav_core::PlanError;
 use serde::Serialize;
 
 /// What to run.
@@ -13,16 +13,21 @@ pub struct RunOptions {
     pub seed: u64,
     pub trials: u64,
     pub duration_s: f64,
+    /// AGVs of the fleet (the scenario's), carried so that summaries need
+    /// nothing but the run.
+    pub agvs: usize,
     pub record_trace: bool,
 }
 
 impl RunOptions {
     /// The scenario's run: its trials and duration, seed 0.
     pub fn from_world(world: &World) -> Self {
+        let s = world.scenario();
         Self {
             seed: 0,
-            trials: world.scenario.simulation.trials,
-            duration_s: world.scenario.simulation.duration_s,
+            trials: s.simulation.trials,
+            duration_s: s.simulation.duration_s,
+            agvs: s.agvs.count,
             record_trace: false,
         }
     }
@@ -52,6 +57,7 @@ impl RunArgs {
             trials: self.trials.unwrap_or(defaults.trials),
             duration_s: self.duration_s.unwrap_or(defaults.duration_s),
             record_trace,
+            ..defaults
         };
         if options.trials == 0 {
             return Err(Error::Usage("--trials: must be at least 1".into()));
@@ -66,29 +72,126 @@ impl RunArgs {
     }
 }
 
-/// Runs `methods` on trials 0..T and returns, per trial in trial order, what
-/// `digest` made of each method's outcome (in the order of `methods`).
-/// `digest` lets a large run keep only what it needs of each trial.
+/// The first plan a method's planner refused in a run: in trial order, then
+/// by time, then by AGV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanFailure {
+    pub trial: u64,
+    pub t0_s: f64,
+    pub agv: usize,
+    pub error: PlanError,
+}
+
+impl std::fmt::Display for PlanFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "trial {}, AGV {} at t = {} s: {}",
+            self.trial, self.agv, self.t0_s, self.error
+        )
+    }
+}
+
+/// How many of a method's plans failed in a run (docs/model.md §5: a failed
+/// plan costs the AGV one sampling time; a run in which all failed is an
+/// error, not a result).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanFailures {
+    pub method: &'static str,
+    /// Plans asked for (one per task).
+    pub plans: u64,
+    pub failed: u64,
+    pub first: Option<PlanFailure>,
+}
+
+impl PlanFailures {
+    fn new(method: &'static str) -> Self {
+        Self {
+            method,
+            plans: 0,
+            failed: 0,
+            first: None,
+        }
+    }
+
+    fn add(&mut self, outcome: &TrialOutcome) {
+        self.plans += outcome.tasks.len() as u64;
+        let failures = outcome.tasks.iter().filter_map(|t| match &t.status {
+            TaskStatus::PlanFailed(error) => Some(PlanFailure {
+                trial: outcome.trial,
+                t0_s: t.t0_s,
+                agv: t.agv,
+                error: error.clone(),
+            }),
+            _ => None,
+        });
+        for failure in failures {
+            self.failed += 1;
+            // Trials arrive in order, so only the first trial with a failure
+            // can hold the run's first one.
+            let earlier = match &self.first {
+                None => true,
+                Some(f) => {
+                    f.trial == failure.trial && (failure.t0_s, failure.agv) < (f.t0_s, f.agv)
+                }
+            };
+            if earlier {
+                self.first = Some(failure);
+            }
+        }
+    }
+
+    /// One line for stderr when some plans, but not all, failed.
+    pub fn warning(&self) -> Option<String> {
+        let first = self.first.as_ref()?;
+        Some(format!(
+            "{}: {} of {} plans failed (the first: {first})",
+            self.method, self.failed, self.plans
+        ))
+    }
+}
+
+/// What [`run`] returns: per trial in trial order, what `digest` made of each
+/// method's outcome (in the order of the methods), and each method's failed
+/// plans.
+#[derive(Debug)]
+pub struct Run<T> {
+    pub per_trial: Vec<Vec<T>>,
+    pub plan_failures: Vec<PlanFailures>,
+}
+
+/// Runs `methods` on trials 0..T. `digest` lets a large run keep only what it
+/// needs of each trial.
 ///
 /// Work is split in pairs of trials (2m, 2m+1), whose shadowing fields come
 /// from one complex FFT; `on_trial` is called once per finished trial.
+///
+/// # Errors
+/// Besides a bad option, [`Error::AllPlansFailed`] when every plan of some
+/// method failed: such a run measures nothing.
 pub fn run<T: Send>(
     world: &World,
     methods: &[Method],
     options: &RunOptions,
     digest: impl Fn(Method, TrialOutcome) -> T + Sync + Send,
     on_trial: impl Fn() + Sync + Send,
-) -> Result<Vec<Vec<T>>, Error> {
+) -> Result<Run<T>, Error> {
     let fleet = FleetConfig {
         duration_s: options.duration_s,
         ..world.fleet_config(options.record_trace)
     };
-    // Refuse a bad duration before any work, with the flag's name.
-    fleet
-        .last_step(world.local_planner().sampling_time_s())
-        .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    let dts = methods
+        .iter()
+        .map(|m| world.local_planner(m.local).sampling_time_s());
+    for dt in dts {
+        // Refuse a bad duration before any work, with the flag's name.
+        fleet
+            .last_step(dt)
+            .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    }
     let pairs = options.trials.div_ceil(2);
-    let per_pair = fleet_sim::run_trials(0..pairs, |pair| -> Result<Vec<Vec<T>>, Error> {
+    type Digested<T> = Vec<(Vec<T>, Vec<PlanFailures>)>;
+    let per_pair = fleet_sim::run_trials(0..pairs, |pair| -> Result<Digested<T>, Error> {
         let maps = world.radio_map_pair(options.seed, pair)?;
         let mut out = Vec::with_capacity(2);
         for (half, radio) in maps.iter().enumerate() {
@@ -97,29 +200,59 @@ pub fn run<T: Send>(
                 break;
             }
             let mut per_method = Vec::with_capacity(methods.len());
+            let mut failures = Vec::with_capacity(methods.len());
             for &method in methods {
                 let outcome = fleet_sim::run_trial(
                     &fleet,
-                    &world.grid,
+                    world.planning_map(),
                     radio,
-                    world.global_planner(method),
-                    world.local_planner(),
+                    world.global_planner(method.global),
+                    world.local_planner(method.local),
                     options.seed,
                     trial,
-                )
-                .map_err(|e| Error::Usage(e.to_string()))?;
+                )?;
+                let mut tally = PlanFailures::new(method.name);
+                tally.add(&outcome);
+                failures.push(tally);
                 per_method.push(digest(method, outcome));
             }
-            out.push(per_method);
+            out.push((per_method, failures));
             on_trial();
         }
         Ok(out)
     });
-    let mut trials = Vec::with_capacity(options.trials as usize);
+    let mut per_trial = Vec::with_capacity(usize::try_from(options.trials).unwrap_or(0));
+    let mut plan_failures: Vec<PlanFailures> =
+        methods.iter().map(|m| PlanFailures::new(m.name)).collect();
     for pair in per_pair {
-        trials.extend(pair?);
+        for (digests, failures) in pair? {
+            per_trial.push(digests);
+            for (total, trial) in plan_failures.iter_mut().zip(failures) {
+                total.plans += trial.plans;
+                total.failed += trial.failed;
+                if total.first.is_none() {
+                    total.first = trial.first;
+                }
+            }
+        }
     }
-    Ok(trials)
+    refuse_all_failed(&plan_failures)?;
+    Ok(Run {
+        per_trial,
+        plan_failures,
+    })
+}
+
+/// A method none of whose plans succeeded measured nothing: an error.
+fn refuse_all_failed(failures: &[PlanFailures]) -> Result<(), Error> {
+    match failures.iter().find(|f| f.plans > 0 && f.failed == f.plans) {
+        Some(all) => Err(Error::AllPlansFailed {
+            method: all.method,
+            plans: all.plans,
+            first: all.first.clone().map(Box::new),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Order statistics of a sample.
@@ -166,6 +299,7 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MethodSummary {
     pub method: &'static str,
+    pub coordination: &'static str,
     pub trials: u64,
     pub agvs: usize,
     pub duration_s: f64,
@@ -188,13 +322,15 @@ pub struct MethodSummary {
 }
 
 impl MethodSummary {
-    pub fn new(method: Method, agvs: usize, duration_s: f64, s: &RunSummary) -> Self {
-        let agv_hours = s.trials as f64 * agvs as f64 * duration_s / 3600.0;
+    /// The summary of `method` over the trials of `options` that `s` adds up.
+    pub fn new(method: Method, options: &RunOptions, s: &RunSummary) -> Self {
+        let agv_hours = s.trials as f64 * options.agvs as f64 * options.duration_s / 3600.0;
         Self {
-            method: method.name(),
+            method: method.name,
+            coordination: method.coordination.name(),
             trials: s.trials,
-            agvs,
-            duration_s,
+            agvs: options.agvs,
+            duration_s: options.duration_s,
             mean_se_bps_hz: s.mean_se(),
             tasks_finished: s.tasks_finished,
             tasks_abandoned: s.tasks_abandoned,
@@ -214,6 +350,83 @@ impl MethodSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fleet_sim::TaskRecord;
+    use nav_core::{Cell, DVec2};
+
+    fn task(agv: usize, t0_s: f64, status: TaskStatus) -> TaskRecord {
+        TaskRecord {
+            agv,
+            index: 0,
+            start: DVec2::ZERO,
+            destination: 1,
+            t0_s,
+            slots: 0,
+            planned_travel_s: 0.0,
+            end_s: t0_s,
+            status,
+        }
+    }
+
+    fn outcome(trial: u64, tasks: Vec<TaskRecord>) -> TrialOutcome {
+        TrialOutcome {
+            trial,
+            sampling_time_s: 1.0,
+            se: vec![vec![1.0]],
+            tasks,
+            obstacle_violations: 0,
+            agv_violations: 0,
+            distance_m: vec![0.0],
+            trace: Vec::new(),
+        }
+    }
+
+    fn failed(i: u32) -> TaskStatus {
+        TaskStatus::PlanFailed(PlanError::Unreachable {
+            from: Cell::new(i, 0),
+            to: Cell::new(0, 0),
+        })
+    }
+
+    #[test]
+    fn the_first_failure_is_by_trial_then_time_then_agv() {
+        let mut f = PlanFailures::new("m");
+        f.add(&outcome(3, vec![task(1, 9.0, TaskStatus::Finished)]));
+        // Within a trial, tasks come ordered by AGV; the earliest t0 wins.
+        f.add(&outcome(
+            4,
+            vec![task(0, 20.0, failed(1)), task(2, 5.0, failed(2))],
+        ));
+        f.add(&outcome(5, vec![task(0, 1.0, failed(3))]));
+        assert_eq!((f.plans, f.failed), (4, 3));
+        let first = f.first.clone().unwrap();
+        assert_eq!((first.trial, first.agv, first.t0_s), (4, 2, 5.0));
+        assert!(
+            f.warning()
+                .unwrap()
+                .starts_with("m: 3 of 4 plans failed (the first: trial 4, AGV 2 at t = 5 s")
+        );
+        assert!(refuse_all_failed(&[f]).is_ok());
+    }
+
+    #[test]
+    fn a_run_whose_plans_all_failed_is_an_error() {
+        let mut f = PlanFailures::new("m");
+        f.add(&outcome(
+            0,
+            vec![task(0, 0.0, failed(1)), task(1, 0.0, failed(2))],
+        ));
+        assert!(matches!(
+            refuse_all_failed(&[PlanFailures::new("ok"), f]),
+            Err(Error::AllPlansFailed {
+                method: "m",
+                plans: 2,
+                ..
+            })
+        ));
+        // No plan at all is not a failure of the planner.
+        assert!(refuse_all_failed(&[PlanFailures::new("none")]).is_ok());
+        assert_eq!(PlanFailures::new("none").warning(), None);
+    }
 
     #[test]
     fn quantiles_interpolate() {

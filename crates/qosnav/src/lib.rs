@@ -6,12 +6,14 @@
 //! writes a file whole or not at all.
 
 pub mod experiment;
+mod method;
 pub mod output;
 pub mod progress;
 mod world;
 
+pub use method::{Coordination, GlobalKind, LocalKind, Method};
 pub use scenario::Scenario;
-pub use world::{Method, World, WorldError};
+pub use world::{World, WorldError};
 
 /// Every error a qosnav command can end with. Binaries print it on one line
 /// and exit with code 2.
@@ -25,6 +27,16 @@ pub enum Error {
     Plan(#[from] nav_core::PlanError),
     #[error("{0}")]
     Output(#[from] output::OutputError),
+    #[error("{0}")]
+    Sim(#[from] fleet_sim::SimError),
+    /// A run that measured nothing because the global planner refused every
+    /// task.
+    #[error("{method}: all {plans} plans failed{}", .first.as_ref().map(|f| format!(", the first: {f}")).unwrap_or_default())]
+    AllPlansFailed {
+        method: &'static str,
+        plans: u64,
+        first: Option<Box<experiment::PlanFailure>>,
+    },
     #[error("{0}")]
     Usage(String),
 }

@@ -1,59 +1,45 @@
+use crate::method::{GlobalKind, LocalKind};
 use astar_planner::{AStar, AStarConfig};
 use dp_planner::{DpConfig, DpPlanner};
-use dwa_planner::{Dwa, DwaConfig};
+use dwa_planner::{Dwa, DwaConfig, DwaError};
 use fleet_sim::FleetConfig;
 use grid::{OccupancyGrid, Shape};
-use nav_core::{DVec2, GlobalPlanner, GridGeometry, MotionLimits, PlanningMap};
+use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, PlanningMap};
 use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
 use scenario::{Obstacle, PathLoss, Scenario};
-use std::sync::OnceLock;
+use std::collections::VecDeque;
+use std::sync::Arc;
 
-/// A scenario made concrete: the occupancy grid and everything derived from
-/// the file that does not change between trials.
+/// A scenario made concrete: the occupancy grid, the radio model with its
+/// shadowing generator, and every engine a method can name.
+///
+/// [`World::new`] is the one validation layer (docs/model.md §7): it builds
+/// everything a run would build, so a scenario it accepts never fails later
+/// for a reason the file could show. `qosnav validate` is exactly this call.
 #[derive(Debug)]
 pub struct World {
-    pub scenario: Scenario,
-    pub geometry: GridGeometry,
-    pub grid: OccupancyGrid,
+    scenario: Scenario,
+    geometry: GridGeometry,
+    /// Shared with the variants of [`World::with_slot_slack`].
+    grid: Arc<OccupancyGrid>,
     radio: RadioConfig,
-    /// The circulant embedding costs a few FFTs; it is built on first use and
-    /// then serves every trial.
-    shadowing: OnceLock<Result<ShadowingGenerator, radio::RadioError>>,
+    /// `None` when the scenario has no shadowing; built eagerly, since the
+    /// torus search is where a lattice too fine for the decorrelation distance
+    /// is found.
+    shadowing: Option<Arc<ShadowingGenerator>>,
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
-}
-
-/// Which pair of planners drives the fleet.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// DP global planner + DWA (the paper's proposal).
-    Proposed,
-    /// A* global planner + DWA (the paper's benchmark).
-    Astar,
-}
-
-impl Method {
-    pub const ALL: [Method; 2] = [Method::Proposed, Method::Astar];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Proposed => "proposed",
-            Method::Astar => "astar",
-        }
-    }
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     #[error("obstacles[{index}]: {reason}")]
     Obstacle { index: usize, reason: String },
-    #[error("{0}")]
-    Grid(String),
-    #[error("radio: {0}")]
-    Radio(String),
+    /// A parameter an engine refused, named by the scenario field (or flag)
+    /// the user wrote.
     #[error("{field}: {reason}")]
-    Parameter { field: &'static str, reason: String },
+    Parameter { field: String, reason: String },
     #[error(
         "transport_points[{index}]: ({x}, {y}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {clearance} m"
     )]
@@ -64,6 +50,19 @@ pub enum WorldError {
         distance: f64,
         clearance: f64,
     },
+    #[error(
+        "transport_points[{index}]: ({x}, {y}) m cannot be reached from transport_points[0] through free cells (walled in?)"
+    )]
+    TransportPointUnreachable { index: usize, x: f64, y: f64 },
+}
+
+impl WorldError {
+    fn parameter(field: impl Into<String>, reason: impl ToString) -> Self {
+        WorldError::Parameter {
+            field: field.into(),
+            reason: reason.to_string(),
+        }
+    }
 }
 
 /// Scenario obstacles as the grid crate's shapes.
@@ -95,65 +94,74 @@ fn shape_of(o: &Obstacle) -> Shape {
 }
 
 impl World {
-    /// Builds the occupancy grid and checks what needs it: every transport
-    /// point must be free for global planning (eq. 5f), or no task could end
-    /// there.
+    /// Builds and checks everything a run of `scenario` needs: the grid, free
+    /// and mutually reachable transport points, the radio model (torus
+    /// included) and trial 0's radio map, every planner, the DWA and the fleet.
     pub fn new(scenario: Scenario) -> Result<World, WorldError> {
         let a = &scenario.area;
         let geometry = GridGeometry::new(a.width_m, a.height_m, a.grid_step_m)
-            .map_err(|e| WorldError::Grid(format!("area: {e}")))?;
+            .map_err(|e| WorldError::parameter("area", e))?;
         let shapes: Vec<Shape> = scenario.obstacles.iter().map(shape_of).collect();
         let clearance = scenario.planning.hit_distance_m + scenario.planning.safety_margin_m;
         let grid = OccupancyGrid::new(geometry, &shapes, clearance).map_err(grid_error)?;
-        for (index, t) in scenario.transport_points.iter().enumerate() {
-            let p = DVec2::new(t.x_m, t.y_m);
-            let distance = grid.exact_obstacle_distance(p);
-            let free = grid
-                .geometry()
-                .cell_containing(p)
-                .is_some_and(|c| grid.is_free(c));
-            if distance < clearance || !free {
-                return Err(WorldError::TransportPointNotFree {
-                    index,
-                    x: t.x_m,
-                    y: t.y_m,
-                    distance,
-                    clearance,
-                });
-            }
-        }
+        check_transport_points(&scenario, &grid, clearance)?;
+
         let radio = radio_config(&scenario);
         radio
             .validate()
-            .map_err(|e| WorldError::Radio(e.to_string()))?;
+            .map_err(|e| WorldError::parameter("radio", e))?;
+        let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
+            Some(Arc::new(
+                ShadowingGenerator::for_config(&radio, geometry)
+                    .map_err(|e| WorldError::parameter("radio.shadowing", e))?,
+            ))
+        } else {
+            None
+        };
+
         let p = &scenario.planning;
-        let astar =
-            AStar::new(
-                AStarConfig::new(p.dp_slot_s).map_err(|e| WorldError::Parameter {
-                    field: "planning.dp_slot_s",
-                    reason: e.to_string(),
-                })?,
-            );
-        let dp = DpPlanner::new(DpConfig::new(p.dp_slot_s, p.slot_slack).map_err(|e| {
-            WorldError::Parameter {
-                field: "planning.slot_slack",
-                reason: e.to_string(),
-            }
-        })?);
-        let dwa = Dwa::new(dwa_config(&scenario)).map_err(|e| WorldError::Parameter {
-            field: "dwa",
-            reason: e.to_string(),
-        })?;
-        Ok(World {
+        let astar = AStar::new(
+            AStarConfig::new(p.dp_slot_s)
+                .map_err(|e| WorldError::parameter("planning.dp_slot_s", e))?,
+        );
+        let dp = DpPlanner::new(
+            DpConfig::new(p.dp_slot_s, p.slot_slack)
+                .map_err(|e| WorldError::parameter("planning.slot_slack", e))?,
+        );
+        let dwa = Dwa::new(dwa_config(&scenario)).map_err(dwa_error)?;
+        let world = World {
             scenario,
             geometry,
-            grid,
+            grid: Arc::new(grid),
             radio,
-            shadowing: OnceLock::new(),
+            shadowing,
             astar,
             dp,
             dwa,
-        })
+        };
+        // Trial 0's map: a link budget that gives a non-finite SE anywhere is
+        // found here rather than in the middle of a run.
+        world.radio_map(0, 0, true)?;
+        world
+            .fleet_config(false)
+            .check(world.planning_map().geometry(), world.dwa.sampling_time_s())
+            .map_err(fleet_error)?;
+        Ok(world)
+    }
+
+    /// The validated scenario, for what only describes it (names, pictures).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The lattice shared by every map of the world.
+    pub fn geometry(&self) -> GridGeometry {
+        self.geometry
+    }
+
+    /// What the planners may know of the space.
+    pub fn planning_map(&self) -> &dyn PlanningMap {
+        self.grid.as_ref()
     }
 
     /// The radio map of trial `trial` of a run seeded `run_seed`: the same
@@ -165,81 +173,71 @@ impl World {
         trial: u64,
         shadowing: bool,
     ) -> Result<RadioGrid, WorldError> {
-        let field = if shadowing
-            && self.scenario.radio.shadowing.enabled
-            && self.radio.shadowing_std_db > 0.0
-        {
-            self.shadowing_generator()?.field(run_seed, trial)
-        } else {
-            ShadowingField::zero(self.geometry)
+        let field = match (&self.shadowing, shadowing) {
+            (Some(generator), true) => generator.field(run_seed, trial),
+            _ => ShadowingField::zero(self.geometry),
         };
-        RadioGrid::new(&self.radio, self.geometry, &field)
-            .map_err(|e| WorldError::Radio(e.to_string()))
+        self.map_of(&field)
     }
 
-    /// The shadowing fields of trials 2·pair and 2·pair + 1, from one complex
-    /// FFT: what [`World::radio_map`] gives for each, at half the cost.
+    /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT:
+    /// what [`World::radio_map`] gives for each, at half the cost.
     pub fn radio_map_pair(&self, run_seed: u64, pair: u64) -> Result<[RadioGrid; 2], WorldError> {
-        if !(self.scenario.radio.shadowing.enabled && self.radio.shadowing_std_db > 0.0) {
+        let Some(generator) = &self.shadowing else {
             let map = self.radio_map(run_seed, 0, false)?;
             return Ok([map.clone(), map]);
-        }
-        let [a, b] = self.shadowing_generator()?.field_pair(run_seed, pair);
-        let build = |f: &ShadowingField| {
-            RadioGrid::new(&self.radio, self.geometry, f)
-                .map_err(|e| WorldError::Radio(e.to_string()))
         };
-        Ok([build(&a)?, build(&b)?])
+        let [a, b] = generator.field_pair(run_seed, pair);
+        Ok([self.map_of(&a)?, self.map_of(&b)?])
     }
 
-    fn shadowing_generator(&self) -> Result<&ShadowingGenerator, WorldError> {
-        self.shadowing
-            .get_or_init(|| ShadowingGenerator::for_config(&self.radio, self.geometry))
-            .as_ref()
-            .map_err(|e| WorldError::Radio(e.to_string()))
+    fn map_of(&self, field: &ShadowingField) -> Result<RadioGrid, WorldError> {
+        RadioGrid::new(&self.radio, self.geometry, field)
+            .map_err(|e| WorldError::parameter("radio", e))
     }
 
     pub fn radio_config(&self) -> &RadioConfig {
         &self.radio
     }
 
-    /// The global planner of a method.
-    pub fn global_planner(&self, method: Method) -> &dyn GlobalPlanner {
-        match method {
-            Method::Proposed => &self.dp,
-            Method::Astar => &self.astar,
+    /// The global planner a method names.
+    pub fn global_planner(&self, kind: GlobalKind) -> &dyn GlobalPlanner {
+        match kind {
+            GlobalKind::Dp => &self.dp,
+            GlobalKind::Astar => &self.astar,
         }
     }
 
-    /// A global planner by its `qosnav plan --planner` name, with `slack`
-    /// overriding the scenario's for DP.
-    pub fn planner_by_name(
-        &self,
-        name: &str,
-        slack: Option<f64>,
-    ) -> Result<Box<dyn GlobalPlanner>, WorldError> {
-        let p = &self.scenario.planning;
-        match name {
-            "astar" => Ok(Box::new(self.astar)),
-            "dp" => {
-                let slack = slack.unwrap_or(p.slot_slack);
-                let config =
-                    DpConfig::new(p.dp_slot_s, slack).map_err(|e| WorldError::Parameter {
-                        field: "--slack",
-                        reason: e.to_string(),
-                    })?;
-                Ok(Box::new(DpPlanner::new(config)))
-            }
-            other => Err(WorldError::Parameter {
-                field: "--planner",
-                reason: format!("unknown planner `{other}`, expected dp or astar"),
-            }),
+    /// The local planner a method names.
+    pub fn local_planner(&self, kind: LocalKind) -> &dyn LocalPlanner {
+        match kind {
+            LocalKind::Dwa => &self.dwa,
         }
     }
 
-    /// The local planner every method uses.
-    pub fn local_planner(&self) -> &Dwa {
-        &self.dwa
+    /// The same world with another DP slot slack: the grid and the radio model
+    /// are shared, only the planners change. `field` names what the user set
+    /// (a scenario path or a flag) in the error.
+    pub fn with_slot_slack(&self, slack: f64, field: &str) -> Result<World, WorldError> {
+        let mut scenario = self.scenario.clone();
+        scenario.planning.slot_slack = slack;
+        scenario
+            .validate()
+            .map_err(|e| WorldError::parameter(field, e.kind))?;
+        let dp = DpPlanner::new(
+            DpConfig::new(scenario.planning.dp_slot_s, slack)
+                .map_err(|e| WorldError::parameter(field, e))?,
+        );
+        Ok(World {
+            scenario,
+            geometry: self.geometry,
+            grid: Arc::clone(&self.grid),
+            radio: self.radio,
+            shadowing: self.shadowing.clone(),
+            astar: self.astar,
+            dp,
+            dwa: self.dwa.clone(),
+        })
     }
 
     /// The fleet of the scenario.
@@ -267,6 +265,76 @@ impl World {
             .map(|t| DVec2::new(t.x_m, t.y_m))
             .collect()
     }
+}
+
+/// Every transport point must be free for global planning (eq. 5f), or no
+/// task could end there, and reachable from every other, or some task could
+/// never be planned (docs/model.md §2).
+fn check_transport_points(
+    scenario: &Scenario,
+    grid: &OccupancyGrid,
+    clearance: f64,
+) -> Result<(), WorldError> {
+    let g = *grid.geometry();
+    let mut cells = Vec::with_capacity(scenario.transport_points.len());
+    for (index, t) in scenario.transport_points.iter().enumerate() {
+        let p = DVec2::new(t.x_m, t.y_m);
+        let distance = grid.exact_obstacle_distance(p);
+        match g.cell_containing(p).filter(|&c| grid.is_free(c)) {
+            Some(c) if distance >= clearance => cells.push(c),
+            _ => {
+                return Err(WorldError::TransportPointNotFree {
+                    index,
+                    x: t.x_m,
+                    y: t.y_m,
+                    distance,
+                    clearance,
+                });
+            }
+        }
+    }
+    let Some(&first) = cells.first() else {
+        return Ok(());
+    };
+    let reached = free_component(grid, first);
+    for (index, (c, t)) in cells.iter().zip(&scenario.transport_points).enumerate() {
+        if !reached[g.index(*c)] {
+            return Err(WorldError::TransportPointUnreachable {
+                index,
+                x: t.x_m,
+                y: t.y_m,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The free cells reachable from `from` by the planners' moves (the eight
+/// neighbours, through free cells only; docs/model.md §3).
+fn free_component(map: &dyn PlanningMap, from: Cell) -> Vec<bool> {
+    let g = *map.geometry();
+    let free = map.free_mask();
+    let mut seen = vec![false; g.len()];
+    let mut queue = VecDeque::from([from]);
+    seen[g.index(from)] = true;
+    while let Some(c) = queue.pop_front() {
+        for dj in -1i64..=1 {
+            for di in -1i64..=1 {
+                let (i, j) = (i64::from(c.i) + di, i64::from(c.j) + dj);
+                if i < 0 || j < 0 || i >= i64::from(g.nx()) || j >= i64::from(g.ny()) {
+                    continue;
+                }
+                // In range of the lattice's u32 sizes by the check above.
+                let n = Cell::new(i as u32, j as u32);
+                let k = g.index(n);
+                if free[k] && !seen[k] {
+                    seen[k] = true;
+                    queue.push_back(n);
+                }
+            }
+        }
+    }
+    seen
 }
 
 fn radio_config(s: &Scenario) -> RadioConfig {
@@ -317,12 +385,63 @@ fn dwa_config(s: &Scenario) -> DwaConfig {
     }
 }
 
+/// The scenario field behind each parameter name of [`DwaConfig::validate`],
+/// so that an engine's refusal names what the user wrote.
+fn dwa_field(engine_name: &str) -> String {
+    let field = match engine_name {
+        "limits.max_speed_mps" => "agvs.max_speed_mps",
+        "limits.max_yaw_rate_radps" => "agvs.max_yaw_rate_degps",
+        "limits.max_accel_mps2" => "agvs.max_accel_mps2",
+        "limits.max_yaw_accel_radps2" => "agvs.max_yaw_accel_degps2",
+        "safe_distance_m" => "planning.safety_margin_m",
+        other => return format!("dwa.{other}"),
+    };
+    field.to_string()
+}
+
+fn dwa_error(e: DwaError) -> WorldError {
+    match &e {
+        DwaError::InvalidParameter { name, .. } | DwaError::InvalidCount { name, .. } => {
+            // The engine's message starts with its own name; the field
+            // replaces it.
+            let text = e.to_string();
+            let reason = text
+                .strip_prefix(name)
+                .map_or(text.as_str(), str::trim_start);
+            WorldError::parameter(dwa_field(name), reason)
+        }
+        _ => WorldError::parameter("dwa", e),
+    }
+}
+
+/// The scenario field behind each parameter a fleet configuration checks.
+fn fleet_error(e: fleet_sim::SimError) -> WorldError {
+    use fleet_sim::SimError as S;
+    let field = match &e {
+        S::DurationNotWhole { .. } | S::TooLong { .. } => "simulation.duration_s",
+        S::TooFewTransportPoints { .. } | S::PointsTooClose { .. } | S::PointOutside { .. } => {
+            "transport_points"
+        }
+        S::NoAgv | S::TooManyAgvs { .. } => "agvs.count",
+        S::BadParameter { name, .. } => match *name {
+            "arrival_radius_m" => "agvs.arrival_radius_m",
+            "abandon_factor" => "simulation.abandon_after_planned_times",
+            "hit_distance_m" => "planning.hit_distance_m",
+            "duration_s" => "simulation.duration_s",
+            _ => "simulation",
+        },
+        S::BadSamplingTime(_) => "dwa.sampling_time_s",
+        _ => "simulation",
+    };
+    WorldError::parameter(field, e)
+}
+
 fn grid_error(e: grid::GridError) -> WorldError {
     match e {
         grid::GridError::Obstacle { index, reason } => WorldError::Obstacle {
             index,
             reason: reason.to_string(),
         },
-        other => WorldError::Grid(other.to_string()),
+        other => WorldError::parameter("area", other),
     }
 }

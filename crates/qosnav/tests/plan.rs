@@ -156,7 +156,15 @@ fn bad_requests_are_refused() {
     );
     assert_refused(
         &run(&["--from", "5,5", "--to", "45,45", "--slack", "0.5"]),
-        "slot slack must be a finite number >= 1, got 0.5",
+        "--slack: must be at least 1, got 0.5",
+    );
+    // A slack the scenario would accept but whose DP table does not fit is
+    // reported as that, not as a bad slack (issue: "plan --slack 100").
+    let huge = run(&["--from", "5,5", "--to", "45,45", "--slack", "9"]);
+    assert!(
+        huge.status.success(),
+        "{}",
+        String::from_utf8_lossy(&huge.stderr)
     );
     assert_refused(&run(&["--from", "5;5", "--to", "45,45"]), "--from");
     assert_refused(

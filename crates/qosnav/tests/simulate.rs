@@ -86,8 +86,14 @@ fn check_method(method: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (out, trace) = simulate(dir.path(), method, "a", "2");
     let world = World::new(Scenario::load(&paper()).unwrap()).unwrap();
-    let limits = world.local_planner().config().limits;
-    let dt = world.scenario.dwa.sampling_time_s;
+    let agvs = &world.scenario().agvs;
+    let limits = nav_core::MotionLimits {
+        max_speed_mps: agvs.max_speed_mps,
+        max_yaw_rate_radps: agvs.max_yaw_rate_degps.to_radians(),
+        max_accel_mps2: agvs.max_accel_mps2,
+        max_yaw_accel_radps2: agvs.max_yaw_accel_degps2.to_radians(),
+    };
+    let dt = world.scenario().dwa.sampling_time_s;
     let rows = read_trace(&trace);
     // 2 trials x 601 sampling times x 3 AGVs.
     assert_eq!(rows.len(), 2 * 601 * 3);

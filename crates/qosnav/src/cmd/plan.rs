@@ -1,13 +1,13 @@
-use nav_core::{DVec2, PlanRequest, PlanningMap};
-use qosnav::{Error, output};
+use nav_core::{DVec2, PlanRequest};
+use qosnav::{Error, GlobalKind, output};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
     pub map: super::MapArgs,
-    /// The global planner.
-    #[arg(long, value_parser = ["dp", "astar"])]
-    pub planner: String,
+    /// The global planner: dp or astar.
+    #[arg(long, value_parser = parse_planner)]
+    pub planner: GlobalKind,
     /// Start position, metres.
     #[arg(long, value_name = "X,Y", value_parser = parse_point)]
     pub from: DVec2,
@@ -17,6 +17,16 @@ pub struct Args {
     /// DP slots N = ceil(slack · P); the scenario's by default.
     #[arg(long)]
     pub slack: Option<f64>,
+}
+
+fn parse_planner(s: &str) -> Result<GlobalKind, String> {
+    GlobalKind::by_name(s).ok_or_else(|| {
+        let names: Vec<&str> = GlobalKind::ALL.iter().map(|k| k.name()).collect();
+        format!(
+            "unknown planner `{s}`, expected one of: {}",
+            names.join(", ")
+        )
+    })
 }
 
 fn parse_point(s: &str) -> Result<DVec2, String> {
@@ -35,7 +45,12 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let (world, radio) = args.map.load()?;
-    let planner = world.planner_by_name(&args.planner, args.slack)?;
+    let world = match args.slack {
+        Some(slack) => world.with_slot_slack(slack, "--slack")?,
+        None => world,
+    };
+    let planner = world.global_planner(args.planner);
+    let map = world.planning_map();
     let request = PlanRequest {
         start: args.from,
         goal: args.to,
@@ -44,20 +59,20 @@ pub fn run(args: &Args) -> Result<(), Error> {
     // g(u) moves a point that is merely too near an obstacle to the nearest
     // free cell (SPEC §2); a point inside an obstacle is a mistake.
     for (flag, p) in [("--from", args.from), ("--to", args.to)] {
-        if world.geometry.contains(p) && world.grid.exact_obstacle_distance(p) <= 0.0 {
+        if world.geometry().contains(p) && map.exact_obstacle_distance(p) <= 0.0 {
             return Err(Error::Usage(format!(
                 "{flag} ({}, {}) m is inside an obstacle",
                 p.x, p.y
             )));
         }
     }
-    let plan = planner.plan(&request, &world.grid, &radio)?;
+    let plan = planner.plan(&request, map, &radio)?;
     let json = PlanJson {
         planner: planner.name(),
         slots: plan.slots(),
         slot_s: plan.slot_s,
         objective: plan.objective,
-        cells: plan.points(&world.geometry).map(|p| [p.x, p.y]).collect(),
+        cells: plan.points(&world.geometry()).map(|p| [p.x, p.y]).collect(),
     };
     let text = serde_json::to_string(&json).map_err(|e| Error::Usage(e.to_string()))?;
     output::write_to(None, |w| writeln!(w, "{text}"))?;

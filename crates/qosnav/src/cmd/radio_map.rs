@@ -1,4 +1,4 @@
-use nav_core::{PlanningMap, RadioMap};
+use nav_core::RadioMap;
 use qosnav::{Error, output};
 use std::path::PathBuf;
 
@@ -13,8 +13,9 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let (world, map) = args.map.load()?;
-    let g = world.geometry;
-    let (snr, se, free) = (map.snr_db_cells(), map.se_cells(), world.grid.free_mask());
+    let g = world.geometry();
+    let free = world.planning_map().free_mask();
+    let (snr, se) = (map.snr_db_cells(), map.se_cells());
     output::write_to(args.out.as_deref(), |w| {
         writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
         // Index order is j outer, i inner: the SPEC's row order.

@@ -4,21 +4,14 @@ use qosnav::{Error, Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::PathBuf;
 
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum MethodArg {
-    /// DP global planner + DWA.
-    Proposed,
-    /// A* global planner + DWA.
-    Astar,
-}
-
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The scenario file (JSON).
     #[arg(long)]
     pub scenario: PathBuf,
-    #[arg(long, value_enum)]
-    pub method: MethodArg,
+    /// The method: proposed (DP + DWA) or astar (A* + DWA).
+    #[arg(long, value_parser = parse_method)]
+    pub method: Method,
     #[command(flatten)]
     pub run: RunArgs,
     /// Write the JSON summary here.
@@ -27,6 +20,11 @@ pub struct Args {
     /// Write one CSV row per AGV per sampling time here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+}
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    Method::by_name(s)
+        .ok_or_else(|| format!("unknown method `{s}`, expected one of: {}", Method::names()))
 }
 
 #[derive(Serialize)]
@@ -70,30 +68,23 @@ impl TrialJson {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let world = World::new(Scenario::load(&args.scenario)?)?;
-    let method = match args.method {
-        MethodArg::Proposed => Method::Proposed,
-        MethodArg::Astar => Method::Astar,
-    };
+    let method = args.method;
     let options = args.run.options(&world, args.trace.is_some())?;
-    let bar = progress::trials_bar(options.trials, method.name());
-    let outcomes: Vec<TrialOutcome> =
-        experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1))?
-            .into_iter()
-            .flatten()
-            .collect();
+    let bar = progress::trials_bar(options.trials, method.name);
+    let run = experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1));
     bar.finish_and_clear();
+    let run = run?;
+    for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
+        eprintln!("qosnav: warning: {warning}");
+    }
+    let outcomes: Vec<TrialOutcome> = run.per_trial.into_iter().flatten().collect();
 
     let summary: RunSummary = outcomes.iter().collect();
     if let Some(path) = &args.out {
         let json = SimulateJson {
-            scenario: &world.scenario.name,
+            scenario: &world.scenario().name,
             seed: options.seed,
-            summary: MethodSummary::new(
-                method,
-                world.scenario.agvs.count,
-                options.duration_s,
-                &summary,
-            ),
+            summary: MethodSummary::new(method, &options, &summary),
             per_trial: outcomes.iter().map(TrialJson::of).collect(),
             normalised_times: &summary.normalised_times,
         };
@@ -128,12 +119,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         })?;
     }
     if args.out.is_none() && args.trace.is_none() {
-        let s = MethodSummary::new(
-            method,
-            world.scenario.agvs.count,
-            options.duration_s,
-            &summary,
-        );
+        let s = MethodSummary::new(method, &options, &summary);
         println!(
             "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}",
             s.method,

@@ -1,4 +1,3 @@
-use nav_core::PlanningMap;
 use qosnav::{Error, Scenario, World};
 use scenario::Obstacle;
 use std::path::PathBuf;
@@ -12,10 +11,15 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let world = World::new(Scenario::load(&args.scenario)?)?;
-    let s = &world.scenario;
-    let g = world.geometry;
+    let s = world.scenario();
+    let g = world.geometry();
     let count = |f: fn(&Obstacle) -> bool| s.obstacles.iter().filter(|o| f(o)).count();
-    let free = world.grid.free_mask().iter().filter(|f| **f).count();
+    let free = world
+        .planning_map()
+        .free_mask()
+        .iter()
+        .filter(|f| **f)
+        .count();
     println!(
         "scenario: {}",
         if s.name.is_empty() {
@@ -44,7 +48,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
         g.len(),
         s.planning.hit_distance_m + s.planning.safety_margin_m
     );
-    println!("transport points: {} (all free)", s.transport_points.len());
+    println!(
+        "transport points: {} (all free and reachable from one another)",
+        s.transport_points.len()
+    );
     println!(
         "base station: ({}, {}) m, {} m high; {} AGVs",
         s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count

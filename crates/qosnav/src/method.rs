@@ -1,0 +1,115 @@
+//! A method is data: a name, the global planner, the local planner and how the
+//! fleet is coordinated. Adding a planner means one variant of [`GlobalKind`]
+//! (or [`LocalKind`]) and its line in [`crate::World`]; adding a method means
+//! one entry in [`Method::ALL`]. Nothing else names them.
+
+/// The global planners a method can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GlobalKind {
+    /// The SE-maximising DP (the paper's Algorithm 1).
+    Dp,
+    /// The shortest-path A* (the paper's benchmark).
+    Astar,
+}
+
+impl GlobalKind {
+    pub const ALL: [GlobalKind; 2] = [GlobalKind::Dp, GlobalKind::Astar];
+
+    /// The name `qosnav plan --planner` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            GlobalKind::Dp => "dp",
+            GlobalKind::Astar => "astar",
+        }
+    }
+
+    pub fn by_name(name: &str) -> Option<GlobalKind> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// The local planners a method can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LocalKind {
+    /// The Dynamic Window Approach of eqs. (9)-(12).
+    Dwa,
+}
+
+/// How the AGVs of a fleet take each other into account.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Coordination {
+    /// The paper's: every AGV plans alone, the local planner's dyob term
+    /// keeps them apart.
+    #[default]
+    None,
+}
+
+impl Coordination {
+    pub fn name(self) -> &'static str {
+        match self {
+            Coordination::None => "none",
+        }
+    }
+}
+
+/// What drives the fleet of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Method {
+    /// The name outputs use (`--method`, summaries).
+    pub name: &'static str,
+    /// How figures name it.
+    pub label: &'static str,
+    pub global: GlobalKind,
+    pub local: LocalKind,
+    pub coordination: Coordination,
+}
+
+impl Method {
+    /// DP global planner + DWA (the paper's proposal).
+    pub const PROPOSED: Method = Method {
+        name: "proposed",
+        label: "Proposed (DP + DWA)",
+        global: GlobalKind::Dp,
+        local: LocalKind::Dwa,
+        coordination: Coordination::None,
+    };
+
+    /// A* global planner + DWA (the paper's benchmark).
+    pub const ASTAR: Method = Method {
+        name: "astar",
+        label: "A* + DWA",
+        global: GlobalKind::Astar,
+        local: LocalKind::Dwa,
+        coordination: Coordination::None,
+    };
+
+    /// Every method, in the order outputs list them: the proposal first, then
+    /// the benchmark it is compared with.
+    pub const ALL: [Method; 2] = [Method::PROPOSED, Method::ASTAR];
+
+    pub fn by_name(name: &str) -> Option<Method> {
+        Self::ALL.into_iter().find(|m| m.name == name)
+    }
+
+    /// The names `by_name` knows, for messages.
+    pub fn names() -> String {
+        Self::ALL.map(|m| m.name).join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_found() {
+        for m in Method::ALL {
+            assert_eq!(Method::by_name(m.name), Some(m));
+        }
+        for k in GlobalKind::ALL {
+            assert_eq!(GlobalKind::by_name(k.name()), Some(k));
+        }
+        assert_eq!(Method::by_name("dp"), None);
+        assert_eq!(Method::names(), "proposed, astar");
+    }
+}
