@@ -50,10 +50,36 @@ pub enum WorldError {
         distance: f64,
         clearance: f64,
     },
+    /// The point keeps the clearance but the centre of its cell does not: a
+    /// free cell is judged at its centre (docs/model.md §2), so the distance
+    /// named is the centre's.
+    #[error(
+        "transport_points[{index}]: ({x}, {y}) m is not free: the centre ({centre_x}, {centre_y}) m of its cell is {distance:.3} m from the nearest obstacle, planning needs {}",
+        needs(*.clearance)
+    )]
+    TransportPointCellNotFree {
+        index: usize,
+        x: f64,
+        y: f64,
+        centre_x: f64,
+        centre_y: f64,
+        distance: f64,
+        clearance: f64,
+    },
     #[error(
         "transport_points[{index}]: ({x}, {y}) m cannot be reached from transport_points[0] through free cells (walled in?)"
     )]
     TransportPointUnreachable { index: usize, x: f64, y: f64 },
+}
+
+/// What a free cell's centre must keep from the obstacles: with no clearance,
+/// still to be off every obstacle (docs/model.md §2).
+fn needs(clearance: f64) -> String {
+    if clearance > 0.0 {
+        format!("{clearance} m")
+    } else {
+        "it off every obstacle".into()
+    }
 }
 
 impl WorldError {
@@ -280,17 +306,31 @@ fn check_transport_points(
     for (index, t) in scenario.transport_points.iter().enumerate() {
         let p = DVec2::new(t.x_m, t.y_m);
         let distance = grid.exact_obstacle_distance(p);
-        match g.cell_containing(p).filter(|&c| grid.is_free(c)) {
-            Some(c) if distance >= clearance => cells.push(c),
-            _ => {
-                return Err(WorldError::TransportPointNotFree {
+        let not_free = WorldError::TransportPointNotFree {
+            index,
+            x: t.x_m,
+            y: t.y_m,
+            distance,
+            clearance,
+        };
+        if distance.is_nan() || distance < clearance {
+            return Err(not_free);
+        }
+        match g.cell_containing(p) {
+            Some(c) if grid.is_free(c) => cells.push(c),
+            Some(c) => {
+                let centre = g.centre(c);
+                return Err(WorldError::TransportPointCellNotFree {
                     index,
                     x: t.x_m,
                     y: t.y_m,
-                    distance,
+                    centre_x: centre.x,
+                    centre_y: centre.y,
+                    distance: grid.exact_obstacle_distance(centre),
                     clearance,
                 });
             }
+            None => return Err(not_free),
         }
     }
     let Some(&first) = cells.first() else {
@@ -443,5 +483,54 @@ fn grid_error(e: grid::GridError) -> WorldError {
             reason: reason.to_string(),
         },
         other => WorldError::parameter("area", other),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_with_point(x: f64, y: f64) -> Scenario {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.json");
+        let mut scenario = Scenario::load(std::path::Path::new(path)).expect("paper.json loads");
+        scenario.transport_points[4].x_m = x;
+        scenario.transport_points[4].y_m = y;
+        scenario
+    }
+
+    #[test]
+    fn a_clear_point_in_a_blocked_cell_names_the_cell_centres_distance() {
+        // (7.01, 7.01) m is 3.15 m from the corner (8, 10) of a shelf, more
+        // than the 3 m clearance, but the centre (7.25, 7.25) m of its cell is
+        // 2.85 m from it, so the cell is not free.
+        let err = World::new(paper_with_point(7.01, 7.01)).expect_err("the cell is not free");
+        match err {
+            WorldError::TransportPointCellNotFree {
+                index,
+                centre_x,
+                centre_y,
+                distance,
+                clearance,
+                ..
+            } => {
+                assert_eq!((index, centre_x, centre_y), (4, 7.25, 7.25));
+                assert!(distance < clearance, "{distance} m >= {clearance} m");
+                assert!((distance - 2.75f64.hypot(0.75)).abs() < 1e-3, "{distance}");
+            }
+            other => panic!("expected the cell's refusal, got {other}"),
+        }
+    }
+
+    #[test]
+    fn a_point_too_near_an_obstacle_names_its_own_distance() {
+        // 1 m from the shelf at x = 8..9 m.
+        match World::new(paper_with_point(7.0, 15.0)).expect_err("too near") {
+            WorldError::TransportPointNotFree {
+                distance,
+                clearance,
+                ..
+            } => assert!(distance < clearance && (distance - 1.0).abs() < 1e-6),
+            other => panic!("expected the point's refusal, got {other}"),
+        }
     }
 }
