@@ -8,6 +8,8 @@
 //!   g(u), and the distance to the nearest obstacle.
 //! * [`GlobalPlanner`]: start, goal and maps to a time-indexed [`Trajectory`].
 //! * [`LocalPlanner`]: the shared fleet snapshot and a target to one [`Control`].
+//! * [`Reservations`]: which cells the other agents hold when (space-time
+//!   planning); [`NoReservations`] when every agent plans alone.
 //!
 //! The crate does no I/O, allocates only in [`Trajectory`], and every function
 //! is deterministic.
@@ -17,6 +19,7 @@ mod local;
 mod map;
 mod motion;
 mod plan;
+mod reserve;
 
 pub use geometry::{Cell, GeometryError, GridGeometry};
 pub use glam::DVec2;
@@ -24,5 +27,6 @@ pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};
 pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
+pub use reserve::{AgentId, HoldRule, HoldRuleError, NoReservations, Reservations};
 pub mod raster;
 pub mod seed;
