@@ -34,16 +34,20 @@
 //! * `is_blocked`: O(log k), a binary search over the cell's holds by start,
 //!   each carrying the latest end of its prefix for its top agent and for
 //!   all others.
-//! * `for_each_blocked`: O(A log h + r), r the holds meeting the window plus,
-//!   per agent, those that start before the window's end yet end before its
-//!   start despite an earlier hold of the same agent that reaches into it.
-//!   For a trajectory that is the footprint of a long wait at most: an
-//!   agent's holds start and end in nearly the same order.
+//! * `for_each_blocked`: O(A log h + r + s), r the holds meeting the window
+//!   and s those an agent's walk skips: holds that end before the window
+//!   but start after an earlier, longer hold of the same agent that reaches
+//!   into it. An agent's holds start and end in nearly the same order, so s
+//!   counts only the cells passed while one cell stays held, near a wait.
 //! * `safe_intervals`: O(log k + m), m the cell's holds ending after
 //!   `from_s` up to where the visit stops.
 //! * [`ReservationTable::reserve_plan`]: O(N·f + c·k log k), c the cells of
 //!   the agent's old and new holds; each cell's index is sorted anew.
 //! * [`ReservationTable::prune_before`]: O(all holds + cells).
+//!
+//! Memory: about 80 bytes per hold and 30 per lattice cell. The bench's 99
+//! plans of 100 slots with a 1.5 m clearance make 38 447 holds (3 MB), at
+//! most 13 on one cell.
 //!
 //! Queries never allocate. Holds are kept per cell (for the first and third
 //! query) and per agent (for the second); every order is a function of the
