@@ -90,7 +90,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
     // variants share the base world's grid and radio model.
     let mut worlds = Vec::with_capacity(args.slacks.len());
     for &slack in &args.slacks {
-        worlds.push(base.with_slot_slack(slack, "--slacks")?);
+        worlds.push(base.variant("--slacks", |s| s.planning.slot_slack = slack)?);
     }
     let run = RunArgs {
         trials: args.run.trials.or(Some(DEFAULT_TRIALS)),

@@ -193,5 +193,8 @@ fn small_sweep_writes_its_files() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--slacks: must be at least 1, got 0.8"));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("--slacks: planning.slot_slack: must be at least 1, got 0.8")
+    );
 }

@@ -38,7 +38,7 @@ pub enum WorldError {
     Obstacle { index: usize, reason: String },
     /// A parameter an engine refused, named by the scenario field (or flag)
     /// the user wrote.
-    #[error("{field}: {reason}")]
+    #[error("{}", WorldParameter(field, reason))]
     Parameter { field: String, reason: String },
     #[error(
         "transport_points[{index}]: ({x}, {y}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {clearance} m"
@@ -64,6 +64,20 @@ impl WorldError {
         }
     }
 }
+
+impl std::fmt::Display for WorldParameter<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.is_empty() {
+            write!(f, "{}", self.1)
+        } else {
+            write!(f, "{}: {}", self.0, self.1)
+        }
+    }
+}
+
+/// A field (or flag) and its reason, printed as "field: reason", or the
+/// reason alone when the reason names its field itself.
+struct WorldParameter<'a>(&'a str, &'a str);
 
 /// Scenario obstacles as the grid crate's shapes.
 fn shape_of(o: &Obstacle) -> Shape {
@@ -98,12 +112,45 @@ impl World {
     /// and mutually reachable transport points, the radio model (torus
     /// included) and trial 0's radio map, every planner, the DWA and the fleet.
     pub fn new(scenario: Scenario) -> Result<World, WorldError> {
+        Self::build(scenario, None)
+    }
+
+    /// The world of this one's scenario changed by `edit`, checked exactly as
+    /// [`World::new`] checks a file; `flag` names what the user set in an
+    /// error. The grid and the shadowing generator are shared with `self`
+    /// when the edit leaves what they are built from unchanged, which is what
+    /// makes a sweep over planner or fleet parameters cheap.
+    pub fn variant(
+        &self,
+        flag: &str,
+        edit: impl FnOnce(&mut Scenario),
+    ) -> Result<World, WorldError> {
+        let mut scenario = self.scenario.clone();
+        edit(&mut scenario);
+        Self::build(scenario, Some(self)).map_err(|e| WorldError::parameter(flag, e))
+    }
+
+    fn build(scenario: Scenario, base: Option<&World>) -> Result<World, WorldError> {
+        scenario
+            .validate()
+            .map_err(|e| WorldError::parameter("", e))?;
         let a = &scenario.area;
         let geometry = GridGeometry::new(a.width_m, a.height_m, a.grid_step_m)
             .map_err(|e| WorldError::parameter("area", e))?;
-        let shapes: Vec<Shape> = scenario.obstacles.iter().map(shape_of).collect();
         let clearance = scenario.planning.hit_distance_m + scenario.planning.safety_margin_m;
-        let grid = OccupancyGrid::new(geometry, &shapes, clearance).map_err(grid_error)?;
+        let same_grid = |b: &&World| {
+            b.geometry == geometry
+                && b.scenario.obstacles == scenario.obstacles
+                && b.scenario.planning.hit_distance_m + b.scenario.planning.safety_margin_m
+                    == clearance
+        };
+        let grid = match base.filter(same_grid) {
+            Some(b) => Arc::clone(&b.grid),
+            None => {
+                let shapes: Vec<Shape> = scenario.obstacles.iter().map(shape_of).collect();
+                Arc::new(OccupancyGrid::new(geometry, &shapes, clearance).map_err(grid_error)?)
+            }
+        };
         check_transport_points(&scenario, &grid, clearance)?;
 
         let radio = radio_config(&scenario);
@@ -111,10 +158,20 @@ impl World {
             .validate()
             .map_err(|e| WorldError::parameter("radio", e))?;
         let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
-            Some(Arc::new(
-                ShadowingGenerator::for_config(&radio, geometry)
-                    .map_err(|e| WorldError::parameter("radio.shadowing", e))?,
-            ))
+            let reusable = base.and_then(|b| {
+                b.shadowing.as_ref().filter(|g| {
+                    *g.geometry() == geometry
+                        && g.std_db() == radio.shadowing_std_db
+                        && g.decorrelation_m() == radio.decorrelation_m
+                })
+            });
+            Some(match reusable {
+                Some(g) => Arc::clone(g),
+                None => Arc::new(
+                    ShadowingGenerator::for_config(&radio, geometry)
+                        .map_err(|e| WorldError::parameter("radio.shadowing", e))?,
+                ),
+            })
         } else {
             None
         };
@@ -132,7 +189,7 @@ impl World {
         let world = World {
             scenario,
             geometry,
-            grid: Arc::new(grid),
+            grid,
             radio,
             shadowing,
             astar,
@@ -213,31 +270,6 @@ impl World {
         match kind {
             LocalKind::Dwa => &self.dwa,
         }
-    }
-
-    /// The same world with another DP slot slack: the grid and the radio model
-    /// are shared, only the planners change. `field` names what the user set
-    /// (a scenario path or a flag) in the error.
-    pub fn with_slot_slack(&self, slack: f64, field: &str) -> Result<World, WorldError> {
-        let mut scenario = self.scenario.clone();
-        scenario.planning.slot_slack = slack;
-        scenario
-            .validate()
-            .map_err(|e| WorldError::parameter(field, e.kind))?;
-        let dp = DpPlanner::new(
-            DpConfig::new(scenario.planning.dp_slot_s, slack)
-                .map_err(|e| WorldError::parameter(field, e))?,
-        );
-        Ok(World {
-            scenario,
-            geometry: self.geometry,
-            grid: Arc::clone(&self.grid),
-            radio: self.radio,
-            shadowing: self.shadowing.clone(),
-            astar: self.astar,
-            dp,
-            dwa: self.dwa.clone(),
-        })
     }
 
     /// The fleet of the scenario.
@@ -443,5 +475,65 @@ fn grid_error(e: grid::GridError) -> WorldError {
             reason: reason.to_string(),
         },
         other => WorldError::parameter("area", other),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nav_core::RadioMap;
+
+    fn paper() -> World {
+        let text = include_str!("../../../scenarios/paper.json");
+        World::new(Scenario::from_json(text).expect("paper.json parses")).expect("paper builds")
+    }
+
+    #[test]
+    fn a_variant_shares_what_its_edit_leaves_alone() {
+        let base = paper();
+        let slack = base
+            .variant("--slack", |s| s.planning.slot_slack = 1.1)
+            .expect("slack 1.1 is valid");
+        assert!(Arc::ptr_eq(&base.grid, &slack.grid));
+        let (a, b) = (base.shadowing.as_ref(), slack.shadowing.as_ref());
+        assert!(Arc::ptr_eq(a.expect("shadowing"), b.expect("shadowing")));
+        assert_eq!(slack.dp.config().slack(), 1.1);
+        // The same maps, trial by trial.
+        assert_eq!(
+            base.radio_map(3, 1, true).expect("map").se_cells(),
+            slack.radio_map(3, 1, true).expect("map").se_cells()
+        );
+
+        let margin = base
+            .variant("--margin", |s| s.planning.safety_margin_m = 1.5)
+            .expect("a smaller margin is valid");
+        assert!(!Arc::ptr_eq(&base.grid, &margin.grid));
+        let decorrelation = base
+            .variant("--d", |s| s.radio.shadowing.decorrelation_m = 10.0)
+            .expect("10 m is valid");
+        assert!(Arc::ptr_eq(&base.grid, &decorrelation.grid));
+        assert!(!Arc::ptr_eq(
+            base.shadowing.as_ref().expect("shadowing"),
+            decorrelation.shadowing.as_ref().expect("shadowing")
+        ));
+    }
+
+    #[test]
+    fn a_variant_is_checked_like_a_file() {
+        let base = paper();
+        let e = base
+            .variant("--slacks", |s| s.planning.slot_slack = 0.5)
+            .expect_err("slack below 1");
+        assert_eq!(
+            e.to_string(),
+            "--slacks: planning.slot_slack: must be at least 1, got 0.5"
+        );
+        let e = base
+            .variant("--agvs", |s| s.agvs.count = 9)
+            .expect_err("more AGVs than transport points");
+        assert!(
+            e.to_string().starts_with("--agvs: transport_points: "),
+            "{e}"
+        );
     }
 }

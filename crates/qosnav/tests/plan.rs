@@ -156,7 +156,7 @@ fn bad_requests_are_refused() {
     );
     assert_refused(
         &run(&["--from", "5,5", "--to", "45,45", "--slack", "0.5"]),
-        "--slack: must be at least 1, got 0.5",
+        "--slack: planning.slot_slack: must be at least 1, got 0.5",
     );
     // A slack the scenario would accept but whose DP table does not fit is
     // reported as that, not as a bad slack (issue: "plan --slack 100").

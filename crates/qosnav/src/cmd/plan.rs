@@ -46,7 +46,7 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
 pub fn run(args: &Args) -> Result<(), Error> {
     let (world, radio) = args.map.load()?;
     let world = match args.slack {
-        Some(slack) => world.with_slot_slack(slack, "--slack")?,
+        Some(slack) => world.variant("--slack", |s| s.planning.slot_slack = slack)?,
         None => world,
     };
     let planner = world.global_planner(args.planner);
