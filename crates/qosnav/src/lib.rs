@@ -5,6 +5,7 @@
 //! Everything here is deterministic; the only I/O is in [`output`], which
 //! writes a file whole or not at all.
 
+pub mod cli;
 pub mod experiment;
 pub mod output;
 pub mod progress;

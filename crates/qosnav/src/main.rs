@@ -1,9 +1,15 @@
-//! `qosnav`: the command line of SPEC §6.
+//! `qosnav`: the command line of docs/model.md §7.
 //!
 //! Bad input of any kind ends with one line on stderr that names the problem
-//! and exit code 2; output files are written whole or not at all.
+//! and exit code 2; the outputs of a command are all or nothing (docs/model.md
+//! §7, Outputs).
+
+// `println!` and `eprintln!` panic when the write fails; every write goes
+// through `qosnav::output` instead.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
 
 use clap::{Parser, Subcommand};
+use qosnav::output;
 use std::process::ExitCode;
 
 mod cmd;
@@ -32,7 +38,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    if let Err(e) = output::clean_up_on_signal() {
+        output::stderr_line(format_args!(
+            "qosnav: error: cannot handle SIGINT/SIGTERM: {e}"
+        ));
+        return ExitCode::from(2);
+    }
+    let cli = match qosnav::cli::parse::<Cli>() {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),
     };
@@ -45,7 +57,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("qosnav: error: {e}");
+            output::stderr_line(format_args!("qosnav: error: {e}"));
             ExitCode::from(2)
         }
     }
@@ -59,11 +71,18 @@ fn usage_error(e: clap::Error) -> ExitCode {
         ErrorKind::DisplayHelp
         | ErrorKind::DisplayVersion
         | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            let _ = e.print();
-            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                ExitCode::from(2)
-            } else {
-                ExitCode::SUCCESS
+            // Help and the version go to stdout, a missing subcommand's help
+            // to stderr (clap's choice).
+            if e.use_stderr() {
+                output::stderr_line(e.render().to_string().trim_end());
+                return ExitCode::from(2);
+            }
+            match output::stdout(|w| write!(w, "{}", e.render())) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    output::stderr_line(format_args!("qosnav: error: {e}"));
+                    ExitCode::from(2)
+                }
             }
         }
         _ => {
@@ -78,7 +97,7 @@ fn usage_error(e: clap::Error) -> ExitCode {
             {
                 line = format!("{line} {next}");
             }
-            eprintln!("qosnav: error: {line}");
+            output::stderr_line(format_args!("qosnav: error: {line}"));
             ExitCode::from(2)
         }
     }

@@ -9,10 +9,12 @@ pub struct Args {
     #[arg(long, value_parser = ["dp", "astar"])]
     pub planner: String,
     /// Start position, metres.
-    #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+    // A point may start with a minus (`-5,5`), which clap would otherwise
+    // take for a flag; the point's parser and the area check judge it.
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
     pub from: DVec2,
     /// Goal position, metres.
-    #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
     pub to: DVec2,
     /// DP slots N = ceil(slack · P); the scenario's by default.
     #[arg(long)]
@@ -42,7 +44,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         t0_s: 0.0,
     };
     // g(u) moves a point that is merely too near an obstacle to the nearest
-    // free cell (SPEC §2); a point inside an obstacle is a mistake.
+    // free cell (docs/model.md §2); a point inside an obstacle is a mistake.
     for (flag, p) in [("--from", args.from), ("--to", args.to)] {
         if world.geometry.contains(p) && world.grid.exact_obstacle_distance(p) <= 0.0 {
             return Err(Error::Usage(format!(
@@ -60,11 +62,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         cells: plan.points(&world.geometry).map(|p| [p.x, p.y]).collect(),
     };
     let text = serde_json::to_string(&json).map_err(|e| Error::Usage(e.to_string()))?;
-    output::write_to(None, |w| writeln!(w, "{text}"))?;
+    output::stdout(|w| writeln!(w, "{text}"))?;
     Ok(())
 }
 
-/// SPEC §6's plan output, fields in the SPEC's order.
+/// What `qosnav plan` prints; the field order is part of the output.
 #[derive(serde::Serialize)]
 struct PlanJson<'a> {
     planner: &'a str,

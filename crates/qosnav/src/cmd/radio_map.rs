@@ -12,12 +12,15 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
+    // Staged before the map is made, so a bad --out fails at once.
+    let mut outputs = output::Outputs::new();
+    let csv = args.out.as_deref().map(|p| outputs.stage(p)).transpose()?;
     let (world, map) = args.map.load()?;
     let g = world.geometry;
     let (snr, se, free) = (map.snr_db_cells(), map.se_cells(), world.grid.free_mask());
-    output::write_to(args.out.as_deref(), |w| {
+    let fill = |w: &mut dyn std::io::Write| {
         writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
-        // Index order is j outer, i inner: the SPEC's row order.
+        // Rows in index order, j outer and i inner, as the maps hold them.
         for k in 0..g.len() {
             let c = g.centre(g.cell(k));
             // `{}` prints the shortest text that reads back to the same f64,
@@ -33,6 +36,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
             )?;
         }
         Ok(())
-    })?;
+    };
+    match csv {
+        Some(csv) => {
+            csv.write(fill)?;
+            outputs.commit()?;
+        }
+        None => output::stdout(fill)?,
+    }
     Ok(())
 }

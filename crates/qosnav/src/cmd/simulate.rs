@@ -33,7 +33,7 @@ pub struct Args {
 struct SimulateJson<'a> {
     scenario: &'a str,
     seed: u64,
-    summary: MethodSummary,
+    summary: &'a MethodSummary,
     per_trial: Vec<TrialJson>,
     /// Every finished task's (arrival - t0)/τ_t0, trial by trial.
     normalised_times: &'a [f64],
@@ -75,6 +75,15 @@ pub fn run(args: &Args) -> Result<(), Error> {
         MethodArg::Astar => Method::Astar,
     };
     let options = args.run.options(&world, args.trace.is_some())?;
+    // Both files are staged before the trials run: an unwritable one fails
+    // in milliseconds, and neither target changes unless both are written.
+    let mut outputs = output::Outputs::new();
+    let out = args.out.as_deref().map(|p| outputs.stage(p)).transpose()?;
+    let trace = args
+        .trace
+        .as_deref()
+        .map(|p| outputs.stage(p))
+        .transpose()?;
     let bar = progress::trials_bar(options.trials, method.name());
     let outcomes: Vec<TrialOutcome> =
         experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1))?
@@ -84,24 +93,25 @@ pub fn run(args: &Args) -> Result<(), Error> {
     bar.finish_and_clear();
 
     let summary: RunSummary = outcomes.iter().collect();
-    if let Some(path) = &args.out {
+    let method_summary = MethodSummary::new(
+        method,
+        world.scenario.agvs.count,
+        options.duration_s,
+        &summary,
+    );
+    if let Some(out) = &out {
         let json = SimulateJson {
             scenario: &world.scenario.name,
             seed: options.seed,
-            summary: MethodSummary::new(
-                method,
-                world.scenario.agvs.count,
-                options.duration_s,
-                &summary,
-            ),
+            summary: &method_summary,
             per_trial: outcomes.iter().map(TrialJson::of).collect(),
             normalised_times: &summary.normalised_times,
         };
         let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Usage(e.to_string()))?;
-        output::write_atomic(path, |w| writeln!(w, "{text}"))?;
+        out.write(|w| writeln!(w, "{text}"))?;
     }
-    if let Some(path) = &args.trace {
-        output::write_atomic(path, |w| {
+    if let Some(trace) = &trace {
+        trace.write(|w| {
             writeln!(
                 w,
                 "trial,t_s,agv,x_m,y_m,theta_rad,v_mps,omega_radps,se_bps_hz,task"
@@ -127,23 +137,22 @@ pub fn run(args: &Args) -> Result<(), Error> {
             Ok(())
         })?;
     }
-    if args.out.is_none() && args.trace.is_none() {
-        let s = MethodSummary::new(
-            method,
-            world.scenario.agvs.count,
-            options.duration_s,
-            &summary,
-        );
-        println!(
-            "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}",
-            s.method,
-            s.trials,
-            s.mean_se_bps_hz,
-            s.tasks_finished,
-            s.tasks_abandoned,
-            s.obstacle_violations,
-            s.agv_violations
-        );
+    outputs.commit()?;
+    if out.is_none() && trace.is_none() {
+        let s = &method_summary;
+        output::stdout(|w| {
+            writeln!(
+                w,
+                "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}",
+                s.method,
+                s.trials,
+                s.mean_se_bps_hz,
+                s.tasks_finished,
+                s.tasks_abandoned,
+                s.obstacle_violations,
+                s.agv_violations
+            )
+        })?;
     }
     Ok(())
 }

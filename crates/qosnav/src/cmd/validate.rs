@@ -1,5 +1,5 @@
 use nav_core::PlanningMap;
-use qosnav::{Error, Scenario, World};
+use qosnav::{Error, Scenario, World, output};
 use scenario::Obstacle;
 use std::path::PathBuf;
 
@@ -16,38 +16,49 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let g = world.geometry;
     let count = |f: fn(&Obstacle) -> bool| s.obstacles.iter().filter(|o| f(o)).count();
     let free = world.grid.free_mask().iter().filter(|f| **f).count();
-    println!(
-        "scenario: {}",
-        if s.name.is_empty() {
-            "(unnamed)"
-        } else {
-            &s.name
-        }
-    );
-    println!(
-        "area: {} m x {} m, {} x {} cells of {} m",
-        g.width_m(),
-        g.height_m(),
-        g.nx(),
-        g.ny(),
-        g.step_m()
-    );
-    println!(
-        "obstacles: {} ({} rectangles, {} circles, {} polygons)",
-        s.obstacles.len(),
-        count(|o| matches!(o, Obstacle::Rectangle { .. })),
-        count(|o| matches!(o, Obstacle::Circle { .. })),
-        count(|o| matches!(o, Obstacle::Polygon { .. })),
-    );
-    println!(
-        "free cells: {free} of {} (clearance {} m)",
-        g.len(),
-        s.planning.hit_distance_m + s.planning.safety_margin_m
-    );
-    println!("transport points: {} (all free)", s.transport_points.len());
-    println!(
-        "base station: ({}, {}) m, {} m high; {} AGVs",
-        s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count
-    );
+    output::stdout(|w| {
+        writeln!(
+            w,
+            "scenario: {}",
+            if s.name.is_empty() {
+                "(unnamed)"
+            } else {
+                &s.name
+            }
+        )?;
+        writeln!(
+            w,
+            "area: {} m x {} m, {} x {} cells of {} m",
+            g.width_m(),
+            g.height_m(),
+            g.nx(),
+            g.ny(),
+            g.step_m()
+        )?;
+        writeln!(
+            w,
+            "obstacles: {} ({} rectangles, {} circles, {} polygons)",
+            s.obstacles.len(),
+            count(|o| matches!(o, Obstacle::Rectangle { .. })),
+            count(|o| matches!(o, Obstacle::Circle { .. })),
+            count(|o| matches!(o, Obstacle::Polygon { .. })),
+        )?;
+        writeln!(
+            w,
+            "free cells: {free} of {} (clearance {} m)",
+            g.len(),
+            s.planning.hit_distance_m + s.planning.safety_margin_m
+        )?;
+        writeln!(
+            w,
+            "transport points: {} (all free)",
+            s.transport_points.len()
+        )?;
+        writeln!(
+            w,
+            "base station: ({}, {}) m, {} m high; {} AGVs",
+            s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count
+        )
+    })?;
     Ok(())
 }
