@@ -3,11 +3,17 @@
 //!
 //! `cargo xtask reproduce` regenerates the paper's Fig. 3 and Fig. 4: it runs
 //! both methods on the same trials and writes the data, the figures, a layout
-//! picture and a summary into one directory. The files are written into a
-//! staging directory first and moved into place only when all of them are
-//! complete, so a failed run leaves no half-written output.
+//! picture and a summary into one directory. The files are staged before
+//! the run and moved into place only when all of them are complete, so a
+//! failed or interrupted run leaves no half-written output (docs/model.md §7,
+//! Outputs).
+
+// `println!` and `eprintln!` panic when the write fails; every write goes
+// through `qosnav::output` instead.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
 
 use clap::{Parser, Subcommand};
+use qosnav::output;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -45,16 +51,30 @@ pub struct ReproduceArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    if let Err(e) = output::clean_up_on_signal() {
+        output::stderr_line(format_args!(
+            "xtask: error: cannot handle SIGINT/SIGTERM: {e}"
+        ));
+        return ExitCode::from(2);
+    }
+    let cli = match qosnav::cli::parse::<Cli>() {
         Ok(cli) => cli,
         Err(e) if !e.use_stderr() => {
-            let _ = e.print();
-            return ExitCode::SUCCESS;
+            return match output::stdout(|w| write!(w, "{}", e.render())) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    output::stderr_line(format_args!("xtask: error: {e}"));
+                    ExitCode::from(2)
+                }
+            };
         }
         Err(e) => {
             let rendered = e.render().to_string();
             let line = rendered.lines().next().unwrap_or("invalid arguments");
-            eprintln!("xtask: {}", line.trim_start_matches("error: "));
+            output::stderr_line(format_args!(
+                "xtask: {}",
+                line.trim_start_matches("error: ")
+            ));
             return ExitCode::from(2);
         }
     };
@@ -69,7 +89,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("xtask: error: {e}");
+            output::stderr_line(format_args!("xtask: error: {e}"));
             ExitCode::from(2)
         }
     }

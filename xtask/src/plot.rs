@@ -3,6 +3,7 @@
 //! without any font installed.
 
 use crate::figures::{Fig3, Fig4};
+use crate::staging::Staging;
 use fleet_sim::TrialOutcome;
 use nav_core::{PlanningMap, RadioMap};
 use plotters::coord::Shift;
@@ -11,7 +12,6 @@ use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use qosnav::{Method, World};
 use scenario::Obstacle;
-use std::path::Path;
 
 type R = Result<(), String>;
 
@@ -35,21 +35,21 @@ fn register_font() -> R {
     .clone()
 }
 
-/// Draws one figure into `name.svg` and `name.png` in `dir`.
+/// Draws one figure into the staged outputs `name.svg` and `name.png`.
 fn render(
-    dir: &Path,
+    to: &Staging,
     name: &str,
     size: (u32, u32),
     svg: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> R,
     png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> R,
 ) -> R {
     register_font()?;
-    let svg_path = dir.join(format!("{name}.svg"));
-    let root = SVGBackend::new(&svg_path, size).into_drawing_area();
+    let svg_path = to.path(&format!("{name}.svg"))?;
+    let root = SVGBackend::new(svg_path, size).into_drawing_area();
     svg(&root)?;
     t!(root.present());
-    let png_path = dir.join(format!("{name}.png"));
-    let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+    let png_path = to.path(&format!("{name}.png"))?;
+    let root = BitMapBackend::new(png_path, size).into_drawing_area();
     png(&root)?;
     t!(root.present());
     Ok(())
@@ -110,9 +110,9 @@ fn legend<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-pub fn fig3(dir: &Path, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
+pub fn fig3(to: &Staging, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "fig3",
         (800, 520),
         |r| draw_fig3(r, f),
@@ -146,9 +146,9 @@ fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig3) -> R {
     legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
-pub fn fig4(dir: &Path, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
+pub fn fig4(to: &Staging, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "fig4",
         (800, 520),
         |r| draw_fig4(r, f, duration_s),
@@ -205,13 +205,13 @@ fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, durati
 }
 
 pub fn layout(
-    dir: &Path,
+    to: &Staging,
     world: &World,
     radio: &dyn RadioMap,
     traces: &[TrialOutcome],
 ) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "layout",
         (760, 700),
         |r| draw_layout(r, world, radio, traces),
@@ -357,9 +357,9 @@ fn draw_layout<DB: DrawingBackend>(
     Ok(())
 }
 
-pub fn sweep(dir: &Path, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::error::Error>> {
+pub fn sweep(to: &Staging, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "sweep",
         (800, 540),
         |r| draw_sweep(r, s),

@@ -5,7 +5,7 @@ use crate::figures::{Fig3, Fig4, GainEstimate};
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunOptions};
-use qosnav::{Method, Scenario, World, progress};
+use qosnav::{Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -54,7 +54,9 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     let world = World::new(Scenario::load(&scenario_path)?)?;
     let options = args.run.options(&world, false)?;
-    let staging = Staging::new(&out_dir)?;
+    // Every file is staged before the trials run, so a folder that cannot be
+    // written fails at once, and none is replaced unless all are written.
+    let staging = Staging::new(&out_dir, &OUTPUTS)?;
 
     let started = Instant::now();
     let bar = progress::trials_bar(options.trials, "reproduce");
@@ -123,37 +125,36 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         median_normalised_time_ratio: median_ratio,
     };
 
-    let dir = staging.path();
-    std::fs::write(dir.join("fig3.csv"), fig3.csv())?;
-    std::fs::write(dir.join("fig4.csv"), fig4.csv())?;
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)? + "\n",
+    staging.write("fig3.csv", &fig3.csv())?;
+    staging.write("fig4.csv", &fig4.csv())?;
+    staging.write(
+        "summary.json",
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
-    std::fs::write(dir.join("trial0-tasks.csv"), first_tasks_csv(&traces))?;
-    crate::plot::fig3(dir, &fig3)?;
-    crate::plot::fig4(dir, &fig4, options.duration_s)?;
-    crate::plot::layout(dir, &world, &radio, &traces)?;
-    std::fs::write(dir.join("README.txt"), readme(&summary))?;
+    staging.write("trial0-tasks.csv", &first_tasks_csv(&traces))?;
+    crate::plot::fig3(&staging, &fig3)?;
+    crate::plot::fig4(&staging, &fig4, options.duration_s)?;
+    crate::plot::layout(&staging, &world, &radio, &traces)?;
+    staging.write("README.txt", &readme(&summary))?;
 
-    staging.commit(&OUTPUTS)?;
+    staging.commit()?;
     let s = &summary;
-    eprintln!(
+    output::stderr_line(format_args!(
         "{} trials x {} s x {} AGVs x 2 methods simulated in {:.1} s; files in {}",
         s.trials,
         s.duration_s,
         agvs,
         simulated.as_secs_f64(),
         out_dir.display()
-    );
-    eprintln!(
+    ));
+    output::stderr_line(format_args!(
         "mean SE: proposed {:.4}, A* {:.4} bit/s/Hz; gain {:+.2} % (95 % CI {:+.2} .. {:+.2} %)",
         s.methods[0].mean_se_bps_hz,
         s.methods[1].mean_se_bps_hz,
         s.se_gain_percent.estimate,
         s.se_gain_percent.ci95_low,
         s.se_gain_percent.ci95_high
-    );
+    ));
     Ok(())
 }
 

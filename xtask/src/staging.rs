@@ -1,39 +1,48 @@
-//! Outputs are written into a staging directory inside the output directory
-//! and moved into place only when all of them are complete, so a failed run
-//! leaves no half-written file behind.
+//! A task's output folder: its files are staged by name with
+//! [`qosnav::output::Outputs`] before the run and moved into place together
+//! at the end (docs/model.md §7, Outputs).
 
-use std::path::{Path, PathBuf};
+use qosnav::output::{OutputError, Outputs, Staged};
+use std::path::Path;
 
+#[derive(Debug)]
 pub struct Staging {
-    dir: tempfile::TempDir,
-    out: PathBuf,
+    outputs: Outputs,
+    files: Vec<(&'static str, Staged)>,
 }
 
 impl Staging {
-    pub fn new(out: &Path) -> Result<Self, String> {
-        std::fs::create_dir_all(out)
-            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-        let dir = tempfile::Builder::new()
-            .prefix(".staging-")
-            .tempdir_in(out)
-            .map_err(|e| format!("cannot write into {}: {e}", out.display()))?;
-        Ok(Self {
-            dir,
-            out: out.to_path_buf(),
-        })
-    }
-
-    /// Where to write the files.
-    pub fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    /// Moves `names` into the output directory; the staging directory goes.
-    pub fn commit(self, names: &[&str]) -> Result<(), String> {
-        for name in names {
-            std::fs::rename(self.dir.path().join(name), self.out.join(name))
-                .map_err(|e| format!("cannot move {name} into {}: {e}", self.out.display()))?;
+    /// Creates `dir` if needed and stages `names` in it.
+    pub fn new(dir: &Path, names: &[&'static str]) -> Result<Self, OutputError> {
+        let mut outputs = Outputs::new();
+        outputs.create_dir_all(dir)?;
+        let mut files = Vec::with_capacity(names.len());
+        for &name in names {
+            files.push((name, outputs.stage(&dir.join(name))?));
         }
-        Ok(())
+        Ok(Self { outputs, files })
+    }
+
+    fn staged(&self, name: &str) -> Result<&Staged, String> {
+        self.files
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, s)| s)
+            .ok_or_else(|| format!("{name} is not among the outputs"))
+    }
+
+    /// Where to write the output `name` until the commit.
+    pub fn path(&self, name: &str) -> Result<&Path, String> {
+        Ok(self.staged(name)?.path())
+    }
+
+    /// Writes `text` as the output `name`.
+    pub fn write(&self, name: &str, text: &str) -> Result<(), Box<dyn std::error::Error>> {
+        Ok(self.staged(name)?.write(|w| w.write_all(text.as_bytes()))?)
+    }
+
+    /// Moves every file into place.
+    pub fn commit(self) -> Result<(), OutputError> {
+        self.outputs.commit()
     }
 }

@@ -6,7 +6,7 @@ use crate::figures::GainEstimate;
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunArgs, RunOptions};
-use qosnav::{Method, Scenario, World, progress};
+use qosnav::{Method, Scenario, World, output, progress};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -26,10 +26,13 @@ pub struct SweepArgs {
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// The slot slacks to try (N = ceil(slack · P)), comma-separated.
+    // A list may start with a minus (`-1,2`): it reaches the slack check,
+    // which names the flag, instead of clap taking it for a flag.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "1.0,1.1,1.2,1.3,1.5,1.8,2.2"
+        default_value = "1.0,1.1,1.2,1.3,1.5,1.8,2.2",
+        allow_hyphen_values = true
     )]
     pub slacks: Vec<f64>,
     /// Trials per slack [default: 200].
@@ -101,7 +104,8 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         ..args.run.clone()
     };
     let options = run.options(&astar_world, false)?;
-    let staging = Staging::new(&out)?;
+    // Staged before the trials, as `reproduce` does.
+    let staging = Staging::new(&out, &OUTPUTS)?;
 
     let astar = run_method(&astar_world, Method::Astar, &options, "A*")?;
     let astar_refs: Vec<&TrialOutcome> = astar.iter().collect();
@@ -119,18 +123,18 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         astar: summary(Method::Astar, &astar_world, &options, &astar),
         points,
     };
-    std::fs::write(staging.path().join("sweep.csv"), sweep.csv())?;
-    crate::plot::sweep(staging.path(), &sweep)?;
-    staging.commit(&OUTPUTS)?;
-    eprintln!(
+    staging.write("sweep.csv", &sweep.csv())?;
+    crate::plot::sweep(&staging, &sweep)?;
+    staging.commit()?;
+    output::stderr_line(format_args!(
         "{} slacks x {} trials x {} s; files in {}",
         args.slacks.len(),
         options.trials,
         options.duration_s,
         out.display()
-    );
+    ));
     for p in &sweep.points {
-        eprintln!(
+        output::stderr_line(format_args!(
             "slack {:>4}: SE {:.4} ({:+.2} %), {:.1} tasks per AGV-hour (A*: {:.4}, {:.1})",
             p.slack,
             p.proposed.mean_se_bps_hz,
@@ -138,7 +142,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
             p.proposed.tasks_finished_per_agv_hour,
             sweep.astar.mean_se_bps_hz,
             sweep.astar.tasks_finished_per_agv_hour
-        );
+        ));
     }
     Ok(())
 }

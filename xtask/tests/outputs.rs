@@ -1,0 +1,153 @@
+#![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+//! The output folders of `reproduce` and `sweep` are all or nothing
+//! (docs/model.md §7, Outputs): signals, links in the folder, a folder that
+//! cannot be made, negative flag values and a failed stdout.
+
+#[path = "../../crates/qosnav/tests/common/process.rs"]
+mod process;
+
+use process::*;
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+fn xtask(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_xtask"));
+    c.args(args);
+    c
+}
+
+/// Exit code 2 and one line on stderr that contains `needle`.
+fn assert_refused(o: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains(needle), "{needle:?} in {stderr:?}");
+}
+
+/// Starts `args` writing into `out`, stops it with `signal` once its files
+/// are staged in `out`, and returns its exit code.
+fn interrupted(args: &[&str], out: &Path, signal: &str) -> Option<i32> {
+    let mut child = xtask(args)
+        .arg("--out")
+        .arg(out)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_until(&mut child, "the outputs are staged", || {
+        out.is_dir() && staging_in(out)
+    });
+    send(&child, signal);
+    wait_for_exit(&mut child).code()
+}
+
+#[test]
+fn sigterm_during_reproduce_leaves_no_folder_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("new/results");
+    let code = interrupted(&["reproduce", "--trials", "1000000"], &out, "TERM");
+    assert_eq!(code, Some(143));
+    // The run made both folders; with nothing committed both go again.
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
+
+#[test]
+fn sigint_during_sweep_leaves_the_old_files() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("sweep.csv"), "old").unwrap();
+    let code = interrupted(
+        &["sweep", "--slacks", "1.0", "--trials", "1000000"],
+        dir.path(),
+        "INT",
+    );
+    assert_eq!(code, Some(130));
+    assert_eq!(entries(dir.path()), ["sweep.csv"]);
+    assert_eq!(
+        fs::read_to_string(dir.path().join("sweep.csv")).unwrap(),
+        "old"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn links_in_the_folder_are_followed() {
+    use std::os::unix::fs::symlink;
+    let dir = tempfile::tempdir().unwrap();
+    let (out, elsewhere) = (dir.path().join("results"), dir.path().join("elsewhere"));
+    fs::create_dir(&out).unwrap();
+    fs::create_dir(&elsewhere).unwrap();
+    fs::write(elsewhere.join("summary.json"), "old").unwrap();
+    symlink("../elsewhere/summary.json", out.join("summary.json")).unwrap();
+    // A dangling one, to a PNG: the staged file keeps the name, so the
+    // encoder still picks PNG by the extension.
+    symlink("../elsewhere/fig3.png", out.join("fig3.png")).unwrap();
+    let o = xtask(&["reproduce", "--trials", "2", "--duration-s", "60", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for name in ["summary.json", "fig3.png"] {
+        assert_eq!(
+            fs::read_link(out.join(name)).unwrap(),
+            Path::new("../elsewhere").join(name)
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(elsewhere.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["trials"], 2);
+    assert_eq!(
+        &fs::read(elsewhere.join("fig3.png")).unwrap()[..8],
+        b"\x89PNG\r\n\x1a\n"
+    );
+    assert_eq!(entries(&out).len(), 11, "{:?}", entries(&out));
+    assert_eq!(entries(&elsewhere), ["fig3.png", "summary.json"]);
+}
+
+#[test]
+fn a_folder_that_cannot_be_made_fails_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("file");
+    fs::write(&file, "").unwrap();
+    // A million trials would run for days: only a check before the run
+    // ends this within the wait.
+    let mut child = xtask(&["reproduce", "--trials", "1000000", "--out"])
+        .arg(file.join("results"))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_exit(&mut child);
+    assert_refused(&child.wait_with_output().unwrap(), "cannot write");
+    assert_eq!(entries(dir.path()), ["file"]);
+}
+
+#[test]
+fn negative_flag_values_reach_their_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let run = |args: &[&str]| xtask(args).arg("--out").arg(&out).output().unwrap();
+    assert_refused(&run(&["reproduce", "--seed", "-1"]), "'--seed <SEED>'");
+    assert_refused(
+        &run(&["reproduce", "--trials", "-4"]),
+        "'--trials <TRIALS>'",
+    );
+    assert_refused(
+        &run(&["sweep", "--slacks", "-1,2"]),
+        "--slacks: planning.slot_slack: must be at least 1, got -1",
+    );
+    assert!(!out.exists());
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_stdout_is_one_line_and_exit_2() {
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = xtask(&["--help"])
+        .stdout(Stdio::from(full))
+        .output()
+        .unwrap();
+    assert_refused(&o, "cannot write <stdout>");
+}
