@@ -228,11 +228,17 @@ impl Outputs {
     /// (docs/model.md §7, Outputs, says why in that order). On an error what
     /// is still staged is removed.
     pub fn commit(mut self) -> Result<(), OutputError> {
+        // The slow part outside the lock, so that a signal need not wait.
+        for t in &self.targets {
+            if let Place::Replace(file) = &t.place {
+                prepare(&t.staged, file).map_err(|e| OutputError::new(&t.shown, e))?;
+            }
+        }
         {
             let mut registry = leftovers();
             for t in &self.targets {
                 if let Place::Replace(file) = &t.place {
-                    replace(&t.staged, file).map_err(|e| OutputError::new(&t.shown, e))?;
+                    fs::rename(&t.staged, file).map_err(|e| OutputError::new(&t.shown, e))?;
                 }
             }
             // The files are in place: their staging directories, empty now,
@@ -328,19 +334,18 @@ fn resolve_links(path: &Path) -> io::Result<PathBuf> {
     Err(io::Error::other("too many levels of symbolic links"))
 }
 
-/// Renames `staged` over `file`, with the mode a plainly written file would
-/// have: the old file's, or read-write for the owner and readable by others.
-fn replace(staged: &Path, file: &Path) -> io::Result<()> {
+/// Readies `staged` to be renamed over `file`: it gets the mode a plainly
+/// written file would have (the old file's, or read-write for the owner and
+/// readable by others), and its data goes to disk, so that a crash after the
+/// rename cannot leave the name on an empty file.
+fn prepare(staged: &Path, file: &Path) -> io::Result<()> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
         let mode = fs::metadata(file).map_or(0o644, |m| m.permissions().mode() & 0o7777);
         fs::set_permissions(staged, fs::Permissions::from_mode(mode))?;
     }
-    // On disk before the rename, so a crash cannot leave the new name on an
-    // empty file.
-    File::open(staged)?.sync_all()?;
-    fs::rename(staged, file)
+    File::open(staged)?.sync_all()
 }
 
 fn write_in_place(spooled: &Path, path: &Path, opened: Option<File>) -> io::Result<()> {

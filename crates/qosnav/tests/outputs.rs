@@ -268,6 +268,26 @@ fn sigterm_and_sigint_leave_nothing_staged() {
     }
 }
 
+#[cfg(unix)]
+#[test]
+fn a_signal_removes_the_spool_of_a_device_too() {
+    // The spool is made in the temporary directory the child is given.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = endless(Path::new("/dev/null"), Path::new("/dev/null"))
+        .env("TMPDIR", tmp.path())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_until(&mut child, "the spool is made", || {
+        entries(tmp.path())
+            .iter()
+            .any(|n| n.starts_with("qosnav-spool-"))
+    });
+    send(&child, "TERM");
+    assert_eq!(wait_for_exit(&mut child).code(), Some(143));
+    assert!(entries(tmp.path()).is_empty(), "{:?}", entries(tmp.path()));
+}
+
 #[test]
 fn negative_flag_values_reach_their_flag() {
     let plan = |from, to, seed| qosnav(&plan(from, to, seed));
