@@ -1,4 +1,4 @@
-use qosnav::{Error, Scenario, World};
+use qosnav::{Error, Scenario, World, output};
 use scenario::Obstacle;
 use std::path::PathBuf;
 
@@ -20,41 +20,49 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .iter()
         .filter(|f| **f)
         .count();
-    println!(
-        "scenario: {}",
-        if s.name.is_empty() {
-            "(unnamed)"
-        } else {
-            &s.name
-        }
-    );
-    println!(
-        "area: {} m x {} m, {} x {} cells of {} m",
-        g.width_m(),
-        g.height_m(),
-        g.nx(),
-        g.ny(),
-        g.step_m()
-    );
-    println!(
-        "obstacles: {} ({} rectangles, {} circles, {} polygons)",
-        s.obstacles.len(),
-        count(|o| matches!(o, Obstacle::Rectangle { .. })),
-        count(|o| matches!(o, Obstacle::Circle { .. })),
-        count(|o| matches!(o, Obstacle::Polygon { .. })),
-    );
-    println!(
-        "free cells: {free} of {} (clearance {} m)",
-        g.len(),
-        s.planning.hit_distance_m + s.planning.safety_margin_m
-    );
-    println!(
-        "transport points: {} (all free and reachable from one another)",
-        s.transport_points.len()
-    );
-    println!(
-        "base station: ({}, {}) m, {} m high; {} AGVs",
-        s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count
-    );
+    output::stdout(|w| {
+        writeln!(
+            w,
+            "scenario: {}",
+            if s.name.is_empty() {
+                "(unnamed)"
+            } else {
+                &s.name
+            }
+        )?;
+        writeln!(
+            w,
+            "area: {} m x {} m, {} x {} cells of {} m",
+            g.width_m(),
+            g.height_m(),
+            g.nx(),
+            g.ny(),
+            g.step_m()
+        )?;
+        writeln!(
+            w,
+            "obstacles: {} ({} rectangles, {} circles, {} polygons)",
+            s.obstacles.len(),
+            count(|o| matches!(o, Obstacle::Rectangle { .. })),
+            count(|o| matches!(o, Obstacle::Circle { .. })),
+            count(|o| matches!(o, Obstacle::Polygon { .. })),
+        )?;
+        writeln!(
+            w,
+            "free cells: {free} of {} (clearance {} m)",
+            g.len(),
+            s.planning.hit_distance_m + s.planning.safety_margin_m
+        )?;
+        writeln!(
+            w,
+            "transport points: {} (all free and reachable from one another)",
+            s.transport_points.len()
+        )?;
+        writeln!(
+            w,
+            "base station: ({}, {}) m, {} m high; {} AGVs",
+            s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count
+        )
+    })?;
     Ok(())
 }
