@@ -18,6 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod figures;
+mod fleet;
 mod plot;
 mod reproduce;
 mod staging;
@@ -36,6 +37,8 @@ enum Task {
     Reproduce(ReproduceArgs),
     /// Beyond the paper: the DP's slot slack against SE gain and tasks per hour.
     Sweep(sweep::SweepArgs),
+    /// Beyond the paper: every method and coordination mode against fleet size.
+    Fleet(fleet::FleetArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -85,6 +88,7 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
+        Task::Fleet(args) => fleet::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -418,3 +418,107 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::swee
         .legend(|(x, y)| Circle::new((x + 12, y), 5, ASTAR.filled()));
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
+
+pub fn fleet(to: &Staging, rows: &[crate::fleet::Row]) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        to,
+        "fleet",
+        (1100, 820),
+        |r| draw_fleet(r, rows),
+        |r| draw_fleet(r, rows),
+    )?)
+}
+
+/// One panel per quantity, fleet size on the x axis, one line per method and
+/// coordination mode (colour: method; marker: mode).
+fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::fleet::Row]) -> R {
+    t!(root.fill(&WHITE));
+    type Quantity = fn(&crate::fleet::Row) -> f64;
+    let panels: [(&str, Quantity); 4] = [
+        ("mean SE per AGV [bit/s/Hz]", |r| r.summary.mean_se_bps_hz),
+        ("tasks finished per AGV-hour", |r| {
+            r.summary.tasks_finished_per_agv_hour
+        }),
+        ("AGV-pair violations (4g) per AGV-hour", |r| {
+            r.summary.agv_violations_per_agv_hour
+        }),
+        ("abandoned tasks [% of tasks ended]", |r| {
+            let s = &r.summary;
+            let ended = s.tasks_finished + s.tasks_abandoned;
+            if ended == 0 {
+                0.0
+            } else {
+                100.0 * s.tasks_abandoned as f64 / ended as f64
+            }
+        }),
+    ];
+    let areas = root.split_evenly((2, 2));
+    let sizes: Vec<f64> = rows.iter().map(|r| r.agvs as f64).collect();
+    let (x_lo, x_hi) = sizes
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let x_pad = ((x_hi - x_lo) * 0.05).max(1.0);
+    let mut lines: Vec<(&'static str, &'static str)> = Vec::new();
+    for r in rows {
+        let key = (r.summary.method, r.summary.coordination);
+        if !lines.contains(&key) {
+            lines.push(key);
+        }
+    }
+    for (area, (title, value)) in areas.iter().zip(panels) {
+        let ys: Vec<f64> = rows.iter().map(value).collect();
+        let (y_lo, y_hi) = ys
+            .iter()
+            .filter(|y| y.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+                (a.min(y), b.max(y))
+            });
+        let (y_lo, y_hi) = if y_lo.is_finite() {
+            (y_lo, y_hi)
+        } else {
+            (0.0, 1.0)
+        };
+        let y_pad = ((y_hi - y_lo) * 0.1).max(0.05);
+        let mut chart = line_chart(
+            area,
+            title,
+            (x_lo - x_pad)..(x_hi + x_pad),
+            // Counts and rates start at zero; nothing is drawn below it.
+            if y_lo >= 0.0 {
+                (y_lo - y_pad).max(0.0)
+            } else {
+                y_lo - y_pad
+            }..(y_hi + y_pad),
+            ("AGVs", ""),
+        )?;
+        for &(method, coordination) in &lines {
+            let colour = if method == Method::PROPOSED.name {
+                PROPOSED
+            } else {
+                ASTAR
+            };
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.summary.method == method && r.summary.coordination == coordination)
+                .map(|r| (r.agvs as f64, value(r)))
+                .collect();
+            let label = format!("{method}, coordination {coordination}");
+            method_line(&mut chart, &label, colour, points.clone())?;
+            if coordination == "none" {
+                t!(chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled()))));
+            } else {
+                t!(
+                    chart.draw_series(points.iter().map(|&p| TriangleMarker::new(
+                        p,
+                        6,
+                        colour.filled()
+                    )))
+                );
+            }
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    Ok(())
+}

@@ -45,6 +45,9 @@ pub enum Coordination {
 }
 
 impl Coordination {
+    /// Every mode, the paper's first.
+    pub const ALL: [Coordination; 1] = [Coordination::None];
+
     pub fn name(self) -> &'static str {
         match self {
             Coordination::None => "none",
@@ -89,6 +92,14 @@ impl Method {
 
     pub fn by_name(name: &str) -> Option<Method> {
         Self::ALL.into_iter().find(|m| m.name == name)
+    }
+
+    /// The same planners under another coordination mode.
+    pub fn with_coordination(self, coordination: Coordination) -> Method {
+        Method {
+            coordination,
+            ..self
+        }
     }
 
     /// The names `by_name` knows, for messages.
