@@ -1,18 +1,15 @@
 //! A* on the paper scenario: corner to corner and a short task.
 
-#[path = "paper_map.rs"]
-mod paper_map;
-
 use astar_planner::AStar;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nav_core::GlobalPlanner;
-use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
+use qosnav_fixtures::paper;
 use std::hint::black_box;
 
 fn astar(c: &mut Criterion) {
-    let (map, radio) = paper_maps();
+    let (map, radio) = paper::planner_maps();
     let planner = AStar::default();
-    for (name, request) in [("corner_to_corner", CORNER_TO_CORNER), ("short", SHORT)] {
+    for (name, request) in paper::requests() {
         let t = planner
             .plan(&request, &map, &radio)
             .expect("a feasible task");

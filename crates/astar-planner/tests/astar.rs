@@ -1,12 +1,10 @@
-mod support;
-
 use astar_planner::{
     AStar, AStarConfig, ConfigError, PathLength, path_objective, radio_objective, shortest_path,
 };
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest};
 use proptest::prelude::*;
-use support::{cases, check_feasible, dijkstra_length};
+use qosnav_fixtures::cases::{cases, check_feasible, dijkstra_length};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]

@@ -1,20 +1,17 @@
 //! The DP planner on the paper scenario: corner to corner and a short task,
 //! as a whole plan (g(u), A* for P, DP) and as the DP alone.
 
-#[path = "../../astar-planner/benches/paper_map.rs"]
-mod paper_map;
-
 use astar_planner::{discretize_request, shortest_path};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
 use nav_core::{GlobalPlanner, RadioMap};
-use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
+use qosnav_fixtures::paper;
 use std::hint::black_box;
 
 fn dp(c: &mut Criterion) {
-    let (map, radio) = paper_maps();
+    let (map, radio) = paper::planner_maps();
     let planner = DpPlanner::default();
-    for (name, request) in [("corner_to_corner", CORNER_TO_CORNER), ("short", SHORT)] {
+    for (name, request) in paper::requests() {
         let (start, goal) = discretize_request(&map, &request).expect("free transport points");
         let p = shortest_path(&map, start, goal)
             .expect("a path")

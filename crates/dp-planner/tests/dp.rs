@@ -1,12 +1,9 @@
-#[path = "../../astar-planner/tests/support/mod.rs"]
-mod support;
-
 use astar_planner::{path_objective, radio_objective, shortest_path};
 use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest, PlanningMap};
 use proptest::prelude::*;
-use support::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
+use qosnav_fixtures::cases::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
 
 /// The largest Σ SE over every N-slot trajectory, by enumeration. Sums run
 /// from the last slot to the first, the order the planner documents, so the

@@ -2,80 +2,63 @@
 //! that alters any trajectory, tie-break, objective bit or error changes the
 //! fingerprint.
 
-#[path = "../../astar-planner/tests/support/pin.rs"]
-mod pin;
-
 use astar_planner::shortest_path;
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
-use nav_core::raster::RasterRadioMap;
 use nav_core::{GlobalPlanner, PlanRequest, PlanningMap};
-use pin::{Fingerprint, PinMap, paper_pin_map, random_pin_maps};
+use qosnav_fixtures::pin::{self, Fingerprint, PinMap};
 
 /// Every ordered pair of the map's points, with N one short of the A* path
 /// (an error), N = P, N = ceil(1.3 P) and N = 2 P + 3; plus the planner
 /// itself from cell centres.
 fn plan_all(pin: &PinMap, fp: &mut Fingerprint) {
     let g = *pin.map.geometry();
-    let radio = RasterRadioMap::new(g, pin.se.clone());
+    let radio = pin.radio();
     let planner = DpPlanner::default();
-    for &s in &pin.points {
-        for &t in &pin.points {
-            let p = match shortest_path(&pin.map, s, t) {
-                Ok(path) => path.cells.len(),
-                Err(e) => {
-                    fp.error(&e);
-                    // The DP must fail the same way with any N.
-                    3
-                }
-            };
-            let slots = [
-                p - 1,
-                p,
-                slot_count(p, 1.3).expect("a valid slack"),
-                2 * p + 3,
-            ];
-            for n in slots {
-                match optimal_cells(&pin.map, &pin.se, s, t, n) {
-                    Ok(plan) => {
-                        fp.cells(&plan.cells);
-                        fp.float(plan.objective);
-                        fp.word(plan.slot_cells as u64);
-                    }
-                    Err(e) => fp.error(&e),
-                }
+    for (s, t) in pin.pairs() {
+        let p = match shortest_path(&pin.map, s, t) {
+            Ok(path) => path.cells.len(),
+            Err(e) => {
+                fp.error(&e);
+                // The DP must fail the same way with any N.
+                3
             }
-            let request = PlanRequest {
-                start: g.centre(s),
-                goal: g.centre(t),
-                t0_s: 0.0,
-            };
-            match planner.plan(&request, &pin.map, &radio) {
-                Ok(t) => {
-                    fp.cells(&t.cells);
-                    fp.float(t.objective);
+        };
+        let slots = [
+            p - 1,
+            p,
+            slot_count(p, 1.3).expect("a valid slack"),
+            2 * p + 3,
+        ];
+        for n in slots {
+            match optimal_cells(&pin.map, &pin.se, s, t, n) {
+                Ok(plan) => {
+                    fp.cells(&plan.cells);
+                    fp.float(plan.objective);
+                    fp.word(plan.slot_cells as u64);
                 }
                 Err(e) => fp.error(&e),
             }
+        }
+        let request = PlanRequest {
+            start: g.centre(s),
+            goal: g.centre(t),
+            t0_s: 0.0,
+        };
+        match planner.plan(&request, &pin.map, &radio) {
+            Ok(t) => {
+                fp.cells(&t.cells);
+                fp.float(t.objective);
+            }
+            Err(e) => fp.error(&e),
         }
     }
 }
 
 /// The fingerprint was computed by this test on the DP planner of commit
 /// c49fba1 before it was optimised; it pins that behaviour and is not a
-/// result of its own. The maps are planned in turn on one thread, so buffer
-/// reuse across lattices of different sizes is covered.
+/// result of its own.
 #[test]
 fn dp_outputs_are_pinned() {
-    let mut fp = Fingerprint::default();
-    plan_all(&paper_pin_map(), &mut fp);
-    for pin in random_pin_maps() {
-        plan_all(&pin, &mut fp);
-    }
-    plan_all(&paper_pin_map(), &mut fp);
-    assert_eq!(
-        fp.value(),
-        0xa2da_76a5_dde3_0d01,
-        "fingerprint {:#018x}",
-        fp.value()
-    );
+    let value = pin::fingerprint(plan_all);
+    assert_eq!(value, 0xa2da_76a5_dde3_0d01, "fingerprint {value:#018x}");
 }

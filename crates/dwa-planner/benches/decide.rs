@@ -2,14 +2,12 @@
 //! and K = 3 (the target: at most 20 µs), alone, without pruning, and
 //! across sample counts.
 
-#[path = "../examples/support/mod.rs"]
-mod support;
-
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dwa_planner::{Dwa, DwaConfig};
 use nav_core::{AgvState, Control, DVec2, LocalPlanner, Pose};
+use qosnav_fixtures::pillar::pillar_scene;
 
 /// This AGV passing over the pillar of the example's map, one AGV coming the
 /// other way and one crossing, all moving.
@@ -26,7 +24,7 @@ fn fleet() -> [AgvState; 3] {
 }
 
 fn bench(c: &mut Criterion) {
-    let (map, _) = support::pillar_scene();
+    let (map, _) = pillar_scene();
     let fleet = fleet();
     let target = DVec2::new(8.25, 10.75);
     let dwa = Dwa::new(DwaConfig::default()).expect("default is valid");

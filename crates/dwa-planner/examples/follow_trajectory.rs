@@ -7,7 +7,8 @@ mod support;
 
 use dwa_planner::{Dwa, DwaConfig, DwaError};
 use nav_core::PlanningMap;
-use support::{drive, pillar_scene};
+use qosnav_fixtures::pillar::pillar_scene;
+use support::drive;
 
 fn main() -> Result<(), DwaError> {
     let dwa = Dwa::new(DwaConfig::default())?;

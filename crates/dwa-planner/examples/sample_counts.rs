@@ -8,13 +8,15 @@
 
 mod support;
 
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use dwa_planner::{Dwa, DwaConfig};
 use nav_core::seed::mix64;
-use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap, Trajectory};
-use support::{PillarMap, Run, drive, pillar_scene, trajectory};
+use nav_core::{DVec2, GridGeometry, PlanningMap, Trajectory};
+use qosnav_fixtures::doubles::Counting;
+use qosnav_fixtures::paths::trajectory;
+use qosnav_fixtures::pillar::{PillarMap, pillar_scene};
+use support::{Run, drive};
 
 /// Distance from `p` to the polyline through the trajectory's cell centres.
 fn deviation(p: DVec2, path: &Trajectory, g: &GridGeometry) -> f64 {
@@ -85,35 +87,6 @@ fn counts() -> Result<Vec<(usize, usize)>, String> {
         .collect()
 }
 
-/// A map that counts the planner's obstacle-distance queries: what a costlier
-/// map would add per decision.
-struct Counted<'a> {
-    inner: &'a dyn PlanningMap,
-    queries: AtomicUsize,
-}
-
-impl PlanningMap for Counted<'_> {
-    fn geometry(&self) -> &GridGeometry {
-        self.inner.geometry()
-    }
-    fn free_mask(&self) -> &[bool] {
-        self.inner.free_mask()
-    }
-    fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
-        self.inner.nearest_free(p)
-    }
-    fn obstacle_distance(&self, p: DVec2) -> f64 {
-        self.queries.fetch_add(1, Ordering::Relaxed);
-        self.inner.obstacle_distance(p)
-    }
-    fn distance_error_bound_m(&self) -> f64 {
-        self.inner.distance_error_bound_m()
-    }
-    fn exact_obstacle_distance(&self, p: DVec2) -> f64 {
-        self.inner.exact_obstacle_distance(p)
-    }
-}
-
 /// Sums over every run of one choice of sample counts.
 #[derive(Default)]
 struct Tally {
@@ -125,7 +98,7 @@ struct Tally {
     finished: usize,
     clearance: f64,
     close_calls: usize,
-    queries: usize,
+    queries: u64,
     decisions: usize,
 }
 
@@ -166,12 +139,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let started = Instant::now();
         for (map, paths) in &scenes {
             let limit = 5.0 * paths.iter().map(|p| p.travel_time_s()).fold(0.0, f64::max);
-            let counted = Counted {
-                inner: *map,
-                queries: AtomicUsize::new(0),
-            };
+            // The planner's obstacle-distance queries: what a costlier map
+            // would add per decision.
+            let counted = Counting::new(*map);
             let runs: Vec<Run> = drive(&dwa, &counted, paths, limit);
-            t.queries += counted.queries.into_inner();
+            t.queries += counted.fast_calls();
             let g = *map.geometry();
             for (run, path) in runs.iter().zip(paths) {
                 t.runs += 1;

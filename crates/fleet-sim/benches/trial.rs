@@ -3,31 +3,27 @@
 //! memoization, and the same trial with trivial planners to show the cost of
 //! the loop itself.
 
-#[path = "../tests/common/mod.rs"]
-mod common;
-
 use astar_planner::AStar;
-use common::{
-    FieldMap, Pursuit, StraightPlanner, paper_layout, paper_open_hall, paper_points, paper_radio,
-};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig};
 use fleet_sim::{FleetConfig, run_trial};
 use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap};
+use qosnav_fixtures::doubles::{FieldMap, Pursuit, StraightPlanner};
+use qosnav_fixtures::paper;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let cfg = FleetConfig::paper(paper_points());
+    let cfg = FleetConfig::paper(paper::transport_points());
     let memo = FleetConfig {
         memoize_plans: true,
         ..cfg.clone()
     };
     // The raster map's own distance is a scan of every blocked cell; the
     // interpolated field stands in for the grid crate's fast field.
-    let layout = FieldMap::new(paper_layout());
-    let open = FieldMap::new(paper_open_hall());
-    let radio = paper_radio(*layout.geometry());
+    let layout = FieldMap::new(paper::raster());
+    let open = FieldMap::new(paper::open_hall_raster());
+    let radio = paper::radio();
     let dwa = Dwa::new(DwaConfig::default()).expect("default DWA configuration");
     let astar = AStar::default();
     let dp = DpPlanner::new(DpConfig::default());

@@ -3,12 +3,14 @@
 mod common;
 
 use astar_planner::AStar;
-use common::{FieldMap, check_trace, paper_layout, paper_points, paper_radio, tasks_of};
+use common::{check_trace, tasks_of};
 use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig};
 use fleet_sim::{FleetConfig, TaskStatus, TrialOutcome, run_trial};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
-use nav_core::{GlobalPlanner, MotionLimits, PlanningMap};
+use nav_core::{GlobalPlanner, MotionLimits};
+use qosnav_fixtures::doubles::FieldMap;
+use qosnav_fixtures::paper;
 
 struct Paper {
     map: FieldMap<RasterPlanningMap>,
@@ -18,8 +20,8 @@ struct Paper {
 
 impl Paper {
     fn new() -> Self {
-        let map = FieldMap::new(paper_layout());
-        let radio = paper_radio(*map.geometry());
+        let map = FieldMap::new(paper::raster());
+        let radio = paper::radio();
         let dwa = Dwa::new(DwaConfig::default()).expect("default DWA configuration");
         Self { map, radio, dwa }
     }
@@ -34,7 +36,7 @@ fn config(duration_s: f64, memoize_plans: bool) -> FleetConfig {
         duration_s,
         record_trace: true,
         memoize_plans,
-        ..FleetConfig::paper(paper_points())
+        ..FleetConfig::paper(paper::transport_points())
     }
 }
 

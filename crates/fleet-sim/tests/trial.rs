@@ -3,16 +3,14 @@
 
 mod common;
 
-use common::{
-    FieldMap, Pursuit, Still, StraightPlanner, check_trace, hall, hall_points, point_index,
-    smooth_radio, tasks_of,
-};
+use common::{check_trace, hall, hall_points, point_index, smooth_radio, tasks_of};
 use fleet_sim::{
     FleetConfig, RunSummary, SimError, TaskStatus, TrialOutcome, run_trial, run_trials,
 };
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{AgvState, Control, DVec2, GlobalPlanner, LocalPlanner, MotionLimits, PlanningMap};
 use proptest::prelude::*;
+use qosnav_fixtures::doubles::{Counting, FieldMap, Pursuit, Still, StraightPlanner};
 
 fn hall_config(agvs: usize, duration_s: f64) -> FleetConfig {
     FleetConfig {
@@ -183,7 +181,8 @@ fn a_fleet_that_never_moves_abandons_every_task() {
 fn violations_are_counted_per_agv_and_sampling_time() {
     // Two AGVs 0.8 m apart, both 0.8 and 0.7 m from the west wall (its
     // squares end at x = 0.5).
-    let map = FieldMap::new(hall(20.0, |_| false));
+    let field = FieldMap::new(hall(20.0, |_| false));
+    let map = Counting::new(&field);
     let radio = smooth_radio(*map.geometry());
     let cfg = FleetConfig {
         agv_count: 2,
@@ -225,6 +224,7 @@ fn the_distance_prefilter_agrees_with_exact_distances() {
     };
     let exact = Setup::open();
     let field = FieldMap::new(hall(20.0, |_| false));
+    let field = Counting::new(&field);
     let (global, local) = (StraightPlanner::new(1.3), Pursuit::paper());
     let a = exact.run(&cfg, &global, &local, 1);
     let b = run_trial(&cfg, &field, &exact.radio, &global, &local, 11, 1).unwrap();

@@ -3,17 +3,16 @@
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
-use grid::OccupancyGrid;
+use grid::{OccupancyGrid, Shape};
 use nav_core::{DVec2, PlanningMap};
+use qosnav_fixtures::paper;
 use std::hint::black_box;
 
-#[allow(dead_code)]
-#[path = "../tests/support/paper.rs"]
-mod paper;
-
-fn paper_map() -> OccupancyGrid {
-    OccupancyGrid::new(paper::geometry(), &paper::shapes(), paper::CLEARANCE_M)
-        .expect("the paper's layout is valid")
+fn paper_shapes() -> Vec<Shape> {
+    paper::shapes(
+        |min, max| Shape::Rectangle { min, max },
+        |centre, radius_m| Shape::Circle { centre, radius_m },
+    )
 }
 
 /// Generic rather than `dyn`, so that the query inlines as it would in a
@@ -30,15 +29,13 @@ fn per_query(
 }
 
 fn bench(c: &mut Criterion) {
-    let shapes = paper::shapes();
+    let (geometry, shapes, clearance_m) = (paper::geometry(), paper_shapes(), paper::clearance_m());
     c.bench_function("build_paper_layout", |b| {
-        b.iter(|| {
-            OccupancyGrid::new(paper::geometry(), black_box(&shapes), paper::CLEARANCE_M)
-                .expect("valid")
-        })
+        b.iter(|| OccupancyGrid::new(geometry, black_box(&shapes), clearance_m).expect("valid"))
     });
 
-    let map = paper_map();
+    let map =
+        OccupancyGrid::new(geometry, &shapes, clearance_m).expect("the paper's layout is valid");
     // Points spread over the hall, so that successive queries touch
     // different parts of the raster: no help from the cache.
     let points: Vec<DVec2> = (0..1024)

@@ -1,13 +1,15 @@
-//! The paper's layout (SPEC §5) as a planning map.
+//! The paper's layout (`scenarios/paper.json`) as a planning map.
 
-mod support;
-
-use grid::OccupancyGrid;
+use grid::{OccupancyGrid, Shape};
 use nav_core::{Cell, DVec2, PlanningMap};
-use support::paper;
+use qosnav_fixtures::paper;
 
 fn map() -> OccupancyGrid {
-    OccupancyGrid::new(paper::geometry(), &paper::shapes(), paper::CLEARANCE_M)
+    let shapes = paper::shapes(
+        |min, max| Shape::Rectangle { min, max },
+        |centre, radius_m| Shape::Circle { centre, radius_m },
+    );
+    OccupancyGrid::new(paper::geometry(), &shapes, paper::clearance_m())
         .expect("the paper layout is valid")
 }
 
@@ -34,7 +36,10 @@ fn transport_points_are_free() {
         let c = map.discretize(p).unwrap();
         assert_eq!(Some(c), map.geometry().cell_containing(p), "{p}");
         assert!(map.is_free(c), "{p}");
-        assert!(map.exact_obstacle_distance(p) >= paper::CLEARANCE_M, "{p}");
+        assert!(
+            map.exact_obstacle_distance(p) >= paper::clearance_m(),
+            "{p}"
+        );
     }
 }
 

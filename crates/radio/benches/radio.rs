@@ -3,12 +3,13 @@
 //! it, and one query at a continuous position.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nav_core::{DVec2, GridGeometry, RadioMap};
+use nav_core::{DVec2, RadioMap};
+use qosnav_fixtures::paper;
 use radio::{RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let geometry = GridGeometry::new(50.0, 50.0, 0.5).expect("paper lattice");
+    let geometry = paper::geometry();
     let config = RadioConfig::default();
     let generator = ShadowingGenerator::for_config(&config, geometry).expect("torus");
 

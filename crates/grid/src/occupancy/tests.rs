@@ -2,11 +2,7 @@ use super::*;
 use crate::testing::{points, reference_distance, shapes};
 use nav_core::raster::RasterPlanningMap;
 use proptest::prelude::*;
-
-// Shared with the integration tests and benchmarks, which use all of it.
-#[allow(dead_code)]
-#[path = "../../tests/support/paper.rs"]
-mod paper;
+use qosnav_fixtures::paper;
 
 const SIDE: f64 = 20.0;
 
@@ -168,7 +164,13 @@ fn error_bound_is_nearly_attained_by_a_point_obstacle() {
 
 #[test]
 fn paper_layout_index_prunes_to_a_few_shapes() {
-    let map = OccupancyGrid::new(paper::geometry(), &paper::shapes(), paper::CLEARANCE_M).unwrap();
+    // The fixtures give plain data: a grid type of theirs would be another
+    // copy of this crate, not the one under test here.
+    let shapes = paper::shapes(
+        |min, max| Shape::Rectangle { min, max },
+        |centre, radius_m| Shape::Circle { centre, radius_m },
+    );
+    let map = OccupancyGrid::new(paper::geometry(), &shapes, paper::clearance_m()).unwrap();
     let mean = map.index.as_ref().unwrap().mean_candidates();
     // Of 16 shapes, mostly the one nearest wall, shelf or pillar remains.
     assert!(mean < 2.0, "{mean} candidates per block");
