@@ -38,7 +38,7 @@ pub use search::{ShortestPath, check_on_lattice, shortest_path};
 
 use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
 
-/// Δdp of SPEC §1: 1/√2 s, so that a slot at V = 1 m/s covers one diagonal
+/// Δdp of docs/model.md §3: 1/√2 s, so that a slot at V = 1 m/s covers one diagonal
 /// step of 0.5 m cells.
 pub const DEFAULT_SLOT_S: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
@@ -83,7 +83,7 @@ impl AStarConfig {
 }
 
 impl Default for AStarConfig {
-    /// The SPEC's Δdp = 1/√2 s.
+    /// Δdp = 1/√2 s (docs/model.md §3).
     fn default() -> Self {
         Self {
             slot_s: DEFAULT_SLOT_S,

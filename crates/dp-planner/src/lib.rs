@@ -3,7 +3,7 @@
 //!
 //! Given N slots, [`optimal_cells`] finds the trajectory `u[1..N]` with
 //! `u[1]` = start, `u[N]` = goal, each step a stay or a move to one of the 8
-//! neighbours, every cell free, that maximises `Σ_{n=1..N} SE(u[n])` (SPEC §2).
+//! neighbours, every cell free, that maximises `Σ_{n=1..N} SE(u[n])` (docs/model.md §3).
 //! [`DpPlanner`] (name `"dp"`) takes N = ceil(slack · P) with P the cell count
 //! of the A* path, slack 1.3 by default.
 //!
@@ -12,7 +12,7 @@
 //! * Values-to-go V_n(c) run backward from V_N = SE(goal) at the goal and -inf
 //!   elsewhere, by eq. (8): V_n(c) = SE(c) + max over the 3 x 3 block around c
 //!   of V_{n+1}. Blocked cells and the lattice border hold -inf, so the moves
-//!   of SPEC §2 are exactly the 3 x 3 block and the max is separable: a
+//!   of docs/model.md §3 are exactly the 3 x 3 block and the max is separable: a
 //!   horizontal max of 3, then a vertical max of 3, both straight loops over
 //!   contiguous rows that the compiler vectorises.
 //! * Slot n visits, row by row, only the span of cells that can be on a
@@ -91,11 +91,11 @@ pub enum DpError {
     TooManySlotCells { slot_cells: usize, limit: usize },
 }
 
-/// N = ceil(slack · P) for a path of `path_cells` cells (SPEC §1).
+/// N = ceil(slack · P) for a path of `path_cells` cells (docs/model.md §3).
 ///
 /// A product within 1e-9 (relative) of an integer counts as that integer: the
 /// slack arrives as a decimal such as 1.1, whose binary value makes 1.1 · 50
-/// come out as 55.000000000000007, and the SPEC's ceil(1.1 · 50) is 55.
+/// come out as 55.000000000000007, and ceil(1.1 · 50) is 55 (docs/model.md §3).
 ///
 /// # Errors
 /// [`PlanError::InvalidSlack`] unless `slack` is finite and at least 1.
@@ -154,7 +154,7 @@ impl DpConfig {
 }
 
 impl Default for DpConfig {
-    /// The SPEC's values: Δdp = 1/√2 s, slack 1.3.
+    /// The paper's values (docs/model.md §3): Δdp = 1/√2 s, slack 1.3.
     fn default() -> Self {
         Self {
             slot_s: DEFAULT_SLOT_S,

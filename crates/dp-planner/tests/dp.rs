@@ -239,7 +239,7 @@ fn ties_prefer_staying_then_the_documented_order() {
 }
 
 #[test]
-fn slot_count_follows_the_spec() {
+fn slot_count_is_the_ceiling_of_slack_times_p() {
     assert_eq!(slot_count(10, 1.3), Ok(13));
     assert_eq!(slot_count(11, 1.3), Ok(15));
     assert_eq!(slot_count(1, 1.3), Ok(2));

@@ -1,5 +1,5 @@
 //! One decision of the planner: the default sample counts with two other AGVs
-//! and K = 3 (the target: at most 20 µs), alone, without pruning, and
+//! and K = 3 (its target in docs/performance.md: at most 20 µs), alone, without pruning, and
 //! across sample counts.
 
 use std::hint::black_box;

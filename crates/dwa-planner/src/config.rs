@@ -32,7 +32,7 @@ pub struct DwaConfig {
 }
 
 impl Default for DwaConfig {
-    /// SPEC §1's values, and 9 x 9 samples: the measured knee of tracking
+    /// The paper's values (docs/model.md §4), and 9 x 9 samples: the measured knee of tracking
     /// quality against cost (see "Default sample counts" in the crate
     /// documentation). Both counts are odd so that ω = 0 (and v = 0 from
     /// rest) is a sample: straight driving and standing still stay exactly

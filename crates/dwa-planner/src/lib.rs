@@ -85,7 +85,7 @@ pub use window::Window;
 
 use nav_core::{DVec2, GridGeometry, Trajectory};
 
-/// u_dp of SPEC §3 for a decision at `t_s`: the centre of the trajectory cell
+/// u_dp of docs/model.md §4 for a decision at `t_s`: the centre of the trajectory cell
 /// due one sampling time `dt_s` ahead, slot ceil((t + Δt - t0)/Δdp) + 1,
 /// clamped to the last.
 pub fn target_for(

@@ -1,5 +1,5 @@
 //! Tracking a time-indexed trajectory: u_dp is the cell due one sampling
-//! time ahead (SPEC §3).
+//! time ahead (docs/model.md §4).
 
 mod common;
 

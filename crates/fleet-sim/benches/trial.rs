@@ -1,6 +1,6 @@
 //! One 3600 s, three-AGV trial per method (`astar` = A* + DWA, `proposed` =
-//! DP + DWA) on SPEC §5's layout with a smooth SE map, with and without plan
-//! memoization, and the same trial with trivial planners to show the cost of
+//! DP + DWA) on the paper layout (docs/model.md §2) with a smooth SE map, with
+//! and without plan memoization, and the same trial with trivial planners to show the cost of
 //! the loop itself.
 
 use astar_planner::AStar;

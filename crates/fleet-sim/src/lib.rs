@@ -1,4 +1,4 @@
-//! The factory of SPEC §3: a fleet of AGVs on tasks between transport points,
+//! The factory of docs/model.md §5: a fleet of AGVs on tasks between transport points,
 //! steered by any [`GlobalPlanner`] and [`LocalPlanner`] over any
 //! [`PlanningMap`] and [`RadioMap`], with the metrics of the paper's figures.
 //!
@@ -39,7 +39,7 @@
 //! shows a decided control that is never applied. Tasks still open at the end
 //! are Unfinished, censored at D.
 //!
-//! # Choices the SPEC leaves open
+//! # Choices the paper leaves open (docs/model.md §5)
 //!
 //! * Randomness: the distinct start points come from
 //!   `stream_seed(run_seed, trial, Stream::Starts)` (the first steps of a

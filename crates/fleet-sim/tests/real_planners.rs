@@ -1,4 +1,5 @@
-//! The fleet with the team's A*, DP and DWA on SPEC §5's layout.
+//! The fleet with the team's A*, DP and DWA on the paper layout
+//! (docs/model.md §2).
 
 mod common;
 

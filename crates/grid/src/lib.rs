@@ -1,6 +1,6 @@
 //! The planning map of qosnav, built from obstacle shapes with parry2d.
 //!
-//! [`OccupancyGrid`] implements [`nav_core::PlanningMap`] (SPEC §2):
+//! [`OccupancyGrid`] implements [`nav_core::PlanningMap`] (docs/model.md §2):
 //!
 //! * **Obstacles** are [`Shape`]s (rectangles, circles, strictly convex
 //!   polygons in either orientation) in metres; the hall's walls are

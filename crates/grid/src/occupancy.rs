@@ -30,7 +30,7 @@ pub enum GridError {
     FieldTooLarge { step_m: f64, nodes: u64 },
 }
 
-/// The planning map built from obstacle shapes (SPEC §2).
+/// The planning map built from obstacle shapes (docs/model.md §2).
 ///
 /// A cell is free when the exact distance from its centre to every obstacle is
 /// at least the clearance (and, for a zero clearance, when its centre is not
@@ -234,7 +234,7 @@ impl OccupancyGrid {
         let (ci, cj) = (i64::from(c.i), i64::from(c.j));
         let max_ring = ci.max(nx - 1 - ci).max(cj).max(ny - 1 - cj);
         // (squared distance, flat index): the flat index runs j outer, i
-        // inner, so the smaller pair is the SPEC's winner of a tie.
+        // inner, so the smaller pair wins a tie (docs/model.md §2).
         let mut best: Option<(f64, usize)> = None;
         let consider = |best: &mut Option<(f64, usize)>, i: i64, j: i64| {
             if i < 0 || j < 0 || i >= nx || j >= ny {

@@ -1,6 +1,6 @@
 use glam::DVec2;
 
-/// A cell of the planning lattice: `i` counts along x, `j` along y (SPEC §1).
+/// A cell of the planning lattice: `i` counts along x, `j` along y (docs/model.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Cell {
     pub i: u32,

@@ -54,7 +54,7 @@ pub trait PlanningMap: Send + Sync {
         self.free_mask()[self.geometry().index(c)]
     }
 
-    /// g(u) of SPEC §2: the cell containing `p` if it is free, else
+    /// g(u) of docs/model.md §2: the cell containing `p` if it is free, else
     /// [`PlanningMap::nearest_free`]. Maps implement only the search.
     fn discretize(&self, p: DVec2) -> Result<Cell, MapError> {
         let c = self
@@ -69,7 +69,7 @@ pub trait PlanningMap: Send + Sync {
     }
 
     /// The free cell whose centre is nearest to `p`, ties to the smaller j,
-    /// then the smaller i (SPEC §2); [`MapError::NoFreeCell`] when there is
+    /// then the smaller i (docs/model.md §2); [`MapError::NoFreeCell`] when there is
     /// none, [`MapError::Outside`] for a point off the area.
     fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError>;
 

@@ -38,7 +38,7 @@ pub struct MotionLimits {
 }
 
 impl MotionLimits {
-    /// The values SPEC §1 fixes: PythonRobotics' DWA defaults.
+    /// The paper's values (docs/model.md §4): PythonRobotics' DWA defaults.
     pub const PAPER: MotionLimits = MotionLimits {
         max_speed_mps: 1.0,
         max_yaw_rate_radps: 40.0 * std::f64::consts::PI / 180.0,

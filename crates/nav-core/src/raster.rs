@@ -58,7 +58,7 @@ impl PlanningMap for RasterPlanningMap {
             return Err(MapError::Outside(p));
         }
         // Index order is (j, i) lexicographic, so a strict `<` keeps the first
-        // of equally near cells: the SPEC's tie rule.
+        // of equally near cells: the tie rule of docs/model.md §2.
         let mut best: Option<(f64, usize)> = None;
         for (k, _) in self.free.iter().enumerate().filter(|(_, f)| **f) {
             let d2 = self

@@ -1,4 +1,4 @@
-//! `qosnav`: the command line of SPEC §6.
+//! `qosnav`: the command line of docs/model.md §7.
 //!
 //! Bad input of any kind ends with one line on stderr that names the problem
 //! and exit code 2; output files are written whole or not at all.

@@ -111,7 +111,7 @@ fn without_shadowing_matches_the_hand_computed_link_budget() {
         "--no-shadowing",
     ]);
     let rows = rows(&String::from_utf8_lossy(&o.stdout));
-    // SPEC §1: 13.0103 dBm - PL(d) + 94 dB, PL = 32.4 + 23 log10 d + 20 log10 6.
+    // docs/model.md §1: 13.0103 dBm - PL(d) + 94 dB, PL = 32.4 + 23 log10 d + 20 log10 6.
     for r in rows.iter().step_by(97) {
         let d = ((r[0] - 25.0).powi(2) + (r[1] - 25.0).powi(2) + 14.0f64.powi(2)).sqrt();
         let snr = 10.0 * 20f64.log10() - (32.4 + 23.0 * d.log10() + 20.0 * 6f64.log10()) + 94.0;

@@ -1,5 +1,5 @@
 #![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
-//! The end-to-end check of `qosnav simulate`: the trace obeys the
+//! The end-to-end check of `qosnav simulate`: the trace obeys the
 //! motion model, the limits and the radio map, and the summary agrees with it.
 
 mod common;

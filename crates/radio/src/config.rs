@@ -5,7 +5,7 @@ use glam::DVec2;
 
 /// Everything the radio map needs besides the lattice and the shadowing draw.
 ///
-/// [`Default`] gives the paper's Table I (SPEC §1).
+/// [`Default`] gives the paper's values (its Table I, docs/model.md §1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RadioConfig {
     /// Horizontal position of the base station, m.

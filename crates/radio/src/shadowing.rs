@@ -100,7 +100,7 @@ impl ShadowingField {
     }
 
     /// ξ at a continuous position: bilinear in the four nearest centres,
-    /// clamped at the border (SPEC §1).
+    /// clamped at the border (docs/model.md §1).
     pub fn at(&self, p: DVec2) -> f64 {
         raster::bilinear(&self.geometry, &self.values_db, p)
     }

@@ -1,4 +1,4 @@
-//! The shadowing fields have the distribution SPEC §1 asks for: std 5.9 dB and
+//! The shadowing fields have the distribution of docs/model.md §1: std 5.9 dB and
 //! correlation exp(-d/20 m) between cell centres, along the axes and on the
 //! diagonals, with the two halves of a pair and different pairs independent.
 

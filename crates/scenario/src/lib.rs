@@ -2,8 +2,8 @@
 //!
 //! A scenario is JSON in which every field carries its unit in its name
 //! (`height_m`, `carrier_ghz`), so a file says what it means without this
-//! crate at hand. Every parameter has the default of the SPEC (the paper's
-//! Table I with the SPEC's completions); only the layout (`obstacles`,
+//! crate at hand. Every parameter defaults to the paper's value (its Table I,
+//! completed where it is silent; docs/model.md states each); only the layout (`obstacles`,
 //! `transport_points`) must be given. Unknown fields are refused: a misspelt
 //! or wrongly-united field must never be silently replaced by its default.
 //!

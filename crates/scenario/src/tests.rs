@@ -24,7 +24,7 @@ fn paper_scenario_is_the_spec_layout() {
     let s = Scenario::from_json(PAPER).unwrap();
     assert_eq!(s.obstacles.len(), 4 + 8 + 4);
     assert_eq!(s.transport_points.len(), 8);
-    // Every parameter of the file equals its default: the file spells out SPEC §1.
+    // Every parameter of the file equals its default: the file spells the defaults out.
     let d = Scenario::from_json(MINIMAL).unwrap();
     assert_eq!(s.area, d.area);
     assert_eq!(s.base_station, d.base_station);

@@ -42,7 +42,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         t0_s: 0.0,
     };
     // g(u) moves a point that is merely too near an obstacle to the nearest
-    // free cell (SPEC §2); a point inside an obstacle is a mistake.
+    // free cell (docs/model.md §2); a point inside an obstacle is a mistake.
     for (flag, p) in [("--from", args.from), ("--to", args.to)] {
         if world.geometry.contains(p) && world.grid.exact_obstacle_distance(p) <= 0.0 {
             return Err(Error::Usage(format!(
@@ -64,7 +64,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     Ok(())
 }
 
-/// SPEC §6's plan output, fields in the SPEC's order.
+/// The plan output of docs/model.md §7, fields in its order.
 #[derive(serde::Serialize)]
 struct PlanJson<'a> {
     planner: &'a str,

@@ -17,7 +17,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let (snr, se, free) = (map.snr_db_cells(), map.se_cells(), world.grid.free_mask());
     output::write_to(args.out.as_deref(), |w| {
         writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
-        // Index order is j outer, i inner: the SPEC's row order.
+        // Index order is j outer, i inner: the row order of docs/model.md §7.
         for k in 0..g.len() {
             let c = g.centre(g.cell(k));
             // `{}` prints the shortest text that reads back to the same f64,
