@@ -1,12 +1,9 @@
-#[path = "../../astar-planner/tests/support/mod.rs"]
-mod support;
-
 use astar_planner::{path_objective, radio_objective, shortest_path};
 use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest, PlanningMap};
 use proptest::prelude::*;
-use support::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
+use qosnav_fixtures::cases::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
 
 /// The largest Σ SE over every N-slot trajectory, by enumeration. Sums run
 /// from the last slot to the first, the order the planner documents, so the
@@ -242,7 +239,7 @@ fn ties_prefer_staying_then_the_documented_order() {
 }
 
 #[test]
-fn slot_count_follows_the_spec() {
+fn slot_count_is_the_ceiling_of_slack_times_p() {
     assert_eq!(slot_count(10, 1.3), Ok(13));
     assert_eq!(slot_count(11, 1.3), Ok(15));
     assert_eq!(slot_count(1, 1.3), Ok(2));

@@ -81,7 +81,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     Ok(())
 }
 
-/// What `qosnav plan` prints; the field order is part of the output.
+/// The plan output of docs/model.md §7, fields in its order.
 #[derive(serde::Serialize)]
 struct PlanJson<'a> {
     planner: &'a str,

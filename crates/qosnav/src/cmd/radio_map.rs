@@ -21,7 +21,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let (snr, se) = (map.snr_db_cells(), map.se_cells());
     let fill = |w: &mut dyn std::io::Write| {
         writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
-        // Rows in index order, j outer and i inner, as the maps hold them.
+        // Index order is j outer, i inner: the row order of docs/model.md §7.
         for k in 0..g.len() {
             let c = g.centre(g.cell(k));
             // `{}` prints the shortest text that reads back to the same f64,
