@@ -3,6 +3,7 @@
 //! without any font installed.
 
 use crate::figures::{Fig3, Fig4};
+use crate::staging::Staging;
 use fleet_sim::TrialOutcome;
 use nav_core::RadioMap;
 use plotters::coord::Shift;
@@ -11,7 +12,6 @@ use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use qosnav::{Method, World};
 use scenario::Obstacle;
-use std::path::Path;
 
 type R = Result<(), String>;
 
@@ -35,21 +35,21 @@ fn register_font() -> R {
     .clone()
 }
 
-/// Draws one figure into `name.svg` and `name.png` in `dir`.
+/// Draws one figure into the staged outputs `name.svg` and `name.png`.
 fn render(
-    dir: &Path,
+    to: &Staging,
     name: &str,
     size: (u32, u32),
     svg: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> R,
     png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> R,
 ) -> R {
     register_font()?;
-    let svg_path = dir.join(format!("{name}.svg"));
-    let root = SVGBackend::new(&svg_path, size).into_drawing_area();
+    let svg_path = to.path(&format!("{name}.svg"))?;
+    let root = SVGBackend::new(svg_path, size).into_drawing_area();
     svg(&root)?;
     t!(root.present());
-    let png_path = dir.join(format!("{name}.png"));
-    let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+    let png_path = to.path(&format!("{name}.png"))?;
+    let root = BitMapBackend::new(png_path, size).into_drawing_area();
     png(&root)?;
     t!(root.present());
     Ok(())
@@ -110,9 +110,9 @@ fn legend<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-pub fn fig3(dir: &Path, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
+pub fn fig3(to: &Staging, f: &Fig3) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "fig3",
         (800, 520),
         |r| draw_fig3(r, f),
@@ -146,9 +146,9 @@ fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig3) -> R {
     legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
-pub fn fig4(dir: &Path, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
+pub fn fig4(to: &Staging, f: &Fig4, duration_s: f64) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "fig4",
         (800, 520),
         |r| draw_fig4(r, f, duration_s),
@@ -205,13 +205,13 @@ fn draw_fig4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Fig4, durati
 }
 
 pub fn layout(
-    dir: &Path,
+    to: &Staging,
     world: &World,
     radio: &dyn RadioMap,
     traces: &[TrialOutcome],
 ) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "layout",
         (760, 700),
         |r| draw_layout(r, world, radio, traces),
@@ -350,9 +350,9 @@ fn draw_layout<DB: DrawingBackend>(
     Ok(())
 }
 
-pub fn sweep(dir: &Path, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::error::Error>> {
+pub fn sweep(to: &Staging, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
-        dir,
+        to,
         "sweep",
         (800, 540),
         |r| draw_sweep(r, s),
@@ -417,4 +417,108 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::swee
         .label(Method::ASTAR.label)
         .legend(|(x, y)| Circle::new((x + 12, y), 5, ASTAR.filled()));
     legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+pub fn fleet(to: &Staging, rows: &[crate::fleet::Row]) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        to,
+        "fleet",
+        (1100, 820),
+        |r| draw_fleet(r, rows),
+        |r| draw_fleet(r, rows),
+    )?)
+}
+
+/// One panel per quantity, fleet size on the x axis, one line per method and
+/// coordination mode (colour: method; marker: mode).
+fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::fleet::Row]) -> R {
+    t!(root.fill(&WHITE));
+    type Quantity = fn(&crate::fleet::Row) -> f64;
+    let panels: [(&str, Quantity); 4] = [
+        ("mean SE per AGV [bit/s/Hz]", |r| r.summary.mean_se_bps_hz),
+        ("tasks finished per AGV-hour", |r| {
+            r.summary.tasks_finished_per_agv_hour
+        }),
+        ("AGV-pair violations (4g) per AGV-hour", |r| {
+            r.summary.agv_violations_per_agv_hour
+        }),
+        ("abandoned tasks [% of tasks ended]", |r| {
+            let s = &r.summary;
+            let ended = s.tasks_finished + s.tasks_abandoned;
+            if ended == 0 {
+                0.0
+            } else {
+                100.0 * s.tasks_abandoned as f64 / ended as f64
+            }
+        }),
+    ];
+    let areas = root.split_evenly((2, 2));
+    let sizes: Vec<f64> = rows.iter().map(|r| r.agvs as f64).collect();
+    let (x_lo, x_hi) = sizes
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let x_pad = ((x_hi - x_lo) * 0.05).max(1.0);
+    let mut lines: Vec<(&'static str, &'static str)> = Vec::new();
+    for r in rows {
+        let key = (r.summary.method, r.summary.coordination);
+        if !lines.contains(&key) {
+            lines.push(key);
+        }
+    }
+    for (area, (title, value)) in areas.iter().zip(panels) {
+        let ys: Vec<f64> = rows.iter().map(value).collect();
+        let (y_lo, y_hi) = ys
+            .iter()
+            .filter(|y| y.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+                (a.min(y), b.max(y))
+            });
+        let (y_lo, y_hi) = if y_lo.is_finite() {
+            (y_lo, y_hi)
+        } else {
+            (0.0, 1.0)
+        };
+        let y_pad = ((y_hi - y_lo) * 0.1).max(0.05);
+        let mut chart = line_chart(
+            area,
+            title,
+            (x_lo - x_pad)..(x_hi + x_pad),
+            // Counts and rates start at zero; nothing is drawn below it.
+            if y_lo >= 0.0 {
+                (y_lo - y_pad).max(0.0)
+            } else {
+                y_lo - y_pad
+            }..(y_hi + y_pad),
+            ("AGVs", ""),
+        )?;
+        for &(method, coordination) in &lines {
+            let colour = if method == Method::PROPOSED.name {
+                PROPOSED
+            } else {
+                ASTAR
+            };
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.summary.method == method && r.summary.coordination == coordination)
+                .map(|r| (r.agvs as f64, value(r)))
+                .collect();
+            let label = format!("{method}, coordination {coordination}");
+            method_line(&mut chart, &label, colour, points.clone())?;
+            if coordination == "none" {
+                t!(chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled()))));
+            } else {
+                t!(
+                    chart.draw_series(points.iter().map(|&p| TriangleMarker::new(
+                        p,
+                        6,
+                        colour.filled()
+                    )))
+                );
+            }
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    Ok(())
 }

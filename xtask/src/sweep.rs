@@ -6,7 +6,7 @@ use crate::figures::GainEstimate;
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunArgs, RunOptions};
-use qosnav::{Method, Scenario, World, progress};
+use qosnav::{Method, Scenario, World, output, progress};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -26,10 +26,13 @@ pub struct SweepArgs {
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// The slot slacks to try (N = ceil(slack · P)), comma-separated.
+    // A list may start with a minus (`-1,2`): it reaches the slack check,
+    // which names the flag, instead of clap taking it for a flag.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "1.0,1.1,1.2,1.3,1.5,1.8,2.2"
+        default_value = "1.0,1.1,1.2,1.3,1.5,1.8,2.2",
+        allow_hyphen_values = true
     )]
     pub slacks: Vec<f64>,
     /// Trials per slack [default: 200].
@@ -63,7 +66,7 @@ fn run_method(
     bar.finish_and_clear();
     let run = run?;
     for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
-        eprintln!("xtask: warning: {what}: {warning}");
+        output::stderr_line(format_args!("xtask: warning: {what}: {warning}"));
     }
     Ok(run.per_trial.into_iter().flatten().collect())
 }
@@ -90,14 +93,15 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
     // variants share the base world's grid and radio model.
     let mut worlds = Vec::with_capacity(args.slacks.len());
     for &slack in &args.slacks {
-        worlds.push(base.with_slot_slack(slack, "--slacks")?);
+        worlds.push(base.variant("--slacks", |s| s.planning.slot_slack = slack)?);
     }
     let run = RunArgs {
         trials: args.run.trials.or(Some(DEFAULT_TRIALS)),
         ..args.run.clone()
     };
     let options = run.options(&base, false)?;
-    let staging = Staging::new(&out)?;
+    // Staged before the trials, as `reproduce` does.
+    let staging = Staging::new(&out, &OUTPUTS)?;
 
     let astar = run_method(&base, Method::ASTAR, &options, "A*")?;
     let astar_refs: Vec<&TrialOutcome> = astar.iter().collect();
@@ -115,18 +119,18 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         astar: summary(Method::ASTAR, &options, &astar),
         points,
     };
-    std::fs::write(staging.path().join("sweep.csv"), sweep.csv())?;
-    crate::plot::sweep(staging.path(), &sweep)?;
-    staging.commit(&OUTPUTS)?;
-    eprintln!(
+    staging.write("sweep.csv", &sweep.csv())?;
+    crate::plot::sweep(&staging, &sweep)?;
+    staging.commit()?;
+    output::stderr_line(format_args!(
         "{} slacks x {} trials x {} s; files in {}",
         args.slacks.len(),
         options.trials,
         options.duration_s,
         out.display()
-    );
+    ));
     for p in &sweep.points {
-        eprintln!(
+        output::stderr_line(format_args!(
             "slack {:>4}: SE {:.4} ({:+.2} %), {:.1} tasks per AGV-hour (A*: {:.4}, {:.1})",
             p.slack,
             p.proposed.mean_se_bps_hz,
@@ -134,7 +138,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
             p.proposed.tasks_finished_per_agv_hour,
             sweep.astar.mean_se_bps_hz,
             sweep.astar.tasks_finished_per_agv_hour
-        );
+        ));
     }
     Ok(())
 }
