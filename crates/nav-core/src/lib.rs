@@ -16,6 +16,7 @@ mod geometry;
 mod local;
 mod map;
 mod motion;
+mod num;
 mod plan;
 
 pub use geometry::{Cell, GeometryError, GridGeometry};
@@ -23,6 +24,7 @@ pub use glam::DVec2;
 pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};
+pub use num::Num;
 pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
 pub mod raster;
 pub mod seed;
