@@ -1,7 +1,38 @@
 //! The link budget of one AGV-to-BS link.
 
-use crate::{PathLossModel, RadioError, check};
+use crate::{PathLossModel, RadioError, check_range};
 use glam::DVec2;
+use std::ops::RangeInclusive;
+
+/// The carrier frequencies TR 38.901's channel models are stated for (§7.4:
+/// 0.5 GHz to 100 GHz); the InF path-loss formulas mean nothing outside.
+pub const CARRIER_RANGE_GHZ: RangeInclusive<f64> = 0.5..=100.0;
+
+/// Transmit power P, dBm: 1 nW to 1 kW, beyond any radio on a factory floor
+/// either way.
+pub const TX_POWER_RANGE_DBM: RangeInclusive<f64> = -60.0..=60.0;
+
+/// Noise power σ², dBm. The floor is below thermal noise at 1 K in 1 Hz
+/// (-198.6 dBm); the ceiling is the strongest transmitter allowed.
+pub const NOISE_RANGE_DBM: RangeInclusive<f64> = -200.0..=60.0;
+
+/// The largest shadowing standard deviation, dB: more than twice the largest
+/// σ_SF of TR 38.901's scenarios (about 8 dB).
+pub const MAX_SHADOWING_STD_DB: f64 = 20.0;
+
+/// The largest |coordinate| of the BS and the largest antenna height, m.
+/// With it, squared distances stay finite; it is also the grid's bound.
+pub const MAX_COORDINATE_M: f64 = 1e7;
+
+/// The largest path-loss exponent a of a custom model (TR 38.901's steepest
+/// law has a = 3.57).
+pub const MAX_PATH_LOSS_EXPONENT: f64 = 10.0;
+
+/// The offsets b of a custom model, dB (TR 38.901's lie in 18-34 dB).
+pub const PATH_LOSS_OFFSET_RANGE_DB: RangeInclusive<f64> = -200.0..=200.0;
+
+/// The carrier factors c of a custom model (TR 38.901's are 1.9 and 2).
+pub const CARRIER_FACTOR_RANGE: RangeInclusive<f64> = -10.0..=10.0;
 
 /// Everything the radio map needs besides the lattice and the shadowing draw.
 ///
@@ -60,37 +91,48 @@ impl RadioConfig {
         }
     }
 
-    /// Refuses any parameter that would make the map meaningless: a
-    /// non-finite value anywhere, a non-positive carrier, a negative height,
-    /// a negative shadowing std or a non-positive decorrelation distance.
+    /// Refuses any parameter that would make the map meaningless: anything
+    /// non-finite, a BS farther than [`MAX_COORDINATE_M`] from the origin, a
+    /// height outside 0..=[`MAX_COORDINATE_M`], a carrier outside
+    /// [`CARRIER_RANGE_GHZ`], a power outside [`TX_POWER_RANGE_DBM`] or
+    /// [`NOISE_RANGE_DBM`], a shadowing std outside
+    /// 0..=[`MAX_SHADOWING_STD_DB`], a non-positive decorrelation distance, or
+    /// custom coefficients outside their ranges.
+    ///
+    /// Within these ranges the link budget P - σ² lies in -120..=260 dB and
+    /// path loss is finite at any finite distance and at least -400 dB (a
+    /// custom law at 1 m), so SNR stays below 660 dB less the shadowing and
+    /// SE is finite; [`RadioGrid::new`] still checks every cell, since a
+    /// shadowing field is arbitrary data.
     ///
     /// Equal BS and AGV heights are allowed: the distance is then horizontal,
     /// clamped at [`MIN_DISTANCE_M`](crate::MIN_DISTANCE_M).
+    ///
+    /// [`RadioGrid::new`]: crate::RadioGrid::new
     pub fn validate(&self) -> Result<(), RadioError> {
-        let p = self.bs_position;
-        check("BS x position (m)", p.x, p.x.is_finite(), "finite")?;
-        check("BS y position (m)", p.y, p.y.is_finite(), "finite")?;
-        let h = self.bs_height_m;
-        check("BS height (m)", h, h.is_finite() && h >= 0.0, ">= 0")?;
-        let h = self.agv_height_m;
-        check(
-            "AGV antenna height (m)",
-            h,
-            h.is_finite() && h >= 0.0,
-            ">= 0",
+        let coordinate = -MAX_COORDINATE_M..=MAX_COORDINATE_M;
+        let height = 0.0..=MAX_COORDINATE_M;
+        check_range("BS x position (m)", self.bs_position.x, &coordinate)?;
+        check_range("BS y position (m)", self.bs_position.y, &coordinate)?;
+        check_range("BS height (m)", self.bs_height_m, &height)?;
+        check_range("AGV antenna height (m)", self.agv_height_m, &height)?;
+        check_range(
+            "transmit power (dBm)",
+            self.tx_power_dbm,
+            &TX_POWER_RANGE_DBM,
         )?;
-        let t = self.tx_power_dbm;
-        check("transmit power (dBm)", t, t.is_finite(), "finite")?;
-        let f = self.carrier_ghz;
-        check(
+        check_range(
             "carrier frequency (GHz)",
-            f,
-            f.is_finite() && f > 0.0,
-            "> 0",
+            self.carrier_ghz,
+            &CARRIER_RANGE_GHZ,
         )?;
-        let n = self.noise_dbm;
-        check("noise power (dBm)", n, n.is_finite(), "finite")?;
+        check_range("noise power (dBm)", self.noise_dbm, &NOISE_RANGE_DBM)?;
         self.path_loss.validate()?;
+        check_range(
+            "shadowing std (dB)",
+            self.shadowing_std_db,
+            &(0.0..=MAX_SHADOWING_STD_DB),
+        )?;
         crate::shadowing::check_shadowing(self.shadowing_std_db, self.decorrelation_m)
     }
 
@@ -153,6 +195,128 @@ mod tests {
         ];
         for c in bad {
             assert!(c.validate().is_err(), "{c:?}");
+        }
+        // Finite but meaningless values, each of which made an infinite SE or
+        // SNR before the ranges were stated.
+        let custom = |a, b_db, c| RadioConfig {
+            path_loss: PathLossModel::Custom { a, b_db, c },
+            shadowing_std_db: 4.0,
+            ..ok
+        };
+        let out_of_range = [
+            (
+                "carrier frequency (GHz)",
+                RadioConfig {
+                    carrier_ghz: 1e-308,
+                    ..ok
+                },
+            ),
+            (
+                "carrier frequency (GHz)",
+                RadioConfig {
+                    carrier_ghz: 0.49,
+                    ..ok
+                },
+            ),
+            (
+                "carrier frequency (GHz)",
+                RadioConfig {
+                    carrier_ghz: 100.5,
+                    ..ok
+                },
+            ),
+            (
+                "transmit power (dBm)",
+                RadioConfig {
+                    tx_power_dbm: 3080.0,
+                    ..ok
+                },
+            ),
+            (
+                "noise power (dBm)",
+                RadioConfig {
+                    noise_dbm: -1e300,
+                    ..ok
+                },
+            ),
+            (
+                "shadowing std (dB)",
+                RadioConfig {
+                    shadowing_std_db: 1e6,
+                    ..ok
+                },
+            ),
+            (
+                "BS height (m)",
+                RadioConfig {
+                    bs_height_m: 1e300,
+                    ..ok
+                },
+            ),
+            (
+                "AGV antenna height (m)",
+                RadioConfig {
+                    agv_height_m: 1e8,
+                    ..ok
+                },
+            ),
+            (
+                "BS x position (m)",
+                RadioConfig {
+                    bs_position: DVec2::new(-1e200, 0.0),
+                    ..ok
+                },
+            ),
+            ("path-loss exponent a", custom(11.0, 30.0, 2.0)),
+            ("path-loss exponent a", custom(0.0, 30.0, 2.0)),
+            ("path-loss offset b (dB)", custom(2.0, -1e300, 2.0)),
+            ("carrier factor c", custom(2.0, 30.0, -20.0)),
+        ];
+        for (name, c) in out_of_range {
+            let e = c.validate().expect_err(name);
+            let message = e.to_string();
+            assert!(message.starts_with(name), "{name}: {message}");
+            assert!(message.len() < 100, "{message}");
+        }
+        let e = RadioConfig {
+            carrier_ghz: 1e-308,
+            ..ok
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "carrier frequency (GHz) must be within 0.5..=100, got 1e-308"
+        );
+        // Each end of each range is allowed.
+        let ends = [
+            RadioConfig {
+                carrier_ghz: 0.5,
+                ..ok
+            },
+            RadioConfig {
+                carrier_ghz: 100.0,
+                ..ok
+            },
+            RadioConfig {
+                tx_power_dbm: -60.0,
+                noise_dbm: 60.0,
+                ..ok
+            },
+            RadioConfig {
+                tx_power_dbm: 60.0,
+                noise_dbm: -200.0,
+                ..ok
+            },
+            RadioConfig {
+                shadowing_std_db: 20.0,
+                ..ok
+            },
+            custom(10.0, 200.0, 10.0),
+            custom(1e-9, -200.0, -10.0),
+        ];
+        for c in ends {
+            assert_eq!(c.validate(), Ok(()), "{c:?}");
         }
         let same_height = RadioConfig {
             agv_height_m: 15.0,

@@ -56,7 +56,13 @@ mod normal;
 mod pathloss;
 mod shadowing;
 
-pub use config::RadioConfig;
+use nav_core::{Cell, Num};
+
+pub use config::{
+    CARRIER_FACTOR_RANGE, CARRIER_RANGE_GHZ, MAX_COORDINATE_M, MAX_PATH_LOSS_EXPONENT,
+    MAX_SHADOWING_STD_DB, NOISE_RANGE_DBM, PATH_LOSS_OFFSET_RANGE_DB, RadioConfig,
+    TX_POWER_RANGE_DBM,
+};
 pub use map::RadioGrid;
 pub use pathloss::{MIN_DISTANCE_M, PathLossModel};
 pub use shadowing::{
@@ -67,7 +73,7 @@ pub use shadowing::{
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RadioError {
     /// A parameter outside its domain.
-    #[error("{name} must be {expected}, got {value}")]
+    #[error("{name} must be {expected}, got {}", Num(*.value))]
     InvalidParameter {
         /// The parameter, with its unit.
         name: &'static str,
@@ -75,6 +81,19 @@ pub enum RadioError {
         value: f64,
         /// What it must be.
         expected: &'static str,
+    },
+    /// A parameter outside the range the model is stated for (see
+    /// [`RadioConfig::validate`]).
+    #[error("{name} must be within {}..={}, got {}", Num(*.min), Num(*.max), Num(*.value))]
+    OutOfRange {
+        /// The parameter, with its unit.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The smallest value allowed.
+        min: f64,
+        /// The largest value allowed.
+        max: f64,
     },
     /// A field given by value with the wrong number of cells.
     #[error("a shadowing field needs one value per cell: {expected}, got {got}")]
@@ -87,7 +106,7 @@ pub enum RadioError {
     /// A shadowing field drawn for another lattice than the map's.
     #[error(
         "the shadowing field is for a {}x{} lattice of {} m cells, the map for {}x{} of {} m",
-        .field.0, .field.1, .field.2, .map.0, .map.1, .map.2
+        .field.0, .field.1, Num(.field.2), .map.0, .map.1, Num(.map.2)
     )]
     GeometryMismatch {
         /// (nx, ny, step) of the map.
@@ -98,8 +117,9 @@ pub enum RadioError {
     /// The covariance cannot be embedded exactly within the size limit.
     #[error(
         "no torus of at most {max_cells} cells embeds the exponential covariance with \
-         d_cor = {decorrelation_m} m for the {nx}x{ny} lattice without negative eigenvalues; \
-         a shorter decorrelation distance or a coarser lattice would fit"
+         d_cor = {} m for the {nx}x{ny} lattice without negative eigenvalues; \
+         a shorter decorrelation distance or a coarser lattice would fit",
+        Num(*.decorrelation_m)
     )]
     TorusSearchFailed {
         /// Cells of the lattice along x.
@@ -110,6 +130,20 @@ pub enum RadioError {
         decorrelation_m: f64,
         /// The largest torus tried, [`MAX_TORUS_CELLS`].
         max_cells: usize,
+    },
+    /// A cell whose SNR or SE is not a finite number: a map must never hand
+    /// infinities or NaN to a planner or an output file.
+    #[error(
+        "cell ({}, {}) gets SNR {} dB and SE {} bit/s/Hz, not finite numbers",
+        .cell.i, .cell.j, Num(*.snr_db), Num(*.se)
+    )]
+    NonFiniteLink {
+        /// The first such cell in index order.
+        cell: Cell,
+        /// Its SNR, dB.
+        snr_db: f64,
+        /// Its SE, bit/s/Hz.
+        se: f64,
     },
 }
 
@@ -127,6 +161,25 @@ pub(crate) fn check(
             name,
             value,
             expected,
+        })
+    }
+}
+
+/// `Ok` if `value` lies in `range`, else the error naming the parameter and
+/// the range (a NaN lies in no range).
+pub(crate) fn check_range(
+    name: &'static str,
+    value: f64,
+    range: &std::ops::RangeInclusive<f64>,
+) -> Result<(), RadioError> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(RadioError::OutOfRange {
+            name,
+            value,
+            min: *range.start(),
+            max: *range.end(),
         })
     }
 }

@@ -25,8 +25,8 @@ pub struct RadioGrid {
 impl RadioGrid {
     /// The map of `config` over `geometry` with the shadowing draw `shadowing`.
     ///
-    /// Fails if the configuration is invalid or the field is for another
-    /// lattice.
+    /// Fails if the configuration is invalid, the field is for another
+    /// lattice, or any cell's SNR or SE is not finite.
     pub fn new(
         config: &RadioConfig,
         geometry: GridGeometry,
@@ -56,6 +56,17 @@ impl RadioGrid {
             })
             .collect();
         grid.se = grid.snr_db.iter().map(|&s| se_from_snr_db(s)).collect();
+        // A validated configuration keeps the budget finite, but the field is
+        // data: a value of -1e308 dB is finite and still makes SE infinite.
+        let bad =
+            (grid.snr_db.iter().zip(&grid.se)).position(|(s, e)| !(s.is_finite() && e.is_finite()));
+        if let Some(k) = bad {
+            return Err(RadioError::NonFiniteLink {
+                cell: geometry.cell(k),
+                snr_db: grid.snr_db[k],
+                se: grid.se[k],
+            });
+        }
         Ok(grid)
     }
 
@@ -182,7 +193,76 @@ mod tests {
             ..RadioConfig::default()
         };
         let err = RadioGrid::new(&bad, paper(), &ShadowingField::zero(paper()));
-        assert!(matches!(err, Err(RadioError::InvalidParameter { .. })));
+        assert!(matches!(err, Err(RadioError::OutOfRange { .. })));
+    }
+
+    #[test]
+    fn refuses_a_field_that_makes_a_link_non_finite() {
+        // -1e308 dB of shadowing is a finite number, and so is the SNR it
+        // gives, but 10^(SNR/10) overflows: SE would be infinite.
+        let mut xi = vec![0.0; paper().len()];
+        let k = paper().index(Cell::new(7, 3));
+        xi[k] = -1e308;
+        let field = ShadowingField::from_values(paper(), xi).unwrap();
+        let err = RadioGrid::new(&RadioConfig::default(), paper(), &field).unwrap_err();
+        let RadioError::NonFiniteLink { cell, snr_db, se } = err else {
+            panic!("{err:?}");
+        };
+        assert_eq!(cell, Cell::new(7, 3));
+        assert!(snr_db.is_finite() && se == f64::INFINITY, "{snr_db} {se}");
+        let message = err.to_string();
+        assert_eq!(
+            message,
+            "cell (7, 3) gets SNR 1e308 dB and SE inf bit/s/Hz, not finite numbers"
+        );
+    }
+
+    #[test]
+    fn every_corner_of_the_stated_ranges_gives_finite_maps() {
+        // The ranges of RadioConfig::validate are what keeps the link budget
+        // finite: try the extreme of each, together, in both directions.
+        let (p, n) = (crate::TX_POWER_RANGE_DBM, crate::NOISE_RANGE_DBM);
+        let (f, b, c) = (
+            crate::CARRIER_RANGE_GHZ,
+            crate::PATH_LOSS_OFFSET_RANGE_DB,
+            crate::CARRIER_FACTOR_RANGE,
+        );
+        let far = crate::MAX_COORDINATE_M;
+        // The least path loss: -200 dB of offset and 10c·log10(f) = -200 dB
+        // at 100 GHz, so SNR reaches 660 dB near the BS.
+        let strongest = RadioConfig {
+            tx_power_dbm: *p.end(),
+            noise_dbm: *n.start(),
+            carrier_ghz: *f.end(),
+            path_loss: PathLossModel::Custom {
+                a: f64::MIN_POSITIVE,
+                b_db: *b.start(),
+                c: *c.start(),
+            },
+            agv_height_m: 15.0,
+            ..RadioConfig::default()
+        };
+        let weakest = RadioConfig {
+            tx_power_dbm: *p.start(),
+            noise_dbm: *n.end(),
+            carrier_ghz: *f.end(),
+            path_loss: PathLossModel::Custom {
+                a: crate::MAX_PATH_LOSS_EXPONENT,
+                b_db: *b.end(),
+                c: *c.end(),
+            },
+            bs_position: DVec2::new(-far, far),
+            bs_height_m: far,
+            agv_height_m: 0.0,
+            ..RadioConfig::default()
+        };
+        let field = crate::trial_field(paper(), crate::MAX_SHADOWING_STD_DB, 20.0, 9, 0).unwrap();
+        for config in [strongest, weakest] {
+            assert_eq!(config.validate(), Ok(()), "{config:?}");
+            let map = RadioGrid::new(&config, paper(), &field).unwrap();
+            assert!(map.snr_db_cells().iter().all(|s| s.is_finite()));
+            assert!(map.se_cells().iter().all(|s| s.is_finite()));
+        }
     }
 
     fn model() -> impl Strategy<Value = PathLossModel> {

@@ -98,12 +98,22 @@ impl PathLossModel {
         }
     }
 
-    /// Refuses coefficients that would not give a loss growing with distance.
+    /// Refuses coefficients that would not give a loss growing with distance,
+    /// or that lie outside the ranges of [`RadioConfig::validate`](crate::RadioConfig::validate).
     pub(crate) fn validate(&self) -> Result<(), RadioError> {
         if let PathLossModel::Custom { a, b_db, c } = *self {
-            crate::check("path-loss exponent a", a, a.is_finite() && a > 0.0, "> 0")?;
-            crate::check("path-loss offset b", b_db, b_db.is_finite(), "finite")?;
-            crate::check("carrier factor c", c, c.is_finite(), "finite")?;
+            crate::check("path-loss exponent a", a, a > 0.0, "> 0")?;
+            crate::check_range(
+                "path-loss exponent a",
+                a,
+                &(0.0..=crate::MAX_PATH_LOSS_EXPONENT),
+            )?;
+            crate::check_range(
+                "path-loss offset b (dB)",
+                b_db,
+                &crate::PATH_LOSS_OFFSET_RANGE_DB,
+            )?;
+            crate::check_range("carrier factor c", c, &crate::CARRIER_FACTOR_RANGE)?;
         }
         Ok(())
     }
