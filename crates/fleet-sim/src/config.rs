@@ -51,25 +51,33 @@ impl FleetConfig {
     }
 
     /// K, the index of the last sampling time: the trial records t_k = k·Δt
-    /// for k = 0..=K. Fails unless D is a positive whole number of Δt.
+    /// for k = 0..=K. Fails unless D is a positive whole number of Δt and the
+    /// trial's (K + 1)·AGVs samples are within [`MAX_SAMPLES`].
     pub fn last_step(&self, dt_s: f64) -> Result<usize, SimError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(SimError::BadSamplingTime(dt_s));
         }
         positive("duration_s", self.duration_s)?;
         let k = (self.duration_s / dt_s).round();
+        // The limit first, in f64: a cast saturates (1e39 as u128 is
+        // u128::MAX, and + 1 wraps to 0), so a huge K must never reach an
+        // integer. Below the limit K + 1 and the product are exact in f64.
+        // An infinite quotient fails here too, rather than as "not whole";
+        // D and Δt are positive and finite, so K is never NaN.
+        let agvs = self.agv_count.max(1) as f64;
+        if (k + 1.0) * agvs > MAX_SAMPLES as f64 {
+            return Err(SimError::TooLong {
+                duration_s: self.duration_s,
+                dt_s,
+                agvs: self.agv_count,
+                limit: MAX_SAMPLES,
+            });
+        }
         // Relative slack, as for the grid: 3600 / 0.1 is not exact in binary.
         if (k * dt_s - self.duration_s).abs() > 1e-9 * self.duration_s.max(1.0) || k < 1.0 {
             return Err(SimError::DurationNotWhole {
                 duration_s: self.duration_s,
                 dt_s,
-            });
-        }
-        let samples = (k as u128 + 1) * self.agv_count as u128;
-        if samples > MAX_SAMPLES {
-            return Err(SimError::TooLong {
-                samples,
-                limit: MAX_SAMPLES,
             });
         }
         Ok(k as usize)
@@ -140,5 +148,64 @@ fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
             expected: "positive and finite",
             value,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fleet(duration_s: f64) -> FleetConfig {
+        FleetConfig {
+            duration_s,
+            ..FleetConfig::paper(Vec::new())
+        }
+    }
+
+    #[test]
+    fn huge_durations_are_too_long_never_a_wrapped_count() {
+        // 3.5e38 and up once saturated to u128::MAX and wrapped to 0 samples
+        // (an endless trial); 2e38 overflowed the product into a wrong count.
+        for d in [1e39, 3.5e38, 2e38, 1e308, f64::MAX] {
+            let e = fleet(d).last_step(1.0).unwrap_err();
+            assert!(matches!(e, SimError::TooLong { agvs: 3, .. }), "{d}: {e:?}");
+            let message = e.to_string();
+            assert!(message.len() < 200 && !message.contains('\n'), "{message}");
+        }
+        assert_eq!(
+            fleet(1e39).last_step(1.0).unwrap_err().to_string(),
+            "duration 1e39 s in 1 s sampling times for 3 AGVs exceeds the limit of 268435456 samples (AGVs x sampling times) per trial"
+        );
+        // A quotient that overflows to infinity is too long, not "not whole".
+        assert!(matches!(
+            fleet(1e308).last_step(1e-10),
+            Err(SimError::TooLong { .. })
+        ));
+        for d in [f64::INFINITY, f64::NAN, -1.0] {
+            assert!(matches!(
+                fleet(d).last_step(1.0),
+                Err(SimError::BadParameter {
+                    name: "duration_s",
+                    ..
+                })
+            ));
+        }
+    }
+
+    #[test]
+    fn the_sample_limit_is_exact() {
+        // (K + 1)·3 <= 2^28 allows K = 89 478 484 and no more.
+        let last = (MAX_SAMPLES / 3 - 1) as f64;
+        assert_eq!(fleet(last).last_step(1.0), Ok(89_478_484));
+        assert!(matches!(
+            fleet(last + 1.0).last_step(1.0),
+            Err(SimError::TooLong { .. })
+        ));
+        let one = FleetConfig {
+            agv_count: 1,
+            ..fleet((MAX_SAMPLES - 1) as f64)
+        };
+        assert_eq!(one.last_step(1.0), Ok((1 << 28) - 1));
+        assert_eq!(fleet(3600.0).last_step(0.1), Ok(36_000));
     }
 }

@@ -1,4 +1,4 @@
-use nav_core::{Control, DVec2};
+use nav_core::{Control, DVec2, Num};
 
 /// Why a trial cannot be run. Every variant is a mistake in the inputs (the
 /// configuration, the maps or a planner), reported instead of a panic.
@@ -12,10 +12,11 @@ pub enum SimError {
         "{agvs} AGVs need {agvs} distinct start points and at least two transport points, got {points}"
     )]
     TooFewTransportPoints { agvs: usize, points: usize },
-    #[error("transport point {index} ({}, {}) m is outside the area", .point.x, .point.y)]
+    #[error("transport point {index} ({}, {}) m is outside the area", Num(.point.x), Num(.point.y))]
     PointOutside { index: usize, point: DVec2 },
     #[error(
-        "transport points {first} and {second} are {distance_m} m apart, closer than the arrival radius {radius_m} m"
+        "transport points {first} and {second} are {} m apart, not farther than the arrival radius {} m",
+        Num(*.distance_m), Num(*.radius_m)
     )]
     PointsTooClose {
         first: usize,
@@ -23,21 +24,37 @@ pub enum SimError {
         distance_m: f64,
         radius_m: f64,
     },
-    #[error("{name} must be {expected}, got {value}")]
+    #[error("{name} must be {expected}, got {}", Num(*.value))]
     BadParameter {
         name: &'static str,
         expected: &'static str,
         value: f64,
     },
-    #[error("the local planner's sampling time must be positive and finite, got {0} s")]
+    #[error("the local planner's sampling time must be positive and finite, got {} s", Num(*.0))]
     BadSamplingTime(f64),
-    #[error("duration {duration_s} s is not a whole number of {dt_s} s sampling times")]
+    #[error(
+        "duration {} s is not a whole number of {} s sampling times",
+        Num(*.duration_s), Num(*.dt_s)
+    )]
     DurationNotWhole { duration_s: f64, dt_s: f64 },
-    #[error("{samples} samples (AGVs x sampling times) exceed the limit of {limit}")]
-    TooLong { samples: u128, limit: u128 },
+    /// (K + 1)·AGVs above `limit`, K = round(D / Δt); reported with the
+    /// inputs, since the product itself may not fit any integer.
+    #[error(
+        "duration {} s in {} s sampling times for {agvs} AGVs exceeds the limit of {limit} samples (AGVs x sampling times) per trial",
+        Num(*.duration_s), Num(*.dt_s)
+    )]
+    TooLong {
+        duration_s: f64,
+        dt_s: f64,
+        agvs: usize,
+        limit: u128,
+    },
     #[error("the planning map and the radio map lie on different grids")]
     GeometryMismatch,
-    #[error("the local planner gave AGV {agv} the non-finite control (v {}, omega {}) at {t_s} s", .control.v, .control.omega)]
+    #[error(
+        "the local planner gave AGV {agv} the non-finite control (v {}, omega {}) at {} s",
+        Num(.control.v), Num(.control.omega), Num(*.t_s)
+    )]
     BadControl {
         agv: usize,
         t_s: f64,
