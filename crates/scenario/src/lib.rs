@@ -7,34 +7,40 @@
 //! `transport_points`) must be given. Unknown fields are refused: a misspelt
 //! or wrongly-united field must never be silently replaced by its default.
 //!
-//! [`Scenario::from_json`] checks everything that can be checked from the file
-//! alone and names the field path of the first problem. Whether transport
-//! points are free needs the occupancy grid: that check is the façade's.
+//! Every struct is a JSON object: an array where a struct belongs is refused
+//! rather than read positionally. [`Scenario::from_json`] checks everything
+//! that can be checked from the file alone, every value against its range
+//! and every size against its limit ([`limits`]), and names the field path
+//! of the first problem in one line. Whether transport points are free needs
+//! the occupancy grid: that check is the façade's.
 //!
 //! The crate reads the one file it is asked to read and does no other I/O.
 
+pub mod limits;
 mod model;
+mod objects;
 mod validate;
 
 pub use model::*;
 pub use validate::{ScenarioError, ScenarioErrorKind};
 
+use objects::ObjectsOnly;
 use std::path::Path;
 
 impl Scenario {
     /// Parses and validates a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let scenario: Scenario =
-            serde_path_to_error::deserialize(de).map_err(ScenarioError::from_serde)?;
-        // serde accepts trailing text after the value only if we ask it not to.
-        let mut rest = serde_json::Deserializer::from_str(text).into_iter::<serde_json::Value>();
-        if let (Some(_), Some(Ok(_)) | Some(Err(_))) = (rest.next(), rest.next()) {
-            return Err(ScenarioError::new(
+        let mut de = serde_json::Deserializer::from_str(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(ObjectsOnly(&mut de))
+            .map_err(ScenarioError::from_serde)?;
+        // serde_json stops after the value; anything but white space after it
+        // is a second value or a typo, never to be ignored.
+        de.end().map_err(|_| {
+            ScenarioError::new(
                 "",
                 ScenarioErrorKind::Invalid("trailing content after the scenario object".into()),
-            ));
-        }
+            )
+        })?;
         scenario.validate()?;
         Ok(scenario)
     }

@@ -122,10 +122,18 @@ impl Default for Radio {
     }
 }
 
+impl Radio {
+    /// P in dBm, as the link budget uses it (docs/model.md §1): 20 mW is
+    /// 13.0103 dBm.
+    pub fn tx_power_dbm(&self) -> f64 {
+        10.0 * self.tx_power_mw.log10()
+    }
+}
+
 /// 3GPP TR 38.901 indoor-factory path-loss models, or the paper's formula
 /// with custom coefficients: PL_dB = 10a·log10(d) + b + 10c·log10(f_GHz).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "model", rename_all = "kebab-case", from = "PathLossFields")]
 pub enum PathLoss {
     InfShNlos,
     InfSlNlos,
@@ -139,6 +147,35 @@ pub enum PathLoss {
         /// Frequency coefficient (dimensionless; 10c dB per decade of GHz).
         c: f64,
     },
+}
+
+/// [`PathLoss`] as a file spells it. serde reads a unit variant of an
+/// internally tagged enum from the tag alone and skips any other field, even
+/// under `deny_unknown_fields`; as empty struct variants the models without
+/// coefficients refuse them, so `"a": 2.3` beside `"model": "inf-los"` is an
+/// error rather than a silently ignored coefficient.
+#[derive(Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+enum PathLossFields {
+    InfShNlos {},
+    InfSlNlos {},
+    InfDlNlos {},
+    InfDhNlos {},
+    InfLos {},
+    Custom { a: f64, b_db: f64, c: f64 },
+}
+
+impl From<PathLossFields> for PathLoss {
+    fn from(fields: PathLossFields) -> Self {
+        match fields {
+            PathLossFields::InfShNlos {} => PathLoss::InfShNlos,
+            PathLossFields::InfSlNlos {} => PathLoss::InfSlNlos,
+            PathLossFields::InfDlNlos {} => PathLoss::InfDlNlos,
+            PathLossFields::InfDhNlos {} => PathLoss::InfDhNlos,
+            PathLossFields::InfLos {} => PathLoss::InfLos,
+            PathLossFields::Custom { a, b_db, c } => PathLoss::Custom { a, b_db, c },
+        }
+    }
 }
 
 /// Spatially correlated log-normal shadowing.

@@ -1,5 +1,8 @@
+use crate::limits::{self, LimitError, RunParameter, RunSize};
 use crate::{Obstacle, Scenario};
+use nav_core::{DVec2, GeometryError, GridGeometry, Num};
 use std::fmt;
+use std::ops::RangeInclusive;
 use std::path::Path;
 
 /// What is wrong with a scenario, and where.
@@ -140,108 +143,255 @@ fn unit_hint(field: &str, expected: &[String]) -> String {
     }
 }
 
-/// Accumulates nothing: the first problem is returned, so messages stay one line.
+/// The checks of one value, each returning the first problem as a one-line
+/// error at the value's field path. Numbers are shown compactly ([`Num`]).
 struct Check;
 
 impl Check {
-    fn finite(path: &str, v: f64) -> Result<(), ScenarioError> {
-        if v.is_finite() {
+    /// `Ok` if `ok`, else "`path`: must `rule`, got `v`".
+    fn rule(path: &str, v: f64, ok: bool, rule: impl fmt::Display) -> Result<(), ScenarioError> {
+        if ok {
             Ok(())
         } else {
             Err(ScenarioError::invalid(
                 path,
-                format!("must be a finite number, got {v}"),
+                format!("must {rule}, got {}", Num(v)),
             ))
         }
     }
+
+    fn finite(path: &str, v: f64) -> Result<(), ScenarioError> {
+        Self::rule(path, v, v.is_finite(), "be a finite number")
+    }
+
     fn positive(path: &str, v: f64) -> Result<(), ScenarioError> {
         Self::finite(path, v)?;
-        if v > 0.0 {
-            Ok(())
-        } else {
-            Err(ScenarioError::invalid(
-                path,
-                format!("must be positive, got {v}"),
-            ))
-        }
+        Self::rule(path, v, v > 0.0, "be positive")
     }
+
     fn non_negative(path: &str, v: f64) -> Result<(), ScenarioError> {
         Self::finite(path, v)?;
-        if v >= 0.0 {
-            Ok(())
-        } else {
-            Err(ScenarioError::invalid(
-                path,
-                format!("must not be negative, got {v}"),
-            ))
-        }
+        Self::rule(path, v, v >= 0.0, "not be negative")
     }
+
     fn at_least(path: &str, v: f64, min: f64) -> Result<(), ScenarioError> {
         Self::finite(path, v)?;
-        if v >= min {
-            Ok(())
-        } else {
-            Err(ScenarioError::invalid(
-                path,
-                format!("must be at least {min}, got {v}"),
-            ))
-        }
+        Self::rule(path, v, v >= min, format_args!("be at least {}", Num(min)))
     }
-    fn at_least_u(path: &str, v: u64, min: u64) -> Result<(), ScenarioError> {
-        if v >= min {
-            Ok(())
-        } else {
-            Err(ScenarioError::invalid(
-                path,
-                format!("must be at least {min}, got {v}"),
-            ))
-        }
+
+    fn at_most(path: &str, v: f64, max: f64) -> Result<(), ScenarioError> {
+        Self::finite(path, v)?;
+        Self::rule(path, v, v <= max, format_args!("be at most {}", Num(max)))
+    }
+
+    /// Positive and at most `max`.
+    fn positive_up_to(path: &str, v: f64, max: f64) -> Result<(), ScenarioError> {
+        Self::positive(path, v)?;
+        Self::at_most(path, v, max)
+    }
+
+    /// Not negative and at most `max`.
+    fn non_negative_up_to(path: &str, v: f64, max: f64) -> Result<(), ScenarioError> {
+        Self::non_negative(path, v)?;
+        Self::at_most(path, v, max)
+    }
+
+    /// A positive length within [`limits::MAX_COORDINATE_M`].
+    fn length(path: &str, v: f64) -> Result<(), ScenarioError> {
+        Self::positive_up_to(path, v, limits::MAX_COORDINATE_M)
+    }
+
+    /// A coordinate within ±[`limits::MAX_COORDINATE_M`].
+    fn coordinate(path: &str, v: f64) -> Result<(), ScenarioError> {
+        let max = limits::MAX_COORDINATE_M;
+        Self::within(path, v, &(-max..=max))
+    }
+
+    fn within(path: &str, v: f64, range: &RangeInclusive<f64>) -> Result<(), ScenarioError> {
+        let (lo, hi) = (Num(*range.start()), Num(*range.end()));
+        Self::finite(path, v)?;
+        Self::rule(
+            path,
+            v,
+            range.contains(&v),
+            format_args!("be between {lo} and {hi}"),
+        )
+    }
+
+    /// A count within `min..=max`.
+    fn count(path: &str, v: u64, min: u64, max: u64) -> Result<(), ScenarioError> {
+        limits::at_least(v, min)
+            .and_then(|()| limits::at_most(v, max))
+            .map_err(|e| limit(path, &e))
     }
 }
 
-impl Scenario {
-    /// The checks that need nothing but the file. The first failure is returned.
-    pub fn validate(&self) -> Result<(), ScenarioError> {
-        let a = &self.area;
-        Check::positive("area.width_m", a.width_m)?;
-        Check::positive("area.height_m", a.height_m)?;
-        Check::positive("area.grid_step_m", a.grid_step_m)?;
-        nav_core::GridGeometry::new(a.width_m, a.height_m, a.grid_step_m)
-            .map_err(|e| ScenarioError::invalid("area.grid_step_m", e.to_string()))?;
-        let inside = |x: f64, y: f64| x >= 0.0 && y >= 0.0 && x <= a.width_m && y <= a.height_m;
+fn limit(path: &str, e: &LimitError) -> ScenarioError {
+    ScenarioError::invalid(path, e.to_string())
+}
 
+/// "(x, y) m", compactly.
+fn point(x: f64, y: f64) -> String {
+    format!("({}, {}) m", Num(x), Num(y))
+}
+
+impl Scenario {
+    /// The checks that need nothing but the file: every value within its
+    /// range and every size within its limit ([`limits`]), so that a file
+    /// that passes never fails in an engine for a reason the file could
+    /// show. The first failure is returned.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let geometry = self.validate_area()?;
+        self.validate_base_station(&geometry)?;
+        self.validate_agvs()?;
+        self.validate_radio()?;
+        self.validate_planning()?;
+        self.validate_dwa()?;
+        self.validate_simulation()?;
+        for (k, o) in self.obstacles.iter().enumerate() {
+            validate_obstacle(&format!("obstacles[{k}]"), o)?;
+        }
+        self.validate_transport_points(&geometry)
+    }
+
+    /// The size of the run the scenario describes, for `methods` methods per
+    /// trial; a front end that overrides trials or duration changes those
+    /// fields and checks the result with [`limits::check_run`].
+    pub fn run_size(&self, methods: u64) -> RunSize {
+        RunSize {
+            agvs: self.agvs.count as u64,
+            duration_s: self.simulation.duration_s,
+            sampling_time_s: self.dwa.sampling_time_s,
+            trials: self.simulation.trials,
+            methods,
+        }
+    }
+
+    fn validate_area(&self) -> Result<GridGeometry, ScenarioError> {
+        let a = &self.area;
+        Check::length("area.width_m", a.width_m)?;
+        Check::length("area.height_m", a.height_m)?;
+        Check::positive("area.grid_step_m", a.grid_step_m)?;
+        Check::at_least("area.grid_step_m", a.grid_step_m, limits::MIN_GRID_STEP_M)?;
+        Check::at_most("area.grid_step_m", a.grid_step_m, limits::MAX_COORDINATE_M)?;
+        let (w, h, step) = (a.width_m, a.height_m, a.grid_step_m);
+        // The cell count first, in f64: nav-core refuses a lattice beyond
+        // its own size limit as "not a whole number of cells", which would
+        // name the wrong cause.
+        let cells = (w / step).round() * (h / step).round();
+        if cells > limits::MAX_GRID_CELLS as f64 {
+            return Err(ScenarioError::invalid(
+                "area",
+                format!(
+                    "{} m x {} m in {} m cells is {} cells, more than the limit of {}",
+                    Num(w),
+                    Num(h),
+                    Num(step),
+                    Num(cells),
+                    limits::MAX_GRID_CELLS
+                ),
+            ));
+        }
+        let geometry = GridGeometry::new(w, h, step).map_err(|e| match e {
+            GeometryError::NotWhole { .. } => ScenarioError::invalid(
+                "area.grid_step_m",
+                format!(
+                    "area {} m x {} m is not a whole number of {} m cells",
+                    Num(w),
+                    Num(h),
+                    Num(step)
+                ),
+            ),
+            other => ScenarioError::invalid("area", other.to_string()),
+        })?;
+        let nodes = limits::field_nodes(&geometry);
+        if nodes > limits::MAX_FIELD_NODES {
+            return Err(ScenarioError::invalid(
+                "area",
+                format!(
+                    "{} m x {} m needs an obstacle-distance raster of {nodes} nodes at {} m, more than the limit of {}",
+                    Num(w),
+                    Num(h),
+                    Num(limits::field_step(&geometry)),
+                    limits::MAX_FIELD_NODES
+                ),
+            ));
+        }
+        Ok(geometry)
+    }
+
+    fn validate_base_station(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
         let bs = &self.base_station;
         Check::finite("base_station.x_m", bs.x_m)?;
         Check::finite("base_station.y_m", bs.y_m)?;
-        Check::positive("base_station.height_m", bs.height_m)?;
-        if !inside(bs.x_m, bs.y_m) {
+        Check::length("base_station.height_m", bs.height_m)?;
+        if !geometry.contains(DVec2::new(bs.x_m, bs.y_m)) {
             return Err(ScenarioError::invalid(
                 "base_station",
-                format!("({}, {}) m is outside the area", bs.x_m, bs.y_m),
+                format!("{} is outside the area", point(bs.x_m, bs.y_m)),
             ));
         }
+        Ok(())
+    }
 
+    fn validate_agvs(&self) -> Result<(), ScenarioError> {
         let g = &self.agvs;
-        Check::at_least_u("agvs.count", g.count as u64, 1)?;
-        Check::positive("agvs.antenna_height_m", g.antenna_height_m)?;
-        Check::positive("agvs.max_speed_mps", g.max_speed_mps)?;
-        Check::positive("agvs.max_yaw_rate_degps", g.max_yaw_rate_degps)?;
-        Check::positive("agvs.max_accel_mps2", g.max_accel_mps2)?;
-        Check::positive("agvs.max_yaw_accel_degps2", g.max_yaw_accel_degps2)?;
-        Check::positive("agvs.arrival_radius_m", g.arrival_radius_m)?;
+        Check::count("agvs.count", g.count as u64, 1, limits::MAX_AGVS)?;
+        Check::length("agvs.antenna_height_m", g.antenna_height_m)?;
+        let motion = [
+            ("agvs.max_speed_mps", g.max_speed_mps, limits::MAX_SPEED_MPS),
+            (
+                "agvs.max_yaw_rate_degps",
+                g.max_yaw_rate_degps,
+                limits::MAX_YAW_RATE_DEGPS,
+            ),
+            (
+                "agvs.max_accel_mps2",
+                g.max_accel_mps2,
+                limits::MAX_ACCEL_MPS2,
+            ),
+            (
+                "agvs.max_yaw_accel_degps2",
+                g.max_yaw_accel_degps2,
+                limits::MAX_YAW_ACCEL_DEGPS2,
+            ),
+        ];
+        for (path, v, max) in motion {
+            Check::positive_up_to(path, v, max)?;
+        }
+        Check::length("agvs.arrival_radius_m", g.arrival_radius_m)
+    }
 
+    fn validate_radio(&self) -> Result<(), ScenarioError> {
         let r = &self.radio;
         Check::positive("radio.tx_power_mw", r.tx_power_mw)?;
-        Check::positive("radio.carrier_ghz", r.carrier_ghz)?;
+        let dbm = r.tx_power_dbm();
+        let range = limits::TX_POWER_DBM;
+        if !range.contains(&dbm) {
+            return Err(ScenarioError::invalid(
+                "radio.tx_power_mw",
+                format!(
+                    "{} mW is {dbm:.1} dBm, outside {} to {} dBm",
+                    Num(r.tx_power_mw),
+                    Num(*range.start()),
+                    Num(*range.end())
+                ),
+            ));
+        }
+        Check::within("radio.carrier_ghz", r.carrier_ghz, &limits::CARRIER_GHZ)?;
         Check::positive("radio.bandwidth_mhz", r.bandwidth_mhz)?;
-        Check::finite("radio.noise_dbm", r.noise_dbm)?;
+        Check::within("radio.noise_dbm", r.noise_dbm, &limits::NOISE_DBM)?;
         if let crate::PathLoss::Custom { a, b_db, c } = r.path_loss {
-            Check::finite("radio.path_loss.a", a)?;
-            Check::finite("radio.path_loss.b_db", b_db)?;
-            Check::finite("radio.path_loss.c", c)?;
+            Check::positive_up_to("radio.path_loss.a", a, limits::MAX_PATH_LOSS_EXPONENT)?;
+            Check::within("radio.path_loss.b_db", b_db, &limits::PATH_LOSS_OFFSET_DB)?;
+            Check::within("radio.path_loss.c", c, &limits::CARRIER_FACTOR)?;
         }
         match (r.shadowing.std_db, &r.path_loss) {
-            (Some(std), _) => Check::non_negative("radio.shadowing.std_db", std)?,
+            (Some(std), _) => Check::non_negative_up_to(
+                "radio.shadowing.std_db",
+                std,
+                limits::MAX_SHADOWING_STD_DB,
+            )?,
             (None, crate::PathLoss::Custom { .. }) => {
                 return Err(ScenarioError::invalid(
                     "radio.shadowing.std_db",
@@ -250,76 +400,126 @@ impl Scenario {
             }
             (None, _) => {}
         }
-        Check::positive(
+        Check::length(
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
-        )?;
+        )
+    }
 
+    fn validate_planning(&self) -> Result<(), ScenarioError> {
         let p = &self.planning;
-        Check::non_negative("planning.hit_distance_m", p.hit_distance_m)?;
-        Check::non_negative("planning.safety_margin_m", p.safety_margin_m)?;
-        Check::positive("planning.dp_slot_s", p.dp_slot_s)?;
+        Check::non_negative_up_to(
+            "planning.hit_distance_m",
+            p.hit_distance_m,
+            limits::MAX_COORDINATE_M,
+        )?;
+        // D_safe scales the DWA's stob and dyob (docs/model.md §4): it must
+        // be positive, not merely non-negative.
+        Check::length("planning.safety_margin_m", p.safety_margin_m)?;
+        Check::positive_up_to("planning.dp_slot_s", p.dp_slot_s, limits::MAX_TIME_STEP_S)?;
         Check::at_least("planning.slot_slack", p.slot_slack, 1.0)?;
+        Check::at_most("planning.slot_slack", p.slot_slack, limits::MAX_SLOT_SLACK)
+    }
 
+    fn validate_dwa(&self) -> Result<(), ScenarioError> {
         let d = &self.dwa;
-        Check::positive("dwa.sampling_time_s", d.sampling_time_s)?;
-        Check::non_negative("dwa.alpha", d.alpha)?;
-        Check::non_negative("dwa.beta", d.beta)?;
-        Check::non_negative("dwa.epsilon", d.epsilon)?;
-        Check::at_least_u("dwa.horizon_steps", d.horizon_steps.into(), 1)?;
-        Check::at_least_u("dwa.v_samples", d.v_samples.into(), 2)?;
-        Check::at_least_u("dwa.omega_samples", d.omega_samples.into(), 2)?;
-
-        let s = &self.simulation;
-        Check::positive("simulation.duration_s", s.duration_s)?;
-        let steps = s.duration_s / d.sampling_time_s;
-        if (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
-            return Err(ScenarioError::invalid(
-                "simulation.duration_s",
-                format!(
-                    "{} s is not a whole number of sampling times of {} s",
-                    s.duration_s, d.sampling_time_s
-                ),
-            ));
+        Check::positive_up_to(
+            "dwa.sampling_time_s",
+            d.sampling_time_s,
+            limits::MAX_TIME_STEP_S,
+        )?;
+        for (path, v) in [
+            ("dwa.alpha", d.alpha),
+            ("dwa.beta", d.beta),
+            ("dwa.epsilon", d.epsilon),
+        ] {
+            Check::non_negative_up_to(path, v, limits::MAX_WEIGHT)?;
         }
-        Check::at_least_u("simulation.trials", s.trials, 1)?;
+        let counts = [
+            (
+                "dwa.horizon_steps",
+                d.horizon_steps,
+                1u32,
+                limits::MAX_DWA_HORIZON_STEPS,
+            ),
+            ("dwa.v_samples", d.v_samples, 2, limits::MAX_DWA_SAMPLES),
+            (
+                "dwa.omega_samples",
+                d.omega_samples,
+                2,
+                limits::MAX_DWA_SAMPLES,
+            ),
+        ];
+        for (path, v, min, max) in counts {
+            Check::count(path, v.into(), min.into(), max.into())?;
+        }
+        Ok(())
+    }
+
+    fn validate_simulation(&self) -> Result<(), ScenarioError> {
+        let s = &self.simulation;
+        limits::check_run(&self.run_size(limits::EXPERIMENT_METHODS)).map_err(|e| {
+            let path = match e.parameter {
+                RunParameter::Duration => "simulation.duration_s",
+                RunParameter::Trials => "simulation.trials",
+            };
+            limit(path, &e.error)
+        })?;
         Check::at_least(
             "simulation.abandon_after_planned_times",
             s.abandon_after_planned_times,
             1.0,
+        )
+    }
+
+    fn validate_transport_points(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
+        let points = &self.transport_points;
+        // Before the pairwise check below, whose cost grows with the square.
+        Check::count(
+            "transport_points",
+            points.len() as u64,
+            0,
+            limits::MAX_TRANSPORT_POINTS,
         )?;
-
-        for (k, o) in self.obstacles.iter().enumerate() {
-            validate_obstacle(&format!("obstacles[{k}]"), o)?;
-        }
-
-        for (k, t) in self.transport_points.iter().enumerate() {
+        let radius = self.agvs.arrival_radius_m;
+        for (k, t) in points.iter().enumerate() {
             let path = format!("transport_points[{k}]");
             Check::finite(&format!("{path}.x_m"), t.x_m)?;
             Check::finite(&format!("{path}.y_m"), t.y_m)?;
-            if !inside(t.x_m, t.y_m) {
+            let p = DVec2::new(t.x_m, t.y_m);
+            if !geometry.contains(p) {
                 return Err(ScenarioError::invalid(
                     path,
-                    format!("({}, {}) m is outside the area", t.x_m, t.y_m),
+                    format!("{} is outside the area", point(t.x_m, t.y_m)),
                 ));
             }
-            if let Some(j) = self.transport_points[..k]
-                .iter()
-                .position(|u| u.x_m == t.x_m && u.y_m == t.y_m)
-            {
-                return Err(ScenarioError::invalid(
-                    path,
-                    format!("({}, {}) m duplicates transport_points[{j}]", t.x_m, t.y_m),
-                ));
+            // The fleet refuses points this close (a task there would be
+            // finished as it starts); the same distance, computed the same way.
+            let near = points[..k].iter().enumerate().find_map(|(j, u)| {
+                let d = DVec2::new(u.x_m, u.y_m).distance(p);
+                (d <= radius).then_some((j, d, u.x_m == t.x_m && u.y_m == t.y_m))
+            });
+            if let Some((j, d, same)) = near {
+                let reason = if same {
+                    format!("{} duplicates transport_points[{j}]", point(t.x_m, t.y_m))
+                } else {
+                    format!(
+                        "{} is {} m from transport_points[{j}], not farther than agvs.arrival_radius_m ({} m)",
+                        point(t.x_m, t.y_m),
+                        Num(d),
+                        Num(radius)
+                    )
+                };
+                return Err(ScenarioError::invalid(path, reason));
             }
         }
-        if self.transport_points.len() < g.count.max(2) {
+        if points.len() < self.agvs.count.max(2) {
             return Err(ScenarioError::invalid(
                 "transport_points",
                 format!(
                     "{} transport points are too few for {} AGVs (each AGV starts at its own point, and a task needs another)",
-                    self.transport_points.len(),
-                    g.count
+                    points.len(),
+                    self.agvs.count
                 ),
             ));
         }
@@ -342,7 +542,7 @@ fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {
                 ("max_x_m", max_x_m),
                 ("max_y_m", max_y_m),
             ] {
-                Check::finite(&format!("{path}.{f}"), *v)?;
+                Check::coordinate(&format!("{path}.{f}"), *v)?;
             }
             if !(max_x_m > min_x_m && max_y_m > min_y_m) {
                 return Err(ScenarioError::invalid(
@@ -357,9 +557,9 @@ fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {
             radius_m,
             ..
         } => {
-            Check::finite(&format!("{path}.centre_x_m"), *centre_x_m)?;
-            Check::finite(&format!("{path}.centre_y_m"), *centre_y_m)?;
-            Check::positive(&format!("{path}.radius_m"), *radius_m)?;
+            Check::coordinate(&format!("{path}.centre_x_m"), *centre_x_m)?;
+            Check::coordinate(&format!("{path}.centre_y_m"), *centre_y_m)?;
+            Check::length(&format!("{path}.radius_m"), *radius_m)?;
         }
         Obstacle::Polygon { vertices_m, .. } => {
             if vertices_m.len() < 3 {
@@ -372,13 +572,20 @@ fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {
                 ));
             }
             for (k, v) in vertices_m.iter().enumerate() {
-                Check::finite(&format!("{path}.vertices_m[{k}]"), v[0])?;
-                Check::finite(&format!("{path}.vertices_m[{k}]"), v[1])?;
+                Check::coordinate(&format!("{path}.vertices_m[{k}]"), v[0])?;
+                Check::coordinate(&format!("{path}.vertices_m[{k}]"), v[1])?;
             }
-            if !is_strictly_convex(vertices_m) {
+            let vertices: Vec<DVec2> = vertices_m.iter().map(|v| DVec2::new(v[0], v[1])).collect();
+            if !is_strictly_convex(&vertices) {
                 return Err(ScenarioError::invalid(
                     format!("{path}.vertices_m"),
                     "polygon must be convex with vertices in order and no three collinear",
+                ));
+            }
+            if !is_strictly_convex(&rounded_as_the_grid_queries(&vertices)) {
+                return Err(ScenarioError::invalid(
+                    format!("{path}.vertices_m"),
+                    "polygon is too thin to stay convex in single precision",
                 ));
             }
         }
@@ -386,21 +593,34 @@ fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {
     Ok(())
 }
 
+/// The vertices as the grid queries them: parry2d works in f32, in a frame
+/// centred on the vertices' mean (docs/model.md §2). A polygon convex in f64
+/// may not be after that rounding, and the grid refuses it.
+fn rounded_as_the_grid_queries(v: &[DVec2]) -> Vec<DVec2> {
+    let centre = v.iter().copied().sum::<DVec2>() / v.len() as f64;
+    v.iter()
+        .map(|&p| {
+            let local = p - centre;
+            DVec2::new(f64::from(local.x as f32), f64::from(local.y as f32))
+        })
+        .collect()
+}
+
 /// Every turn has the same sign and the turns add up to one full turn, so the
 /// boundary is simple (a star polygon turns the same way but winds twice).
-fn is_strictly_convex(v: &[[f64; 2]]) -> bool {
+fn is_strictly_convex(v: &[DVec2]) -> bool {
     let n = v.len();
     let mut sign = 0.0f64;
     let mut total = 0.0;
     for k in 0..n {
         let (a, b, c) = (v[k], v[(k + 1) % n], v[(k + 2) % n]);
-        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
-        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        let (e1, e2) = (b - a, c - b);
+        let cross = e1.perp_dot(e2);
         if cross == 0.0 || (sign != 0.0 && cross.signum() != sign) {
             return false;
         }
         sign = cross.signum();
-        total += cross.atan2(e1[0] * e2[0] + e1[1] * e2[1]).abs();
+        total += cross.atan2(e1.dot(e2)).abs();
     }
     (total - std::f64::consts::TAU).abs() < 1e-6
 }
