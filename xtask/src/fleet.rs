@@ -85,7 +85,7 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
     let mut options_of_run = None;
     let mut staging = None;
     for world in &worlds {
-        let options = run.options(world, false)?;
+        let options = run.options(world, methods.len(), false)?;
         if staging.is_none() {
             // Staged once the first size's options are known to be good, and
             // before any trial runs.

@@ -99,7 +99,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         trials: args.run.trials.or(Some(DEFAULT_TRIALS)),
         ..args.run.clone()
     };
-    let options = run.options(&base, false)?;
+    let options = run.options(&base, 1, false)?;
     // Staged before the trials, as `reproduce` does.
     let staging = Staging::new(&out, &OUTPUTS)?;
 

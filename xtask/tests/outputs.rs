@@ -46,7 +46,7 @@ fn interrupted(args: &[&str], out: &Path, signal: &str) -> Option<i32> {
 fn sigterm_during_reproduce_leaves_no_folder_behind() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("new/results");
-    let code = interrupted(&["reproduce", "--trials", "1000000"], &out, "TERM");
+    let code = interrupted(&["reproduce", "--trials", "20000"], &out, "TERM");
     assert_eq!(code, Some(143));
     // The run made both folders; with nothing committed both go again.
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
@@ -57,7 +57,7 @@ fn sigint_during_sweep_leaves_the_old_files() {
     let dir = tempfile::tempdir().unwrap();
     fs::write(dir.path().join("sweep.csv"), "old").unwrap();
     let code = interrupted(
-        &["sweep", "--slacks", "1.0", "--trials", "1000000"],
+        &["sweep", "--slacks", "1.0", "--trials", "20000"],
         dir.path(),
         "INT",
     );
@@ -109,9 +109,9 @@ fn a_folder_that_cannot_be_made_fails_before_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("file");
     fs::write(&file, "").unwrap();
-    // A million trials would run for days: only a check before the run
+    // 20 000 trials would run for hours: only a check before the run
     // ends this within the wait.
-    let mut child = xtask(&["reproduce", "--trials", "1000000", "--out"])
+    let mut child = xtask(&["reproduce", "--trials", "20000", "--out"])
         .arg(file.join("results"))
         .stderr(Stdio::piped())
         .spawn()

@@ -18,6 +18,7 @@ mod geometry;
 mod local;
 mod map;
 mod motion;
+mod num;
 mod plan;
 mod reserve;
 
@@ -26,6 +27,7 @@ pub use glam::DVec2;
 pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};
+pub use num::Num;
 pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
 pub use reserve::{AgentId, HoldRule, HoldRuleError, NoReservations, Reservations};
 pub mod raster;

@@ -4,7 +4,9 @@ use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig, DwaError};
 use fleet_sim::FleetConfig;
 use grid::{OccupancyGrid, Shape};
-use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, PlanningMap};
+use nav_core::{
+    Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, Num, PlanningMap,
+};
 use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
 use scenario::{Obstacle, PathLoss, Scenario};
 use std::collections::VecDeque;
@@ -41,7 +43,8 @@ pub enum WorldError {
     #[error("{}", WorldParameter(field, reason))]
     Parameter { field: String, reason: String },
     #[error(
-        "transport_points[{index}]: ({x}, {y}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {clearance} m"
+        "transport_points[{index}]: ({}, {}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {} m",
+        Num(*.x), Num(*.y), Num(*.clearance)
     )]
     TransportPointNotFree {
         index: usize,
@@ -51,7 +54,8 @@ pub enum WorldError {
         clearance: f64,
     },
     #[error(
-        "transport_points[{index}]: ({x}, {y}) m cannot be reached from transport_points[0] through free cells (walled in?)"
+        "transport_points[{index}]: ({}, {}) m cannot be reached from transport_points[0] through free cells (walled in?)",
+        Num(*.x), Num(*.y)
     )]
     TransportPointUnreachable { index: usize, x: f64, y: f64 },
 }
@@ -158,6 +162,8 @@ impl World {
             .validate()
             .map_err(|e| WorldError::parameter("radio", e))?;
         let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
+            // The torus search fails only for a decorrelation distance long
+            // against the lattice, so that is the field to name.
             let reusable = base.and_then(|b| {
                 b.shadowing.as_ref().filter(|g| {
                     *g.geometry() == geometry
@@ -169,7 +175,7 @@ impl World {
                 Some(g) => Arc::clone(g),
                 None => Arc::new(
                     ShadowingGenerator::for_config(&radio, geometry)
-                        .map_err(|e| WorldError::parameter("radio.shadowing", e))?,
+                        .map_err(|e| WorldError::parameter("radio.shadowing.decorrelation_m", e))?,
                 ),
             })
         } else {
@@ -383,7 +389,7 @@ fn radio_config(s: &Scenario) -> RadioConfig {
         bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m),
         bs_height_m: s.base_station.height_m,
         agv_height_m: s.agvs.antenna_height_m,
-        tx_power_dbm: 10.0 * r.tx_power_mw.log10(),
+        tx_power_dbm: r.tx_power_dbm(),
         carrier_ghz: r.carrier_ghz,
         noise_dbm: r.noise_dbm,
         path_loss,

@@ -69,7 +69,7 @@ impl TrialJson {
 pub fn run(args: &Args) -> Result<(), Error> {
     let world = World::new(Scenario::load(&args.scenario)?)?;
     let method = args.method;
-    let options = args.run.options(&world, args.trace.is_some())?;
+    let options = args.run.options(&world, 1, args.trace.is_some())?;
     // Both files are staged before the trials run: an unwritable one fails
     // in milliseconds, and neither target changes unless both are written.
     let mut outputs = output::Outputs::new();
