@@ -90,7 +90,7 @@ impl RunArgs {
             let rows = options.trials as f64
                 * options.agvs as f64
                 * (options.duration_s / size.sampling_time_s + 1.0);
-            let bytes = rows * std::mem::size_of::<fleet_sim::TraceRow>() as f64;
+            let bytes = rows * size_of::<fleet_sim::TraceRow>() as f64;
             if bytes > limits::KEPT_OUTCOME_BUDGET_BYTES as f64 {
                 return Err(Error::Usage(format!(
                     "--trace: the trace of {} trials would keep {:.1} GiB, more than the budget of {} GiB: trace fewer trials",
