@@ -32,6 +32,10 @@ pub struct FleetConfig {
     /// g(start), g(goal) and the maps (true of the team's A* and DP): for any
     /// other planner it changes the results.
     pub memoize_plans: bool,
+    /// S, the sub-steps of every sampling interval at which the separation
+    /// metrics look: at least 1 (1 looks at sampling times only), by default
+    /// [`crate::DEFAULT_SUBSTEPS`].
+    pub substeps: u32,
 }
 
 impl FleetConfig {
@@ -47,6 +51,7 @@ impl FleetConfig {
             transport_points,
             record_trace: false,
             memoize_plans: false,
+            substeps: crate::DEFAULT_SUBSTEPS,
         }
     }
 

@@ -5,7 +5,8 @@
 //! [`run_trial`] simulates one trial; [`run_trials`] runs many on rayon with
 //! results in trial order; [`TrialOutcome`] and [`RunSummary`] hold the
 //! metrics (SE per AGV per sampling time, task times normalised by τ_t0,
-//! violations of (4f) and (4g), distance travelled).
+//! violations of (4f) and (4g), distance travelled) and [`Separation`] the
+//! separation between sampling times.
 //!
 //! # Time line
 //!
@@ -31,13 +32,33 @@
 //!    [`Trajectory::cell_due`]`(t_k + Δt)` of its plan.
 //! 4. With `record_trace`, one [`TraceRow`] per AGV: the pose at t_k after
 //!    any task change of step 1, and the control decided in step 3.
-//! 5. (k < K) Every pose advances by [`Pose::advance`] (eq. 9) over Δt; the
-//!    distance travelled grows by |v|·Δt, the arc length of that motion.
+//! 5. (k < K) The separation checks look at the sub-step instants
+//!    t_k + s·Δt/S, s = 1..S-1 (see below). Every pose advances by
+//!    [`Pose::advance`] (eq. 9) over Δt; the distance travelled grows by
+//!    |v|·Δt, the arc length of that motion.
 //!
 //! The last sampling time t_K runs steps 1 to 4 like any other, so a task
 //! started at t_K appears (as [`TaskStatus::Unfinished`], t0 = D) and its row
 //! shows a decided control that is never applied. Tasks still open at the end
 //! are Unfinished, censored at D.
+//!
+//! # Separation between sampling times
+//!
+//! The counts of step 2 look at sampling times only, and a head-on pass can
+//! come far nearer than D_hit between two of them. [`Separation`] looks at
+//! S = [`FleetConfig::substeps`] instants per interval: t_k + s·Δt/S for
+//! k = 0..K-1, s = 0..S-1, and t_K, every AGV at
+//! `pose(t_k).advance(control(t_k), s·Δt/S)`, the pose after step 1 and the
+//! control of step 3, on the very arc step 5 then moves it along. s = 0 is the
+//! sampling time itself, so every AGV-instant the sampling-time counts see is
+//! counted at sub-steps too (the counts are equal at S = 1). At each instant an AGV nearer than D_hit
+//! to an obstacle (exact distance) counts one, and one nearer than D_hit to at
+//! least one other AGV counts one; the minimum AGV-AGV and AGV-obstacle
+//! distances are taken over the same instants. Obstacle distances are exact
+//! wherever they decide anything: the fast field answers unless its value is
+//! within its error bound of D_hit or of the minimum so far. AGV pairs are
+//! found by sorting the AGVs by x and sweeping, so an instant costs about
+//! n log n plus the pairs nearer than max(D_hit, minimum) in x, not n².
 //!
 //! # Choices the SPEC leaves open
 //!
@@ -78,19 +99,22 @@
 //!
 //! The loop allocates only per task (a plan, a record) and once per trial
 //! (the SE series, the trace); per sampling time it makes one SE query, one
-//! fast distance query (rarely an exact one) and one local decision per AGV.
+//! local decision and S fast distance queries (rarely an exact one) per AGV,
+//! and S sweeps over the fleet.
 
 mod config;
 mod draw;
 mod error;
 mod outcome;
 mod parallel;
+mod separation;
 mod sim;
 
 pub use config::{FleetConfig, MAX_SAMPLES};
 pub use error::SimError;
-pub use outcome::{RunSummary, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+pub use outcome::{RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::run_trials;
+pub use separation::DEFAULT_SUBSTEPS;
 pub use sim::run_trial;
 
 #[cfg(doc)]

@@ -78,6 +78,8 @@ pub struct TrialOutcome {
     pub agv_violations: u64,
     /// Path length per AGV: Σ |v|·Δt, the exact arc length of eq. (9).
     pub distance_m: Vec<f64>,
+    /// What the sub-step check between sampling times saw.
+    pub separation: Separation,
     /// One row per AGV per sampling time, time outer and AGV inner; empty
     /// unless the trace was asked for.
     pub trace: Vec<TraceRow>,
@@ -139,6 +141,52 @@ impl TrialOutcome {
     }
 }
 
+/// The separation of the fleet at the sub-step instants of a trial, or over
+/// the trials of a run (docs/model.md §5).
+///
+/// The sub-step instants of a trial are t_k + s·Δt/S for k = 0..K-1 and
+/// s = 0..S-1, and t_K (S = [`crate::FleetConfig::substeps`]), with every
+/// AGV at `Pose::advance(control, s·Δt/S)` of its pose and control at t_k.
+/// They include every sampling time (s = 0), so the sub-step counts are at
+/// least the sampling-time counts of [`TrialOutcome`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Separation {
+    /// The smallest distance between two AGVs; +∞ with a single AGV.
+    pub min_agv_distance_m: f64,
+    /// The smallest exact distance from an AGV to an obstacle (0 inside
+    /// one); +∞ on a map without obstacles.
+    pub min_obstacle_distance_m: f64,
+    /// AGV-instants nearer than D_hit to some other AGV; a pair too close
+    /// counts once for each of its two AGVs.
+    pub agv_violations_substep: u64,
+    /// AGV-instants nearer than D_hit to an obstacle.
+    pub obstacle_violations_substep: u64,
+}
+
+impl Default for Separation {
+    /// Nothing seen yet: no violation, and minima over an empty set.
+    fn default() -> Self {
+        Self {
+            min_agv_distance_m: f64::INFINITY,
+            min_obstacle_distance_m: f64::INFINITY,
+            agv_violations_substep: 0,
+            obstacle_violations_substep: 0,
+        }
+    }
+}
+
+impl Separation {
+    /// Adds what `other` saw: counts add up, minima take the smaller.
+    pub fn merge(&mut self, other: &Separation) {
+        self.min_agv_distance_m = self.min_agv_distance_m.min(other.min_agv_distance_m);
+        self.min_obstacle_distance_m = self
+            .min_obstacle_distance_m
+            .min(other.min_obstacle_distance_m);
+        self.agv_violations_substep += other.agv_violations_substep;
+        self.obstacle_violations_substep += other.obstacle_violations_substep;
+    }
+}
+
 /// Totals over the trials of a run, added one trial at a time in trial order
 /// (the order fixes the float sums, so a run's summary is reproducible).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -154,6 +202,8 @@ pub struct RunSummary {
     pub agv_violations: u64,
     /// Distance travelled by all AGVs of all trials.
     pub distance_m: f64,
+    /// Sub-step counts summed, and minima over the trials.
+    pub separation: Separation,
     /// Normalised times of every finished task, trial by trial (Fig. 3).
     pub normalised_times: Vec<f64>,
     se_sum: f64,
@@ -178,6 +228,7 @@ impl RunSummary {
         self.obstacle_violations += outcome.obstacle_violations;
         self.agv_violations += outcome.agv_violations;
         self.distance_m += outcome.distance_m.iter().sum::<f64>();
+        self.separation.merge(&outcome.separation);
         self.normalised_times.extend(outcome.normalised_times());
         self.se_sum += outcome.se.iter().flatten().sum::<f64>();
         self.se_samples += outcome.se.iter().map(|s| s.len() as u64).sum::<u64>();

@@ -1,4 +1,5 @@
 use crate::draw::{Destinations, distinct_starts};
+use crate::separation::Monitor;
 use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
@@ -191,21 +192,6 @@ impl Fleet<'_> {
     }
 }
 
-/// Whether `p` is nearer than `hit_m` to an obstacle: (4f). The fast field
-/// settles every case but those within its error bound of `hit_m`; only those
-/// pay for an exact query.
-fn hits_obstacle(map: &dyn PlanningMap, bound_m: f64, hit_m: f64, p: DVec2) -> bool {
-    let fast = map.obstacle_distance(p);
-    if fast - bound_m >= hit_m {
-        false
-    } else if fast + bound_m < hit_m {
-        true
-    } else {
-        // Also the path of a NaN bound or distance: trust only the exact one.
-        map.exact_obstacle_distance(p) < hit_m
-    }
-}
-
 /// Runs trial `trial` of a run seeded `run_seed`: the time line of the crate
 /// documentation, with `global` planning every task and `local` steering
 /// every AGV.
@@ -227,6 +213,13 @@ pub fn run_trial(
         return Err(SimError::GeometryMismatch);
     }
     cfg.validate(map.geometry())?;
+    if cfg.substeps == 0 {
+        return Err(SimError::BadParameter {
+            name: "substeps",
+            expected: "at least 1",
+            value: 0.0,
+        });
+    }
     let n = cfg.agv_count;
     let points = cfg.transport_points.len();
     let starts = distinct_starts(stream_seed(run_seed, trial, Stream::Starts), n, points);
@@ -259,8 +252,7 @@ pub fn run_trial(
     }
 
     let geometry = *map.geometry();
-    let bound_m = map.distance_error_bound_m();
-    let hit_m = cfg.hit_distance_m;
+    let mut monitor = Monitor::new(map, cfg.hit_distance_m, cfg.substeps, n);
     let mut se: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(last + 1)).collect();
     let mut trace = Vec::with_capacity(if cfg.record_trace { n * (last + 1) } else { 0 });
     let mut controls = vec![Control::default(); n];
@@ -276,16 +268,12 @@ pub fn run_trial(
             }
         }
         let states = &fleet.states;
-        for (agv, state) in states.iter().enumerate() {
-            let p = state.pose.position;
-            se[agv].push(radio.se_at(p));
-            obstacle_violations += u64::from(hits_obstacle(map, bound_m, hit_m, p));
-            let crowded = states
-                .iter()
-                .enumerate()
-                .any(|(other, s)| other != agv && s.pose.position.distance(p) < hit_m);
-            agv_violations += u64::from(crowded);
+        for (series, state) in se.iter_mut().zip(states) {
+            series.push(radio.se_at(state.pose.position));
         }
+        let (agv, obstacle) = monitor.sampling_time(states);
+        agv_violations += agv;
+        obstacle_violations += obstacle;
         for (agv, control) in controls.iter_mut().enumerate() {
             *control = match &fleet.tasks[agv].plan {
                 Some(trajectory) => {
@@ -315,6 +303,7 @@ pub fn run_trial(
             ));
         }
         if k < last {
+            monitor.interval(&fleet.states, &controls, dt);
             for ((state, &control), travelled) in
                 fleet.states.iter_mut().zip(&controls).zip(&mut distance_m)
             {
@@ -337,6 +326,7 @@ pub fn run_trial(
         obstacle_violations,
         agv_violations,
         distance_m,
+        separation: monitor.finish(),
         trace,
     })
 }

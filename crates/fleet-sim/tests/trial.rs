@@ -230,7 +230,9 @@ fn the_distance_prefilter_agrees_with_exact_distances() {
     let b = run_trial(&cfg, &field, &exact.radio, &global, &local, 11, 1).unwrap();
     assert_eq!(a, b);
     assert!(a.obstacle_violations > 0);
-    let samples = 3 * 1201;
+    // Every AGV's position at every sub-step instant is looked at, sampling
+    // times included.
+    let samples = 3 * (1200 * u64::from(cfg.substeps) + 1);
     assert!(
         field.exact_calls() * 10 < samples,
         "{} exact queries for {samples} samples",

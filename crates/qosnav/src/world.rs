@@ -256,6 +256,7 @@ impl World {
             // Both of our global planners are pure functions of (g(start),
             // g(goal), maps), the condition under which memoising is exact.
             memoize_plans: true,
+            substeps: fleet_sim::DEFAULT_SUBSTEPS,
         }
     }
 
