@@ -409,6 +409,7 @@ mod tests {
             agv_violations: 0,
             distance_m: vec![0.0],
             trace: Vec::new(),
+            separation: fleet_sim::Separation::default(),
         }
     }
 
