@@ -8,6 +8,14 @@ pub const MAX_SAMPLES: usize = 64;
 /// The longest dyob horizon K, in sampling times (a stack buffer again).
 pub const MAX_HORIZON_STEPS: usize = 32;
 
+/// The most sub-steps per sampling time the safety filter checks.
+pub const MAX_SAFETY_SUBSTEPS: usize = 100;
+
+/// The most sampling times an AGV may need to stop from full speed when the
+/// safety filter is on: its horizon is a stop, and a longer one is a sign of
+/// limits the filter was not meant for (A^v near 0), not of a real vehicle.
+pub const MAX_STOP_STEPS: usize = 64;
+
 /// Everything that parameterises the planner: eqs. (2a)-(2d), (10) and (11).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DwaConfig {
@@ -29,6 +37,20 @@ pub struct DwaConfig {
     pub v_samples: usize,
     /// Samples of ω across the window, both ends included.
     pub omega_samples: usize,
+    /// Whether [`crate::Dwa::best`] (and so `decide`) admits only controls
+    /// that pass the safety filter, braking when none does (see "Safety
+    /// filter" in the crate documentation). Off by default: the paper's DWA.
+    pub safety_filter: bool,
+    /// D_hit, m: the safety filter keeps this far from obstacles and from
+    /// every other AGV.
+    pub hit_distance_m: f64,
+    /// Clearance the safety filter keeps beyond D_hit, m: room for what the
+    /// model does not see (tracking error of a real vehicle). 0 by default:
+    /// the filter's own bound is already conservative.
+    pub safety_margin_m: f64,
+    /// Sub-steps per sampling time at which the safety filter checks the
+    /// motion; between them a speed bound covers the rest of the arc.
+    pub safety_substeps: usize,
 }
 
 impl Default for DwaConfig {
@@ -48,6 +70,10 @@ impl Default for DwaConfig {
             horizon_steps: 3,
             v_samples: 9,
             omega_samples: 9,
+            safety_filter: false,
+            hit_distance_m: 1.0,
+            safety_margin_m: 0.0,
+            safety_substeps: 10,
         }
     }
 }
@@ -82,6 +108,12 @@ pub enum DwaError {
     /// A trajectory without cells has no target.
     #[error("the trajectory has no cells")]
     EmptyTrajectory,
+    /// The safety filter's horizon is a stop, and these limits do not stop
+    /// an AGV from full speed within [`MAX_STOP_STEPS`] sampling times.
+    #[error(
+        "limits.max_accel_mps2 must stop an AGV from limits.max_speed_mps within {max} sampling times for the safety filter, got {value}"
+    )]
+    NoStop { value: f64, max: usize },
 }
 
 impl DwaConfig {
@@ -100,6 +132,8 @@ impl DwaConfig {
             ("alpha", self.alpha),
             ("beta", self.beta),
             ("epsilon", self.epsilon),
+            ("hit_distance_m", self.hit_distance_m),
+            ("safety_margin_m", self.safety_margin_m),
         ];
         for (name, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
@@ -127,6 +161,12 @@ impl DwaConfig {
             ("horizon_steps", self.horizon_steps, 1, MAX_HORIZON_STEPS),
             ("v_samples", self.v_samples, 2, MAX_SAMPLES),
             ("omega_samples", self.omega_samples, 2, MAX_SAMPLES),
+            (
+                "safety_substeps",
+                self.safety_substeps,
+                1,
+                MAX_SAFETY_SUBSTEPS,
+            ),
         ];
         for (name, value, min, max) in counts {
             if !(min..=max).contains(&value) {
@@ -138,7 +178,26 @@ impl DwaConfig {
                 });
             }
         }
+        if self.safety_filter {
+            self.stop_steps()?;
+        }
         Ok(())
+    }
+
+    /// The sampling times an AGV needs to stop from full speed when it brakes
+    /// as hard as its window allows, or [`DwaError::NoStop`] beyond
+    /// [`MAX_STOP_STEPS`]. Braking is monotone in the speed, so no slower
+    /// start takes longer.
+    pub(crate) fn stop_steps(&self) -> Result<usize, DwaError> {
+        crate::window::moving_steps(
+            &self.limits,
+            self.sampling_time_s,
+            self.limits.max_speed_mps,
+        )
+        .ok_or(DwaError::NoStop {
+            value: self.limits.max_accel_mps2,
+            max: MAX_STOP_STEPS,
+        })
     }
 }
 

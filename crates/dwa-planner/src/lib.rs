@@ -77,9 +77,12 @@
 
 mod config;
 mod planner;
+mod safety;
 mod window;
 
-pub use config::{DwaConfig, DwaError, MAX_HORIZON_STEPS, MAX_SAMPLES};
+pub use config::{
+    DwaConfig, DwaError, MAX_HORIZON_STEPS, MAX_SAFETY_SUBSTEPS, MAX_SAMPLES, MAX_STOP_STEPS,
+};
 pub use planner::{Candidate, Dwa};
 pub use window::Window;
 

@@ -3,6 +3,7 @@ use std::cmp::Ordering;
 use nav_core::{AgvState, Control, DVec2, LocalPlanner, PlanningMap, Pose};
 
 use crate::config::{DwaConfig, DwaError, MAX_HORIZON_STEPS, MAX_SAMPLES};
+use crate::safety::Safety;
 use crate::window::Window;
 
 /// Predictions of the other AGVs kept on the stack: 21 other AGVs at K = 3.
@@ -96,13 +97,18 @@ impl Dwa {
         map: &dyn PlanningMap,
         visit: impl FnMut(&Candidate),
     ) -> Result<(), DwaError> {
-        self.scan(me, fleet, target, map, false, visit).map(|_| ())
+        check_query(me, fleet, target)?;
+        self.scan(me, fleet, target, map, false, |_| true, visit);
+        Ok(())
     }
 
     /// The candidate of eq. (12): the maximum of [`Candidate::preference`]
-    /// over the window.
+    /// over the window; with [`DwaConfig::safety_filter`], over the
+    /// candidates the filter admits ([`Dwa::best_admissible`]), or the
+    /// window's brake ([`Window::brake`], scored like any control) when it
+    /// admits none.
     ///
-    /// It equals the maximum over [`Dwa::evaluate`], but skips the
+    /// It equals the maximum over [`Dwa::evaluate`] (filtered), but skips the
     /// obstacle-distance query of every candidate that would lose even with
     /// stob = 1, which is most of them.
     pub fn best(
@@ -112,11 +118,68 @@ impl Dwa {
         target: DVec2,
         map: &dyn PlanningMap,
     ) -> Result<Candidate, DwaError> {
-        self.scan(me, fleet, target, map, true, |_| {})
+        if self.config.safety_filter {
+            return self.filtered(me, fleet, target, map).map(|(c, _)| c);
+        }
+        check_query(me, fleet, target)?;
+        Ok(self.scan(me, fleet, target, map, true, |_| true, |_| {}).0)
+    }
+
+    /// The best candidate the safety filter admits, None when it admits
+    /// none: what [`Dwa::best`] returns with the filter on, but found
+    /// whatever [`DwaConfig::safety_filter`] says.
+    pub fn best_admissible(
+        &self,
+        me: usize,
+        fleet: &[AgvState],
+        target: DVec2,
+        map: &dyn PlanningMap,
+    ) -> Result<Option<Candidate>, DwaError> {
+        let (c, admitted) = self.filtered(me, fleet, target, map)?;
+        Ok(admitted.then_some(c))
+    }
+
+    /// Whether the safety filter admits `control` for AGV `me` of `fleet`:
+    /// held for one sampling time and then braked as hard as the window
+    /// allows, it keeps D_hit + margin from obstacles and from where every
+    /// other AGV can be (the rule of "Safety filter" in the crate
+    /// documentation). Any control can be asked about, in the window or not;
+    /// a NaN one is not admitted.
+    pub fn admissible(
+        &self,
+        me: usize,
+        fleet: &[AgvState],
+        control: Control,
+        map: &dyn PlanningMap,
+    ) -> Result<bool, DwaError> {
+        check_query(me, fleet, DVec2::ZERO)?;
+        Ok(Safety::new(&self.config, me, fleet, map)?.admits(control))
+    }
+
+    /// The best admitted candidate and true, or the brake and false.
+    fn filtered(
+        &self,
+        me: usize,
+        fleet: &[AgvState],
+        target: DVec2,
+        map: &dyn PlanningMap,
+    ) -> Result<(Candidate, bool), DwaError> {
+        check_query(me, fleet, target)?;
+        let safety = Safety::new(&self.config, me, fleet, map)?;
+        let admit = |c: &Candidate| safety.admits(c.control);
+        Ok(self.scan(me, fleet, target, map, true, admit, |_| {}))
     }
 
     /// The shared engine of [`Dwa::best`] and [`Dwa::for_each_candidate`]:
-    /// every candidate with `prune` false, else only those that might win.
+    /// every candidate with `prune` false, else only those that might win,
+    /// of a query [`check_query`] has passed. The result is the best
+    /// candidate `admit` accepts and true, or the brake and false when it
+    /// accepts none.
+    ///
+    /// `admit` is asked only about a candidate that would otherwise become
+    /// the best so far: pruning against an admitted best stays sound, since
+    /// whatever cannot beat it cannot be the best admitted either.
+    #[allow(clippy::too_many_arguments)]
     fn scan(
         &self,
         me: usize,
@@ -124,20 +187,9 @@ impl Dwa {
         target: DVec2,
         map: &dyn PlanningMap,
         prune: bool,
+        mut admit: impl FnMut(&Candidate) -> bool,
         mut visit: impl FnMut(&Candidate),
-    ) -> Result<Candidate, DwaError> {
-        if me >= fleet.len() {
-            return Err(DwaError::NoSuchAgv {
-                me,
-                len: fleet.len(),
-            });
-        }
-        if let Some(agv) = fleet.iter().position(|s| !is_finite(s)) {
-            return Err(DwaError::NonFiniteState { agv });
-        }
-        if !target.is_finite() {
-            return Err(DwaError::NonFiniteTarget(target));
-        }
+    ) -> (Candidate, bool) {
         let needed = (fleet.len() - 1) * self.config.horizon_steps;
         let mut on_stack = [DVec2::ZERO; OTHERS_ON_STACK];
         let mut on_heap = Vec::new();
@@ -153,7 +205,7 @@ impl Dwa {
         let mut row = Row::default();
         if prune {
             let (a, b) = scene.nearest;
-            best = scene.candidate(a, b, &mut row, None);
+            best = scene.candidate(a, b, &mut row, None).filter(&mut admit);
         }
         for a in 0..scene.n_omega {
             for b in 0..scene.n_v {
@@ -170,14 +222,36 @@ impl Dwa {
                     if best
                         .as_ref()
                         .is_none_or(|b| c.preference(b) == Ordering::Greater)
+                        && admit(&c)
                     {
                         best = Some(c);
                     }
                 }
             }
         }
-        Ok(best.expect("a window has at least 2 x 2 samples"))
+        match best {
+            Some(c) => (c, true),
+            None => (scene.brake_candidate(), false),
+        }
     }
+}
+
+/// The checks every query passes before a decision: `me` in the fleet, every
+/// state and the target finite.
+fn check_query(me: usize, fleet: &[AgvState], target: DVec2) -> Result<(), DwaError> {
+    if me >= fleet.len() {
+        return Err(DwaError::NoSuchAgv {
+            me,
+            len: fleet.len(),
+        });
+    }
+    if let Some(agv) = fleet.iter().position(|s| !is_finite(s)) {
+        return Err(DwaError::NonFiniteState { agv });
+    }
+    if !target.is_finite() {
+        return Err(DwaError::NonFiniteTarget(target));
+    }
+    Ok(())
 }
 
 /// What one decision computes once, before the candidate loop.
@@ -209,6 +283,8 @@ struct Scene<'a> {
     others: usize,
     /// The sample nearest the target: a strong first candidate to prune with.
     nearest: (usize, usize),
+    /// The window's brake, the control of last resort.
+    brake: Control,
 }
 
 /// The unit-speed steps k = 1..K of one ω sample, computed on first use:
@@ -258,6 +334,7 @@ impl<'a> Scene<'a> {
             relative: &[],
             others: fleet.len() - 1,
             nearest: (0, 0),
+            brake: window.brake(),
         };
         for b in 0..scene.n_v {
             scene.v_of[b] = window.v(b);
@@ -310,10 +387,12 @@ impl<'a> Scene<'a> {
 
     /// Displacement per m/s after one sampling time at ω sample `a`.
     fn unit_step(&self, a: usize) -> DVec2 {
-        let control = Control {
-            v: 1.0,
-            omega: self.omega_of[a],
-        };
+        self.unit_step_at(self.omega_of[a])
+    }
+
+    /// Displacement per m/s after one sampling time at yaw rate `omega`.
+    fn unit_step_at(&self, omega: f64) -> DVec2 {
+        let control = Control { v: 1.0, omega };
         self.heading
             .advance(control, self.config.sampling_time_s)
             .position
@@ -332,13 +411,48 @@ impl<'a> Scene<'a> {
 
     /// Candidate (ω sample `a`, v sample `b`), or None when it cannot beat
     /// the score `beat` (a tie still can, by the tie-break order).
+    fn candidate(&self, a: usize, b: usize, row: &mut Row, beat: Option<f64>) -> Option<Candidate> {
+        let control = Control {
+            v: self.v_of[b],
+            omega: self.omega_of[a],
+        };
+        self.assess(control, self.first_step[a], || self.steps(a, row), beat)
+    }
+
+    /// The window's brake scored like a sample: it is one whenever the
+    /// window holds v = 0 and ω = 0 on its grid, and scored afresh otherwise.
+    fn brake_candidate(&self) -> Candidate {
+        let omega = self.brake.omega;
+        let first = self.unit_step_at(omega);
+        let mut row = Row::default();
+        let horizon = self.config.horizon_steps;
+        chain(
+            first,
+            omega * self.config.sampling_time_s,
+            &mut row.steps[..horizon],
+        );
+        match self.assess(self.brake, first, || &row.steps[..horizon], None) {
+            Some(c) => c,
+            None => unreachable!("a candidate with no score to beat is always scored"),
+        }
+    }
+
+    /// `control` (whose displacement per m/s after one sampling time is
+    /// `step`, and after 1..=K sampling times `steps()`), or None when it
+    /// cannot beat the score `beat`.
     ///
     /// G is non-decreasing in stob and dyob (β, ε ≥ 0) and rounding is
     /// monotone, so G with either term replaced by its cap 1 bounds the true
     /// G: dyob and the map query are skipped as soon as the bound loses.
-    fn candidate(&self, a: usize, b: usize, row: &mut Row, beat: Option<f64>) -> Option<Candidate> {
+    fn assess<'r>(
+        &self,
+        control: Control,
+        step: DVec2,
+        steps: impl FnOnce() -> &'r [DVec2],
+        beat: Option<f64>,
+    ) -> Option<Candidate> {
         let c = self.config;
-        let (v, step) = (self.v_of[b], self.first_step[a]);
+        let v = control.v;
         let d = (self.to_target + v * step).length();
         // The clamp only absorbs rounding: d_max is the largest d in exact
         // arithmetic, but was evaluated at the ends of the rows only.
@@ -356,7 +470,7 @@ impl<'a> Scene<'a> {
             1.0
         } else {
             let mut m2 = f64::INFINITY;
-            for (k, step_k) in self.steps(a, row).iter().enumerate() {
+            for (k, step_k) in steps().iter().enumerate() {
                 let mine = v * *step_k;
                 for r in &self.relative[k * self.others..(k + 1) * self.others] {
                     m2 = m2.min((*r + mine).length_squared());
@@ -376,10 +490,7 @@ impl<'a> Scene<'a> {
             (clearance / c.safe_distance_m).clamp(0.0, 1.0)
         };
         Some(Candidate {
-            control: Control {
-                v,
-                omega: self.omega_of[a],
-            },
+            control,
             position,
             prog,
             stob,

@@ -1,5 +1,7 @@
 use nav_core::{Control, MotionLimits};
 
+use crate::config::MAX_STOP_STEPS;
+
 /// The dynamic window of one sampling time and its regular grid of samples.
 ///
 /// v spans `[v0 - A^v·Δt, v0 + A^v·Δt] ∩ [-V, V]` and ω spans
@@ -137,6 +139,37 @@ impl Window {
     }
 }
 
+/// [`Window::brake`] of the window reachable from `current`: the control
+/// after braking as hard as the limits allow for one sampling time.
+pub(crate) fn brake_from(limits: &MotionLimits, dt_s: f64, current: Control) -> Control {
+    Window::new(limits, dt_s, current, 2, 2).brake()
+}
+
+/// `control`, then the brake of each control before, up to the first that
+/// stands still (excluded): the controls of the sampling times an AGV still
+/// moves when it holds `control` and then brakes as hard as it can.
+///
+/// Braking moves v toward 0 by A^v·Δt, so the sequence ends for any limits
+/// with A^v > 0; callers bound its length with [`moving_steps`] first.
+pub(crate) fn braking(
+    limits: &MotionLimits,
+    dt_s: f64,
+    control: Control,
+) -> impl Iterator<Item = Control> + '_ {
+    std::iter::successors(Some(control), move |&c| Some(brake_from(limits, dt_s, c)))
+        .take_while(|c| c.v != 0.0)
+}
+
+/// How many sampling times an AGV moving at `v` keeps moving while it brakes
+/// as hard as it can, or None beyond [`MAX_STOP_STEPS`].
+pub(crate) fn moving_steps(limits: &MotionLimits, dt_s: f64, v: f64) -> Option<usize> {
+    let control = Control { v, omega: 0.0 };
+    let steps = braking(limits, dt_s, control)
+        .take(MAX_STOP_STEPS + 1)
+        .count();
+    (steps <= MAX_STOP_STEPS).then_some(steps)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,5 +224,36 @@ mod tests {
             3,
         );
         assert_eq!(w.v_range(), (-0.2, 0.2));
+    }
+
+    #[test]
+    fn braking_steps_v_toward_zero_at_the_acceleration_limit() {
+        let speeds: Vec<f64> = braking(&L, 1.0, Control { v: 0.9, omega: 0.5 })
+            .map(|c| c.v)
+            .collect();
+        assert_eq!(speeds.len(), 5);
+        for (got, want) in speeds.iter().zip([0.9, 0.7, 0.5, 0.3, 0.1]) {
+            assert!((got - want).abs() < 1e-12, "{speeds:?}");
+        }
+        // Backwards the same, and ω goes to 0 at A^ω.
+        let c = brake_from(
+            &L,
+            0.5,
+            Control {
+                v: -0.5,
+                omega: 0.6,
+            },
+        );
+        assert!((c.v + 0.4).abs() < 1e-12);
+        assert!((c.omega - (0.6 - 0.5 * L.max_yaw_accel_radps2)).abs() < 1e-12);
+        assert_eq!(braking(&L, 1.0, Control::default()).count(), 0);
+        // From full speed: 1.0, 0.8, 0.6, 0.4, 0.2 and a rounding residue of
+        // 1e-16 m/s, which the filter follows as the simulator would.
+        assert_eq!(moving_steps(&L, 1.0, 1.0), Some(6));
+        let creeping = MotionLimits {
+            max_accel_mps2: 1e-3,
+            ..L
+        };
+        assert_eq!(moving_steps(&creeping, 1.0, 1.0), None);
     }
 }

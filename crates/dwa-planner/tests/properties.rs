@@ -4,37 +4,10 @@ mod common;
 
 use std::cmp::Ordering;
 
-use common::{agv, open_map, path, raster};
+use common::{agv, config, open_map, path, raster};
 use dwa_planner::{Candidate, Dwa, DwaConfig};
 use nav_core::{AgvState, Control, DVec2, LocalPlanner, MotionLimits, PlanningMap};
 use proptest::prelude::*;
-
-fn config() -> impl Strategy<Value = DwaConfig> {
-    (
-        (0.1..2.0f64, 0.0..1.5f64, 0.0..1.0f64, 0.0..1.5f64),
-        0.2..2.0f64,
-        (0.0..1.0f64, 0.0..2.0f64, 0.0..1.0f64, 0.5..3.0f64),
-        (1..6usize, 2..12usize, 2..12usize),
-    )
-        .prop_map(
-            |((vm, wm, av, aw), dt, (alpha, beta, epsilon, d), (k, nv, nw))| DwaConfig {
-                limits: MotionLimits {
-                    max_speed_mps: vm,
-                    max_yaw_rate_radps: wm,
-                    max_accel_mps2: av,
-                    max_yaw_accel_radps2: aw,
-                },
-                sampling_time_s: dt,
-                alpha,
-                beta,
-                epsilon,
-                safe_distance_m: d,
-                horizon_steps: k,
-                v_samples: nv,
-                omega_samples: nw,
-            },
-        )
-}
 
 /// An AGV in a 20 m square with a control within `limits`, drawn from unit
 /// fractions so that one strategy serves every configuration.

@@ -314,6 +314,7 @@ fn dwa_config(s: &Scenario) -> DwaConfig {
         horizon_steps: d.horizon_steps as usize,
         v_samples: d.v_samples as usize,
         omega_samples: d.omega_samples as usize,
+        ..DwaConfig::default()
     }
 }
 

@@ -4,6 +4,37 @@
 use dwa_planner::{Dwa, DwaConfig};
 use nav_core::raster::RasterPlanningMap;
 use nav_core::{AgvState, Cell, Control, DVec2, GridGeometry, MotionLimits, Pose};
+use proptest::prelude::*;
+
+/// Random limits, sampling time, weights and counts; the filter's own
+/// parameters at their defaults.
+pub fn config() -> impl Strategy<Value = DwaConfig> {
+    (
+        (0.1..2.0f64, 0.0..1.5f64, 0.0..1.0f64, 0.0..1.5f64),
+        0.2..2.0f64,
+        (0.0..1.0f64, 0.0..2.0f64, 0.0..1.0f64, 0.5..3.0f64),
+        (1..6usize, 2..12usize, 2..12usize),
+    )
+        .prop_map(
+            |((vm, wm, av, aw), dt, (alpha, beta, epsilon, d), (k, nv, nw))| DwaConfig {
+                limits: MotionLimits {
+                    max_speed_mps: vm,
+                    max_yaw_rate_radps: wm,
+                    max_accel_mps2: av,
+                    max_yaw_accel_radps2: aw,
+                },
+                sampling_time_s: dt,
+                alpha,
+                beta,
+                epsilon,
+                safe_distance_m: d,
+                horizon_steps: k,
+                v_samples: nv,
+                omega_samples: nw,
+                ..DwaConfig::default()
+            },
+        )
+}
 
 pub fn agv(x: f64, y: f64, theta: f64, v: f64, omega: f64) -> AgvState {
     AgvState {
@@ -25,6 +56,25 @@ pub fn raster(w: f64, h: f64, blocked: &[(u32, u32)]) -> RasterPlanningMap {
 /// A map with no obstacle: every obstacle distance is infinite.
 pub fn open_map() -> RasterPlanningMap {
     raster(20.0, 20.0, &[])
+}
+
+/// The default planner with the safety filter on.
+pub fn filtered() -> Dwa {
+    Dwa::new(DwaConfig {
+        safety_filter: true,
+        ..DwaConfig::default()
+    })
+    .expect("valid test configuration")
+}
+
+/// Every AGV of `fleet` after holding its control of `controls` for `dt`.
+pub fn advance(fleet: &mut [AgvState], controls: &[Control], dt: f64) {
+    for (s, &u) in fleet.iter_mut().zip(controls) {
+        *s = AgvState {
+            pose: s.pose.advance(u, dt),
+            control: u,
+        };
+    }
 }
 
 /// The paper's limits with no turning at all: ω is 0 in every window, which
@@ -65,4 +115,90 @@ pub fn path(pose: Pose, c: Control, dt: f64, k: usize, per_dt: usize) -> Vec<DVe
         out.push(DVec2::new(s[0], s[1]));
     }
     out
+}
+
+pub mod reference;
+
+/// Sub-steps per Δt at which the closed-loop tests measure distances: more
+/// than the filter's own 10, so that the tests look between its checks.
+pub const MEASURED_SUBSTEPS: usize = 20;
+
+/// What a closed-loop run saw.
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome {
+    /// The least distance between two AGVs at any measured sub-step.
+    pub min_gap: f64,
+    /// The least exact obstacle distance of an AGV at any measured sub-step.
+    pub min_clearance: f64,
+    /// How many AGVs came within 0.5 m of their target.
+    pub arrived: usize,
+}
+
+/// Drives every AGV of `starts` toward its target for `steps` sampling times
+/// of `dt`, each deciding by `pick(me, snapshot, target)` from the same
+/// snapshot, and measures every pair and every obstacle distance at
+/// [`MEASURED_SUBSTEPS`] points of every arc (eq. 9 over fractions of Δt).
+pub fn closed_loop(
+    dt: f64,
+    starts: &[AgvState],
+    targets: &[DVec2],
+    steps: usize,
+    map: &dyn nav_core::PlanningMap,
+    mut pick: impl FnMut(usize, &[AgvState], DVec2) -> Control,
+) -> Outcome {
+    let mut fleet = starts.to_vec();
+    let mut out = Outcome {
+        min_gap: f64::INFINITY,
+        min_clearance: f64::INFINITY,
+        arrived: 0,
+    };
+    let mut arrived = vec![false; fleet.len()];
+    for _ in 0..steps {
+        let controls: Vec<Control> = (0..fleet.len())
+            .map(|me| pick(me, &fleet, targets[me]))
+            .collect();
+        for k in 1..=MEASURED_SUBSTEPS {
+            let tau = dt * k as f64 / MEASURED_SUBSTEPS as f64;
+            let at: Vec<DVec2> = fleet
+                .iter()
+                .zip(&controls)
+                .map(|(s, &u)| s.pose.advance(u, tau).position)
+                .collect();
+            for (i, p) in at.iter().enumerate() {
+                out.min_clearance = out.min_clearance.min(map.exact_obstacle_distance(*p));
+                for q in &at[i + 1..] {
+                    out.min_gap = out.min_gap.min(p.distance(*q));
+                }
+            }
+        }
+        advance(&mut fleet, &controls, dt);
+        for (me, s) in fleet.iter().enumerate() {
+            arrived[me] |= s.pose.position.distance(targets[me]) <= 0.5;
+        }
+    }
+    out.arrived = arrived.iter().filter(|&&a| a).count();
+    out
+}
+
+/// The reference rule's choice: the most preferred candidate of the window
+/// that `variant` admits, else the window's brake.
+pub fn reference_pick(
+    dwa: &Dwa,
+    me: usize,
+    fleet: &[AgvState],
+    target: DVec2,
+    map: &dyn nav_core::PlanningMap,
+    variant: reference::Variant,
+) -> Control {
+    let all = dwa.evaluate(me, fleet, target, map).expect("a valid query");
+    let query = reference::Query {
+        config: dwa.config(),
+        me,
+        fleet,
+        map,
+    };
+    all.iter()
+        .filter(|c| reference::judge(&query, c.control, variant).admitted)
+        .max_by(|a, b| a.preference(b))
+        .map_or_else(|| dwa.window(fleet[me].control).brake(), |c| c.control)
 }
