@@ -3,7 +3,7 @@ use std::cmp::Ordering;
 use nav_core::{AgvState, Control, DVec2, LocalPlanner, PlanningMap, Pose};
 
 use crate::config::{DwaConfig, DwaError, MAX_HORIZON_STEPS, MAX_SAMPLES};
-use crate::safety::Safety;
+use crate::safety::Rule;
 use crate::window::Window;
 
 /// Predictions of the other AGVs kept on the stack: 21 other AGVs at K = 3.
@@ -48,13 +48,18 @@ impl Candidate {
 #[derive(Clone, Debug)]
 pub struct Dwa {
     config: DwaConfig,
+    /// The safety filter's rule, or why the limits allow none.
+    rule: Result<Rule, DwaError>,
 }
 
 impl Dwa {
     /// A planner with a validated configuration.
     pub fn new(config: DwaConfig) -> Result<Self, DwaError> {
         config.validate()?;
-        Ok(Self { config })
+        Ok(Self {
+            config,
+            rule: Rule::new(&config),
+        })
     }
 
     pub fn config(&self) -> &DwaConfig {
@@ -153,7 +158,8 @@ impl Dwa {
         map: &dyn PlanningMap,
     ) -> Result<bool, DwaError> {
         check_query(me, fleet, DVec2::ZERO)?;
-        Ok(Safety::new(&self.config, me, fleet, map)?.admits(control))
+        let rule = self.rule.as_ref().map_err(Clone::clone)?;
+        Ok(rule.with(me, fleet, map, Some(control), |s| s.admits(control)))
     }
 
     /// The best admitted candidate and true, or the brake and false.
@@ -165,9 +171,11 @@ impl Dwa {
         map: &dyn PlanningMap,
     ) -> Result<(Candidate, bool), DwaError> {
         check_query(me, fleet, target)?;
-        let safety = Safety::new(&self.config, me, fleet, map)?;
-        let admit = |c: &Candidate| safety.admits(c.control);
-        Ok(self.scan(me, fleet, target, map, true, admit, |_| {}))
+        let rule = self.rule.as_ref().map_err(Clone::clone)?;
+        Ok(rule.with(me, fleet, map, None, |safety| {
+            let admit = |c: &Candidate| safety.admits(c.control);
+            self.scan(me, fleet, target, map, true, admit, |_| {})
+        }))
     }
 
     /// The shared engine of [`Dwa::best`] and [`Dwa::for_each_candidate`]:

@@ -58,6 +58,15 @@ impl<T: Copy + Default, const N: usize> Scratch<T, N> {
         self.len += 1;
     }
 
+    fn pop(&mut self) -> Option<T> {
+        let last = self.as_slice().last().copied();
+        if last.is_some() {
+            self.len -= 1;
+            self.heap.truncate(self.len);
+        }
+        last
+    }
+
     fn as_slice(&self) -> &[T] {
         if self.heap.is_empty() {
             &self.stack[..self.len]
@@ -153,34 +162,68 @@ impl Spread {
     }
 }
 
+/// The unit vector of a heading, kept for the next straight arc: braking
+/// takes ω to 0 within a step or two, and then every later arc has the same
+/// heading.
+#[derive(Clone, Copy, Debug, Default)]
+struct Course {
+    theta: f64,
+    unit: DVec2,
+}
+
 /// Holds `control` for `dt_s` from `pose`, calling `at` with the position at
-/// each of the `substeps` sub-steps (the last is the end of the arc, from
-/// [`Pose::advance`] over the whole of `dt_s` as the simulator computes it),
-/// and returns the pose at the end unless `at` stops early.
+/// each of the `substeps` sub-steps (the last is the end of the arc, as
+/// [`Pose::advance`] over the whole of `dt_s` computes it for the
+/// simulator), and returns the pose at the end unless `at` stops early.
 ///
 /// A constant control repeats one rigid motion: each sub-arc is the one
-/// before turned by ω·h, so the arc costs two transcendental calls, not one
-/// per sub-step.
+/// before turned by ω·h, so an arc costs three transcendental calls, not
+/// one per sub-step; a straight one (ω = 0) costs none once `course` holds
+/// its heading's unit vector.
 fn arc<B>(
     pose: Pose,
     control: Control,
     dt_s: f64,
     substeps: usize,
+    course: &mut Option<Course>,
     mut at: impl FnMut(DVec2) -> ControlFlow<B>,
 ) -> ControlFlow<B, Pose> {
     let h = dt_s / substeps as f64;
-    let end = pose.advance(control, dt_s);
-    let heading = Pose {
-        position: DVec2::ZERO,
-        theta: pose.theta,
+    let (end, mut piece, turn) = if control.omega == 0.0 {
+        let unit = match *course {
+            Some(c) if c.theta == pose.theta => c.unit,
+            _ => {
+                let unit = DVec2::from_angle(pose.theta);
+                *course = Some(Course {
+                    theta: pose.theta,
+                    unit,
+                });
+                unit
+            }
+        };
+        // Pose::advance at ω = 0 to the last bit: its sinc is exactly 1
+        // and its mid-heading θ itself.
+        let end = Pose {
+            position: pose.position + (control.v * dt_s) * unit,
+            theta: pose.theta,
+        };
+        (end, (control.v * h) * unit, None)
+    } else {
+        let heading = Pose {
+            position: DVec2::ZERO,
+            theta: pose.theta,
+        };
+        let piece = heading.advance(control, h).position;
+        let turn = DVec2::from_angle(control.omega * h);
+        (pose.advance(control, dt_s), piece, Some(turn))
     };
-    let mut piece = heading.advance(control, h).position;
-    let turn = DVec2::from_angle(control.omega * h);
     let mut position = pose.position;
     for _ in 1..substeps {
         position += piece;
         at(position)?;
-        piece = turn.rotate(piece);
+        if let Some(turn) = turn {
+            piece = turn.rotate(piece);
+        }
     }
     at(end.position)?;
     ControlFlow::Continue(end)
@@ -231,6 +274,290 @@ struct Other {
     threshold: f64,
 }
 
+/// What the filter takes from the planner's configuration, fixed for the
+/// planner's life.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rule {
+    limits: MotionLimits,
+    dt_s: f64,
+    substeps: usize,
+    /// D_hit + margin.
+    hit: f64,
+    /// The path length of braking from full speed: no AGV's braking path is
+    /// longer.
+    longest: f64,
+}
+
+impl Rule {
+    /// The rule of `config`, or [`DwaError::NoStop`] when its limits cannot
+    /// stop an AGV (whatever `config.safety_filter` says).
+    pub(crate) fn new(config: &DwaConfig) -> Result<Self, DwaError> {
+        config.stop_steps()?;
+        let (limits, dt_s) = (config.limits, config.sampling_time_s);
+        Ok(Self {
+            limits,
+            dt_s,
+            substeps: config.safety_substeps,
+            hit: config.hit_distance_m + config.safety_margin_m,
+            longest: path_length(
+                &limits,
+                dt_s,
+                Control {
+                    v: limits.max_speed_mps,
+                    omega: 0.0,
+                },
+            ),
+        })
+    }
+
+    /// Runs `f` with the filter of AGV `me` of a validated query (`me` in
+    /// the fleet, every state finite), for the controls of its window and
+    /// `also`.
+    ///
+    /// The envelopes of the other AGVs live in a buffer of this frame, made
+    /// only when some other AGV is within reach: most decisions need none.
+    pub(crate) fn with<R>(
+        &self,
+        me: usize,
+        fleet: &[AgvState],
+        map: &dyn PlanningMap,
+        also: Option<Control>,
+        f: impl FnOnce(&Safety<'_>) -> R,
+    ) -> R {
+        let (limits, dt_s) = (&self.limits, self.dt_s);
+        let h = dt_s / self.substeps as f64;
+        let own = fleet[me];
+        let window = Window::new(limits, dt_s, own.control, 2, 2);
+        let (v_lo, v_hi) = window.v_range();
+        // Braking is odd in v and monotone in |v|: the fastest end has the
+        // longest path.
+        let mut top = v_lo.abs().max(v_hi.abs());
+        let mut reach = path_length(limits, dt_s, Control { v: top, omega: 0.0 });
+        if let Some(c) = also {
+            top = top.max(c.v.abs());
+            reach = reach.max(path_length(limits, dt_s, c));
+        }
+        let threshold = self.hit + ROUNDING_M;
+
+        // The exact distance is 1-Lipschitz and the fast one within `bound`
+        // of it, so no point within `reach` has a fast distance less `bound`
+        // below fast - 3·bound - reach: then no control can fail.
+        let fast = map.obstacle_distance(own.pose.position);
+        let bound = map.distance_error_bound_m();
+        let clear = fast - 3.0 * bound - reach - 0.5 * top * h >= threshold;
+        let obstacles = (!clear).then_some(Obstacles {
+            bound,
+            start: fast - bound,
+            threshold,
+        });
+
+        // Another AGV matters unless its envelope lies beyond reach. Every
+        // point of it is within its centre's path length plus its radius of
+        // where the AGV is now; the radius grows by at most 4 times the
+        // speed bound (dv ≤ 2·speed, |v_mid| ≤ speed, min(2, Θ) ≤ 2), so
+        // 5 times the longest braking path bounds both before the envelope
+        // is even summed up.
+        let v_max = limits.max_speed_mps;
+        let mut near: Scratch<(usize, usize), OTHERS_ON_STACK> = Scratch::new();
+        let mut needed = 0;
+        for (j, other) in fleet.iter().enumerate().filter(|&(j, _)| j != me) {
+            let apart = own.pose.position.distance(other.pose.position);
+            let slack = apart - reach - 0.5 * (top + v_max) * h - threshold;
+            if slack - 5.0 * self.longest >= 0.0 {
+                continue;
+            }
+            let window = Window::new(limits, dt_s, other.control, 2, 2);
+            let (mut spread, mut length, mut count) = (Spread::default(), 0.0, 0);
+            for spell in spells(limits, dt_s, &window) {
+                for _ in 0..self.substeps {
+                    spread.grow(&spell, h);
+                }
+                length += spell.mid.v.abs() * dt_s;
+                count += 1;
+            }
+            if slack - length - spread.radius >= 0.0 {
+                continue;
+            }
+            near.push((j, count));
+            needed += count * self.substeps + 1;
+        }
+
+        // This AGV's own envelope (every control of its window, then
+        // braking) shows when no control can pass another AGV at all: the
+        // common case when two are about to meet, and the dearest, since
+        // every candidate would be walked to its refusal.
+        let own_envelope = needed > 0 && also.is_none_or(|c| window.contains(c));
+        if own_envelope {
+            let count = spells(limits, dt_s, &window).count();
+            near.push((me, count));
+            needed += count * self.substeps + 1;
+        }
+        let parts = Parts {
+            rule: self,
+            map,
+            pose: own.pose,
+            threshold,
+            obstacles,
+            brake: window.brake(),
+            own_envelope,
+        };
+        if needed == 0 {
+            parts.finish(fleet, near.as_slice(), &mut [], f)
+        } else if needed <= POINTS_ON_STACK {
+            let mut stack = [Point::default(); POINTS_ON_STACK];
+            parts.finish(fleet, near.as_slice(), &mut stack[..needed], f)
+        } else {
+            let mut heap = vec![Point::default(); needed];
+            parts.finish(fleet, near.as_slice(), &mut heap, f)
+        }
+    }
+}
+
+/// A filter before its envelopes are written.
+struct Parts<'r, 'm> {
+    rule: &'r Rule,
+    map: &'m dyn PlanningMap,
+    pose: Pose,
+    threshold: f64,
+    obstacles: Option<Obstacles>,
+    brake: Control,
+    /// Whether the last of the envelopes is this AGV's own.
+    own_envelope: bool,
+}
+
+impl Parts<'_, '_> {
+    /// Writes the envelopes of the AGVs `near` (index in `fleet`, spells;
+    /// the last this AGV's own if `own_envelope`) into `points`, relaxes
+    /// what is already breached, and runs `f`.
+    fn finish<R>(
+        self,
+        fleet: &[AgvState],
+        near: &[(usize, usize)],
+        points: &mut [Point],
+        f: impl FnOnce(&Safety<'_>) -> R,
+    ) -> R {
+        let rule = self.rule;
+        let (limits, dt_s, substeps) = (&rule.limits, rule.dt_s, rule.substeps);
+        let h = dt_s / substeps as f64;
+        let mut others: Scratch<Other, OTHERS_ON_STACK> = Scratch::new();
+        let mut start = 0;
+        for &(j, spells_count) in near {
+            let other = fleet[j];
+            let len = spells_count * substeps + 1;
+            let envelope = &mut points[start..start + len];
+            envelope[0] = Point {
+                centre: other.pose.position,
+                radius: 0.0,
+                speed: 0.0,
+            };
+            let window = Window::new(limits, dt_s, other.control, 2, 2);
+            let (mut spread, mut pose, mut course, mut m) =
+                (Spread::default(), other.pose, None, 0);
+            for spell in spells(limits, dt_s, &window) {
+                let ControlFlow::Continue(next) =
+                    arc::<Infallible>(pose, spell.mid, dt_s, substeps, &mut course, |centre| {
+                        spread.grow(&spell, h);
+                        m += 1;
+                        envelope[m] = Point {
+                            centre,
+                            radius: spread.radius,
+                            speed: spell.speed,
+                        };
+                        ControlFlow::Continue(())
+                    });
+                pose = next;
+            }
+            others.push(Other {
+                start,
+                len,
+                spells: spells_count,
+                threshold: self.threshold,
+            });
+            start += len;
+        }
+        let mut own = None;
+        if self.own_envelope {
+            own = others.pop();
+        }
+        let points: &[Point] = points;
+        let mut obstacles = self.obstacles;
+
+        // Recovery outside the guarantee: a constraint already nearer than
+        // D_hit + margin at the decision's start (which brake-safe motion
+        // never reaches, but an AGV stopped outside its window can) is
+        // relaxed to "no lower than braking reaches", so that the AGVs may
+        // part instead of freezing where they are.
+        let here = self.pose.position;
+        let breached = |o: &Other| here.distance(points[o.start].centre) < rule.hit;
+        let obstacle = obstacles.is_some_and(|o| o.start < rule.hit);
+        if obstacle || others.as_slice().iter().any(breached) {
+            let mut lowest: Scratch<f64, OTHERS_ON_STACK> = Scratch::new();
+            for _ in 0..=others.len() {
+                lowest.push(f64::INFINITY);
+            }
+            let lows = lowest.as_mut_slice();
+            let view = self.view(obstacles, others.as_slice(), points);
+            let _ = view.walk(self.brake, |c, bound| {
+                let low = &mut lows[c.index()];
+                *low = low.min(bound);
+                ControlFlow::<()>::Continue(())
+            });
+            if let Some(o) = obstacles.as_mut().filter(|_| obstacle) {
+                o.threshold = o.threshold.min(lows[0]);
+            }
+            for (k, o) in others.as_mut_slice().iter_mut().enumerate() {
+                if breached(o) {
+                    o.threshold = o.threshold.min(lows[k + 1]);
+                }
+            }
+        }
+        let mut safety = self.view(obstacles, others.as_slice(), points);
+        if let Some(own) = own {
+            let hopeless = |o: &Other| Self::hopeless(self.rule, &own, o, points);
+            safety.hopeless = others.as_slice().iter().any(hopeless);
+        }
+        f(&safety)
+    }
+
+    /// Whether no control of this AGV's window can pass `o`: at some
+    /// interval of `o`'s envelope, even the farthest this AGV's envelope
+    /// (`own`) lets it be from the disc falls short, whatever its speed over
+    /// the interval. Every control's horizon with `o` reaches the end of
+    /// `o`'s envelope, so every control fails there.
+    fn hopeless(rule: &Rule, own: &Other, o: &Other, points: &[Point]) -> bool {
+        let h = rule.dt_s / rule.substeps as f64;
+        let at = |e: &Other, m: usize| points[e.start + m.min(e.len - 1)];
+        let farthest = |m: usize| {
+            let (mine, theirs) = (at(own, m), at(o, m));
+            mine.centre.distance(theirs.centre) + mine.radius - theirs.radius
+        };
+        (1..=rule.substeps * o.spells.max(1)).any(|m| {
+            let theirs = if m < o.len { at(o, m).speed } else { 0.0 };
+            0.5 * (farthest(m - 1) + farthest(m)) - 0.5 * theirs * h < o.threshold
+        })
+    }
+
+    fn view<'a>(
+        &'a self,
+        obstacles: Option<Obstacles>,
+        others: &'a [Other],
+        points: &'a [Point],
+    ) -> Safety<'a> {
+        let rule = self.rule;
+        Safety {
+            limits: rule.limits,
+            dt_s: rule.dt_s,
+            substeps: rule.substeps,
+            map: self.map,
+            pose: self.pose,
+            obstacles,
+            others,
+            points,
+            hopeless: false,
+        }
+    }
+}
+
 /// The safety filter of one decision of one AGV: the envelopes of the other
 /// AGVs within reach, computed once, and the test of any control.
 pub(crate) struct Safety<'a> {
@@ -239,165 +566,25 @@ pub(crate) struct Safety<'a> {
     substeps: usize,
     map: &'a dyn PlanningMap,
     pose: Pose,
-    /// D_hit + margin (+ rounding): what every lower bound must reach.
-    threshold: f64,
-    /// None when no control of the window can come near an obstacle.
+    /// None when no control can come near an obstacle.
     obstacles: Option<Obstacles>,
-    others: Scratch<Other, OTHERS_ON_STACK>,
-    points: Scratch<Point, POINTS_ON_STACK>,
+    others: &'a [Other],
+    points: &'a [Point],
+    /// Some other AGV no control can pass: every control is refused.
+    hopeless: bool,
 }
 
-impl<'a> Safety<'a> {
-    /// The filter for AGV `me` of a validated query (`me` in the fleet, every
-    /// state finite); [`DwaError::NoStop`] when the limits cannot stop it.
-    pub(crate) fn new(
-        config: &DwaConfig,
-        me: usize,
-        fleet: &[AgvState],
-        map: &'a dyn PlanningMap,
-    ) -> Result<Self, DwaError> {
-        config.stop_steps()?;
-        let (limits, dt_s, substeps) = (
-            config.limits,
-            config.sampling_time_s,
-            config.safety_substeps,
-        );
-        let h = dt_s / substeps as f64;
-        let own = fleet[me];
-        let window = Window::new(&limits, dt_s, own.control, 2, 2);
-        let (v_lo, v_hi) = window.v_range();
-        let at_v = |v: f64| path_length(&limits, dt_s, Control { v, omega: 0.0 });
-        let reach = at_v(v_lo).max(at_v(v_hi));
-        let top = v_lo.abs().max(v_hi.abs());
-        let hit = config.hit_distance_m + config.safety_margin_m;
-        let threshold = hit + ROUNDING_M;
-        let mut safety = Safety {
-            limits,
-            dt_s,
-            substeps,
-            map,
-            pose: own.pose,
-            threshold,
-            obstacles: None,
-            others: Scratch::new(),
-            points: Scratch::new(),
-        };
-
-        // The exact distance is 1-Lipschitz and the fast one within `bound`
-        // of it, so no point within `reach` has a fast distance less `bound`
-        // below fast - 3·bound - reach: then no control can fail.
-        let fast = map.obstacle_distance(own.pose.position);
-        let bound = map.distance_error_bound_m();
-        let clear = fast - 3.0 * bound - reach - 0.5 * top * h >= threshold;
-        if !clear {
-            safety.obstacles = Some(Obstacles {
-                bound,
-                start: fast - bound,
-                threshold,
-            });
-        }
-        for (_, other) in fleet.iter().enumerate().filter(|&(j, _)| j != me) {
-            safety.add_other(other, reach, top);
-        }
-        safety.relax(hit, window.brake());
-        Ok(safety)
-    }
-
-    /// Adds the envelope of `other` unless no control of this AGV's window,
-    /// whose paths are at most `reach` long at speeds up to `top`, can come
-    /// near it: every point of the envelope lies within its nominal path
-    /// length plus its largest radius of where `other` is now.
-    fn add_other(&mut self, other: &AgvState, reach: f64, top: f64) {
-        let (limits, dt_s, substeps) = (&self.limits, self.dt_s, self.substeps);
-        let h = dt_s / substeps as f64;
-        let window = Window::new(limits, dt_s, other.control, 2, 2);
-        let (mut spread, mut length, mut fastest, mut count) = (Spread::default(), 0.0, 0.0f64, 0);
-        for spell in spells(limits, dt_s, &window) {
-            for _ in 0..substeps {
-                spread.grow(&spell, h);
-            }
-            length += spell.mid.v.abs() * dt_s;
-            fastest = fastest.max(spell.speed);
-            count += 1;
-        }
-        let apart = self.pose.position.distance(other.pose.position);
-        if apart - reach - length - spread.radius - 0.5 * (top + fastest) * h >= self.threshold {
-            return;
-        }
-        let points = &mut self.points;
-        let start = points.len();
-        points.push(Point {
-            centre: other.pose.position,
-            radius: 0.0,
-            speed: 0.0,
-        });
-        let (mut spread, mut pose) = (Spread::default(), other.pose);
-        for spell in spells(limits, dt_s, &window) {
-            let ControlFlow::Continue(next) =
-                arc::<Infallible>(pose, spell.mid, dt_s, substeps, |centre| {
-                    spread.grow(&spell, h);
-                    points.push(Point {
-                        centre,
-                        radius: spread.radius,
-                        speed: spell.speed,
-                    });
-                    ControlFlow::Continue(())
-                });
-            pose = next;
-        }
-        let len = points.len() - start;
-        self.others.push(Other {
-            start,
-            len,
-            spells: count,
-            threshold: self.threshold,
-        });
-    }
-
-    /// Recovery outside the guarantee: a constraint already nearer than
-    /// D_hit + margin at the decision's start (which brake-safe motion never
-    /// reaches, but an AGV stopped outside its window can) is relaxed to "no
-    /// lower than braking reaches", so that the AGVs may part instead of
-    /// freezing where they are.
-    fn relax(&mut self, hit: f64, brake: Control) {
-        let here = self.pose.position;
-        let obstacle = self.obstacles.is_some_and(|o| o.start < hit);
-        let points = self.points.as_slice();
-        let near = |o: &Other| here.distance(points[o.start].centre) < hit;
-        if !obstacle && !self.others.as_slice().iter().any(near) {
-            return;
-        }
-        let mut lowest: Scratch<f64, OTHERS_ON_STACK> = Scratch::new();
-        for _ in 0..=self.others.len() {
-            lowest.push(f64::INFINITY);
-        }
-        let lows = lowest.as_mut_slice();
-        let _ = self.walk(brake, |c, bound| {
-            let low = &mut lows[c.index()];
-            *low = low.min(bound);
-            ControlFlow::<()>::Continue(())
-        });
-        if let Some(o) = self.obstacles.as_mut().filter(|_| obstacle) {
-            o.threshold = o.threshold.min(lows[0]);
-        }
-        let points = self.points.as_slice();
-        for (k, o) in self.others.as_mut_slice().iter_mut().enumerate() {
-            if here.distance(points[o.start].centre) < hit {
-                o.threshold = o.threshold.min(lows[k + 1]);
-            }
-        }
-    }
-
+impl Safety<'_> {
     /// Whether `control`, held for one sampling time and then braked as hard
     /// as the window allows, keeps every lower bound at its threshold.
     pub(crate) fn admits(&self, control: Control) -> bool {
-        if !(control.v.is_finite() && control.omega.is_finite()) {
+        if self.hopeless || !(control.v.is_finite() && control.omega.is_finite()) {
             return false;
         }
-        if self.obstacles.is_none() && self.others.len() == 0 {
+        if self.obstacles.is_none() && self.others.is_empty() {
             return true;
         }
-        let others = self.others.as_slice();
+        let others = self.others;
         let threshold = |c: Constraint| match c {
             Constraint::Obstacles => self.obstacles.map_or(f64::NEG_INFINITY, |o| o.threshold),
             Constraint::Other(k) => others[k].threshold,
@@ -427,14 +614,17 @@ impl<'a> Safety<'a> {
     ) -> ControlFlow<()> {
         let (limits, dt_s, substeps) = (&self.limits, self.dt_s, self.substeps);
         let h = dt_s / substeps as f64;
-        let own_steps = braking(limits, dt_s, control).count();
+        let (own_steps, length) = braking(limits, dt_s, control)
+            .fold((0, 0.0), |(n, l), c| (n + 1, l + c.v.abs() * dt_s));
         let top = control.v.abs();
-        let others = self.others.as_slice();
-        let points = self.points.as_slice();
+        let (others, points) = (self.others, self.points);
         let here = self.pose.position;
-        let mut gaps: Scratch<f64, OTHERS_ON_STACK> = Scratch::new();
+        // Per other AGV: the gap at the last sub-step, and the last sub-step
+        // of the pair's horizon (until both have stopped, at least one).
+        let mut gaps: Scratch<(f64, usize), OTHERS_ON_STACK> = Scratch::new();
         for o in others {
-            gaps.push(here.distance(points[o.start].centre));
+            let end = substeps * o.spells.max(own_steps).max(1);
+            gaps.push((here.distance(points[o.start].centre), end));
         }
         let gaps = gaps.as_mut_slice();
         let horizon = others
@@ -445,9 +635,7 @@ impl<'a> Safety<'a> {
 
         // Obstacles are judged while this AGV moves, and where it rests: at
         // once if it does not move at all.
-        let mut obstacles = self
-            .obstacles
-            .map(|o| (o, o.start, path_length(limits, dt_s, control)));
+        let mut obstacles = self.obstacles.map(|o| (o, o.start, length));
         if own_steps == 0
             && let Some((_, start, _)) = obstacles.take()
         {
@@ -455,7 +643,7 @@ impl<'a> Safety<'a> {
         }
 
         let mut moves = braking(limits, dt_s, control);
-        let (mut pose, mut m) = (self.pose, 0usize);
+        let (mut pose, mut m, mut course) = (self.pose, 0usize, None);
         for _ in 0..horizon {
             let step = moves.next();
             if step.is_none() {
@@ -475,26 +663,28 @@ impl<'a> Safety<'a> {
                         obstacles = None;
                     }
                 }
-                for (k, o) in others.iter().enumerate() {
-                    if m > substeps * o.spells.max(own_steps).max(1) {
+                for (k, (o, (last, end))) in others.iter().zip(gaps.iter_mut()).enumerate() {
+                    if m > *end {
                         continue;
                     }
-                    let envelope = &points[o.start..o.start + o.len];
-                    let (point, theirs) = match envelope.get(m) {
-                        Some(point) => (*point, point.speed),
-                        None => (envelope[o.len - 1], 0.0),
+                    // Past its envelope the other AGV rests at its last disc.
+                    let (point, theirs) = if m < o.len {
+                        let point = points[o.start + m];
+                        (point, point.speed)
+                    } else {
+                        (points[o.start + o.len - 1], 0.0)
                     };
                     let gap = p.distance(point.centre) - point.radius;
                     judge(
                         Constraint::Other(k),
-                        0.5 * (gaps[k] + gap) - 0.5 * (speed + theirs) * h,
+                        0.5 * (*last + gap) - 0.5 * (speed + theirs) * h,
                     )?;
-                    gaps[k] = gap;
+                    *last = gap;
                 }
                 ControlFlow::Continue(())
             };
             match step {
-                Some(c) => pose = arc(pose, c, dt_s, substeps, &mut visit)?,
+                Some(c) => pose = arc(pose, c, dt_s, substeps, &mut course, &mut visit)?,
                 None => {
                     for _ in 0..substeps {
                         visit(pose.position)?;
@@ -528,7 +718,7 @@ mod tests {
             omega: -0.5,
         };
         let mut seen = Vec::new();
-        let ControlFlow::Continue(end) = arc::<Infallible>(pose, control, 1.5, 7, |p| {
+        let ControlFlow::Continue(end) = arc::<Infallible>(pose, control, 1.5, 7, &mut None, |p| {
             seen.push(p);
             ControlFlow::Continue(())
         });
@@ -540,7 +730,7 @@ mod tests {
         }
         // It stops where the visitor does.
         let mut calls = 0;
-        let stopped = arc(pose, control, 1.0, 10, |_| {
+        let stopped = arc(pose, control, 1.0, 10, &mut None, |_| {
             calls += 1;
             if calls == 3 {
                 ControlFlow::Break(())
@@ -604,10 +794,11 @@ mod tests {
             );
             // This AGV on top of the other, so the envelope is never skipped.
             let fleet = [state(3.0, -1.0, 0.0, 0.0, 0.0), other];
-            let safety = Safety::new(&config, 0, &fleet, &map).expect("valid limits");
-            prop_assert_eq!(safety.others.len(), 1);
-            let o = safety.others.as_slice()[0];
-            let envelope = &safety.points.as_slice()[o.start..o.start + o.len];
+            let rule = Rule::new(&config).expect("valid limits");
+            let (others, points) =
+                rule.with(0, &fleet, &map, None, |s| (s.others.to_vec(), s.points.to_vec()));
+            prop_assert_eq!(others.len(), 1);
+            let envelope = &points[others[0].start..others[0].start + others[0].len];
 
             let window = Window::new(&limits, dt, other.control, 2, 2);
             let ((v_lo, v_hi), (w_lo, w_hi)) = (window.v_range(), window.omega_range());

@@ -142,7 +142,37 @@ impl Window {
 /// [`Window::brake`] of the window reachable from `current`: the control
 /// after braking as hard as the limits allow for one sampling time.
 pub(crate) fn brake_from(limits: &MotionLimits, dt_s: f64, current: Control) -> Control {
-    Window::new(limits, dt_s, current, 2, 2).brake()
+    Control {
+        v: toward_zero(
+            current.v,
+            limits.max_accel_mps2 * dt_s,
+            limits.max_speed_mps,
+        ),
+        omega: toward_zero(
+            current.omega,
+            limits.max_yaw_accel_radps2 * dt_s,
+            limits.max_yaw_rate_radps,
+        ),
+    }
+}
+
+/// 0 clamped into [`range`]`(x, reach, limit)`, without building the range:
+/// the filter brakes hundreds of times a decision. Within the limits the
+/// range's lower end is x - reach and its upper x + reach whenever either
+/// excludes 0, so the same operations give the same bits.
+fn toward_zero(x: f64, reach: f64, limit: f64) -> f64 {
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-limit, limit)
+    };
+    if x - reach > 0.0 {
+        x - reach
+    } else if x + reach < 0.0 {
+        x + reach
+    } else {
+        0.0
+    }
 }
 
 /// `control`, then the brake of each control before, up to the first that
@@ -255,5 +285,22 @@ mod tests {
             ..L
         };
         assert_eq!(moving_steps(&creeping, 1.0, 1.0), None);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn brake_from_is_the_windows_brake(
+            v in proptest::prop_oneof![-1.5..1.5f64, proptest::num::f64::ANY],
+            omega in -1.0..1.0f64,
+            dt in 0.1..2.0f64,
+            reach in 0.0..0.5f64,
+        ) {
+            let limits = MotionLimits { max_accel_mps2: reach, ..L };
+            let c = Control { v, omega };
+            let ours = brake_from(&limits, dt, c);
+            let window = Window::new(&limits, dt, c, 2, 2).brake();
+            proptest::prop_assert_eq!(ours.v.to_bits(), window.v.to_bits());
+            proptest::prop_assert_eq!(ours.omega.to_bits(), window.omega.to_bits());
+        }
     }
 }

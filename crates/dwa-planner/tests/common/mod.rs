@@ -202,3 +202,39 @@ pub fn reference_pick(
         .max_by(|a, b| a.preference(b))
         .map_or_else(|| dwa.window(fleet[me].control).brake(), |c| c.control)
 }
+
+/// Whether every AGV of `fleet`, braking as hard as it can from now on,
+/// keeps at least `apart` from every other, measured at 100 points of every
+/// sampling time: the brake-safe start the filter's guarantee assumes (with
+/// `apart` a little above D_hit for what lies between the points).
+pub fn brake_safe(config: &DwaConfig, fleet: &[AgvState], apart: f64) -> bool {
+    let (limits, dt) = (&config.limits, config.sampling_time_s);
+    let mut states = fleet.to_vec();
+    while states
+        .iter()
+        .any(|s| reference::brake(limits, dt, s.control).v != 0.0)
+    {
+        let controls: Vec<Control> = states
+            .iter()
+            .map(|s| reference::brake(limits, dt, s.control))
+            .collect();
+        for k in 1..=100 {
+            let at: Vec<DVec2> = states
+                .iter()
+                .zip(&controls)
+                .map(|(s, &u)| s.pose.advance(u, dt * k as f64 / 100.0).position)
+                .collect();
+            for (i, p) in at.iter().enumerate() {
+                if at[i + 1..].iter().any(|q| p.distance(*q) < apart) {
+                    return false;
+                }
+            }
+        }
+        advance(&mut states, &controls, dt);
+    }
+    states.iter().enumerate().all(|(i, s)| {
+        states[i + 1..]
+            .iter()
+            .all(|o| o.pose.position.distance(s.pose.position) >= apart)
+    })
+}
