@@ -1,6 +1,8 @@
 //! One decision of the planner: the default sample counts with two other AGVs
 //! and K = 3 (the target: at most 20 µs), alone, without pruning, and
-//! across sample counts.
+//! across sample counts; and the same with the safety filter on, where the
+//! scene is one the filter must refuse every candidate of (brake), and one
+//! with the other AGVs out of reach.
 
 #[path = "../examples/support/mod.rs"]
 mod support;
@@ -47,6 +49,24 @@ fn bench(c: &mut Criterion) {
             best
         })
     });
+    let filtered = Dwa::new(DwaConfig {
+        safety_filter: true,
+        ..DwaConfig::default()
+    })
+    .expect("default is valid");
+    c.bench_function("decide/filter_two_others_k3", |b| {
+        b.iter(|| filtered.decide(0, black_box(&fleet), black_box(target), &map))
+    });
+    c.bench_function("decide/filter_alone", |b| {
+        b.iter(|| filtered.decide(0, black_box(&fleet[..1]), black_box(target), &map))
+    });
+    let mut apart = fleet;
+    apart[1].pose.position.x = 19.5;
+    apart[2].pose.position.y = 1.0;
+    c.bench_function("decide/filter_two_others_out_of_reach", |b| {
+        b.iter(|| filtered.decide(0, black_box(&apart), black_box(target), &map))
+    });
+
     let mut group = c.benchmark_group("decide/samples_two_others_k3");
     for n in [5, 7, 9, 11, 15, 21] {
         let dwa = Dwa::new(DwaConfig {

@@ -84,7 +84,7 @@ impl<T: Copy + Default, const N: usize> Scratch<T, N> {
     }
 }
 
-/// Where another AGV may be at one sub-step: within `radius` of `centre`,
+/// Where an AGV may be at one sub-step: within `radius` of `centre`,
 /// having moved at most at `speed` over the sub-step that ends here.
 #[derive(Clone, Copy, Debug, Default)]
 struct Point {
@@ -261,6 +261,8 @@ struct Obstacles {
     /// The fast distance less `bound` at this AGV's position.
     start: f64,
     threshold: f64,
+    /// Whether `start` is already below D: the recovery rule.
+    breached: bool,
 }
 
 /// Another AGV near enough to matter, with its envelope in
@@ -349,6 +351,7 @@ impl Rule {
             bound,
             start: fast - bound,
             threshold,
+            breached: fast - bound < self.hit,
         });
 
         // Another AGV matters unless its envelope lies beyond reach. Every
@@ -489,7 +492,7 @@ impl Parts<'_, '_> {
         // part instead of freezing where they are.
         let here = self.pose.position;
         let breached = |o: &Other| here.distance(points[o.start].centre) < rule.hit;
-        let obstacle = obstacles.is_some_and(|o| o.start < rule.hit);
+        let obstacle = obstacles.is_some_and(|o| o.breached);
         if obstacle || others.as_slice().iter().any(breached) {
             let mut lowest: Scratch<f64, OTHERS_ON_STACK> = Scratch::new();
             for _ in 0..=others.len() {
@@ -604,9 +607,9 @@ impl Safety<'_> {
     /// every sub-step interval (the rule of the crate documentation); stops
     /// at the first `judge` that breaks.
     ///
-    /// Over an interval of `h` s two positions a speed bound s apart move
-    /// apart or together by at most s·h/2 below the mean of the ends, so the
-    /// bound covers the whole arc, not only the sub-steps.
+    /// Over an interval of `h` s a distance that changes at most at speed s
+    /// stays at least the mean of its ends less s·h/2, so the bound covers
+    /// the whole arc, not only the sub-steps.
     fn walk(
         &self,
         control: Control,
@@ -654,7 +657,17 @@ impl Safety<'_> {
                 m += 1;
                 if let Some((o, last, rest)) = obstacles.as_mut() {
                     let g = self.map.obstacle_distance(p) - o.bound;
-                    judge(Constraint::Obstacles, 0.5 * (*last + g) - 0.5 * speed * h)?;
+                    // The lesser end, not the mean: then every sub-step, and
+                    // so where the next decision starts, keeps g itself at
+                    // D, and a brake-safe AGV is never taken for a breach.
+                    // In a breach, the mean, so that moving away is no worse
+                    // than standing still.
+                    let end = if o.breached {
+                        0.5 * (*last + g)
+                    } else {
+                        last.min(g)
+                    };
+                    judge(Constraint::Obstacles, end - 0.5 * speed * h)?;
                     *last = g;
                     *rest -= speed * h;
                     // Every later fast distance less the bound is at least

@@ -290,3 +290,45 @@ fn each_weakened_filter_fails_where_the_filter_holds() {
         assert!(!violates(&ours), "the filter failed scene {k}: {ours:?}");
     }
 }
+
+/// The filter keeps AGVs apart without keeping them from their targets in
+/// meetings that often freeze a local planner: head-on on one row, a
+/// crossing both reach at almost the same time, four AGVs swapping the
+/// corners of a square. It promises no progress: a crossing reached at
+/// exactly the same time from exactly the same distance is mirror-symmetric,
+/// every decision of one AGV mirrors the other's, and the two end up
+/// side by side, each in the other's way, for good.
+#[test]
+fn filtered_agvs_still_get_through() {
+    let dwa = planner(false);
+    let map = raster(40.0, 40.0, &[]);
+    let p = DVec2::new;
+    let meetings: [(Vec<AgvState>, Vec<DVec2>); 3] = [
+        (
+            vec![agv(8.0, 20.0, 0.0, 1.0, 0.0), agv(32.0, 20.0, PI, 1.0, 0.0)],
+            vec![p(34.0, 20.0), p(6.0, 20.0)],
+        ),
+        (
+            vec![
+                agv(10.0, 20.0, 0.0, 1.0, 0.0),
+                agv(20.0, 9.0, PI / 2.0, 1.0, 0.0),
+            ],
+            vec![p(34.0, 20.0), p(20.0, 34.0)],
+        ),
+        (
+            vec![
+                agv(14.0, 14.0, PI / 4.0, 0.0, 0.0),
+                agv(26.0, 14.0, 3.0 * PI / 4.0, 0.0, 0.0),
+                agv(26.0, 26.0, -3.0 * PI / 4.0, 0.0, 0.0),
+                agv(14.0, 26.0, -PI / 4.0, 0.0, 0.0),
+            ],
+            vec![p(26.0, 26.0), p(14.0, 26.0), p(14.0, 14.0), p(26.0, 14.0)],
+        ),
+    ];
+    for (starts, targets) in &meetings {
+        assert!(brake_safe(dwa.config(), starts, D_HIT + 0.05));
+        let seen = run(&dwa, starts, targets, &map);
+        assert!(seen.min_gap >= D_HIT, "{seen:?}");
+        assert_eq!(seen.arrived, starts.len(), "{starts:?}: {seen:?}");
+    }
+}

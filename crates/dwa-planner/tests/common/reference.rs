@@ -181,12 +181,18 @@ fn envelope(
 }
 
 /// The lower bounds, interval by interval, of one constraint.
-fn lower_bounds(ends: &[f64], speeds: &[f64], h: f64, interval: bool) -> Vec<f64> {
+/// `lesser` takes the lesser end of each interval instead of the mean (the
+/// rule for obstacles).
+fn lower_bounds(ends: &[f64], speeds: &[f64], h: f64, interval: bool, lesser: bool) -> Vec<f64> {
     if !interval {
         return ends[1..].to_vec();
     }
     (1..ends.len())
-        .map(|m| 0.5 * (ends[m - 1] + ends[m]) - 0.5 * speeds[m] * h)
+        .map(|m| {
+            let (a, b) = (ends[m - 1], ends[m]);
+            let end = if lesser { a.min(b) } else { 0.5 * (a + b) };
+            end - 0.5 * speeds[m] * h
+        })
         .collect()
 }
 
@@ -207,13 +213,15 @@ fn least_bounds(q: &Query, u: Control, variant: Variant) -> Vec<f64> {
     let clearance = |p: DVec2| map.obstacle_distance(p) - bound;
 
     let mut out = Vec::new();
-    // Obstacles: every interval while this AGV moves, or where it stands.
+    // Obstacles: every interval while this AGV moves, or where it stands;
+    // by the lesser end of each interval, or in a breach by the mean.
+    let breached = clearance(mine[0].0) < cfg.hit_distance_m + cfg.safety_margin_m;
     if own.is_empty() {
         out.push(clearance(mine[0].0));
     } else {
         let ends: Vec<f64> = mine.iter().map(|&(p, _)| clearance(p)).collect();
         let speeds: Vec<f64> = mine.iter().map(|&(_, v)| v).collect();
-        let lows = lower_bounds(&ends, &speeds, h, interval);
+        let lows = lower_bounds(&ends, &speeds, h, interval, !breached);
         out.push(lows.into_iter().fold(f64::INFINITY, f64::min));
     }
     for (j, other) in fleet.iter().enumerate() {
@@ -234,7 +242,7 @@ fn least_bounds(q: &Query, u: Control, variant: Variant) -> Vec<f64> {
             ends.push(p.distance(c) - r);
             speeds.push(v + w);
         }
-        let lows = lower_bounds(&ends, &speeds, h, interval);
+        let lows = lower_bounds(&ends, &speeds, h, interval, false);
         out.push(lows.into_iter().fold(f64::INFINITY, f64::min));
     }
     out
