@@ -154,7 +154,8 @@ pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
         "agvs,method,coordination,trials,duration_s,mean_se_bps_hz,se_gain_percent,se_gain_ci95_low,\
          se_gain_ci95_high,tasks_finished_per_agv_hour,tasks_finished,tasks_abandoned,\
-         abandoned_fraction,plan_failures,obstacle_violations_per_agv_hour,agv_violations_per_agv_hour\n",
+         abandoned_fraction,plan_failures,obstacle_violations_per_agv_hour,agv_violations_per_agv_hour,\
+         obstacle_violations_substep,agv_violations_substep,min_agv_distance_m,min_obstacle_distance_m\n",
     );
     for r in rows {
         let m = &r.summary;
@@ -169,7 +170,7 @@ pub fn csv(rows: &[Row]) -> String {
         });
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.agvs,
             m.method,
             m.coordination,
@@ -185,7 +186,11 @@ pub fn csv(rows: &[Row]) -> String {
             abandoned_fraction,
             m.plan_failures,
             m.obstacle_violations_per_agv_hour,
-            m.agv_violations_per_agv_hour
+            m.agv_violations_per_agv_hour,
+            m.obstacle_violations_substep,
+            m.agv_violations_substep,
+            m.min_agv_distance_m,
+            m.min_obstacle_distance_m
         );
     }
     s

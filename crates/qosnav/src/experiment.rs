@@ -350,6 +350,14 @@ pub struct MethodSummary {
     pub agv_violations: u64,
     pub obstacle_violations_per_agv_hour: f64,
     pub agv_violations_per_agv_hour: f64,
+    /// The same counts at every sub-step instant along the exact arcs
+    /// (docs/model.md §5, "Separation between sampling times").
+    pub obstacle_violations_substep: u64,
+    pub agv_violations_substep: u64,
+    /// The smallest distances over every sub-step instant of every trial;
+    /// `null` (JSON has no infinity) when there is no pair or no obstacle.
+    pub min_agv_distance_m: f64,
+    pub min_obstacle_distance_m: f64,
     pub distance_m_per_agv_hour: f64,
 }
 
@@ -374,6 +382,10 @@ impl MethodSummary {
             agv_violations: s.agv_violations,
             obstacle_violations_per_agv_hour: s.obstacle_violations as f64 / agv_hours,
             agv_violations_per_agv_hour: s.agv_violations as f64 / agv_hours,
+            obstacle_violations_substep: s.separation.obstacle_violations_substep,
+            agv_violations_substep: s.separation.agv_violations_substep,
+            min_agv_distance_m: s.separation.min_agv_distance_m,
+            min_obstacle_distance_m: s.separation.min_obstacle_distance_m,
             distance_m_per_agv_hour: s.distance_m / agv_hours,
         }
     }

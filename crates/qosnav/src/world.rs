@@ -421,6 +421,10 @@ fn dwa_config(s: &Scenario) -> DwaConfig {
         horizon_steps: d.horizon_steps as usize,
         v_samples: d.v_samples as usize,
         omega_samples: d.omega_samples as usize,
+        // Without coordination the paper's DWA admits every control; the
+        // filter is there on request (docs/model.md §4, "Safety filter").
+        safety_filter: d.safety_filter.unwrap_or(false),
+        hit_distance_m: s.planning.hit_distance_m,
         ..DwaConfig::default()
     }
 }
@@ -434,6 +438,7 @@ fn dwa_field(engine_name: &str) -> String {
         "limits.max_accel_mps2" => "agvs.max_accel_mps2",
         "limits.max_yaw_accel_radps2" => "agvs.max_yaw_accel_degps2",
         "safe_distance_m" => "planning.safety_margin_m",
+        "hit_distance_m" => "planning.hit_distance_m",
         other => return format!("dwa.{other}"),
     };
     field.to_string()
@@ -450,6 +455,7 @@ fn dwa_error(e: DwaError) -> WorldError {
                 .map_or(text.as_str(), str::trim_start);
             WorldError::parameter(dwa_field(name), reason)
         }
+        DwaError::NoStop { .. } => WorldError::parameter("dwa.safety_filter", e),
         _ => WorldError::parameter("dwa", e),
     }
 }

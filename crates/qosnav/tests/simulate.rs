@@ -235,3 +235,31 @@ fn bad_flags_are_refused_without_output() {
     );
     assert!(!out.exists());
 }
+
+/// The summary reports the separation at sub-steps along the exact arcs
+/// (docs/model.md §5): counts at least the sampling-time ones, and the
+/// smallest distances of every trial.
+#[test]
+fn the_summary_reports_separation_at_sub_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _) = simulate(dir.path(), "astar", "s", "2");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let s = &v["summary"];
+    let n = |key: &str| s[key].as_f64().unwrap_or_else(|| panic!("{key}: {s}"));
+    assert!(n("agv_violations_substep") >= n("agv_violations"));
+    assert!(n("obstacle_violations_substep") >= n("obstacle_violations"));
+    let per_trial = v["per_trial"].as_array().unwrap();
+    let min_of = |key: &str| {
+        per_trial
+            .iter()
+            .map(|t| t[key].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert_eq!(n("min_agv_distance_m"), min_of("min_agv_distance_m"));
+    assert_eq!(
+        n("min_obstacle_distance_m"),
+        min_of("min_obstacle_distance_m")
+    );
+    assert!(n("min_agv_distance_m") > 0.0);
+}

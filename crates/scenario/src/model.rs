@@ -239,6 +239,10 @@ pub struct Dwa {
     pub v_samples: u32,
     /// Samples of ω across the window, both ends included.
     pub omega_samples: u32,
+    /// Admit only controls after which the AGV can still brake clear of every
+    /// other AGV and obstacle (docs/model.md §4, "Safety filter"); `null`
+    /// leaves it to the method's coordination (off without coordination).
+    pub safety_filter: Option<bool>,
 }
 
 impl Default for Dwa {
@@ -252,6 +256,7 @@ impl Default for Dwa {
             // The DWA's own defaults, chosen by measurement (see docs/model.md).
             v_samples: 9,
             omega_samples: 9,
+            safety_filter: None,
         }
     }
 }

@@ -47,6 +47,10 @@ struct TrialJson {
     plan_failures: u64,
     obstacle_violations: u64,
     agv_violations: u64,
+    obstacle_violations_substep: u64,
+    agv_violations_substep: u64,
+    min_agv_distance_m: f64,
+    min_obstacle_distance_m: f64,
     distance_m: f64,
 }
 
@@ -61,6 +65,10 @@ impl TrialJson {
             plan_failures: o.plan_failures(),
             obstacle_violations: o.obstacle_violations,
             agv_violations: o.agv_violations,
+            obstacle_violations_substep: o.separation.obstacle_violations_substep,
+            agv_violations_substep: o.separation.agv_violations_substep,
+            min_agv_distance_m: o.separation.min_agv_distance_m,
+            min_obstacle_distance_m: o.separation.min_obstacle_distance_m,
             distance_m: o.distance_m.iter().sum(),
         }
     }
@@ -134,14 +142,17 @@ pub fn run(args: &Args) -> Result<(), Error> {
         output::stdout(|w| {
             writeln!(
                 w,
-                "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}",
+                "{}: {} trials, mean SE {:.4} bit/s/Hz, {} tasks finished, {} abandoned, violations (4f) {} (4g) {}, at sub-steps (4f) {} (4g) {}, closest AGVs {:.3} m",
                 s.method,
                 s.trials,
                 s.mean_se_bps_hz,
                 s.tasks_finished,
                 s.tasks_abandoned,
                 s.obstacle_violations,
-                s.agv_violations
+                s.agv_violations,
+                s.obstacle_violations_substep,
+                s.agv_violations_substep,
+                s.min_agv_distance_m
             )
         })?;
     }
