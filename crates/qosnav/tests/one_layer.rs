@@ -125,3 +125,16 @@ fn runs_beyond_the_limits_are_refused_before_allocating() {
     assert!(line.contains("budget"), "{line}");
     assert!(!trace.exists());
 }
+
+/// A lattice so fine that the decorrelation spans too many cells would make
+/// the torus search run for seconds (and fail): refused at once.
+#[test]
+fn a_decorrelation_of_too_many_cells_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = paper_with(dir.path(), "fine.json", "/area/grid_step_m", json!(0.1));
+    let line = assert_refused(
+        &validate(&path),
+        "radio.shadowing.decorrelation_m: must be at most 10, got 20",
+    );
+    assert_eq!(line, assert_refused(&simulate(&path), "radio.shadowing"));
+}

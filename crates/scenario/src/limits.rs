@@ -115,6 +115,12 @@ pub const MAX_SHADOWING_STD_DB: f64 = 20.0;
 /// decorrelation is 10 m, the paper's 20 m.
 pub const MAX_DECORRELATION_PER_SIDE: f64 = 0.5;
 
+/// The longest shadowing decorrelation distance in cells of the lattice: the
+/// torus the embedding needs grows with it. On the paper hall the search took
+/// 1.7 s at 100 cells (0.2 m cells), 5.7 s at 160 (0.125 m) and failed after
+/// 9.3 s at 200 (0.1 m); the paper's is 40.
+pub const MAX_DECORRELATION_CELLS: f64 = 100.0;
+
 /// The largest exponent a of a custom path-loss law (TR 38.901's steepest is
 /// 3.57); a must be positive, so that loss grows with distance.
 pub const MAX_PATH_LOSS_EXPONENT: f64 = 10.0;

@@ -408,7 +408,8 @@ impl Scenario {
         Check::at_most(
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
-            limits::MAX_DECORRELATION_PER_SIDE * longest,
+            (limits::MAX_DECORRELATION_PER_SIDE * longest)
+                .min(limits::MAX_DECORRELATION_CELLS * self.area.grid_step_m),
         )
     }
 
