@@ -53,7 +53,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         .unwrap_or_else(|| root.join(DEFAULT_SCENARIO));
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     let world = World::new(Scenario::load(&scenario_path)?)?;
-    let options = args.run.options(&world, false)?;
+    let options = args.run.options(&world, Method::ALL.len(), false)?;
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
     let staging = Staging::new(&out_dir, &OUTPUTS)?;

@@ -5,6 +5,7 @@
 use crate::{Error, Method, World};
 use fleet_sim::{FleetConfig, RunSummary, TaskStatus, TrialOutcome};
 use nav_core::PlanError;
+use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
 
 /// What to run.
@@ -49,8 +50,15 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The run these flags ask for in `world`, or the flag that is wrong.
-    pub fn options(&self, world: &World, record_trace: bool) -> Result<RunOptions, Error> {
+    /// The run these flags ask for in `world` with `methods` methods on every
+    /// trial, or the flag that is wrong. The run is checked against every
+    /// limit of docs/model.md §8 before anything of its size is allocated.
+    pub fn options(
+        &self,
+        world: &World,
+        methods: usize,
+        record_trace: bool,
+    ) -> Result<RunOptions, Error> {
         let defaults = RunOptions::from_world(world);
         let options = RunOptions {
             seed: self.seed,
@@ -59,14 +67,38 @@ impl RunArgs {
             record_trace,
             ..defaults
         };
-        if options.trials == 0 {
-            return Err(Error::Usage("--trials: must be at least 1".into()));
-        }
-        if !(options.duration_s.is_finite() && options.duration_s > 0.0) {
-            return Err(Error::Usage(format!(
-                "--duration-s: must be a positive number of seconds, got {}",
-                options.duration_s
-            )));
+        let size = RunSize {
+            trials: options.trials,
+            duration_s: options.duration_s,
+            ..world.scenario().run_size(methods as u64)
+        };
+        limits::check_run(&size).map_err(|e| {
+            // The flag when the user gave one, else the scenario's field.
+            let (flag, given, field) = match e.parameter {
+                RunParameter::Trials => ("--trials", self.trials.is_some(), "simulation.trials"),
+                RunParameter::Duration => (
+                    "--duration-s",
+                    self.duration_s.is_some(),
+                    "simulation.duration_s",
+                ),
+            };
+            Error::Usage(format!("{}: {e}", if given { flag } else { field }))
+        })?;
+        if record_trace {
+            // A trace keeps a row per AGV per sampling time of every trial,
+            // on top of the SE samples the limits above count.
+            let rows = options.trials as f64
+                * options.agvs as f64
+                * (options.duration_s / size.sampling_time_s + 1.0);
+            let bytes = rows * size_of::<fleet_sim::TraceRow>() as f64;
+            if bytes > limits::KEPT_OUTCOME_BUDGET_BYTES as f64 {
+                return Err(Error::Usage(format!(
+                    "--trace: the trace of {} trials would keep {:.1} GiB, more than the budget of {} GiB: trace fewer trials",
+                    options.trials,
+                    bytes / f64::from(1u32 << 30),
+                    limits::KEPT_OUTCOME_BUDGET_BYTES >> 30
+                )));
+            }
         }
         Ok(options)
     }
@@ -318,6 +350,14 @@ pub struct MethodSummary {
     pub agv_violations: u64,
     pub obstacle_violations_per_agv_hour: f64,
     pub agv_violations_per_agv_hour: f64,
+    /// The same counts at every sub-step instant along the exact arcs
+    /// (docs/model.md §5, "Separation between sampling times").
+    pub obstacle_violations_substep: u64,
+    pub agv_violations_substep: u64,
+    /// The smallest distances over every sub-step instant of every trial;
+    /// `null` (JSON has no infinity) when there is no pair or no obstacle.
+    pub min_agv_distance_m: f64,
+    pub min_obstacle_distance_m: f64,
     pub distance_m_per_agv_hour: f64,
 }
 
@@ -342,6 +382,10 @@ impl MethodSummary {
             agv_violations: s.agv_violations,
             obstacle_violations_per_agv_hour: s.obstacle_violations as f64 / agv_hours,
             agv_violations_per_agv_hour: s.agv_violations as f64 / agv_hours,
+            obstacle_violations_substep: s.separation.obstacle_violations_substep,
+            agv_violations_substep: s.separation.agv_violations_substep,
+            min_agv_distance_m: s.separation.min_agv_distance_m,
+            min_obstacle_distance_m: s.separation.min_obstacle_distance_m,
             distance_m_per_agv_hour: s.distance_m / agv_hours,
         }
     }
@@ -377,6 +421,7 @@ mod tests {
             agv_violations: 0,
             distance_m: vec![0.0],
             trace: Vec::new(),
+            separation: fleet_sim::Separation::default(),
         }
     }
 

@@ -4,7 +4,9 @@ use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig, DwaError};
 use fleet_sim::FleetConfig;
 use grid::{OccupancyGrid, Shape};
-use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, PlanningMap};
+use nav_core::{
+    Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, Num, PlanningMap,
+};
 use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
 use scenario::{Obstacle, PathLoss, Scenario};
 use std::collections::VecDeque;
@@ -41,7 +43,8 @@ pub enum WorldError {
     #[error("{}", WorldParameter(field, reason))]
     Parameter { field: String, reason: String },
     #[error(
-        "transport_points[{index}]: ({x}, {y}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {clearance} m"
+        "transport_points[{index}]: ({}, {}) m is not free: the nearest obstacle is {distance:.3} m away, planning needs {} m",
+        Num(*.x), Num(*.y), Num(*.clearance)
     )]
     TransportPointNotFree {
         index: usize,
@@ -67,7 +70,8 @@ pub enum WorldError {
         clearance: f64,
     },
     #[error(
-        "transport_points[{index}]: ({x}, {y}) m cannot be reached from transport_points[0] through free cells (walled in?)"
+        "transport_points[{index}]: ({}, {}) m cannot be reached from transport_points[0] through free cells (walled in?)",
+        Num(*.x), Num(*.y)
     )]
     TransportPointUnreachable { index: usize, x: f64, y: f64 },
 }
@@ -184,6 +188,8 @@ impl World {
             .validate()
             .map_err(|e| WorldError::parameter("radio", e))?;
         let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
+            // The torus search fails only for a decorrelation distance long
+            // against the lattice, so that is the field to name.
             let reusable = base.and_then(|b| {
                 b.shadowing.as_ref().filter(|g| {
                     *g.geometry() == geometry
@@ -195,7 +201,7 @@ impl World {
                 Some(g) => Arc::clone(g),
                 None => Arc::new(
                     ShadowingGenerator::for_config(&radio, geometry)
-                        .map_err(|e| WorldError::parameter("radio.shadowing", e))?,
+                        .map_err(|e| WorldError::parameter("radio.shadowing.decorrelation_m", e))?,
                 ),
             })
         } else {
@@ -312,6 +318,7 @@ impl World {
             // Both of our global planners are pure functions of (g(start),
             // g(goal), maps), the condition under which memoising is exact.
             memoize_plans: true,
+            substeps: fleet_sim::DEFAULT_SUBSTEPS,
         }
     }
 
@@ -423,7 +430,7 @@ fn radio_config(s: &Scenario) -> RadioConfig {
         bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m),
         bs_height_m: s.base_station.height_m,
         agv_height_m: s.agvs.antenna_height_m,
-        tx_power_dbm: 10.0 * r.tx_power_mw.log10(),
+        tx_power_dbm: r.tx_power_dbm(),
         carrier_ghz: r.carrier_ghz,
         noise_dbm: r.noise_dbm,
         path_loss,
@@ -454,6 +461,11 @@ fn dwa_config(s: &Scenario) -> DwaConfig {
         horizon_steps: d.horizon_steps as usize,
         v_samples: d.v_samples as usize,
         omega_samples: d.omega_samples as usize,
+        // Without coordination the paper's DWA admits every control; the
+        // filter is there on request (docs/model.md §4, "Safety filter").
+        safety_filter: d.safety_filter.unwrap_or(false),
+        hit_distance_m: s.planning.hit_distance_m,
+        ..DwaConfig::default()
     }
 }
 
@@ -466,6 +478,7 @@ fn dwa_field(engine_name: &str) -> String {
         "limits.max_accel_mps2" => "agvs.max_accel_mps2",
         "limits.max_yaw_accel_radps2" => "agvs.max_yaw_accel_degps2",
         "safe_distance_m" => "planning.safety_margin_m",
+        "hit_distance_m" => "planning.hit_distance_m",
         other => return format!("dwa.{other}"),
     };
     field.to_string()
@@ -482,6 +495,7 @@ fn dwa_error(e: DwaError) -> WorldError {
                 .map_or(text.as_str(), str::trim_start);
             WorldError::parameter(dwa_field(name), reason)
         }
+        DwaError::NoStop { .. } => WorldError::parameter("dwa.safety_filter", e),
         _ => WorldError::parameter("dwa", e),
     }
 }

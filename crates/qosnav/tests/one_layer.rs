@@ -55,15 +55,86 @@ fn a_walled_in_transport_point_is_refused_by_validate_and_simulate() {
     assert_refused(&simulate(&path), needle);
 }
 
+/// A decorrelation distance long against the hall would make the exact
+/// embedding's torus search run for seconds and fail (docs/model.md §8): it
+/// is refused by the file's checks instead, by both commands alike.
 #[test]
-fn a_shadowing_without_torus_is_refused_by_validate() {
+fn a_decorrelation_too_long_for_the_hall_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = paper_with(
         dir.path(),
         "far.json",
         "/radio/shadowing",
-        json!({"decorrelation_m": 1e6}),
+        json!({"decorrelation_m": 26.0}),
     );
-    let line = assert_refused(&validate(&path), "radio.shadowing");
+    let line = assert_refused(
+        &validate(&path),
+        "radio.shadowing.decorrelation_m: must be at most 25, got 26",
+    );
+    assert_eq!(
+        line,
+        assert_refused(&simulate(&path), "radio.shadowing.decorrelation_m")
+    );
+}
+
+/// Huge counts and durations are refused against the limits of
+/// docs/model.md §8 before anything of their size is allocated (they used to
+/// hang, panic with "capacity overflow" or abort on allocation).
+#[test]
+fn runs_beyond_the_limits_are_refused_before_allocating() {
+    let run = |flags: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "--scenario",
+            "scenarios/paper.json",
+            "--method",
+            "astar",
+        ];
+        args.extend_from_slice(flags);
+        qosnav(&args)
+    };
+    for (flags, needle) in [
+        (&["--trials", "18446744073709551615"][..], "--trials: "),
+        (&["--trials", "1000000000"][..], "--trials: "),
+        (
+            &["--trials", "1", "--duration-s", "1e39"][..],
+            "--duration-s: ",
+        ),
+        (
+            &["--trials", "1", "--duration-s", "3.5e38"][..],
+            "--duration-s: ",
+        ),
+        (
+            &["--trials", "1", "--duration-s", "2e38"][..],
+            "--duration-s: ",
+        ),
+        (
+            &["--trials", "100000", "--duration-s", "3600"][..],
+            "--trials: ",
+        ),
+    ] {
+        let line = assert_refused(&run(flags), needle);
+        assert!(line.len() < 200, "{line}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.csv");
+    let line = assert_refused(
+        &run(&["--trials", "20000", "--trace", trace.to_str().unwrap()]),
+        "--trace: ",
+    );
+    assert!(line.contains("budget"), "{line}");
+    assert!(!trace.exists());
+}
+
+/// A lattice so fine that the decorrelation spans too many cells would make
+/// the torus search run for seconds (and fail): refused at once.
+#[test]
+fn a_decorrelation_of_too_many_cells_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = paper_with(dir.path(), "fine.json", "/area/grid_step_m", json!(0.1));
+    let line = assert_refused(
+        &validate(&path),
+        "radio.shadowing.decorrelation_m: must be at most 10, got 20",
+    );
     assert_eq!(line, assert_refused(&simulate(&path), "radio.shadowing"));
 }

@@ -80,10 +80,11 @@ fn reference_summary(dir: &Path) -> Vec<u8> {
     bytes
 }
 
-/// A run of days (a million trials) into `out` and `trace`: only what
+/// A run of minutes (10 000 trials, within the memory budget even with the
+/// trace) into `out` and `trace`: only what
 /// happens before the trials, or a signal, ends it within a test's wait.
 fn endless(out: &Path, trace: &Path) -> Command {
-    let mut c = command(&simulate(&["--trials", "1000000"]));
+    let mut c = command(&simulate(&["--trials", "10000"]));
     c.arg("--out").arg(out).arg("--trace").arg(trace);
     c
 }
