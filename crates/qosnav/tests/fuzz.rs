@@ -42,34 +42,29 @@ const BINARY_EVERY: usize = 20;
 const HANG_LIMIT: Duration = Duration::from_secs(60);
 
 /// Cases of the corpus above that break the contract for a reason that
-/// belongs to another crate, by class; they are not run. Empty a class when
-/// its fix arrives (each has an ignored regression test below that shows it).
+/// belongs to another crate, by class; they are not run, and the run still
+/// counts [`CASES`] without them. Empty a class when its fix arrives: the
+/// ignored regression tests below show the first two, and
+/// `a_hundred_thousand_tiny_obstacles_are_handled_within_the_limit` the
+/// third on the paper hall.
 const AWAITING_FIX: &[(&str, &[usize])] = &[
     (
         "scenario: a missing or duplicate top-level field is named without a path",
         &[
-            90, 105, 139, 172, 248, 262, 347, 396, 448, 519, 533, 546, 569, 578, 737, 797, 863,
-            882, 950, 1158, 1298, 1300, 1327, 1419, 1804, 1841, 1871, 1917, 1938, 1976,
+            90, 139, 172, 248, 347, 396, 519, 533, 546, 569, 578, 737, 797, 863, 1158, 1298, 1327,
+            1419, 1798, 1841, 1871, 1917, 1938,
         ],
     ),
     (
-        "scenario: a root that is not an object names no field, and a Rust type",
-        &[24, 168, 267, 785, 1906],
-    ),
-    (
-        "scenario: a root given as an array is read by position",
+        "scenario: a root that is not an object is refused naming no field (a scalar one naming a Rust type)",
         &[
-            102, 215, 457, 478, 559, 1046, 1062, 1064, 1098, 1227, 1337, 1460, 1550, 1552, 1640,
-            1708, 1737, 1786, 1835, 1853, 1894, 1972, 2007,
+            24, 102, 168, 215, 267, 457, 478, 559, 785, 1046, 1062, 1064, 1098, 1227, 1460, 1552,
+            1640, 1708, 1737, 1786, 1835, 1853, 1894, 1972, 2007,
         ],
     ),
     (
-        "scenario, fleet-sim: 10^5 transport points are checked pair by pair (seconds)",
-        &[117, 361, 733, 1048, 1231, 1484, 1593, 1753, 1768],
-    ),
-    (
-        "radio: the torus search for a 200 m decorrelation takes seconds to give up",
-        &[290, 754],
+        "grid: 10^5 tiny obstacles take 2 s (paper hall) to 4 s (warehouse) of a core to build, too near the limit",
+        &[552, 566, 1191, 1847],
     ),
 ];
 
@@ -111,7 +106,7 @@ fn run_in_process(file: &Path) -> Outcome {
                     seed: 0,
                     duration_s: Some(60.0),
                 };
-                let options = args.options(&world, false)?;
+                let options = args.options(&world, 1, false)?;
                 experiment::run(&world, &[Method::ASTAR], &options, |_, _| (), || ()).map(|_| ())
             }));
             let simulate = match simulate {
@@ -615,12 +610,39 @@ fn a_hundred_thousand_tiny_obstacles_are_handled_within_the_limit() {
     );
 }
 
+/// The paper's `area`, as the file spells it.
+const AREA: &str =
+    "\"area\": {\n    \"width_m\": 50.0,\n    \"height_m\": 50.0,\n    \"grid_step_m\": 0.5\n  }";
+
+#[test]
+fn a_section_given_as_an_array_is_refused() {
+    for area in ["\"area\": []", "\"area\": [60, 60, 0.5]"] {
+        let m = refused(edit(&paper_text(), AREA, area).as_bytes());
+        assert!(m.starts_with("area: "), "{area}: {m}");
+    }
+}
+
+#[test]
+fn a_hundred_thousand_transport_points_are_refused_within_the_limit() {
+    let (side, step) = (317, 0.13);
+    let m = refused(&paper_with_many(
+        "transport_points",
+        100_000,
+        |k| json!({"x_m": 3.5 + step * (k % side) as f64, "y_m": 3.5 + step * (k / side) as f64}),
+    ));
+    assert!(m.starts_with("transport_points: "), "{m}");
+}
+
+#[test]
+fn a_long_decorrelation_is_refused_within_the_limit() {
+    let to = "\"decorrelation_m\": 200.0";
+    let m = refused(edit(&paper_text(), "\"decorrelation_m\": 20.0", to).as_bytes());
+    assert!(m.starts_with("radio.shadowing.decorrelation_m: "), "{m}");
+}
+
 // Cases that break the contract for a reason in another crate, one per class
 // of `AWAITING_FIX`; the reason names the crate. `cargo test -p qosnav --test
 // fuzz -- --ignored` runs them.
-
-const AREA: &str =
-    "\"area\": {\n    \"width_m\": 50.0,\n    \"height_m\": 50.0,\n    \"grid_step_m\": 0.5\n  }";
 
 #[test]
 #[ignore = "AWAITING_FIX (scenario): a missing top-level field is named without a path"]
@@ -639,36 +661,9 @@ fn a_duplicate_top_level_key_is_named_by_its_path() {
 }
 
 #[test]
-#[ignore = "AWAITING_FIX (scenario): a root that is not an object names no field, and a Rust type"]
+#[ignore = "AWAITING_FIX (scenario): a root that is not an object names no field (a scalar one a Rust type)"]
 fn a_root_that_is_not_an_object_is_refused_in_one_line_of_the_contract() {
     for text in ["true", "\"x\"", "[]", "null", "3"] {
         refused(text.as_bytes());
     }
-}
-
-#[test]
-#[ignore = "AWAITING_FIX (scenario): a section given as an array is read by position, units unnamed"]
-fn a_section_given_as_an_array_is_refused() {
-    for area in ["\"area\": []", "\"area\": [60, 60, 0.5]"] {
-        let m = refused(edit(&paper_text(), AREA, area).as_bytes());
-        assert!(m.starts_with("area: "), "{area}: {m}");
-    }
-}
-
-#[test]
-#[ignore = "AWAITING_FIX (scenario, fleet-sim): 10^5 transport points are checked pair by pair"]
-fn a_hundred_thousand_transport_points_are_handled_within_the_limit() {
-    let (side, step) = (317, 0.13);
-    regression(&paper_with_many(
-        "transport_points",
-        100_000,
-        |k| json!({"x_m": 3.5 + step * (k % side) as f64, "y_m": 3.5 + step * (k / side) as f64}),
-    ));
-}
-
-#[test]
-#[ignore = "AWAITING_FIX (radio): the torus search for a 200 m decorrelation takes seconds to give up"]
-fn a_long_decorrelation_is_refused_within_the_limit() {
-    let to = "\"decorrelation_m\": 200.0";
-    refused(edit(&paper_text(), "\"decorrelation_m\": 20.0", to).as_bytes());
 }
