@@ -135,6 +135,22 @@ fn bad_input_is_one_line_and_exit_2() {
             vec!["reproduce", "--scenario", "no/such.json"],
             "no/such.json: no such file",
         ),
+        // These hung, panicked or aborted before the limits (docs/model.md §8).
+        (vec!["reproduce", "--duration-s", "1e39"], "--duration-s: "),
+        (
+            vec!["reproduce", "--trials", "18446744073709551615"],
+            "--trials: ",
+        ),
+        (vec!["reproduce", "--trials", "1000000000"], "--trials: "),
+        (
+            vec!["sweep", "--slacks", "1e300"],
+            "--slacks: planning.slot_slack: must be at most 10",
+        ),
+        (vec!["fleet", "--sizes", "0"], "--sizes 0: agvs.count"),
+        (
+            vec!["fleet", "--sizes", "200"],
+            "--sizes 200: transport_points",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
             .args(&args)
