@@ -5,7 +5,7 @@ mod paper_map;
 
 use astar_planner::AStar;
 use criterion::{Criterion, criterion_group, criterion_main};
-use nav_core::GlobalPlanner;
+use nav_core::{GlobalPlanner, NoReservations};
 use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
 use std::hint::black_box;
 
@@ -14,7 +14,7 @@ fn astar(c: &mut Criterion) {
     let planner = AStar::default();
     for (name, request) in [("corner_to_corner", CORNER_TO_CORNER), ("short", SHORT)] {
         let t = planner
-            .plan(&request, &map, &radio)
+            .plan(&request, &map, &radio, &NoReservations)
             .expect("a feasible task");
         eprintln!(
             "astar {name}: P = {} cells, objective {:.3}",
@@ -22,7 +22,7 @@ fn astar(c: &mut Criterion) {
             t.objective
         );
         c.bench_function(&format!("astar/{name}"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &map, &radio))
+            b.iter(|| planner.plan(black_box(&request), &map, &radio, &NoReservations))
         });
     }
 }

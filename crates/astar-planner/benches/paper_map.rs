@@ -8,7 +8,7 @@
 #![allow(dead_code)]
 
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
-use nav_core::{Cell, DVec2, GridGeometry, PlanRequest};
+use nav_core::{AgentId, Cell, DVec2, GridGeometry, PlanRequest};
 
 pub const CLEARANCE_M: f64 = 3.0;
 
@@ -17,6 +17,7 @@ pub const CORNER_TO_CORNER: PlanRequest = PlanRequest {
     start: DVec2::new(5.0, 5.0),
     goal: DVec2::new(45.0, 45.0),
     t0_s: 0.0,
+    agent: AgentId(0),
 };
 
 /// A short task between neighbouring transport points.
@@ -24,6 +25,7 @@ pub const SHORT: PlanRequest = PlanRequest {
     start: DVec2::new(12.5, 15.0),
     goal: DVec2::new(5.0, 5.0),
     t0_s: 0.0,
+    agent: AgentId(0),
 };
 
 const RECTANGLES: [[f64; 4]; 12] = [

@@ -17,7 +17,7 @@
 //! ```
 //! use astar_planner::{AStar, shortest_path};
 //! use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
-//! use nav_core::{Cell, GlobalPlanner, GridGeometry, PlanRequest, DVec2};
+//! use nav_core::{AgentId, Cell, GlobalPlanner, GridGeometry, NoReservations, PlanRequest, DVec2};
 //!
 //! let geometry = GridGeometry::new(5.0, 5.0, 0.5).unwrap();
 //! let map = RasterPlanningMap::new(geometry, vec![false; geometry.len()], 0.0);
@@ -25,18 +25,28 @@
 //! assert_eq!((path.length.straight, path.length.diagonal), (6, 3));
 //!
 //! let radio = RasterRadioMap::new(geometry, vec![1.0; geometry.len()]);
-//! let request = PlanRequest { start: DVec2::new(0.2, 0.2), goal: DVec2::new(4.7, 1.7), t0_s: 0.0 };
-//! let trajectory = AStar::default().plan(&request, &map, &radio).unwrap();
+//! let request = PlanRequest {
+//!     start: DVec2::new(0.2, 0.2),
+//!     goal: DVec2::new(4.7, 1.7),
+//!     t0_s: 0.0,
+//!     agent: AgentId(0),
+//! };
+//! let trajectory = AStar::default().plan(&request, &map, &radio, &NoReservations).unwrap();
 //! assert_eq!(trajectory.slots(), 10);
 //! ```
 
 mod length;
 mod search;
+mod spacetime;
 
 pub use length::PathLength;
 pub use search::{ShortestPath, check_on_lattice, shortest_path};
+pub use spacetime::{Horizon, MAX_STATES, SpaceTimePath, space_time_path};
 
-use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
+use nav_core::{
+    Cell, Conflicts, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Reservations,
+    Trajectory,
+};
 
 /// Δdp of SPEC §1: 1/√2 s, so that a slot at V = 1 m/s covers one diagonal
 /// step of 0.5 m cells.
@@ -48,6 +58,9 @@ pub enum ConfigError {
     /// Δdp must be a positive, finite number of seconds.
     #[error("slot duration must be a positive finite number of seconds, got {0}")]
     InvalidSlotDuration(f64),
+    /// The space-time horizon must cover the trip itself.
+    #[error("the horizon's factor of the trip's slots must be at least 1, got {factor}")]
+    InvalidHorizon { factor: u32 },
 }
 
 /// Checks a slot duration Δdp: positive and finite.
@@ -63,22 +76,35 @@ pub fn validate_slot_s(slot_s: f64) -> Result<f64, ConfigError> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AStarConfig {
     slot_s: f64,
+    horizon: Horizon,
 }
 
 impl AStarConfig {
-    /// A configuration with slot duration `slot_s` (Δdp, seconds).
+    /// A configuration with slot duration `slot_s` (Δdp, seconds) and the
+    /// default space-time [`Horizon`].
     ///
     /// # Errors
     /// [`ConfigError::InvalidSlotDuration`] unless `slot_s` is positive and finite.
     pub fn new(slot_s: f64) -> Result<Self, ConfigError> {
         Ok(Self {
             slot_s: validate_slot_s(slot_s)?,
+            horizon: Horizon::DEFAULT,
         })
+    }
+
+    /// The same with another space-time horizon.
+    pub fn with_horizon(self, horizon: Horizon) -> Self {
+        Self { horizon, ..self }
     }
 
     /// Δdp, seconds per slot.
     pub fn slot_s(&self) -> f64 {
         self.slot_s
+    }
+
+    /// How far the space-time search looks.
+    pub fn horizon(&self) -> Horizon {
+        self.horizon
     }
 }
 
@@ -87,6 +113,7 @@ impl Default for AStarConfig {
     fn default() -> Self {
         Self {
             slot_s: DEFAULT_SLOT_S,
+            horizon: Horizon::DEFAULT,
         }
     }
 }
@@ -122,6 +149,32 @@ pub fn discretize_request(
         .discretize(request.goal)
         .map_err(|e| PlanError::from_map(e, false))?;
     Ok((start, goal))
+}
+
+/// The benchmark's path for `request` from `start` to `goal`, and the
+/// conflicts it keeps clear of: A*'s shortest path when nobody else holds
+/// anything ([`Reservations::is_clear_for`]), else the [`space_time_path`]
+/// against `reservations` with slots of `slot_s` seconds from `request.t0_s`
+/// (docs/model.md §3, "In space-time"). Its cell count is the P, or P', by
+/// which the DP planner counts its slots.
+///
+/// # Errors
+/// Those of [`shortest_path`] and [`space_time_path`], and
+/// [`PlanError::UnusableTime`] for a t0 the slot windows cannot be computed from.
+pub fn benchmark_path<'a>(
+    map: &dyn PlanningMap,
+    request: &PlanRequest,
+    (start, goal): (Cell, Cell),
+    reservations: &'a dyn Reservations,
+    slot_s: f64,
+    horizon: Horizon,
+) -> Result<(Vec<Cell>, Option<Conflicts<'a>>), PlanError> {
+    if reservations.is_clear_for(request.agent) {
+        return Ok((shortest_path(map, start, goal)?.cells, None));
+    }
+    let conflicts = Conflicts::new(reservations, request.agent, request.t0_s, slot_s)?;
+    let path = space_time_path(map, start, goal, &conflicts, horizon)?;
+    Ok((path.cells, Some(conflicts)))
 }
 
 /// The objective of a trajectory, Σ SE over its slots, summed from the last
@@ -171,22 +224,28 @@ impl GlobalPlanner for AStar {
         "astar"
     }
 
-    /// The shortest path from g(start) to g(goal), one cell per slot.
+    /// The [`benchmark_path`] from g(start) to g(goal), one cell per slot:
+    /// the shortest path when nobody else holds anything, else the
+    /// space-time path that keeps clear of the others' holds, arriving first
+    /// and, among those, shortest.
     ///
     /// Maps on different lattices are [`PlanError::InvalidMaps`] (see
-    /// [`check_same_lattice`]).
+    /// [`check_same_lattice`]); the reservations must be of the same lattice
+    /// too, which they cannot tell.
     fn plan(
         &self,
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
+        reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError> {
         check_same_lattice(map, radio)?;
-        let (start, goal) = discretize_request(map, request)?;
-        let path = shortest_path(map, start, goal)?;
+        let ends = discretize_request(map, request)?;
+        let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
+        let (cells, _) = benchmark_path(map, request, ends, reservations, slot_s, horizon)?;
         Ok(Trajectory {
-            objective: radio_objective(radio, &path.cells),
-            cells: path.cells,
+            objective: radio_objective(radio, &cells),
+            cells,
             t0_s: request.t0_s,
             slot_s: self.config.slot_s,
         })

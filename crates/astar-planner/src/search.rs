@@ -16,7 +16,7 @@ pub struct ShortestPath {
 
 /// The 8 moves in the order A* relaxes them: straight moves first, then
 /// diagonals, each group counter-clockwise from +x.
-const MOVES: [(i32, i32, PathLength); 8] = [
+pub(crate) const MOVES: [(i32, i32, PathLength); 8] = [
     (1, 0, PathLength::STRAIGHT),
     (0, 1, PathLength::STRAIGHT),
     (-1, 0, PathLength::STRAIGHT),
@@ -28,6 +28,28 @@ const MOVES: [(i32, i32, PathLength); 8] = [
 ];
 
 const NO_PARENT: u32 = u32::MAX;
+
+/// The free cell (di, dj) away from `c`, with its flat index, if it lies on
+/// the lattice of `nx` x `ny` cells.
+#[inline]
+pub(crate) fn free_step(
+    geometry: &GridGeometry,
+    free: &[bool],
+    c: Cell,
+    (di, dj): (i32, i32),
+) -> Option<(Cell, usize)> {
+    let (nx, ny) = (i64::from(geometry.nx()), i64::from(geometry.ny()));
+    let (ni, nj) = (
+        i64::from(c.i) + i64::from(di),
+        i64::from(c.j) + i64::from(dj),
+    );
+    if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+        return None;
+    }
+    let next = Cell::new(ni as u32, nj as u32);
+    let m = geometry.index(next);
+    free[m].then_some((next, m))
+}
 
 /// A*'s open list. It pops the smallest f = g + h first; among equal f the
 /// smallest h (the node nearest the goal, so the search dives instead of
@@ -262,7 +284,6 @@ impl Search<'_> {
         let (s, t) = (geometry.index(start), geometry.index(goal));
         heap.clear();
         let heuristic = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
-        let (nx, ny) = (geometry.nx() as i64, geometry.ny() as i64);
 
         SCRATCH.with_borrow_mut(|sc| {
             let open = sc.begin(geometry.len());
@@ -296,18 +317,9 @@ impl Search<'_> {
                 let c = geometry.cell(k);
                 let gk = nodes[k].g;
                 for &(di, dj, step) in &MOVES {
-                    let (ni, nj) = (
-                        i64::from(c.i) + i64::from(di),
-                        i64::from(c.j) + i64::from(dj),
-                    );
-                    if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+                    let Some((next, m)) = free_step(&geometry, free, c, (di, dj)) else {
                         continue;
-                    }
-                    let next = Cell::new(ni as u32, nj as u32);
-                    let m = geometry.index(next);
-                    if !free[m] {
-                        continue;
-                    }
+                    };
                     let node = &mut nodes[m];
                     let g = gk + step;
                     if node.stamp == closed || (node.stamp == open && !Q::shorter(g, node.g)) {

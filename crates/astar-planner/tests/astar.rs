@@ -4,7 +4,9 @@ use astar_planner::{
     AStar, AStarConfig, ConfigError, PathLength, path_objective, radio_objective, shortest_path,
 };
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
-use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest};
+use nav_core::{
+    AgentId, Cell, DVec2, GlobalPlanner, GridGeometry, NoReservations, PlanError, PlanRequest,
+};
 use proptest::prelude::*;
 use support::{cases, check_feasible, dijkstra_length};
 
@@ -119,6 +121,7 @@ fn errors_instead_of_panics() {
         start,
         goal,
         t0_s: 0.0,
+        agent: AgentId(0),
     };
     let planner = AStar::default();
     type Case = (DVec2, DVec2, fn(&PlanError) -> bool);
@@ -135,7 +138,7 @@ fn errors_instead_of_panics() {
     ];
     for (start, goal, expected) in cases {
         let err = planner
-            .plan(&request(start, goal), &map, &radio)
+            .plan(&request(start, goal), &map, &radio, &NoReservations)
             .unwrap_err();
         assert!(expected(&err), "{start} -> {goal}: {err}");
     }
@@ -159,8 +162,11 @@ fn trajectory_carries_slots_time_and_objective() {
         start: DVec2::new(0.3, 0.3),
         goal: DVec2::new(4.6, 2.2),
         t0_s: 12.0,
+        agent: AgentId(0),
     };
-    let t = planner.plan(&request, &map, &radio).unwrap();
+    let t = planner
+        .plan(&request, &map, &radio, &NoReservations)
+        .unwrap();
     // (0,0) -> (9,4): 5 straight + 4 diagonal moves, 10 cells.
     assert_eq!(t.slots(), 10);
     assert_eq!((t.t0_s, t.slot_s), (12.0, 0.5));
@@ -174,8 +180,9 @@ fn trajectory_carries_slots_time_and_objective() {
         start: DVec2::new(1.1, 1.1),
         goal: DVec2::new(1.4, 1.2),
         t0_s: 0.0,
+        agent: AgentId(0),
     };
-    let t = planner.plan(&same, &map, &radio).unwrap();
+    let t = planner.plan(&same, &map, &radio, &NoReservations).unwrap();
     assert_eq!(t.cells, vec![Cell::new(2, 2)]);
     assert_eq!(t.objective, se[g.index(Cell::new(2, 2))]);
 }

@@ -7,7 +7,7 @@ mod paper_map;
 use astar_planner::{discretize_request, shortest_path};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
-use nav_core::{GlobalPlanner, RadioMap};
+use nav_core::{GlobalPlanner, NoReservations, RadioMap};
 use paper_map::{CORNER_TO_CORNER, SHORT, paper_maps};
 use std::hint::black_box;
 
@@ -39,7 +39,7 @@ fn dp(c: &mut Criterion) {
             plan.objective,
         );
         c.bench_function(&format!("dp/plan/{name}"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &map, &radio))
+            b.iter(|| planner.plan(black_box(&request), &map, &radio, &NoReservations))
         });
         c.bench_function(&format!("dp/optimal_cells/{name}"), |b| {
             b.iter(|| optimal_cells(&map, radio.se_cells(), black_box(start), goal, slots))

@@ -61,10 +61,13 @@ mod solve;
 pub use solve::{DpPlan, MAX_SLOT_CELLS};
 
 use astar_planner::{
-    ConfigError, DEFAULT_SLOT_S, check_on_lattice, check_same_lattice, discretize_request,
-    shortest_path, validate_slot_s,
+    ConfigError, DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice,
+    discretize_request, validate_slot_s,
 };
-use nav_core::{Cell, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory};
+use nav_core::{
+    Cell, Conflicts, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Reservations,
+    Trajectory,
+};
 
 /// The paper's slack: N = ceil(1.3 · P).
 pub const DEFAULT_SLACK: f64 = 1.3;
@@ -126,6 +129,7 @@ fn validate_slack(slack: f64) -> Result<f64, PlanError> {
 pub struct DpConfig {
     slot_s: f64,
     slack: f64,
+    horizon: Horizon,
 }
 
 impl DpConfig {
@@ -139,7 +143,18 @@ impl DpConfig {
         Ok(Self {
             slot_s: validate_slot_s(slot_s)?,
             slack: validate_slack(slack)?,
+            horizon: Horizon::DEFAULT,
         })
+    }
+
+    /// The same with another horizon for the space-time A* that finds P'.
+    pub fn with_horizon(self, horizon: Horizon) -> Self {
+        Self { horizon, ..self }
+    }
+
+    /// How far the space-time A* for P' looks.
+    pub fn horizon(&self) -> Horizon {
+        self.horizon
     }
 
     /// Δdp, seconds per slot.
@@ -159,6 +174,7 @@ impl Default for DpConfig {
         Self {
             slot_s: DEFAULT_SLOT_S,
             slack: DEFAULT_SLACK,
+            horizon: Horizon::DEFAULT,
         }
     }
 }
@@ -184,6 +200,37 @@ pub fn optimal_cells(
     goal: Cell,
     slots: usize,
 ) -> Result<DpPlan, DpError> {
+    dp(map, se, start, goal, slots, None)
+}
+
+/// [`optimal_cells`] among the trajectories that keep clear of the other
+/// agents' holds: slot n may not use a cell another agent holds over slot
+/// n's window, the last slot's open-ended (docs/model.md §3, "In
+/// space-time"). The objective is the exact maximum over those trajectories,
+/// with the same ties.
+///
+/// # Errors
+/// Those of [`optimal_cells`], and [`PlanError::NoConflictFreePlan`] when
+/// trajectories exist but each meets a hold.
+pub fn optimal_cells_avoiding(
+    map: &dyn PlanningMap,
+    se: &[f64],
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+    conflicts: &Conflicts,
+) -> Result<DpPlan, DpError> {
+    dp(map, se, start, goal, slots, Some(conflicts))
+}
+
+fn dp(
+    map: &dyn PlanningMap,
+    se: &[f64],
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+    conflicts: Option<&Conflicts>,
+) -> Result<DpPlan, DpError> {
     let geometry = map.geometry();
     check_on_lattice(geometry, start, true)?;
     check_on_lattice(geometry, goal, false)?;
@@ -193,9 +240,12 @@ pub fn optimal_cells(
             actual: se.len(),
         });
     }
-    match solve::solve(map, se, start, goal, slots)? {
+    match solve::solve(map, se, start, goal, slots, conflicts)? {
         Some(plan) => Ok(plan),
-        None => Err(hops::explain_infeasible(map, start, goal, slots).into()),
+        None => {
+            let conflicted = conflicts.is_some();
+            Err(hops::explain_infeasible(map, start, goal, slots, conflicted).into())
+        }
     }
 }
 
@@ -223,7 +273,12 @@ impl GlobalPlanner for DpPlanner {
     }
 
     /// g(start) and g(goal), P from A*, N = ceil(slack · P), then
-    /// [`optimal_cells`].
+    /// [`optimal_cells`], when nobody else holds anything
+    /// ([`Reservations::is_clear_for`]). Else P' from the space-time A*
+    /// ([`benchmark_path`]), N = ceil(slack · P'), then
+    /// [`optimal_cells_avoiding`], which then always has a plan: the
+    /// space-time path waiting at the goal for the spare slots
+    /// (docs/model.md §3, "In space-time").
     ///
     /// Maps on different lattices, or a non-finite SE at a free cell, are
     /// [`PlanError::InvalidMaps`].
@@ -232,12 +287,23 @@ impl GlobalPlanner for DpPlanner {
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
+        reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError> {
         check_same_lattice(map, radio)?;
         let (start, goal) = discretize_request(map, request)?;
-        let path = shortest_path(map, start, goal)?;
-        let slots = slot_count(path.cells.len(), self.config.slack)?;
-        let plan = match optimal_cells(map, radio.se_cells(), start, goal, slots) {
+        let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
+        let (path, conflicts) =
+            benchmark_path(map, request, (start, goal), reservations, slot_s, horizon)?;
+        let slots = slot_count(path.len(), self.config.slack)?;
+        let planned = dp(
+            map,
+            radio.se_cells(),
+            start,
+            goal,
+            slots,
+            conflicts.as_ref(),
+        );
+        let plan = match planned {
             Ok(plan) => plan,
             Err(DpError::Plan(e)) => return Err(e),
             Err(DpError::TooManySlotCells { slot_cells, limit }) => {

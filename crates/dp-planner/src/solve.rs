@@ -22,9 +22,23 @@
 //! outside the set are never larger than their true values (fewer options),
 //! so they cannot win a max that matters. Values on the set, ties included,
 //! are those of a pass over the whole lattice.
+//!
+//! # Other agents' holds
+//!
+//! With [`Conflicts`], V_n(c) is -inf for a slot-cell another agent holds
+//! over slot n's window (docs/model.md §3, "In space-time"). Only the cells
+//! with `ds(c) <= n - 1` and `dg(c) <= N - n` need the mask: a visited cell
+//! outside that set at slot n cannot be on a trajectory from the start then,
+//! and the argument above carries over, since masking only lowers values
+//! (a cell reached from the start whose computed value is finite can reach
+//! the goal in time, so it is in the set and masked where it must be). Each
+//! such cell's blocked slots come from one safe-interval visit
+//! ([`Conflicts::slot_runs`]) over its own slots ds + 1 ..= N - dg, laid out
+//! per slot; after the pass computes V_n, the blocked cells of slot n are set
+//! to -inf. The spans stay those of the free cells alone: supersets still.
 
 use crate::DpError;
-use nav_core::{Cell, GridGeometry, PlanningMap};
+use nav_core::{Cell, Conflicts, GridGeometry, PlanningMap};
 use std::cell::RefCell;
 
 /// The most slot-cells (Σ over slots of the cells the pass visits, plus one
@@ -132,6 +146,12 @@ struct Workspace {
     codes: Vec<u64>,
     /// Packed codes of every slot 1..N-1.
     policy: Vec<u8>,
+    /// Blocked slots (padded index, first, last) of the cells that need a
+    /// mask, then the padded indices of each slot's blocked cells: those of
+    /// slot n at `blocked[blocked_at[n - 1]..blocked_at[n]]`.
+    blocked_runs: Vec<(u32, u32, u32)>,
+    blocked_at: Vec<u32>,
+    blocked: Vec<u32>,
 }
 
 impl Workspace {
@@ -178,6 +198,9 @@ impl Workspace {
             + ring
             + held(&self.codes)
             + held(&self.policy)
+            + held(&self.blocked_runs)
+            + held(&self.blocked_at)
+            + held(&self.blocked)
     }
 
     fn padded(&self, c: Cell) -> usize {
@@ -361,17 +384,22 @@ pub struct DpPlan {
     /// padded lattice, the span table, the policy and smaller scratch (A*'s
     /// buffers come on top). The thread keeps them for its next plan.
     pub workspace_bytes: usize,
+    /// Slot-cells the pass would visit that other agents hold: the mask's
+    /// size (0 without reservations).
+    pub masked_slot_cells: usize,
 }
 
-/// Runs the DP. The caller has checked the cells and the SE slice; returns
-/// `None` when no trajectory exists (goal unreachable or too few slots),
-/// which the caller then explains.
+/// Runs the DP, keeping clear of `conflicts` if given. The caller has checked
+/// the cells and the SE slice; returns `None` when no trajectory exists (goal
+/// unreachable, too few slots, or every trajectory conflicted), which the
+/// caller then explains.
 pub(crate) fn solve(
     map: &dyn PlanningMap,
     se: &[f64],
     start: Cell,
     goal: Cell,
     slots: usize,
+    conflicts: Option<&Conflicts>,
 ) -> Result<Option<DpPlan>, DpError> {
     let geometry = *map.geometry();
     let free = map.free_mask();
@@ -380,12 +408,14 @@ pub(crate) fn solve(
         return Ok(None);
     }
     if slots == 1 {
-        return Ok((s == g).then(|| DpPlan {
+        let held = conflicts.is_some_and(|c| !c.is_free(start, 1, 1));
+        return Ok((s == g && !held).then(|| DpPlan {
             cells: vec![start],
             objective: se[s],
             slot_cells: 1,
             policy_bytes: 0,
             workspace_bytes: 0,
+            masked_slot_cells: 0,
         }));
     }
     let rows = geometry.ny() as usize;
@@ -408,6 +438,15 @@ pub(crate) fn solve(
         if !feasible {
             return Ok(None);
         }
+        let masked_slot_cells = match conflicts {
+            Some(conflicts) => find_conflicts(ws, conflicts, slots),
+            None => {
+                ws.blocked_at.clear();
+                0
+            }
+        };
+        reset(&mut ws.from_start, &ws.queue_s);
+        reset(&mut ws.to_goal, &ws.queue_g);
         let (slot_cells, policy_bytes) = lay_out_policy(ws, rows, slots);
         if slot_cells + table > MAX_SLOT_CELLS {
             clear_values(ws, rows, slots);
@@ -417,8 +456,9 @@ pub(crate) fn solve(
         ws.policy.resize(policy_bytes, 0);
         let objective = backward_pass(ws, start, goal, slots, se[g]);
         if objective == f64::NEG_INFINITY {
-            // Cannot happen when the searches found the goal in time; kept so
-            // that a broken invariant is an error, not a walk into -inf.
+            // Every trajectory meets another agent's hold (without
+            // reservations this cannot happen once the searches found the
+            // goal in time).
             clear_values(ws, rows, slots);
             return Ok(None);
         }
@@ -431,6 +471,7 @@ pub(crate) fn solve(
             slot_cells,
             policy_bytes,
             workspace_bytes: ws.bytes(),
+            masked_slot_cells,
         }))
     })
 }
@@ -501,7 +542,8 @@ fn fill_se(
 
 /// Breadth-first searches from the start and the goal, then the span of
 /// every (slot, row) (see the module documentation). Returns whether the goal
-/// is within N - 1 moves of the start.
+/// is within N - 1 moves of the start; if so, the caller resets the
+/// distances once done with them.
 fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: usize) -> bool {
     let budget = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
     let (s, g, pw) = (ws.padded(start), ws.padded(goal), ws.pw);
@@ -595,9 +637,63 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
         ws.hull_s[least_s..=most_s].fill(Span::EMPTY);
         ws.hull_g[least_g..=most_g].fill(Span::EMPTY);
     }
-    reset(&mut ws.from_start, &ws.queue_s);
-    reset(&mut ws.to_goal, &ws.queue_g);
     true
+}
+
+/// The blocked slot-cells of the cells with ds + dg <= N - 1 (those the start
+/// search labelled), over each one's slots ds + 1 ..= N - dg, laid out per
+/// slot (see the module documentation); returns how many there are.
+fn find_conflicts(ws: &mut Workspace, conflicts: &Conflicts, slots: usize) -> usize {
+    let pw = ws.pw;
+    ws.blocked_runs.clear();
+    for &k in &ws.queue_s {
+        let (ds, dg) = (ws.from_start[k as usize], ws.to_goal[k as usize]);
+        let (lo, hi) = (ds as usize + 1, slots - dg as usize);
+        let (j, i) = (k as usize / pw - 1, k as usize % pw - 1);
+        let cell = Cell::new(i as u32, j as u32);
+        let runs = &mut ws.blocked_runs;
+        conflicts.slot_runs(cell, lo, hi, slots, &mut |first, last, free| {
+            if !free {
+                // Slot numbers fit: N x rows is below MAX_SLOT_CELLS.
+                runs.push((k, first as u32, last as u32));
+            }
+        });
+    }
+    // Counting sort by slot: counts, then starts, then the cells.
+    ws.blocked_at.clear();
+    ws.blocked_at.resize(slots + 1, 0);
+    for &(_, first, last) in &ws.blocked_runs {
+        for n in first..=last {
+            ws.blocked_at[n as usize] += 1;
+        }
+    }
+    let mut total = 0;
+    for at in &mut ws.blocked_at {
+        let count = *at;
+        *at = total;
+        total += count;
+    }
+    // blocked_at[n] is now where slot n's cells start; filling moves it to
+    // where they end, which is slot n + 1's start.
+    ws.blocked.clear();
+    ws.blocked.resize(total as usize, 0);
+    for &(k, first, last) in &ws.blocked_runs {
+        for n in first..=last {
+            let at = &mut ws.blocked_at[n as usize];
+            ws.blocked[*at as usize] = k;
+            *at += 1;
+        }
+    }
+    total as usize
+}
+
+/// The padded indices of the cells blocked at slot `n`; none without
+/// reservations.
+fn blocked_at_slot(ws: &Workspace, n: usize) -> std::ops::Range<usize> {
+    match ws.blocked_at.get(n - 1..=n) {
+        Some(&[from, to]) => from as usize..to as usize,
+        _ => 0..0,
+    }
 }
 
 /// Sets the distances of the cells a search reached back to [`FAR`].
@@ -648,6 +744,9 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
     let goal_at = ws.padded(goal);
     // The buffers are -inf everywhere when a plan starts.
     ws.next[goal_at] = se_goal;
+    for k in blocked_at_slot(ws, slots) {
+        ws.next[ws.blocked[k] as usize] = f64::NEG_INFINITY;
+    }
 
     for n in (1..slots).rev() {
         // `cur` still holds V_{n+2}: reset its spans before writing V_n.
@@ -706,6 +805,9 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
             );
             let p = span.code_at as usize;
             pack(&ws.codes[..w], &mut ws.policy[p..p + w.div_ceil(2)]);
+        }
+        for k in blocked_at_slot(ws, n) {
+            ws.cur[ws.blocked[k] as usize] = f64::NEG_INFINITY;
         }
         std::mem::swap(&mut ws.cur, &mut ws.next);
     }

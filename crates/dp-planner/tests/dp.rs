@@ -4,7 +4,10 @@ mod support;
 use astar_planner::{path_objective, radio_objective, shortest_path};
 use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
-use nav_core::{Cell, DVec2, GlobalPlanner, GridGeometry, PlanError, PlanRequest, PlanningMap};
+use nav_core::{
+    AgentId, Cell, DVec2, GlobalPlanner, GridGeometry, NoReservations, PlanError, PlanRequest,
+    PlanningMap,
+};
 use proptest::prelude::*;
 use support::{Case, cases, cases_of_size, check_feasible, dijkstra_length};
 
@@ -320,9 +323,10 @@ fn errors_instead_of_panics() {
         start: DVec2::new(0.5, 0.5),
         goal: DVec2::new(4.5, 4.5),
         t0_s: 0.0,
+        agent: AgentId(0),
     };
     assert!(matches!(
-        DpPlanner::default().plan(&request, &walled, &radio),
+        DpPlanner::default().plan(&request, &walled, &radio, &NoReservations),
         Err(PlanError::Unreachable { .. })
     ));
     let outside = PlanRequest {
@@ -330,7 +334,7 @@ fn errors_instead_of_panics() {
         ..request
     };
     assert!(matches!(
-        DpPlanner::default().plan(&outside, &map, &radio),
+        DpPlanner::default().plan(&outside, &map, &radio, &NoReservations),
         Err(PlanError::GoalOutside(_))
     ));
 
@@ -356,10 +360,13 @@ fn planner_uses_astar_for_n_and_fills_the_trajectory() {
         start: DVec2::new(0.3, 0.3),
         goal: DVec2::new(9.7, 0.3),
         t0_s: 7.5,
+        agent: AgentId(0),
     };
     let planner = DpPlanner::new(DpConfig::new(0.5, 1.5).unwrap());
     assert_eq!(planner.name(), "dp");
-    let t = planner.plan(&request, &map, &radio).unwrap();
+    let t = planner
+        .plan(&request, &map, &radio, &NoReservations)
+        .unwrap();
     let p = shortest_path(&map, Cell::new(0, 0), Cell::new(19, 0))
         .unwrap()
         .cells
@@ -373,7 +380,7 @@ fn planner_uses_astar_for_n_and_fills_the_trajectory() {
     // (j = 11, the best SE) and back, so the DP does.
     assert_eq!(t.cells.iter().map(|c| c.j).max(), Some(11));
     let astar = astar_planner::AStar::default()
-        .plan(&request, &map, &radio)
+        .plan(&request, &map, &radio, &NoReservations)
         .unwrap();
     assert!(t.objective > astar.objective);
 }
@@ -386,12 +393,15 @@ fn broken_map_pairs_are_errors_not_panics() {
         start: DVec2::new(0.5, 0.5),
         goal: DVec2::new(3.5, 3.5),
         t0_s: 0.0,
+        agent: AgentId(0),
     };
     let other = GridGeometry::new(4.0, 4.0, 0.5).unwrap();
     let elsewhere = RasterRadioMap::new(other, vec![1.0; other.len()]);
     let astar = astar_planner::AStar::default();
     for planner in [&astar as &dyn GlobalPlanner, &DpPlanner::default()] {
-        let e = planner.plan(&request, &map, &elsewhere).unwrap_err();
+        let e = planner
+            .plan(&request, &map, &elsewhere, &NoReservations)
+            .unwrap_err();
         assert!(
             matches!(e, PlanError::InvalidMaps(_)),
             "{}: {e}",
@@ -401,6 +411,8 @@ fn broken_map_pairs_are_errors_not_panics() {
     let mut se = vec![1.0; geometry.len()];
     se[5] = f64::NAN;
     let nan = RasterRadioMap::new(geometry, se);
-    let e = DpPlanner::default().plan(&request, &map, &nan).unwrap_err();
+    let e = DpPlanner::default()
+        .plan(&request, &map, &nan, &NoReservations)
+        .unwrap_err();
     assert!(matches!(e, PlanError::InvalidMaps(_)), "{e}");
 }

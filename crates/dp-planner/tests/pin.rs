@@ -8,7 +8,7 @@ mod pin;
 use astar_planner::shortest_path;
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::RasterRadioMap;
-use nav_core::{GlobalPlanner, PlanRequest, PlanningMap};
+use nav_core::{AgentId, GlobalPlanner, NoReservations, PlanRequest, PlanningMap};
 use pin::{Fingerprint, PinMap, paper_pin_map, random_pin_maps};
 
 /// Every ordered pair of the map's points, with N one short of the A* path
@@ -48,8 +48,9 @@ fn plan_all(pin: &PinMap, fp: &mut Fingerprint) {
                 start: g.centre(s),
                 goal: g.centre(t),
                 t0_s: 0.0,
+                agent: AgentId(0),
             };
-            match planner.plan(&request, &pin.map, &radio) {
+            match planner.plan(&request, &pin.map, &radio, &NoReservations) {
                 Ok(t) => {
                     fp.cells(&t.cells);
                     fp.float(t.objective);

@@ -2,8 +2,8 @@ use crate::draw::{Destinations, distinct_starts};
 use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
-    AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, PlanError, PlanRequest,
-    PlanningMap, Pose, RadioMap, Trajectory,
+    AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
+    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, Trajectory,
 };
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -50,9 +50,15 @@ impl<'a> Plans<'a> {
         goal: DVec2,
         t0_s: f64,
     ) -> Result<Trajectory, PlanError> {
-        let request = PlanRequest { start, goal, t0_s };
+        let (agent, none) = (AgentId(0), &NoReservations);
+        let request = PlanRequest {
+            start,
+            goal,
+            t0_s,
+            agent,
+        };
         let Some(memo) = &mut self.memo else {
-            return self.global.plan(&request, self.map, self.radio);
+            return self.global.plan(&request, self.map, self.radio, none);
         };
         let from = self
             .map
@@ -70,7 +76,7 @@ impl<'a> Plans<'a> {
                 plan
             }
             Entry::Vacant(slot) => slot
-                .insert(self.global.plan(&request, self.map, self.radio))
+                .insert(self.global.plan(&request, self.map, self.radio, none))
                 .clone(),
         }
     }

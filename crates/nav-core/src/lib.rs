@@ -27,6 +27,8 @@ pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};
 pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
-pub use reserve::{AgentId, HoldRule, HoldRuleError, NoReservations, Reservations};
+pub use reserve::{
+    AgentId, Conflicts, HoldRule, HoldRuleError, NoReservations, Reservations, SlotClock,
+};
 pub mod raster;
 pub mod seed;

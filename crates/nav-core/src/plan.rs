@@ -1,13 +1,15 @@
-use crate::{Cell, GridGeometry, MapError, PlanningMap, RadioMap};
+use crate::{AgentId, Cell, GridGeometry, MapError, PlanningMap, RadioMap, Reservations};
 use glam::DVec2;
 
-/// One task for a global planner: from where, to where, and when.
+/// One task for a global planner: from where, to where, when, and for whom.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanRequest {
     pub start: DVec2,
     pub goal: DVec2,
     /// t0, the time the task is assigned; slot 1 is due then.
     pub t0_s: f64,
+    /// Who asks: its own holds in the reservations are invisible to it.
+    pub agent: AgentId,
 }
 
 /// A time-indexed trajectory: slot n (1-based) is due at t0 + (n-1)·Δdp.
@@ -79,6 +81,20 @@ pub enum PlanError {
     /// rather than panicked on.
     #[error("the maps cannot be planned on: {0}")]
     InvalidMaps(String),
+    /// Every plan of up to `slots` slots meets another agent's hold
+    /// (docs/model.md §3, "In space-time"): the agent may wait and plan
+    /// again once the others have moved on.
+    #[error(
+        "no plan from cell ({}, {}) to cell ({}, {}) within {slots} slots keeps clear of the other agents' holds",
+        .from.i, .from.j, .to.i, .to.j
+    )]
+    NoConflictFreePlan { from: Cell, to: Cell, slots: usize },
+    /// A time the slot windows of a plan cannot be computed from
+    /// ([`SlotClock::new`](crate::SlotClock::new)).
+    #[error(
+        "t0 = {t0_s} s with slots of {slot_s} s cannot be planned against reservations: both must be finite, the slot positive, and |t0| below 2^49 slots"
+    )]
+    UnusableTime { t0_s: f64, slot_s: f64 },
 }
 
 impl PlanError {
@@ -98,11 +114,16 @@ pub trait GlobalPlanner: Send + Sync {
     /// A short name for outputs, e.g. `"dp"` or `"astar"`.
     fn name(&self) -> &str;
 
+    /// A plan for `request.agent` that keeps clear of the other agents'
+    /// holds in `reservations` ([`NoReservations`](crate::NoReservations)
+    /// when every agent plans alone). The reservations are part of the
+    /// signature so that no planner can ignore coordination by omission.
     fn plan(
         &self,
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
+        reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError>;
 }
 

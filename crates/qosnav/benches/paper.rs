@@ -2,7 +2,7 @@
 //! planners exactly as `cargo xtask reproduce` uses them.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nav_core::{DVec2, PlanRequest};
+use nav_core::{AgentId, DVec2, NoReservations, PlanRequest};
 use qosnav::{Method, Scenario, World};
 use std::hint::black_box;
 use std::path::Path;
@@ -30,9 +30,17 @@ fn planners(c: &mut Criterion) {
                 start,
                 goal,
                 t0_s: 0.0,
+                agent: AgentId(0),
             };
             c.bench_function(&format!("paper/plan/{}/{name}", planner.name()), |b| {
-                b.iter(|| planner.plan(black_box(&request), world.planning_map(), &radio))
+                b.iter(|| {
+                    planner.plan(
+                        black_box(&request),
+                        world.planning_map(),
+                        &radio,
+                        &NoReservations,
+                    )
+                })
             });
         }
     }

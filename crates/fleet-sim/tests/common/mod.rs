@@ -6,7 +6,7 @@ use fleet_sim::{FleetConfig, TaskRecord, TaskStatus, TrialOutcome};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap, bilinear};
 use nav_core::{
     AgvState, Cell, Control, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MapError,
-    MotionLimits, PlanError, PlanRequest, PlanningMap, RadioMap, Trajectory,
+    MotionLimits, PlanError, PlanRequest, PlanningMap, RadioMap, Reservations, Trajectory,
 };
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI, TAU};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -86,6 +86,7 @@ impl GlobalPlanner for StraightPlanner {
         request: &PlanRequest,
         map: &dyn PlanningMap,
         radio: &dyn RadioMap,
+        _: &dyn Reservations,
     ) -> Result<Trajectory, PlanError> {
         self.calls.fetch_add(1, Ordering::Relaxed);
         let from = map

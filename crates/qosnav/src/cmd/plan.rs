@@ -1,4 +1,4 @@
-use nav_core::{DVec2, PlanRequest};
+use nav_core::{AgentId, DVec2, NoReservations, PlanRequest};
 use qosnav::{Error, GlobalKind, output};
 
 #[derive(clap::Args, Debug)]
@@ -55,6 +55,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         start: args.from,
         goal: args.to,
         t0_s: 0.0,
+        agent: AgentId(0),
     };
     // g(u) moves a point that is merely too near an obstacle to the nearest
     // free cell (SPEC §2); a point inside an obstacle is a mistake.
@@ -66,7 +67,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             )));
         }
     }
-    let plan = planner.plan(&request, map, &radio)?;
+    let plan = planner.plan(&request, map, &radio, &NoReservations)?;
     let json = PlanJson {
         planner: planner.name(),
         slots: plan.slots(),
