@@ -11,7 +11,7 @@ fn astar(c: &mut Criterion) {
     let planner = AStar::default();
     for (name, request) in paper::requests() {
         let t = planner
-            .plan(&request, &map, &radio)
+            .plan(&request, &map, &radio, &nav_core::NoReservations)
             .expect("a feasible task");
         eprintln!(
             "astar {name}: P = {} cells, objective {:.3}",
@@ -19,7 +19,7 @@ fn astar(c: &mut Criterion) {
             t.objective
         );
         c.bench_function(&format!("astar/{name}"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &map, &radio))
+            b.iter(|| planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations))
         });
     }
 }

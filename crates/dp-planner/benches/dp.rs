@@ -36,7 +36,7 @@ fn dp(c: &mut Criterion) {
             plan.objective,
         );
         c.bench_function(&format!("dp/plan/{name}"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &map, &radio))
+            b.iter(|| planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations))
         });
         c.bench_function(&format!("dp/optimal_cells/{name}"), |b| {
             b.iter(|| optimal_cells(&map, radio.se_cells(), black_box(start), goal, slots))
