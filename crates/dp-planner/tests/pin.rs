@@ -43,8 +43,9 @@ fn plan_all(pin: &PinMap, fp: &mut Fingerprint) {
             start: g.centre(s),
             goal: g.centre(t),
             t0_s: 0.0,
+            agent: nav_core::AgentId(0),
         };
-        match planner.plan(&request, &pin.map, &radio) {
+        match planner.plan(&request, &pin.map, &radio, &nav_core::NoReservations) {
             Ok(t) => {
                 fp.cells(&t.cells);
                 fp.float(t.objective);

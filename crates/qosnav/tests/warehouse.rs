@@ -81,8 +81,14 @@ fn every_transport_point_is_reachable_from_every_other() {
             start: points[0],
             goal,
             t0_s: 0.0,
+            agent: nav_core::AgentId(0),
         };
-        let plan = astar.plan(&request, world.planning_map(), &radio);
+        let plan = astar.plan(
+            &request,
+            world.planning_map(),
+            &radio,
+            &nav_core::NoReservations,
+        );
         assert!(plan.is_ok(), "point {k}: {plan:?}");
     }
 }
