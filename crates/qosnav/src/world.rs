@@ -57,8 +57,8 @@ pub enum WorldError {
     /// free cell is judged at its centre (docs/model.md §2), so the distance
     /// named is the centre's.
     #[error(
-        "transport_points[{index}]: ({x}, {y}) m is not free: the centre ({centre_x}, {centre_y}) m of its cell is {distance:.3} m from the nearest obstacle, planning needs {}",
-        needs(*.clearance)
+        "transport_points[{index}]: ({}, {}) m is not free: the centre ({}, {}) m of its cell is {distance:.3} m from the nearest obstacle, planning needs {}",
+        Num(*.x), Num(*.y), Num(*.centre_x), Num(*.centre_y), needs(*.clearance)
     )]
     TransportPointCellNotFree {
         index: usize,
@@ -80,7 +80,7 @@ pub enum WorldError {
 /// still to be off every obstacle (docs/model.md §2).
 fn needs(clearance: f64) -> String {
     if clearance > 0.0 {
-        format!("{clearance} m")
+        format!("{} m", Num(clearance))
     } else {
         "it off every obstacle".into()
     }
