@@ -210,6 +210,9 @@ fn binary_outcome(file: &Path) -> Result<(Verdict, Verdict), String> {
     ])?;
     Ok((validate, simulate))
 }
+
+/// A case for the failure report: where it comes from, what was done to it,
+/// and its text (the head of a long one).
 fn describe(seed: u64, case: &Case) -> String {
     let text = String::from_utf8_lossy(&case.bytes);
     let shown = if text.len() > 3000 {
@@ -233,12 +236,17 @@ fn describe(seed: u64, case: &Case) -> String {
 // ---------------------------------------------------------------------------
 // The run.
 
-/// The fields of the schema: every key of the shipped scenarios (which spell
-/// out every parameter) and the variants they do not use.
+/// The fields of the schema: every key of the shipped scenarios with every
+/// default spelt out, and those of the variants they do not use (a custom
+/// path loss, a polygon).
 fn schema_fields(sources: &[Source]) -> BTreeSet<String> {
     let mut known: BTreeSet<String> = ["a", "b_db", "c", "vertices_m"].map(String::from).into();
     for s in sources {
-        keys_of(&s.doc, &mut known);
+        let scenario: Scenario = serde_json::from_value(s.doc.clone()).unwrap();
+        keys_of(
+            &serde_json::from_str(&scenario.to_json_pretty()).unwrap(),
+            &mut known,
+        );
     }
     known
 }
@@ -364,6 +372,85 @@ fn run_corpus(
     results
 }
 
+/// What a run came to: the failures, and the classes by mutation kind.
+struct Tally {
+    failures: Vec<String>,
+    classes: BTreeMap<Class, usize>,
+    by_kind: BTreeMap<(Kind, Class), usize>,
+}
+
+impl Tally {
+    fn of(seed: u64, results: &[(Case, Report)]) -> Tally {
+        let mut failures = Vec::new();
+        let mut classes: BTreeMap<Class, usize> = BTreeMap::new();
+        let mut by_kind: BTreeMap<(Kind, Class), usize> = BTreeMap::new();
+        for (case, report) in results {
+            match &report.class {
+                Ok(class) => {
+                    *classes.entry(*class).or_default() += 1;
+                    for kind in &case.kinds {
+                        *by_kind.entry((*kind, *class)).or_default() += 1;
+                    }
+                }
+                // The whole text of the first few; the others reproduce alone.
+                Err(e) if failures.len() < 5 => {
+                    failures.push(format!("{e}\n  {}", describe(seed, case)))
+                }
+                Err(e) => failures.push(format!(
+                    "{e}\n  seed {seed:#x}, case {} (from {}): {}",
+                    case.index,
+                    case.source,
+                    case.notes.join("; ")
+                )),
+            }
+        }
+        Tally {
+            failures,
+            classes,
+            by_kind,
+        }
+    }
+
+    /// The run in a few lines, with what it cost.
+    fn print(&self, seed: u64, results: &[(Case, Report)], wall: Duration, skipped: usize) {
+        let binary = results.iter().filter(|(_, r)| r.binary).count();
+        eprintln!(
+            "fuzz: seed {seed:#x}, {} cases ({binary} also through the binary, {skipped} skipped as AWAITING_FIX) in {wall:.1?} at load {}: {:?}",
+            results.len(),
+            std::fs::read_to_string("/proc/loadavg")
+                .unwrap_or_default()
+                .trim(),
+            self.classes,
+        );
+        let accepted: Vec<&Report> = results
+            .iter()
+            .map(|(_, r)| r)
+            .filter(|r| !r.binary && matches!(r.class, Ok(Class::Accepted)))
+            .collect();
+        if !accepted.is_empty() {
+            let mean = |f: fn(&Report) -> Duration| {
+                accepted.iter().map(|r| f(r)).sum::<Duration>() / accepted.len() as u32
+            };
+            eprintln!(
+                "fuzz: an accepted case takes {:.1?} on average, {:.1?} of it loading and World::new",
+                mean(|r| r.elapsed),
+                mean(|r| r.validate_time)
+            );
+        }
+        if let Some((case, r)) = results.iter().max_by_key(|(_, r)| r.elapsed) {
+            eprintln!(
+                "fuzz: the slowest, case {} ({:.1?}): {}",
+                case.index,
+                r.elapsed,
+                case.notes.join("; ")
+            );
+        }
+        for ((kind, class), n) in &self.by_kind {
+            eprintln!("fuzz:   {kind:?} -> {class:?}: {n}");
+        }
+    }
+}
+
 #[test]
 fn mutated_scenarios_keep_the_one_line_contract() {
     let seed = env_u64("QOSNAV_FUZZ_SEED", SEED);
@@ -401,64 +488,13 @@ fn mutated_scenarios_keep_the_one_line_contract() {
     });
     let wall = start.elapsed();
 
-    let mut failures = Vec::new();
-    let mut classes: BTreeMap<Class, usize> = BTreeMap::new();
-    let mut by_kind: BTreeMap<(Kind, Class), usize> = BTreeMap::new();
-    for (case, report) in &results {
-        match &report.class {
-            Ok(class) => {
-                *classes.entry(*class).or_default() += 1;
-                for kind in &case.kinds {
-                    *by_kind.entry((*kind, *class)).or_default() += 1;
-                }
-            }
-            // The whole text of the first few; the others reproduce alone.
-            Err(e) if failures.len() < 5 => {
-                failures.push(format!("{e}\n  {}", describe(seed, case)))
-            }
-            Err(e) => failures.push(format!(
-                "{e}\n  seed {seed:#x}, case {} (from {}): {}",
-                case.index,
-                case.source,
-                case.notes.join("; ")
-            )),
-        }
-    }
-    let binary = results.iter().filter(|(_, r)| r.binary).count();
-    eprintln!(
-        "fuzz: seed {seed:#x}, {} cases ({binary} also through the binary, {} skipped as AWAITING_FIX) in {wall:.1?} at load {}: {classes:?}",
-        results.len(),
-        skipped.len(),
-        std::fs::read_to_string("/proc/loadavg")
-            .unwrap_or_default()
-            .trim(),
-    );
-    let accepted: Vec<&Report> = results
-        .iter()
-        .map(|(_, r)| r)
-        .filter(|r| !r.binary && matches!(r.class, Ok(Class::Accepted)))
-        .collect();
-    if !accepted.is_empty() {
-        let mean = |f: fn(&Report) -> Duration| {
-            accepted.iter().map(|r| f(r)).sum::<Duration>() / accepted.len() as u32
-        };
-        eprintln!(
-            "fuzz: an accepted case takes {:.1?} on average, {:.1?} of it loading and World::new",
-            mean(|r| r.elapsed),
-            mean(|r| r.validate_time)
-        );
-    }
-    if let Some((case, r)) = results.iter().max_by_key(|(_, r)| r.elapsed) {
-        eprintln!(
-            "fuzz: the slowest, case {} ({:.1?}): {}",
-            case.index,
-            r.elapsed,
-            case.notes.join("; ")
-        );
-    }
-    for ((kind, class), n) in &by_kind {
-        eprintln!("fuzz:   {kind:?} -> {class:?}: {n}");
-    }
+    let tally = Tally::of(seed, &results);
+    tally.print(seed, &results, wall, skipped.len());
+    let Tally {
+        failures,
+        classes,
+        by_kind,
+    } = tally;
     assert!(
         failures.is_empty(),
         "{} of {} cases broke the contract:\n\n{}",
