@@ -36,7 +36,15 @@ pub struct FleetConfig {
     /// metrics look: at least 1 (1 looks at sampling times only), by default
     /// [`crate::DEFAULT_SUBSTEPS`].
     pub substeps: u32,
+    /// A coordinated AGV that finds no conflict-free plan waits and plans
+    /// again at the next sampling time; a task still without a plan this long
+    /// after it was assigned is abandoned (the measure of gridlock).
+    pub plan_wait_limit_s: f64,
 }
+
+/// [`FleetConfig::plan_wait_limit_s`] by default: two minutes, about twice the
+/// longest planned task of the paper's hall.
+pub const DEFAULT_PLAN_WAIT_LIMIT_S: f64 = 120.0;
 
 impl FleetConfig {
     /// The paper's fleet: three AGVs for one hour, 0.5 m arrival radius,
@@ -52,6 +60,7 @@ impl FleetConfig {
             record_trace: false,
             memoize_plans: false,
             substeps: crate::DEFAULT_SUBSTEPS,
+            plan_wait_limit_s: DEFAULT_PLAN_WAIT_LIMIT_S,
         }
     }
 
@@ -100,6 +109,13 @@ impl FleetConfig {
 
     /// Checks everything but the time line against the area of the maps.
     fn validate(&self, geometry: &GridGeometry) -> Result<(), SimError> {
+        if self.plan_wait_limit_s.is_nan() || self.plan_wait_limit_s < 0.0 {
+            return Err(SimError::BadParameter {
+                name: "plan_wait_limit_s",
+                expected: ">= 0 (infinity never abandons a waiting task)",
+                value: self.plan_wait_limit_s,
+            });
+        }
         if self.substeps == 0 {
             return Err(SimError::BadParameter {
                 name: "substeps",

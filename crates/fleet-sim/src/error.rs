@@ -4,6 +4,10 @@ use nav_core::{Control, DVec2, Num};
 /// configuration, the maps or a planner), reported instead of a panic.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
+    /// The reservation table refused what the fleet entered: a planner's
+    /// trajectory off the lattice or with broken timing.
+    #[error("reservations: {0}")]
+    Reservation(#[from] nav_core::ReserveError),
     #[error("the fleet needs at least one AGV")]
     NoAgv,
     #[error("{agvs} AGVs do not fit the seed streams (at most {max})", max = u32::MAX)]

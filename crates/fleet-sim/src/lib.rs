@@ -110,12 +110,12 @@ mod parallel;
 mod separation;
 mod sim;
 
-pub use config::{FleetConfig, MAX_SAMPLES};
+pub use config::{DEFAULT_PLAN_WAIT_LIMIT_S, FleetConfig, MAX_SAMPLES};
 pub use error::SimError;
 pub use outcome::{RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::run_trials;
 pub use separation::DEFAULT_SUBSTEPS;
-pub use sim::run_trial;
+pub use sim::{run_coordinated_trial, run_trial};
 
 #[cfg(doc)]
 use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap, Pose, RadioMap, Trajectory};

@@ -80,6 +80,9 @@ pub struct TrialOutcome {
     pub distance_m: Vec<f64>,
     /// What the sub-step check between sampling times saw.
     pub separation: Separation,
+    /// AGV-sampling times a coordinated AGV spent without a plan, waiting for
+    /// a conflict-free one (0 without coordination).
+    pub plan_waits: u64,
     /// One row per AGV per sampling time, time outer and AGV inner; empty
     /// unless the trace was asked for.
     pub trace: Vec<TraceRow>,
@@ -204,6 +207,8 @@ pub struct RunSummary {
     pub distance_m: f64,
     /// Sub-step counts summed, and minima over the trials.
     pub separation: Separation,
+    /// AGV-sampling times spent waiting for a conflict-free plan.
+    pub plan_waits: u64,
     /// Normalised times of every finished task, trial by trial (Fig. 3).
     pub normalised_times: Vec<f64>,
     se_sum: f64,
@@ -229,6 +234,7 @@ impl RunSummary {
         self.agv_violations += outcome.agv_violations;
         self.distance_m += outcome.distance_m.iter().sum::<f64>();
         self.separation.merge(&outcome.separation);
+        self.plan_waits += outcome.plan_waits;
         self.normalised_times.extend(outcome.normalised_times());
         self.se_sum += outcome.se.iter().flatten().sum::<f64>();
         self.se_samples += outcome.se.iter().map(|s| s.len() as u64).sum::<u64>();

@@ -4,7 +4,7 @@ use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcom
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
     AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
-    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, Trajectory,
+    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Trajectory,
 };
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -18,6 +18,10 @@ struct Plans<'a> {
     memo: Option<BTreeMap<(Cell, Cell), Result<Trajectory, PlanError>>>,
     /// g of every transport point, the goal half of the memo key.
     goal_cells: Vec<Result<Cell, MapError>>,
+    /// The fleet's reservations, when it is coordinated: every plan is made
+    /// against them and entered at once (docs/model.md §5, "Coordinated
+    /// fleets"). Plans then depend on the table, so nothing is memoised.
+    book: Option<&'a mut dyn ReservationBook>,
 }
 
 impl<'a> Plans<'a> {
@@ -26,12 +30,14 @@ impl<'a> Plans<'a> {
         global: &'a dyn GlobalPlanner,
         map: &'a dyn PlanningMap,
         radio: &'a dyn RadioMap,
+        book: Option<&'a mut dyn ReservationBook>,
     ) -> Self {
-        let memoize = cfg.memoize_plans;
+        let memoize = cfg.memoize_plans && book.is_none();
         Self {
             global,
             map,
             radio,
+            book,
             memo: memoize.then(BTreeMap::new),
             goal_cells: if memoize {
                 cfg.transport_points
@@ -44,20 +50,50 @@ impl<'a> Plans<'a> {
         }
     }
 
+    /// A plan for `agv`, entered into the reservations when there are any;
+    /// an AGV left without a plan holds the cell it stands on instead.
     fn plan(
         &mut self,
+        agv: usize,
         start: DVec2,
         destination: usize,
         goal: DVec2,
         t0_s: f64,
-    ) -> Result<Trajectory, PlanError> {
-        let (agent, none) = (AgentId(0), &NoReservations);
+    ) -> Result<Result<Trajectory, PlanError>, SimError> {
+        // `validate` has checked that the count fits in u32.
+        let agent = AgentId(agv as u32);
         let request = PlanRequest {
             start,
             goal,
             t0_s,
             agent,
         };
+        if let Some(book) = self.book.as_deref_mut() {
+            let plan = self
+                .global
+                .plan(&request, self.map, self.radio, book.as_reservations());
+            match &plan {
+                Ok(trajectory) if !trajectory.cells.is_empty() => {
+                    book.reserve_plan(agent, trajectory)?;
+                }
+                _ => {
+                    if let Ok(cell) = self.map.discretize(start) {
+                        book.reserve_stay(agent, cell, t0_s)?;
+                    }
+                }
+            }
+            return Ok(plan);
+        }
+        Ok(self.plan_alone(start, destination, request))
+    }
+
+    fn plan_alone(
+        &mut self,
+        start: DVec2,
+        destination: usize,
+        request: PlanRequest,
+    ) -> Result<Trajectory, PlanError> {
+        let (t0_s, none) = (request.t0_s, &NoReservations);
         let Some(memo) = &mut self.memo else {
             return self.global.plan(&request, self.map, self.radio, none);
         };
@@ -93,6 +129,23 @@ struct Task {
     /// `None` when planning failed: the AGV stands still until the next
     /// sampling time.
     plan: Option<Trajectory>,
+    /// A coordinated AGV found no conflict-free plan: it holds its cell and
+    /// plans the same task again at the next sampling time.
+    waiting: bool,
+}
+
+impl Task {
+    /// Stands in for a task while it is being replanned.
+    fn placeholder() -> Self {
+        Task {
+            index: 0,
+            destination: 0,
+            start: DVec2::ZERO,
+            t0_s: 0.0,
+            plan: None,
+            waiting: false,
+        }
+    }
 }
 
 /// Everything of the fleet that changes during a trial.
@@ -109,7 +162,13 @@ struct Fleet<'a> {
 
 impl Fleet<'_> {
     /// Starts task `index` of `agv` at `t_s`: (4c)-(4e) and a fresh plan.
-    fn assign(&mut self, agv: usize, index: u32, previous: usize, t_s: f64) -> Task {
+    fn assign(
+        &mut self,
+        agv: usize,
+        index: u32,
+        previous: usize,
+        t_s: f64,
+    ) -> Result<Task, SimError> {
         let destination = self.destinations[agv].next(previous);
         let goal = self.cfg.transport_points[destination];
         let start = self.states[agv].pose.position;
@@ -121,7 +180,23 @@ impl Fleet<'_> {
             },
             control: Control::default(),
         };
-        let plan = match self.plans.plan(start, destination, goal, t_s) {
+        let task = Task {
+            index,
+            destination,
+            start,
+            t0_s: t_s,
+            plan: None,
+            waiting: false,
+        };
+        self.plan_task(agv, task, t_s)
+    }
+
+    /// Plans `task` (a new one, or one waiting for a conflict-free plan) at
+    /// `t_s`. A coordinated AGV that finds none waits instead of failing.
+    fn plan_task(&mut self, agv: usize, mut task: Task, t_s: f64) -> Result<Task, SimError> {
+        let (start, destination) = (self.states[agv].pose.position, task.destination);
+        let goal = self.cfg.transport_points[destination];
+        let plan = match self.plans.plan(agv, start, destination, goal, t_s)? {
             // `cell_due` needs a cell; an empty plan is the planner's failure.
             Ok(trajectory) if trajectory.cells.is_empty() => Err(PlanError::TooFewSlots {
                 slots: 0,
@@ -129,15 +204,20 @@ impl Fleet<'_> {
             }),
             other => other,
         };
-        let plan = match plan {
+        task.waiting = false;
+        task.plan = match plan {
             Ok(trajectory) => Some(trajectory),
+            Err(PlanError::NoConflictFreePlan { .. }) if self.plans.book.is_some() => {
+                task.waiting = true;
+                None
+            }
             Err(error) => {
                 self.records[agv].push(TaskRecord {
                     agv,
-                    index,
-                    start,
+                    index: task.index,
+                    start: task.start,
                     destination,
-                    t0_s: t_s,
+                    t0_s: task.t0_s,
                     slots: 0,
                     planned_travel_s: 0.0,
                     end_s: t_s,
@@ -146,43 +226,64 @@ impl Fleet<'_> {
                 None
             }
         };
-        Task {
-            index,
-            destination,
-            start,
-            t0_s: t_s,
-            plan,
-        }
+        Ok(task)
     }
 
     /// Step (1) of the time line for one AGV: closes a finished, overdue or
-    /// unplanned task and starts the next at once.
-    fn close_or_keep(&mut self, agv: usize, t_s: f64) {
+    /// unplanned task and starts the next at once; a task waiting for a
+    /// conflict-free plan plans again, or is abandoned after waiting too long.
+    /// Returns whether the AGV spent this sampling time waiting.
+    fn close_or_keep(&mut self, agv: usize, t_s: f64) -> Result<bool, SimError> {
         let task = &self.tasks[agv];
-        let status = match &task.plan {
-            None => None,
-            Some(trajectory) => {
-                let position = self.states[agv].pose.position;
-                let goal = self.cfg.transport_points[task.destination];
-                if position.distance(goal) <= self.cfg.arrival_radius_m {
-                    Some(TaskStatus::Finished)
-                } else if t_s - task.t0_s > self.cfg.abandon_factor * trajectory.travel_time_s() {
-                    Some(TaskStatus::Abandoned)
-                } else {
-                    return;
-                }
+        if task.waiting {
+            if t_s - task.t0_s <= self.cfg.plan_wait_limit_s {
+                let task = std::mem::replace(&mut self.tasks[agv], Task::placeholder());
+                self.tasks[agv] = self.plan_task(agv, task, t_s)?;
+                return Ok(self.tasks[agv].waiting);
             }
-        };
-        if let Some(status) = status {
-            self.close(agv, t_s, status);
+            self.close(agv, t_s, TaskStatus::Abandoned);
+        } else {
+            let status = match &task.plan {
+                None => None,
+                Some(trajectory) => {
+                    let position = self.states[agv].pose.position;
+                    let goal = self.cfg.transport_points[task.destination];
+                    if position.distance(goal) <= self.cfg.arrival_radius_m {
+                        Some(TaskStatus::Finished)
+                    } else if t_s - trajectory.t0_s
+                        > self.cfg.abandon_factor * trajectory.travel_time_s()
+                    {
+                        Some(TaskStatus::Abandoned)
+                    } else {
+                        return Ok(false);
+                    }
+                }
+            };
+            if let Some(status) = status {
+                self.close(agv, t_s, status);
+            }
         }
         let (next, previous) = (self.tasks[agv].index + 1, self.tasks[agv].destination);
-        self.tasks[agv] = self.assign(agv, next, previous, t_s);
+        self.tasks[agv] = self.assign(agv, next, previous, t_s)?;
+        Ok(self.tasks[agv].waiting)
     }
 
     fn close(&mut self, agv: usize, end_s: f64, status: TaskStatus) {
         let task = &self.tasks[agv];
-        if let Some(trajectory) = &task.plan {
+        if task.waiting {
+            // Closed without ever having a plan: no slots, no planned time.
+            self.records[agv].push(TaskRecord {
+                agv,
+                index: task.index,
+                start: task.start,
+                destination: task.destination,
+                t0_s: task.t0_s,
+                slots: 0,
+                planned_travel_s: 0.0,
+                end_s,
+                status,
+            });
+        } else if let Some(trajectory) = &task.plan {
             self.records[agv].push(TaskRecord {
                 agv,
                 index: task.index,
@@ -213,6 +314,42 @@ pub fn run_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
+    run(cfg, map, radio, global, local, None, run_seed, trial)
+}
+
+/// [`run_trial`] for a coordinated fleet (docs/model.md §5, "Coordinated
+/// fleets"): every AGV holds its start cell from t = 0, every plan is made
+/// against `book` in the order the plans are made (task assignment, ties by
+/// AGV index) and entered into it at once, and an AGV that finds no
+/// conflict-free plan holds its cell, brakes and plans the same task again at
+/// the next sampling time. `book` should be empty and on the maps' lattice.
+#[allow(clippy::too_many_arguments)]
+pub fn run_coordinated_trial(
+    cfg: &FleetConfig,
+    map: &dyn PlanningMap,
+    radio: &dyn RadioMap,
+    global: &dyn GlobalPlanner,
+    local: &dyn LocalPlanner,
+    book: &mut dyn ReservationBook,
+    run_seed: u64,
+    trial: u64,
+) -> Result<TrialOutcome, SimError> {
+    run(cfg, map, radio, global, local, Some(book), run_seed, trial)
+}
+
+/// One lifetime for all: the book's trait object is invariant in its
+/// lifetime, and the shared references shrink to it.
+#[allow(clippy::too_many_arguments)]
+fn run<'a>(
+    cfg: &'a FleetConfig,
+    map: &'a dyn PlanningMap,
+    radio: &'a dyn RadioMap,
+    global: &'a dyn GlobalPlanner,
+    local: &'a dyn LocalPlanner,
+    mut book: Option<&'a mut dyn ReservationBook>,
+    run_seed: u64,
+    trial: u64,
+) -> Result<TrialOutcome, SimError> {
     let dt = local.sampling_time_s();
     if map.geometry() != radio.geometry() {
         return Err(SimError::GeometryMismatch);
@@ -221,9 +358,23 @@ pub fn run_trial(
     let n = cfg.agv_count;
     let points = cfg.transport_points.len();
     let starts = distinct_starts(stream_seed(run_seed, trial, Stream::Starts), n, points);
+    // The before-margin of the holds: no planner asks about an instant
+    // earlier than that before now, so older holds can go.
+    let keep_s = book
+        .as_deref()
+        .map_or(0.0, |b| b.as_reservations().hold_rule().before_s());
+    if let Some(book) = book.as_deref_mut() {
+        // Every AGV stands on its start point before anyone plans.
+        for (agv, &s) in starts.iter().enumerate() {
+            if let Ok(cell) = map.discretize(cfg.transport_points[s]) {
+                book.reserve_stay(AgentId(agv as u32), cell, 0.0)?;
+            }
+        }
+    }
+    let coordinated = book.is_some();
     let mut fleet = Fleet {
         cfg,
-        plans: Plans::new(cfg, global, map, radio),
+        plans: Plans::new(cfg, global, map, radio, book),
         states: starts
             .iter()
             .map(|&s| AgvState {
@@ -245,9 +396,10 @@ pub fn run_trial(
         records: vec![Vec::new(); n],
     };
     for (agv, &start) in starts.iter().enumerate() {
-        let task = fleet.assign(agv, 0, start, 0.0);
+        let task = fleet.assign(agv, 0, start, 0.0)?;
         fleet.tasks.push(task);
     }
+    let mut plan_waits = fleet.tasks.iter().filter(|t| t.waiting).count() as u64;
 
     let geometry = *map.geometry();
     let mut monitor = Monitor::new(map, cfg.hit_distance_m, cfg.substeps, n);
@@ -262,7 +414,13 @@ pub fn run_trial(
         let t_s = k as f64 * dt;
         if k > 0 {
             for agv in 0..n {
-                fleet.close_or_keep(agv, t_s);
+                plan_waits += u64::from(fleet.close_or_keep(agv, t_s)?);
+            }
+            // Pruning every so often keeps the table small at little cost.
+            if k % 16 == 0
+                && let Some(book) = fleet.plans.book.as_deref_mut()
+            {
+                book.prune_before(t_s - keep_s);
             }
         }
         let states = &fleet.states;
@@ -273,11 +431,15 @@ pub fn run_trial(
         agv_violations += agv;
         obstacle_violations += obstacle;
         for (agv, control) in controls.iter_mut().enumerate() {
-            *control = match &fleet.tasks[agv].plan {
+            let task = &fleet.tasks[agv];
+            *control = match &task.plan {
                 Some(trajectory) => {
                     let target = geometry.centre(trajectory.cell_due(t_s + dt));
                     local.decide(agv, states, target, map)
                 }
+                // A coordinated AGV without a plan slows down where it
+                // stands, within its window, rather than stopping at once.
+                None if coordinated => local.decide(agv, states, states[agv].pose.position, map),
                 None => Control::default(),
             };
             if !(control.v.is_finite() && control.omega.is_finite()) {
@@ -325,6 +487,7 @@ pub fn run_trial(
         agv_violations,
         distance_m,
         separation: monitor.finish(),
+        plan_waits,
         trace,
     })
 }

@@ -30,7 +30,8 @@ pub use motion::{AgvState, Control, MotionLimits, Pose};
 pub use num::Num;
 pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory};
 pub use reserve::{
-    AgentId, Conflicts, HoldRule, HoldRuleError, NoReservations, Reservations, SlotClock,
+    AgentId, Conflicts, HoldRule, HoldRuleError, NoReservations, ReservationBook, Reservations,
+    ReserveError, SlotClock,
 };
 pub mod raster;
 pub mod seed;

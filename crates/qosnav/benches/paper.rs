@@ -73,7 +73,7 @@ fn trials(c: &mut Criterion) {
                     world.planning_map(),
                     &radio,
                     world.global_planner(method.global),
-                    world.local_planner(method.local),
+                    world.local_planner(method),
                     0,
                     0,
                 )

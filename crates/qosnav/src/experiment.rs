@@ -2,9 +2,10 @@
 //! difference is paired, and trials run in parallel with results in trial
 //! order (bit-identical for any number of threads).
 
-use crate::{Error, Method, World};
+use crate::{Coordination, Error, Method, World};
 use fleet_sim::{FleetConfig, RunSummary, TaskStatus, TrialOutcome};
 use nav_core::PlanError;
+use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
 
@@ -214,7 +215,7 @@ pub fn run<T: Send>(
     };
     let dts = methods
         .iter()
-        .map(|m| world.local_planner(m.local).sampling_time_s());
+        .map(|&m| world.local_planner(m).sampling_time_s());
     for dt in dts {
         // Refuse a bad duration before any work, with the flag's name.
         fleet
@@ -234,15 +235,33 @@ pub fn run<T: Send>(
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
             for &method in methods {
-                let outcome = fleet_sim::run_trial(
-                    &fleet,
-                    world.planning_map(),
-                    radio,
-                    world.global_planner(method.global),
-                    world.local_planner(method.local),
-                    options.seed,
-                    trial,
-                )?;
+                let (map, global) = (world.planning_map(), world.global_planner(method.global));
+                let local = world.local_planner(method);
+                let outcome = match method.coordination {
+                    Coordination::None => fleet_sim::run_trial(
+                        &fleet,
+                        map,
+                        radio,
+                        global,
+                        local,
+                        options.seed,
+                        trial,
+                    )?,
+                    Coordination::Reservations => {
+                        // A fresh table per trial: trials share nothing.
+                        let mut table = ReservationTable::new(world.geometry(), world.hold_rule());
+                        fleet_sim::run_coordinated_trial(
+                            &fleet,
+                            map,
+                            radio,
+                            global,
+                            local,
+                            &mut table,
+                            options.seed,
+                            trial,
+                        )?
+                    }
+                };
                 let mut tally = PlanFailures::new(method.name);
                 tally.add(&outcome);
                 failures.push(tally);
@@ -340,6 +359,8 @@ pub struct MethodSummary {
     pub tasks_abandoned: u64,
     pub tasks_unfinished: u64,
     pub plan_failures: u64,
+    /// AGV-sampling times a coordinated AGV waited for a conflict-free plan.
+    pub plan_waits: u64,
     pub tasks_finished_per_agv_hour: f64,
     /// (arrival - t0)/τ_t0 over finished tasks (Fig. 3).
     pub normalised_time: Option<Stats>,
@@ -376,6 +397,7 @@ impl MethodSummary {
             tasks_abandoned: s.tasks_abandoned,
             tasks_unfinished: s.tasks_unfinished,
             plan_failures: s.plan_failures,
+            plan_waits: s.plan_waits,
             tasks_finished_per_agv_hour: s.tasks_finished as f64 / agv_hours,
             normalised_time: Stats::of(&s.normalised_times),
             obstacle_violations: s.obstacle_violations,
@@ -422,6 +444,7 @@ mod tests {
             distance_m: vec![0.0],
             trace: Vec::new(),
             separation: fleet_sim::Separation::default(),
+            plan_waits: 0,
         }
     }
 

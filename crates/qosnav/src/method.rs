@@ -42,15 +42,38 @@ pub enum Coordination {
     /// keeps them apart.
     #[default]
     None,
+    /// Space-time reservations: every plan is made against the plans made
+    /// before it, and the DWA's safety filter is on unless the scenario says
+    /// otherwise (docs/model.md §5, "Coordinated fleets").
+    Reservations,
 }
 
 impl Coordination {
     /// Every mode, the paper's first.
-    pub const ALL: [Coordination; 1] = [Coordination::None];
+    pub const ALL: [Coordination; 2] = [Coordination::None, Coordination::Reservations];
 
     pub fn name(self) -> &'static str {
         match self {
             Coordination::None => "none",
+            Coordination::Reservations => "reservations",
+        }
+    }
+
+    pub fn by_name(name: &str) -> Option<Coordination> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// The names `by_name` knows, for messages.
+    pub fn names() -> String {
+        Self::ALL.map(|c| c.name()).join(", ")
+    }
+}
+
+impl From<scenario::Coordination> for Coordination {
+    fn from(c: scenario::Coordination) -> Self {
+        match c {
+            scenario::Coordination::None => Coordination::None,
+            scenario::Coordination::Reservations => Coordination::Reservations,
         }
     }
 }

@@ -1,11 +1,12 @@
-use crate::method::{GlobalKind, LocalKind};
+use crate::method::{Coordination, GlobalKind, LocalKind, Method};
 use astar_planner::{AStar, AStarConfig};
 use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig, DwaError};
 use fleet_sim::FleetConfig;
 use grid::{OccupancyGrid, Shape};
 use nav_core::{
-    Cell, DVec2, GlobalPlanner, GridGeometry, LocalPlanner, MotionLimits, Num, PlanningMap,
+    Cell, DVec2, GlobalPlanner, GridGeometry, HoldRule, LocalPlanner, MotionLimits, Num,
+    PlanningMap,
 };
 use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
 use scenario::{Obstacle, PathLoss, Scenario};
@@ -32,6 +33,10 @@ pub struct World {
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
+    /// The DWA of coordinated methods: the safety filter on unless the
+    /// scenario turns it off (docs/model.md §4, "Safety filter").
+    dwa_coordinated: Dwa,
+    hold_rule: HoldRule,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -191,7 +196,15 @@ impl World {
             DpConfig::new(p.dp_slot_s, p.slot_slack)
                 .map_err(|e| WorldError::parameter("planning.slot_slack", e))?,
         );
-        let dwa = Dwa::new(dwa_config(&scenario)).map_err(dwa_error)?;
+        let dwa = Dwa::new(dwa_config(&scenario, false)).map_err(dwa_error)?;
+        let dwa_coordinated = Dwa::new(dwa_config(&scenario, true)).map_err(dwa_error)?;
+        let f = &scenario.fleet;
+        let hold_rule = HoldRule::new(
+            f.hold_before_s,
+            f.hold_after_s,
+            scenario.planning.hit_distance_m + f.tracking_margin_m,
+        )
+        .map_err(|e| WorldError::parameter("fleet", e))?;
         let world = World {
             scenario,
             geometry,
@@ -201,6 +214,8 @@ impl World {
             astar,
             dp,
             dwa,
+            dwa_coordinated,
+            hold_rule,
         };
         // Trial 0's map: a link budget that gives a non-finite SE anywhere is
         // found here rather than in the middle of a run.
@@ -271,11 +286,24 @@ impl World {
         }
     }
 
-    /// The local planner a method names.
-    pub fn local_planner(&self, kind: LocalKind) -> &dyn LocalPlanner {
-        match kind {
-            LocalKind::Dwa => &self.dwa,
+    /// The local planner of a method: the one it names, configured for its
+    /// coordination.
+    pub fn local_planner(&self, method: Method) -> &dyn LocalPlanner {
+        match (method.local, method.coordination) {
+            (LocalKind::Dwa, Coordination::None) => &self.dwa,
+            (LocalKind::Dwa, Coordination::Reservations) => &self.dwa_coordinated,
         }
+    }
+
+    /// The rule by which a coordinated fleet's plans are held (the scenario's
+    /// `fleet` section).
+    pub fn hold_rule(&self) -> HoldRule {
+        self.hold_rule
+    }
+
+    /// The coordination the scenario asks for (`fleet.coordination`).
+    pub fn coordination(&self) -> Coordination {
+        self.scenario.fleet.coordination.into()
     }
 
     /// The fleet of the scenario.
@@ -293,6 +321,7 @@ impl World {
             // g(goal), maps), the condition under which memoising is exact.
             memoize_plans: true,
             substeps: fleet_sim::DEFAULT_SUBSTEPS,
+            plan_wait_limit_s: s.fleet.plan_wait_limit_s,
         }
     }
 
@@ -404,7 +433,10 @@ fn radio_config(s: &Scenario) -> RadioConfig {
     }
 }
 
-fn dwa_config(s: &Scenario) -> DwaConfig {
+/// The DWA of the scenario, for a coordinated method or not: the safety
+/// filter follows `dwa.safety_filter`, and where that is `null`, the
+/// coordination.
+fn dwa_config(s: &Scenario, coordinated: bool) -> DwaConfig {
     let (a, d) = (&s.agvs, &s.dwa);
     DwaConfig {
         limits: MotionLimits {
@@ -423,7 +455,7 @@ fn dwa_config(s: &Scenario) -> DwaConfig {
         omega_samples: d.omega_samples as usize,
         // Without coordination the paper's DWA admits every control; the
         // filter is there on request (docs/model.md §4, "Safety filter").
-        safety_filter: d.safety_filter.unwrap_or(false),
+        safety_filter: d.safety_filter.unwrap_or(coordinated),
         hit_distance_m: s.planning.hit_distance_m,
         ..DwaConfig::default()
     }

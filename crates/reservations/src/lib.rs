@@ -91,4 +91,5 @@ mod footprint;
 mod table;
 
 pub use agent::Hold;
-pub use table::{ReservationTable, ReserveError};
+pub use nav_core::ReserveError;
+pub use table::ReservationTable;

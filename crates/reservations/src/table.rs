@@ -1,30 +1,12 @@
 use std::ops::ControlFlow;
 
-use nav_core::{AgentId, Cell, GridGeometry, HoldRule, Reservations, Trajectory};
+use nav_core::{
+    AgentId, Cell, GridGeometry, HoldRule, ReservationBook, Reservations, ReserveError, Trajectory,
+};
 
 use crate::agent::{AgentHolds, Hold};
 use crate::cell::CellHolds;
 use crate::footprint::Footprint;
-
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ReserveError {
-    #[error("a trajectory without slots cannot be reserved")]
-    EmptyTrajectory,
-    #[error(
-        "trajectory t0 = {t0_s} s with slots of {slot_s} s: both must be finite, the slot positive"
-    )]
-    BadTiming { t0_s: f64, slot_s: f64 },
-    #[error("a stay must start at a finite time, got {0} s")]
-    BadStayStart(f64),
-    #[error("slot {slot} is cell ({}, {}), off the {nx} x {ny} lattice", .cell.i, .cell.j)]
-    CellOutside {
-        /// 1-based, as the trajectory's slots; 1 for a stay.
-        slot: usize,
-        cell: Cell,
-        nx: u32,
-        ny: u32,
-    },
-}
 
 /// The reservation table of cells x continuous time (docs/model.md §5,
 /// "Reservations"): every agent's plan held under one [`HoldRule`], queried
@@ -319,5 +301,28 @@ impl Reservations for ReservationTable {
                 let _ = visit(from_s, f64::INFINITY);
             }
         }
+    }
+}
+
+impl ReservationBook for ReservationTable {
+    fn reserve_plan(&mut self, agent: AgentId, plan: &Trajectory) -> Result<(), ReserveError> {
+        ReservationTable::reserve_plan(self, agent, plan)
+    }
+
+    fn reserve_stay(
+        &mut self,
+        agent: AgentId,
+        cell: Cell,
+        from_s: f64,
+    ) -> Result<(), ReserveError> {
+        ReservationTable::reserve_stay(self, agent, cell, from_s)
+    }
+
+    fn prune_before(&mut self, now_s: f64) {
+        ReservationTable::prune_before(self, now_s);
+    }
+
+    fn as_reservations(&self) -> &dyn Reservations {
+        self
     }
 }

@@ -20,6 +20,8 @@ pub struct Scenario {
     pub dwa: Dwa,
     #[serde(default)]
     pub simulation: Simulation,
+    #[serde(default)]
+    pub fleet: Fleet,
     /// Walls, shelves, pillars: walls are obstacles like any other.
     pub obstacles: Vec<Obstacle>,
     pub transport_points: Vec<Point>,
@@ -276,6 +278,47 @@ impl Default for Simulation {
             duration_s: 3600.0,
             trials: 1000,
             abandon_after_planned_times: 5.0,
+        }
+    }
+}
+
+/// How the AGVs of a fleet take each other into account (docs/model.md §5,
+/// "Coordinated fleets").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coordination {
+    /// The paper's: every AGV plans alone.
+    #[default]
+    None,
+    /// Space-time reservations: every plan avoids the others' holds.
+    Reservations,
+}
+
+/// The fleet's coordination and the rule by which plans are held.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fleet {
+    pub coordination: Coordination,
+    /// A planned cell holds every cell whose centre is within D_hit plus
+    /// this margin of its own, so that an AGV off its cell centre (the DWA
+    /// follows its plan with a lag) is still covered.
+    pub tracking_margin_m: f64,
+    /// A slot's cell is held from this long before it is due ...
+    pub hold_before_s: f64,
+    /// ... until this long after the next slot is due.
+    pub hold_after_s: f64,
+    /// A task that finds no conflict-free plan for this long is abandoned.
+    pub plan_wait_limit_s: f64,
+}
+
+impl Default for Fleet {
+    fn default() -> Self {
+        Self {
+            coordination: Coordination::None,
+            tracking_margin_m: 0.5,
+            hold_before_s: 1.0,
+            hold_after_s: 2.0,
+            plan_wait_limit_s: 120.0,
         }
     }
 }

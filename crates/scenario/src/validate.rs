@@ -248,6 +248,7 @@ impl Scenario {
         self.validate_planning()?;
         self.validate_dwa()?;
         self.validate_simulation()?;
+        self.validate_fleet()?;
         for (k, o) in self.obstacles.iter().enumerate() {
             validate_obstacle(&format!("obstacles[{k}]"), o)?;
         }
@@ -265,6 +266,14 @@ impl Scenario {
             trials: self.simulation.trials,
             methods,
         }
+    }
+
+    fn validate_fleet(&self) -> Result<(), ScenarioError> {
+        let f = &self.fleet;
+        Check::non_negative_up_to("fleet.tracking_margin_m", f.tracking_margin_m, 100.0)?;
+        Check::non_negative_up_to("fleet.hold_before_s", f.hold_before_s, 3600.0)?;
+        Check::non_negative_up_to("fleet.hold_after_s", f.hold_after_s, 3600.0)?;
+        Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)
     }
 
     fn validate_area(&self) -> Result<GridGeometry, ScenarioError> {

@@ -1,6 +1,6 @@
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunArgs};
-use qosnav::{Error, Method, Scenario, World, output, progress};
+use qosnav::{Coordination, Error, Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -12,6 +12,10 @@ pub struct Args {
     /// The method: proposed (DP + DWA) or astar (A* + DWA).
     #[arg(long, value_parser = parse_method)]
     pub method: Method,
+    /// How the fleet is coordinated: none (the paper) or reservations; the
+    /// scenario's `fleet.coordination` by default.
+    #[arg(long, value_parser = parse_coordination)]
+    pub coordination: Option<Coordination>,
     #[command(flatten)]
     pub run: RunArgs,
     /// Write the JSON summary here.
@@ -20,6 +24,15 @@ pub struct Args {
     /// Write one CSV row per AGV per sampling time here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+}
+
+pub fn parse_coordination(s: &str) -> Result<Coordination, String> {
+    Coordination::by_name(s).ok_or_else(|| {
+        format!(
+            "unknown coordination `{s}`, expected one of: {}",
+            Coordination::names()
+        )
+    })
 }
 
 fn parse_method(s: &str) -> Result<Method, String> {
@@ -76,7 +89,9 @@ impl TrialJson {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let world = World::new(Scenario::load(&args.scenario)?)?;
-    let method = args.method;
+    let method = args
+        .method
+        .with_coordination(args.coordination.unwrap_or(world.coordination()));
     let options = args.run.options(&world, 1, args.trace.is_some())?;
     // Both files are staged before the trials run: an unwritable one fails
     // in milliseconds, and neither target changes unless both are written.
