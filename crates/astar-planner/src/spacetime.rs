@@ -1,23 +1,41 @@
 //! Space-time A*: the benchmark planner against the other agents' holds
 //! (docs/model.md §3, "In space-time").
 //!
-//! A state is (cell, slot): the plan is at the cell in that slot. Each slot
-//! makes one of the 8 moves or stays, and slot n may use cell c only when no
-//! other agent holds c over slot n's window ([`Conflicts`]). A plan ends at
-//! the goal in a slot from which the goal is held by nobody for ever (the
-//! last slot's window is open-ended). Plans are ranked by arrival slot, then
-//! by Euclidean length, exactly.
+//! A plan is at one cell per slot, each slot one of the 8 moves or a stay;
+//! slot n may use cell c only when no other agent holds c over slot n's
+//! window ([`Conflicts`]), and the plan ends at the goal in a slot from which
+//! nobody holds the goal for ever (the last slot's window is open-ended).
+//! Plans are ranked by arrival slot, then by Euclidean length, exactly.
 //!
-//! The search is A* on the pair (arrival, length), compared
-//! lexicographically, with the bound (max(n + dg(c), n_goal), L + octile(c)):
-//! dg the fewest moves from c to the goal through free cells (a
-//! breadth-first search from the goal), n_goal the earliest slot the goal may
-//! be the last. No plan through (c, n) arrives earlier than the first
-//! component, and one arriving exactly then is no shorter than the second;
-//! a move or a stay never lowers the bound (dg drops by at most one per
-//! slot, the octile distance obeys the triangle inequality), so the bound is
-//! consistent in the lexicographic order and the first final state popped is
-//! optimal.
+//! # Safe intervals
+//!
+//! The slots at which a cell may be used form free runs (one per safe
+//! interval of the table, [`Conflicts::slot_runs`]). The search is SIPP
+//! (safe-interval path planning) on labels (cell, run, slot n, length L):
+//! the plan reaches the cell in slot n of that run with moves of length L,
+//! and may wait there to the run's end. A label's successors move to a
+//! neighbour in each of its free runs that begins before this run ends, at
+//! the earliest slot they can: waiting costs no length, so a plan that waits
+//! at one cell and moves later is matched, slot for slot of arrival and
+//! metre for metre, by one that moves at once and waits at the next. A new
+//! label is dropped when one of the same cell and run is no later and no
+//! longer (it can wait to match the new one); one it makes so is dropped
+//! from the open list. Waits thus cost nothing to search, where a (cell,
+//! slot) search would hold a state for every slot of every wait.
+//!
+//! # Order
+//!
+//! The open list orders labels lexicographically by the bound
+//! (max(n + dg(c), n_goal), L + octile(c)): dg the fewest moves from c to the
+//! goal through free cells (a breadth-first search from the goal), n_goal
+//! the earliest slot the goal may be the last. No plan through the label
+//! arrives earlier than the first component, and none arriving exactly then
+//! is shorter than the second; a successor's bound is never lower (dg drops
+//! by at most one a slot, the octile distance obeys the triangle
+//! inequality), so the bound is consistent and the first final label popped
+//! is an optimal plan. Dropped labels lose no optimum: from the label that
+//! dominates one, the same moves give, step by step, labels no later and no
+//! longer.
 
 use crate::length::{FIXED_EXACT_MOVES, FIXED_KEY_BITS, fixed_key, float_shorter};
 use crate::search::{MOVES, check_on_lattice, free_step};
@@ -25,8 +43,7 @@ use crate::{ConfigError, PathLength};
 use nav_core::{Cell, Conflicts, GridGeometry, PlanError, PlanningMap};
 use std::cell::RefCell;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BinaryHeap;
 
 /// How many slots the space-time search looks at: `factor · P₀ + extra_slots`,
 /// P₀ the earliest arrival with nobody else about (the fewest moves from start
@@ -79,11 +96,11 @@ impl Default for Horizon {
     }
 }
 
-/// The most (cell, slot) states a search may need: the horizon times the
-/// cells connected to the goal. A state costs about 70 bytes at most (node,
-/// index entry, open-list entry), so this bounds a search's memory by about
-/// 600 MB; the paper's lattice needs a fraction (3832 free cells times a
-/// horizon of a few hundred slots), and a real search far fewer.
+/// The most labels a search may need, at worst: the horizon times the cells
+/// connected to the goal. A label costs at most about 70 bytes (the label,
+/// its run, its open-list entries), so this bounds a search's memory by
+/// about 600 MB; the paper's lattice allows a fraction (3832 free cells times
+/// a horizon of a few hundred slots), and a real search makes far fewer.
 pub const MAX_STATES: usize = 1 << 23;
 
 /// A conflict-free space-time path.
@@ -94,43 +111,34 @@ pub struct SpaceTimePath {
     pub cells: Vec<Cell>,
     /// Its exact length (waits add nothing).
     pub length: PathLength,
-    /// States the search expanded: its work.
+    /// Labels the search expanded: its work.
     pub expanded: usize,
 }
 
 const FAR: u32 = u32::MAX;
-const NO_PARENT: u32 = u32::MAX;
+const NONE: u32 = u32::MAX;
 
-/// One (cell, slot) state.
-#[derive(Clone, Copy)]
-struct Node {
-    cell: u32,
-    slot: u32,
-    parent: u32,
-    closed: bool,
-    length: PathLength,
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Status {
+    Open,
+    Expanded,
+    /// Dominated by a later label of its cell and run.
+    Dropped,
 }
 
-/// A multiplicative hash of the (slot, cell) key: the index is only looked
-/// up, never iterated, so its order cannot leak into results.
-#[derive(Default)]
-struct KeyHash(u64);
-
-impl Hasher for KeyHash {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-
-    fn write_u64(&mut self, key: u64) {
-        // Fibonacci hashing; the high bits, which the table uses, mix all of the key.
-        self.0 = (self.0 ^ key).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
+/// A label: at `cell` from `slot` on, in its free run `run`, after moves of
+/// `length`.
+#[derive(Clone, Copy)]
+struct Label {
+    cell: u32,
+    /// Index into [`Scratch::free_runs`].
+    run: u32,
+    slot: u32,
+    parent: u32,
+    /// The next label of the same run.
+    next: u32,
+    status: Status,
+    length: PathLength,
 }
 
 /// Per-thread buffers, reused by the thread's next search.
@@ -140,14 +148,15 @@ struct Scratch {
     /// [`FAR`] between searches.
     to_goal: Vec<u32>,
     queue: Vec<u32>,
-    nodes: Vec<Node>,
-    index: HashMap<u64, u32, BuildHasherDefault<KeyHash>>,
+    labels: Vec<Label>,
     heap: BinaryHeap<Reverse<(u128, u32)>>,
-    /// Per cell: the search that filled its entry of `free_runs`, and where
-    /// its runs start and end there.
+    /// Per cell: the search that found its free runs, and where they lie
+    /// in `free_runs`.
     runs_of: Vec<(u32, u32, u32)>,
-    /// Free slot runs (first, last) of the cells asked about.
+    /// Free slot runs (first, last) of the cells the search met, and the
+    /// first label of each run.
     free_runs: Vec<(u32, u32)>,
+    run_labels: Vec<u32>,
     search: u32,
 }
 
@@ -159,56 +168,90 @@ impl Scratch {
             self.search = 0;
         }
         self.search += 1;
-        self.nodes.clear();
-        self.index.clear();
+        self.labels.clear();
         self.heap.clear();
         self.free_runs.clear();
+        self.run_labels.clear();
     }
 
-    /// Whether slot `n` may use cell `k`: its free runs over slots
-    /// 1..=horizon, found by one safe-interval visit the first time the
-    /// search asks about the cell.
-    fn is_free(
+    /// The free runs of cell `k` as indices into `free_runs`, found by one
+    /// safe-interval visit the first time the search asks. Only the slots
+    /// from `lo` (no plan from the start is there earlier) to `hi` (none
+    /// later reaches the goal by the horizon) are looked at.
+    fn runs(
         &mut self,
         conflicts: &Conflicts,
         geometry: &GridGeometry,
         k: usize,
-        n: u32,
-        horizon: usize,
-    ) -> bool {
-        let (search, mut from, mut to) = self.runs_of[k];
-        if search != self.search {
-            from = self.free_runs.len() as u32;
-            let runs = &mut self.free_runs;
-            // Every slot of the search is a middle slot: a final slot is
-            // checked on its own (`first_final_slot`).
-            conflicts.slot_runs(
-                geometry.cell(k),
-                1,
-                horizon,
-                usize::MAX,
-                &mut |a, b, free| {
-                    if free {
-                        runs.push((a as u32, b as u32));
-                    }
-                },
-            );
-            to = self.free_runs.len() as u32;
-            self.runs_of[k] = (self.search, from, to);
+        (lo, hi): (usize, usize),
+    ) -> std::ops::Range<usize> {
+        let (search, from, to) = self.runs_of[k];
+        if search == self.search {
+            return from as usize..to as usize;
         }
-        let runs = &self.free_runs[from as usize..to as usize];
-        let at = runs.partition_point(|r| r.1 < n);
-        at < runs.len() && runs[at].0 <= n
+        let from = self.free_runs.len();
+        let runs = &mut self.free_runs;
+        // Every slot but a plan's last is a middle slot; the last is
+        // checked on its own (`first_final_slot`).
+        conflicts.slot_runs(geometry.cell(k), lo, hi, usize::MAX, &mut |a, b, free| {
+            if free {
+                // Slots fit: the horizon is below FIXED_EXACT_MOVES.
+                runs.push((a as u32, b as u32));
+            }
+        });
+        let to = self.free_runs.len();
+        self.run_labels.resize(to, NONE);
+        self.runs_of[k] = (self.search, from as u32, to as u32);
+        from..to
+    }
+
+    /// Adds the label unless one of its run is no later and no longer;
+    /// drops the open ones it is no later and no longer than.
+    fn add(
+        &mut self,
+        cell: usize,
+        run: usize,
+        slot: u32,
+        length: PathLength,
+        parent: u32,
+    ) -> Option<u32> {
+        let mut at = self.run_labels[run];
+        while at != NONE {
+            let other = &mut self.labels[at as usize];
+            if other.status != Status::Dropped {
+                if other.slot <= slot && !float_shorter(length, other.length) {
+                    return None;
+                }
+                if slot <= other.slot
+                    && !float_shorter(other.length, length)
+                    && other.status == Status::Open
+                {
+                    other.status = Status::Dropped;
+                }
+            }
+            at = other.next;
+        }
+        let id = self.labels.len() as u32;
+        self.labels.push(Label {
+            cell: cell as u32,
+            run: run as u32,
+            slot,
+            parent,
+            next: self.run_labels[run],
+            status: Status::Open,
+            length,
+        });
+        self.run_labels[run] = id;
+        Some(id)
     }
 }
-
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
 /// Open-list key: arrival bound, then length bound, then the octile
-/// distance left (among equals the state nearest the goal, so the search
-/// dives), each an exact integer (see [`fixed_key`]); the node number, in
+/// distance left (among equals the label nearest the goal, so the search
+/// dives), each an exact integer (see [`fixed_key`]); the label number, in
 /// order of creation, breaks what is left.
 fn key(arrival: u32, length: PathLength, left: PathLength) -> u128 {
     u128::from(arrival) << (2 * FIXED_KEY_BITS)
@@ -217,22 +260,26 @@ fn key(arrival: u32, length: PathLength, left: PathLength) -> u128 {
 }
 
 /// The conflict-free plan from `start` to `goal` that arrives first and,
-/// among those, is shortest (docs/model.md §3, "In space-time"). With
-/// nobody else about it arrives at P₀ = fewest moves + 1, which is also
-/// shortest-path A*'s P wherever a shortest path makes the fewest moves.
+/// among those, is shortest (docs/model.md §3, "In space-time"); the module
+/// documentation has the search and why it is exact. With nobody else about
+/// it arrives at P₀ = fewest moves + 1, which is also shortest-path A*'s P
+/// wherever a shortest path makes the fewest moves.
 ///
 /// Ties between plans of equal arrival and length go by the open-list order
 /// (smallest arrival bound, length bound, octile distance left, then the
-/// state created first), the order successors are created in (A*'s moves:
-/// straight +x, +y, −x, −y, then diagonals counter-clockwise from (+1, +1),
-/// then the stay) and the rule that a state's parent changes only on a
-/// strictly shorter route.
+/// label made first), the order labels are made in (A*'s moves: straight
+/// +x, +y, −x, −y, then diagonals counter-clockwise from (+1, +1); into each
+/// neighbour's free runs in increasing time) and the rule that a label no
+/// later and no longer than a new one of its cell and run keeps the new one
+/// out. Waits come where the plan must wait: at the cell before the one it
+/// cannot yet enter.
 ///
-/// Cost: a breadth-first search over the cells connected to the goal, then
-/// at most H·C states for a horizon of H slots and C such cells, each
-/// expanded once with 9 successor checks (a hash look-up; the cell's free
-/// slot runs, found by one [`Conflicts::slot_runs`] visit per cell the
-/// search touches) and heap operations of O(log open).
+/// Cost: a breadth-first search over the C cells connected to the goal, one
+/// [`Conflicts::slot_runs`] visit per cell the search meets, then labels,
+/// each expanded once with 8 neighbour checks and heap operations of
+/// O(log open). Labels are at most H·C for a horizon of H slots, and far
+/// fewer: one per free run of a cell unless an earlier arrival there is
+/// longer.
 ///
 /// # Errors
 /// * [`PlanError::StartOutside`] / [`PlanError::GoalOutside`]: a cell off the lattice;
@@ -278,6 +325,7 @@ pub fn space_time_path(
 /// many cells that is.
 fn bfs_to_goal(sc: &mut Scratch, geometry: &GridGeometry, free: &[bool], goal: usize) -> usize {
     let Scratch { to_goal, queue, .. } = sc;
+    let (nx, ny) = (geometry.nx() as usize, geometry.ny() as usize);
     queue.clear();
     queue.push(goal as u32);
     to_goal[goal] = 0;
@@ -286,11 +334,16 @@ fn bfs_to_goal(sc: &mut Scratch, geometry: &GridGeometry, free: &[bool], goal: u
         let k = queue[head] as usize;
         head += 1;
         let d = to_goal[k] + 1;
-        for m in geometry.neighbours8(geometry.cell(k)) {
-            let m = geometry.index(m);
-            if free[m] && to_goal[m] == FAR {
-                to_goal[m] = d;
-                queue.push(m as u32);
+        let (i, j) = (k % nx, k / nx);
+        // The rows and columns around (i, j) that are on the lattice.
+        let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
+        let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
+        for row in (j0..=j1).map(|r| r * nx) {
+            for m in row + i0..=row + i1 {
+                if free[m] && to_goal[m] == FAR {
+                    to_goal[m] = d;
+                    queue.push(m as u32);
+                }
             }
         }
     }
@@ -342,93 +395,97 @@ fn search(
         return Err(conflicted);
     };
     let goal_from = goal_from as u32;
-    if !sc.is_free(conflicts, geometry, s, 1, h) {
-        return Err(conflicted);
-    }
     let h32 = h as u32;
     let left = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
+    let bound = |slot: u32, to_goal: u32, length: PathLength, left: PathLength| {
+        key((slot + to_goal).max(goal_from), length + left, left)
+    };
+    // The slots at which cell m can be on a plan that ends by the horizon:
+    // it is at least Chebyshev distance from the start and dg from the goal.
+    let slots_of = |m: usize, to_goal: u32| {
+        let c = geometry.cell(m);
+        (c.chebyshev(start) as usize + 1, h - to_goal as usize)
+    };
 
-    sc.nodes.push(Node {
-        cell: s as u32,
-        slot: 1,
-        parent: NO_PARENT,
-        closed: false,
-        length: PathLength::ZERO,
-    });
-    sc.index.insert(1 << 32 | s as u64, 0);
-    let arrival = (1 + sc.to_goal[s]).max(goal_from);
-    sc.heap
-        .push(Reverse((key(arrival, left(start), left(start)), 0)));
+    // Slot 1 is a middle slot even of a one-slot plan: its window is
+    // within the last slot's.
+    let runs = sc.runs(conflicts, geometry, s, slots_of(s, sc.to_goal[s]));
+    let Some(first) = runs.clone().find(|&r| sc.free_runs[r].0 == 1) else {
+        return Err(conflicted);
+    };
+    let Some(id) = sc.add(s, first, 1, PathLength::ZERO, NONE) else {
+        return Err(conflicted);
+    };
+    sc.heap.push(Reverse((
+        bound(1, sc.to_goal[s], PathLength::ZERO, left(start)),
+        id,
+    )));
     let mut expanded = 0;
     while let Some(Reverse((_, id))) = sc.heap.pop() {
-        let node = sc.nodes[id as usize];
-        if node.closed {
+        let label = sc.labels[id as usize];
+        if label.status != Status::Open {
             continue;
         }
-        sc.nodes[id as usize].closed = true;
+        sc.labels[id as usize].status = Status::Expanded;
         expanded += 1;
-        if node.cell as usize == t && node.slot >= goal_from {
-            let mut cells = Vec::with_capacity(node.slot as usize);
-            let mut at = id;
-            while at != NO_PARENT {
-                let n = sc.nodes[at as usize];
-                cells.push(geometry.cell(n.cell as usize));
-                at = n.parent;
-            }
-            cells.reverse();
+        let run_last = sc.free_runs[label.run as usize].1;
+        if label.cell as usize == t && run_last >= goal_from {
+            // The run holding goal_from goes on to the horizon: wait there.
+            let arrival = label.slot.max(goal_from);
             return Ok(SpaceTimePath {
-                cells,
-                length: node.length,
+                cells: unwind(&sc.labels, id, arrival, geometry),
+                length: label.length,
                 expanded,
             });
         }
-        let slot = node.slot + 1;
-        if slot > h32 {
-            continue;
-        }
-        let c = geometry.cell(node.cell as usize);
-        let stay = (0, 0, PathLength::ZERO);
-        for &(di, dj, step) in MOVES.iter().chain([&stay]) {
+        let c = geometry.cell(label.cell as usize);
+        for &(di, dj, step) in &MOVES {
             let Some((next, m)) = free_step(geometry, free, c, (di, dj)) else {
                 continue;
             };
             // Free cells next to a reached one are connected to the goal.
-            if slot.saturating_add(sc.to_goal[m]) > h32 {
+            let to_goal = sc.to_goal[m];
+            if (label.slot + 1).saturating_add(to_goal) > h32 {
                 continue;
             }
-            let length = node.length + step;
-            let state = u64::from(slot) << 32 | m as u64;
-            let id = match sc.index.get(&state) {
-                Some(&k) => {
-                    let old = &mut sc.nodes[k as usize];
-                    if old.closed || !float_shorter(length, old.length) {
-                        continue;
-                    }
-                    old.parent = id;
-                    old.length = length;
-                    k
-                }
-                None => {
-                    if !sc.is_free(conflicts, geometry, m, slot, h) {
-                        continue;
-                    }
-                    let k = sc.nodes.len() as u32;
-                    sc.nodes.push(Node {
-                        cell: m as u32,
-                        slot,
-                        parent: id,
-                        closed: false,
-                        length,
-                    });
-                    sc.index.insert(state, k);
-                    k
-                }
-            };
-            let arrival = (slot + sc.to_goal[m]).max(goal_from);
+            let length = label.length + step;
             let rest = left(next);
-            sc.heap
-                .push(Reverse((key(arrival, length + rest, rest), id)));
+            let runs = sc.runs(conflicts, geometry, m, slots_of(m, to_goal));
+            // The neighbour's runs from slot + 1 on that begin while this
+            // label's run lasts, each entered as early as it can be.
+            let from =
+                runs.start + sc.free_runs[runs.clone()].partition_point(|r| r.1 <= label.slot);
+            for r in from..runs.end {
+                let (first, _) = sc.free_runs[r];
+                if first > run_last + 1 {
+                    break;
+                }
+                let slot = first.max(label.slot + 1);
+                if slot.saturating_add(to_goal) > h32 {
+                    break;
+                }
+                if let Some(new) = sc.add(m, r, slot, length, id) {
+                    sc.heap
+                        .push(Reverse((bound(slot, to_goal, length, rest), new)));
+                }
+            }
         }
     }
     Err(conflicted)
+}
+
+/// The cells of the plan ending with label `last`, waiting at its cell
+/// until `arrival`: each label's cell from its slot until the next one's.
+fn unwind(labels: &[Label], last: u32, arrival: u32, geometry: &GridGeometry) -> Vec<Cell> {
+    let mut cells = Vec::with_capacity(arrival as usize);
+    let (mut at, mut until) = (last, arrival + 1);
+    while at != NONE {
+        let label = labels[at as usize];
+        let cell = geometry.cell(label.cell as usize);
+        cells.extend(std::iter::repeat_n(cell, (until - label.slot) as usize));
+        until = label.slot;
+        at = label.parent;
+    }
+    cells.reverse();
+    cells
 }

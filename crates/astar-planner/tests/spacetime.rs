@@ -195,6 +195,68 @@ fn waits_for_the_goal_and_slips_past_at_the_last_moment() {
     );
 }
 
+/// A plan of `cells` from t0 = 0 with 1 s slots, each (cell, slots) held
+/// that many slots in turn.
+fn held(runs: &[((u32, u32), usize)], t0_s: f64) -> Trajectory {
+    Trajectory {
+        cells: runs
+            .iter()
+            .flat_map(|&((i, j), n)| std::iter::repeat_n(Cell::new(i, j), n))
+            .collect(),
+        t0_s,
+        slot_s: 1.0,
+        objective: 0.0,
+    }
+}
+
+#[test]
+fn an_earlier_but_longer_arrival_is_kept() {
+    // Columns 0 to 2 are open, then a corridor along row 1 to the goal (6, 1).
+    // Agent 3 holds (1, 1) until 10 s, agent 2 the corridor's mouth (3, 1)
+    // over [6, 40), agent 1 the goal until 30 s. Straight along row 1 is
+    // shortest to (2, 1) but waits for (1, 1) and reaches (2, 1) in slot 12,
+    // too late for the mouth; round (1, 0) or (1, 2) it is there in slot 3,
+    // through the mouth in time, and waits in the corridor for the goal,
+    // free from slot 31. The later, shorter label at (2, 1) is made first
+    // (its bound is shorter), and must not keep the earlier one out.
+    let g = GridGeometry::new(7.0, 3.0, 1.0).expect("a valid lattice");
+    let blocked: Vec<bool> = (0..g.len())
+        .map(|k| {
+            let c = g.cell(k);
+            c.i >= 3 && c.j != 1
+        })
+        .collect();
+    let map = RasterPlanningMap::new(g, blocked, 0.0);
+    let mut table = ReservationTable::new(g, HoldRule::NONE);
+    let plans = [
+        (1, held(&[((6, 1), 30), ((6, 0), 1)], 0.0)),
+        (2, held(&[((3, 1), 34), ((3, 0), 1)], 6.0)),
+        (3, held(&[((1, 1), 10), ((0, 0), 1)], 0.0)),
+    ];
+    for (agent, plan) in &plans {
+        table
+            .reserve_plan(AgentId(*agent), plan)
+            .expect("a plan on the lattice");
+    }
+    let conflicts = Conflicts::new(&table, ME, 0.0, 1.0).expect("a usable time");
+    let (start, goal) = (Cell::new(0, 1), Cell::new(6, 1));
+    let path = space_time_path(&map, start, goal, &conflicts, Horizon::DEFAULT).expect("a plan");
+    assert_eq!(path.cells.len(), 31);
+    assert_eq!(
+        path.length,
+        PathLength {
+            straight: 4,
+            diagonal: 2
+        }
+    );
+    let mouth = path.cells.iter().position(|&c| c == Cell::new(3, 1));
+    assert!(
+        mouth.is_some_and(|k| k < 6),
+        "through (3, 1) before 6 s: {:?}",
+        path.cells
+    );
+}
+
 #[test]
 fn the_planner_refuses_what_it_cannot_plan_against() {
     let g = GridGeometry::new(3.0, 1.0, 1.0).expect("a valid lattice");

@@ -659,17 +659,21 @@ fn find_conflicts(ws: &mut Workspace, conflicts: &Conflicts, slots: usize) -> us
             }
         });
     }
-    // Counting sort by slot: counts, then starts, then the cells.
+    // Counting sort by slot. A run adds one to the count of each of its
+    // slots: +1 at its first and -1 after its last (modulo 2^32, the counts
+    // being below it), summed twice over, make the counts and then where each
+    // slot's cells start.
     ws.blocked_at.clear();
-    ws.blocked_at.resize(slots + 1, 0);
+    ws.blocked_at.resize(slots + 2, 0);
     for &(_, first, last) in &ws.blocked_runs {
-        for n in first..=last {
-            ws.blocked_at[n as usize] += 1;
-        }
+        let (up, down) = (first as usize, last as usize + 1);
+        ws.blocked_at[up] = ws.blocked_at[up].wrapping_add(1);
+        ws.blocked_at[down] = ws.blocked_at[down].wrapping_sub(1);
     }
-    let mut total = 0;
+    ws.blocked_at.pop();
+    let (mut count, mut total) = (0u32, 0u32);
     for at in &mut ws.blocked_at {
-        let count = *at;
+        count = count.wrapping_add(*at);
         *at = total;
         total += count;
     }
