@@ -13,6 +13,10 @@
 //! * [`path_objective`] sums SE from the last slot to the first, the order in
 //!   which the DP planner accumulates its values, so objectives of the two
 //!   planners are compared without rounding differences.
+//! * Against other agents' holds, [`space_time_path`] plans in space-time:
+//!   the earliest conflict-free arrival, then the shortest such plan
+//!   (docs/model.md §3, "In space-time"); [`AStar`] uses it unless the
+//!   reservations are clear for the agent ([`benchmark_path`]).
 //!
 //! ```
 //! use astar_planner::{AStar, shortest_path};

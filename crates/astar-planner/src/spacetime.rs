@@ -96,11 +96,12 @@ impl Default for Horizon {
     }
 }
 
-/// The most labels a search may need, at worst: the horizon times the cells
-/// connected to the goal. A label costs at most about 70 bytes (the label,
-/// its run, its open-list entries), so this bounds a search's memory by
-/// about 600 MB; the paper's lattice allows a fraction (3832 free cells times
-/// a horizon of a few hundred slots), and a real search makes far fewer.
+/// The most labels a search may make, and the most (cell, slot) states its
+/// horizon may span (the horizon times the cells connected to the goal). A
+/// label costs at most about 70 bytes (the label, its run, its open-list
+/// entries), so this bounds a search's memory by about 600 MB; the paper's
+/// lattice spans a fraction (3832 free cells times a horizon of a few hundred
+/// slots), and a real search makes far fewer labels.
 pub const MAX_STATES: usize = 1 << 23;
 
 /// A conflict-free space-time path.
@@ -122,7 +123,7 @@ const NONE: u32 = u32::MAX;
 enum Status {
     Open,
     Expanded,
-    /// Dominated by a later label of its cell and run.
+    /// Made no better by a label of its cell and run made after it.
     Dropped,
 }
 
@@ -245,6 +246,7 @@ impl Scratch {
         Some(id)
     }
 }
+
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
@@ -288,7 +290,8 @@ fn key(arrival: u32, length: PathLength, left: PathLength) -> u128 {
 ///   the start is held in slot 1, or the goal is held for ever from some time
 ///   on within it);
 /// * [`PlanError::TooLarge`]: a horizon times connected cells beyond
-///   [`MAX_STATES`], or lengths beyond the exact open-list keys.
+///   [`MAX_STATES`] (or more labels than that), or lengths beyond the exact
+///   open-list keys.
 pub fn space_time_path(
     map: &dyn PlanningMap,
     start: Cell,
@@ -463,6 +466,12 @@ fn search(
                 let slot = first.max(label.slot + 1);
                 if slot.saturating_add(to_goal) > h32 {
                     break;
+                }
+                if sc.labels.len() >= MAX_STATES {
+                    return Err(PlanError::TooLarge {
+                        needed: MAX_STATES + 1,
+                        limit: MAX_STATES,
+                    });
                 }
                 if let Some(new) = sc.add(m, r, slot, length, id) {
                     sc.heap

@@ -5,7 +5,10 @@
 //! `u[1]` = start, `u[N]` = goal, each step a stay or a move to one of the 8
 //! neighbours, every cell free, that maximises `Σ_{n=1..N} SE(u[n])` (SPEC §2).
 //! [`DpPlanner`] (name `"dp"`) takes N = ceil(slack · P) with P the cell count
-//! of the A* path, slack 1.3 by default.
+//! of the A* path, slack 1.3 by default. Against other agents' holds it takes
+//! P' from the space-time A* instead, and [`optimal_cells_avoiding`] keeps
+//! every slot off the cells they hold then (docs/model.md §3, "In
+//! space-time"): still the exact optimum, and a plan whenever that A* has one.
 //!
 //! # How it is exact and fast
 //!
