@@ -3,10 +3,7 @@
 //! (docs/model.md §7, Outputs): signals, links in the folder, a folder that
 //! cannot be made, negative flag values and a failed stdout.
 
-#[path = "../../crates/qosnav/tests/common/process.rs"]
-mod process;
-
-use process::*;
+use qosnav_fixtures::process::*;
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};

@@ -2,10 +2,8 @@
 //! it finds from safe intervals are what one `is_blocked` query per slot
 //! window says.
 
-mod scene;
-
 use proptest::prelude::*;
-use scene::scenes;
+use qosnav_fixtures::scene::scenes;
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]

@@ -2,8 +2,6 @@
 //! space-time"): earliest conflict-free arrival, then the shortest length,
 //! checked by a layered search over every (cell, slot) state.
 
-mod scene;
-
 use astar_planner::{AStar, Horizon, PathLength, shortest_path, space_time_path};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{
@@ -11,8 +9,8 @@ use nav_core::{
     PlanRequest, Reservations, Trajectory,
 };
 use proptest::prelude::*;
+use qosnav_fixtures::scene::{ME, Scene, crossing, earliest_arrival, length_of, scenes};
 use reservations::ReservationTable;
-use scene::{ME, Scene, crossing, earliest_arrival, length_of, scenes};
 
 /// A short horizon, so that plans that must wait past it are common.
 fn horizon() -> Horizon {

@@ -10,9 +10,6 @@
 //! illustrative: 1 s early, 1.5 s late (the DWA's lag of about 1 m) and a
 //! clearance of D_hit + 0.5 m.
 
-#[path = "../../astar-planner/benches/paper_map.rs"]
-mod paper_map;
-
 use astar_planner::{Horizon, discretize_request, shortest_path, space_time_path};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpPlanner, optimal_cells_avoiding, slot_count};
@@ -21,7 +18,7 @@ use nav_core::{
     AgentId, Cell, Conflicts, GlobalPlanner, GridGeometry, HoldRule, NoReservations, PlanRequest,
     PlanningMap, RadioMap, Reservations, SlotClock, Trajectory,
 };
-use paper_map::{CORNER_TO_CORNER, paper_maps};
+use qosnav_fixtures::paper;
 use reservations::ReservationTable;
 use std::collections::VecDeque;
 use std::f64::consts::FRAC_1_SQRT_2;
@@ -185,10 +182,11 @@ fn mask_by_runs(c: &Conflicts, cells: &[(Cell, usize, usize)], slots: usize) -> 
 }
 
 fn spacetime(c: &mut Criterion) {
-    let (map, radio): (RasterPlanningMap, RasterRadioMap) = paper_maps();
+    let (map, radio): (RasterPlanningMap, RasterRadioMap) = paper::planner_maps();
+    let [(_, corner_to_corner), _] = paper::requests();
     let request = PlanRequest {
         agent: ME,
-        ..CORNER_TO_CORNER
+        ..corner_to_corner
     };
     let (start, goal) = discretize_request(&map, &request).expect("free transport points");
     let table = table(map.geometry(), [start, goal]);

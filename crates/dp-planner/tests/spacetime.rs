@@ -3,9 +3,6 @@
 //! enumeration and by the textbook DP with its mask asked of the table slot
 //! by slot; always a plan when the space-time A* has one.
 
-#[path = "../../astar-planner/tests/scene/mod.rs"]
-mod scene;
-
 use astar_planner::{Horizon, path_objective, space_time_path};
 use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, optimal_cells_avoiding, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
@@ -14,8 +11,8 @@ use nav_core::{
     PlanRequest, PlanningMap, Reservations,
 };
 use proptest::prelude::*;
+use qosnav_fixtures::scene::{ME, Scene, crossing, scenes};
 use reservations::ReservationTable;
-use scene::{ME, Scene, crossing, scenes};
 
 fn objective_of(scene: &Scene, cells: &[Cell]) -> f64 {
     path_objective(cells.iter().map(|&c| scene.se[scene.geometry().index(c)]))

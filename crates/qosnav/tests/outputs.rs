@@ -4,11 +4,9 @@
 //! symbolic links, a bad second target and signals.
 
 mod common;
-#[path = "common/process.rs"]
-mod process;
 
 use common::*;
-use process::*;
+use qosnav_fixtures::process::*;
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Stdio};
