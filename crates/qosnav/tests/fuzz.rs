@@ -13,13 +13,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Test code: a panic is a failed test.
 
 mod common;
-#[path = "fuzz/contract.rs"]
-mod contract;
-#[path = "fuzz/generate.rs"]
-mod generate;
+mod fuzz_contract;
+mod fuzz_corpus;
 
-use contract::{Class, Outcome, Verdict, case_limit, check};
-use generate::{Case, Kind, Source, all_kinds, head, keys_of, make_case, sources};
+use fuzz_contract::{Class, Outcome, Verdict, case_limit, check};
+use fuzz_corpus::{Case, Kind, Source, all_kinds, head, keys_of, make_case, sources};
 use qosnav::experiment::{self, RunArgs};
 use qosnav::{Error, Method, Scenario, World};
 use serde_json::{Value, json};
