@@ -46,6 +46,10 @@ pub struct ReproduceArgs {
     /// The scenario file [default: scenarios/paper.json of the workspace].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
+    /// How the fleet is coordinated, for both methods: none (the paper) or
+    /// reservations; the scenario's `fleet.coordination` by default.
+    #[arg(long, value_parser = qosnav::Coordination::parse_flag)]
+    pub coordination: Option<qosnav::Coordination>,
     #[command(flatten)]
     pub run: qosnav::experiment::RunArgs,
     /// Output directory [default: results/ of the workspace].

@@ -53,7 +53,9 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         .unwrap_or_else(|| root.join(DEFAULT_SCENARIO));
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     let world = World::new(Scenario::load(&scenario_path)?)?;
-    let options = args.run.options(&world, Method::ALL.len(), false)?;
+    let coordination = args.coordination.unwrap_or(world.coordination());
+    let methods = Method::ALL.map(|m| m.with_coordination(coordination));
+    let options = args.run.options(&world, methods.len(), false)?;
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
     let staging = Staging::new(&out_dir, &OUTPUTS)?;
@@ -64,7 +66,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     // Whole outcomes are kept (without traces): 1000 trials x 2 methods hold
     // about 170 MB of SE samples, which this machine affords, and every
     // figure is then computed from the same data.
-    let run = experiment::run(&world, &Method::ALL, &options, |_, o| o, || bar.inc(1));
+    let run = experiment::run(&world, &methods, &options, |_, o| o, || bar.inc(1));
     bar.finish_and_clear();
     let run = run?;
     for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
@@ -100,15 +102,15 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         record_trace: true,
         ..options.clone()
     };
-    let traces: Vec<TrialOutcome> = experiment::run(&world, &Method::ALL, &first, |_, o| o, || ())?
+    let traces: Vec<TrialOutcome> = experiment::run(&world, &methods, &first, |_, o| o, || ())?
         .per_trial
         .into_iter()
         .flatten()
         .collect();
 
     let methods = [
-        MethodSummary::new(Method::ALL[0], &options, &summaries[0]),
-        MethodSummary::new(Method::ALL[1], &options, &summaries[1]),
+        MethodSummary::new(methods[0], &options, &summaries[0]),
+        MethodSummary::new(methods[1], &options, &summaries[1]),
     ];
     let median_ratio = match (&methods[0].normalised_time, &methods[1].normalised_time) {
         (Some(p), Some(a)) => Some(p.median / a.median),
@@ -171,6 +173,9 @@ fn command_line(args: &ReproduceArgs) -> String {
     }
     if args.run.seed != 0 {
         c += &format!(" --seed {}", args.run.seed);
+    }
+    if let Some(coordination) = args.coordination {
+        c += &format!(" --coordination {}", coordination.name());
     }
     if let Some(d) = args.run.duration_s {
         c += &format!(" --duration-s {d}");

@@ -35,6 +35,10 @@ pub struct SweepArgs {
         allow_hyphen_values = true
     )]
     pub slacks: Vec<f64>,
+    /// How the fleet is coordinated, for every method: none (the paper) or
+    /// reservations; the scenario's `fleet.coordination` by default.
+    #[arg(long, value_parser = qosnav::Coordination::parse_flag)]
+    pub coordination: Option<qosnav::Coordination>,
     /// Trials per slack [default: 200].
     #[command(flatten)]
     pub run: RunArgs,
@@ -103,20 +107,25 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
     // Staged before the trials, as `reproduce` does.
     let staging = Staging::new(&out, &OUTPUTS)?;
 
-    let astar = run_method(&base, Method::ASTAR, &options, "A*")?;
+    let coordination = args.coordination.unwrap_or(base.coordination());
+    let (astar_method, proposed_method) = (
+        Method::ASTAR.with_coordination(coordination),
+        Method::PROPOSED.with_coordination(coordination),
+    );
+    let astar = run_method(&base, astar_method, &options, "A*")?;
     let astar_refs: Vec<&TrialOutcome> = astar.iter().collect();
     let mut points = Vec::with_capacity(worlds.len());
     for (world, &slack) in worlds.iter().zip(&args.slacks) {
-        let proposed = run_method(world, Method::PROPOSED, &options, &format!("slack {slack}"))?;
+        let proposed = run_method(world, proposed_method, &options, &format!("slack {slack}"))?;
         let refs: Vec<&TrialOutcome> = proposed.iter().collect();
         points.push(Point {
             slack,
-            proposed: summary(Method::PROPOSED, &options, &proposed),
+            proposed: summary(proposed_method, &options, &proposed),
             gain: GainEstimate::paired(&refs, &astar_refs),
         });
     }
     let sweep = Sweep {
-        astar: summary(Method::ASTAR, &options, &astar),
+        astar: summary(astar_method, &options, &astar),
         points,
     };
     staging.write("sweep.csv", &sweep.csv())?;

@@ -67,6 +67,16 @@ impl Coordination {
     pub fn names() -> String {
         Self::ALL.map(|c| c.name()).join(", ")
     }
+
+    /// `--coordination`'s parser, for every binary that takes the flag.
+    pub fn parse_flag(s: &str) -> Result<Coordination, String> {
+        Self::by_name(s).ok_or_else(|| {
+            format!(
+                "unknown coordination `{s}`, expected one of: {}",
+                Self::names()
+            )
+        })
+    }
 }
 
 impl From<scenario::Coordination> for Coordination {

@@ -14,7 +14,7 @@ pub struct Args {
     pub method: Method,
     /// How the fleet is coordinated: none (the paper) or reservations; the
     /// scenario's `fleet.coordination` by default.
-    #[arg(long, value_parser = parse_coordination)]
+    #[arg(long, value_parser = Coordination::parse_flag)]
     pub coordination: Option<Coordination>,
     #[command(flatten)]
     pub run: RunArgs,
@@ -24,15 +24,6 @@ pub struct Args {
     /// Write one CSV row per AGV per sampling time here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
-}
-
-pub fn parse_coordination(s: &str) -> Result<Coordination, String> {
-    Coordination::by_name(s).ok_or_else(|| {
-        format!(
-            "unknown coordination `{s}`, expected one of: {}",
-            Coordination::names()
-        )
-    })
 }
 
 fn parse_method(s: &str) -> Result<Method, String> {
