@@ -52,6 +52,12 @@ pub const MAX_COORDINATE_M: f64 = 1e7;
 /// magnitude beyond the fleets of a hall.
 pub const MAX_AGVS: u64 = 1024;
 
+/// The most obstacles: building the grid costs about 20 µs of a core per
+/// obstacle (10^5 tiny ones took 2 s on the paper hall and 4 s on the
+/// warehouse), so 10^4 keep it well under a second; a hall's walls, racks and
+/// pillars are hundreds.
+pub const MAX_OBSTACLES: u64 = 10_000;
+
 /// The most transport points: the scenario and every trial check all pairs
 /// of points against the arrival radius, 8 million pairs at this limit.
 pub const MAX_TRANSPORT_POINTS: u64 = 4096;

@@ -98,7 +98,7 @@ fn malformed_json_gives_line_and_column() {
 #[test]
 fn missing_layout_is_refused() {
     let e = err(r#"{"obstacles": []}"#);
-    assert!(e.contains("missing field `transport_points`"), "{e}");
+    assert!(e.starts_with("transport_points: missing field"), "{e}");
 }
 
 #[test]

@@ -91,10 +91,56 @@ impl ScenarioError {
                     let hint = unit_hint(&field, &expected);
                     Self::new(field_path, ScenarioErrorKind::UnknownField { field, hint })
                 }
-                None => Self::invalid(path, format!("{message} (line {line}, column {column})")),
+                None => {
+                    let at_root = path.is_empty() || path == ".";
+                    if let Some((what, field)) = missing_or_duplicate(&message) {
+                        // serde names the field in the message and stops the
+                        // path at its parent: the field itself is the place.
+                        Self::invalid(
+                            join(&path, field),
+                            format!("{what} (line {line}, column {column})"),
+                        )
+                    } else if at_root
+                        && (message.starts_with("invalid type: ")
+                            || message.starts_with("expected an object"))
+                    {
+                        // The whole file is something other than an object.
+                        let got = if let Some(rest) = message.strip_prefix("invalid type: ") {
+                            rest.split_once(", expected").map_or(rest, |(got, _)| got)
+                        } else {
+                            message
+                                .rsplit_once("got ")
+                                .map_or(message.as_str(), |(_, g)| g)
+                        };
+                        Self::new(
+                            "",
+                            ScenarioErrorKind::Syntax {
+                                line,
+                                column,
+                                reason: format!("a scenario is one JSON object, got {got}"),
+                            },
+                        )
+                    } else {
+                        Self::invalid(path, format!("{message} (line {line}, column {column})"))
+                    }
+                }
             },
         }
     }
+}
+
+/// serde's "missing field `x`" and "duplicate field `x`": what happened, and
+/// to which field.
+fn missing_or_duplicate(message: &str) -> Option<(&'static str, &str)> {
+    for (prefix, what) in [
+        ("missing field `", "missing field: it is required"),
+        ("duplicate field `", "duplicate field: it is given twice"),
+    ] {
+        if let Some(rest) = message.strip_prefix(prefix) {
+            return rest.split_once('`').map(|(field, _)| (what, field));
+        }
+    }
+    None
 }
 
 /// serde_path_to_error's path already ends at the unknown field of a struct,
@@ -249,6 +295,12 @@ impl Scenario {
         self.validate_dwa()?;
         self.validate_simulation()?;
         self.validate_fleet()?;
+        Check::count(
+            "obstacles",
+            self.obstacles.len() as u64,
+            0,
+            limits::MAX_OBSTACLES,
+        )?;
         for (k, o) in self.obstacles.iter().enumerate() {
             validate_obstacle(&format!("obstacles[{k}]"), o)?;
         }

@@ -222,7 +222,11 @@ fn every_struct_must_be_an_object() {
     let e = refused(&with(&[("/area", json!([60, 60, 0.5]))]), "area");
     assert!(e.to_string().starts_with("area: expected an object"), "{e}");
     let e = Scenario::from_json("[[], [], []]").unwrap_err();
-    assert!(e.to_string().starts_with("expected an object"), "{e}");
+    assert!(
+        e.to_string()
+            .ends_with("a scenario is one JSON object, got an array"),
+        "{e}"
+    );
 }
 
 #[test]

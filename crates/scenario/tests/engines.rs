@@ -131,6 +131,9 @@ fn square(cells: u32, step: f64) -> Scenario {
     s.area.width_m = side;
     s.area.height_m = side;
     s.area.grid_step_m = step;
+    // Within the decorrelation's own limits (docs/model.md §8) at every step,
+    // so that only the hall's size decides.
+    s.radio.shadowing.decorrelation_m = 10.0 * step;
     s
 }
 
