@@ -40,31 +40,13 @@ const BINARY_EVERY: usize = 20;
 const HANG_LIMIT: Duration = Duration::from_secs(60);
 
 /// Cases of the corpus above that break the contract for a reason that
-/// belongs to another crate, by class; they are not run, and the run still
-/// counts [`CASES`] without them. Empty a class when its fix arrives: the
-/// ignored regression tests below show the first two, and
-/// `a_hundred_thousand_tiny_obstacles_are_handled_within_the_limit` the
-/// third on the paper hall.
-const AWAITING_FIX: &[(&str, &[usize])] = &[
-    (
-        "scenario: a missing or duplicate top-level field is named without a path",
-        &[
-            90, 139, 172, 248, 347, 396, 519, 533, 546, 569, 578, 737, 797, 863, 1158, 1298, 1327,
-            1419, 1798, 1841, 1871, 1917, 1938,
-        ],
-    ),
-    (
-        "scenario: a root that is not an object is refused naming no field (a scalar one naming a Rust type)",
-        &[
-            24, 102, 168, 215, 267, 457, 478, 559, 785, 1046, 1062, 1064, 1098, 1227, 1460, 1552,
-            1640, 1708, 1737, 1786, 1835, 1853, 1894, 1972, 2007,
-        ],
-    ),
-    (
-        "grid: 10^5 tiny obstacles take 2 s (paper hall) to 4 s (warehouse) of a core to build, too near the limit",
-        &[552, 566, 1191, 1847],
-    ),
-];
+/// belongs to another crate, by class (what and which crate); they are not
+/// run, and the run still counts [`CASES`] without them. Empty a class when
+/// its fix arrives. The classes this corpus found first (top-level fields
+/// without a path, roots that are not objects, structs read from arrays,
+/// 10^5 transport points or obstacles, long decorrelations) are fixed and
+/// kept as the regression tests below.
+const AWAITING_FIX: &[(&str, &[usize])] = &[];
 
 // ---------------------------------------------------------------------------
 // The binary's path, in-process and for real.
@@ -608,13 +590,10 @@ fn a_file_cut_inside_a_utf8_sequence_cannot_be_read() {
 }
 
 #[test]
-fn a_nested_duplicate_key_names_its_section() {
+fn a_nested_duplicate_key_names_its_field() {
     let to = "\"alpha\": 0.2, \"alpha\": 0.3,";
     let m = refused(edit(&paper_text(), "\"alpha\": 0.2,", to).as_bytes());
-    assert!(
-        m.starts_with("dwa") && m.contains("duplicate field `alpha`"),
-        "{m}"
-    );
+    assert!(m.starts_with("dwa.alpha: duplicate field"), "{m}");
 }
 
 #[test]
@@ -623,25 +602,32 @@ fn an_agv_count_of_u64_max_is_refused() {
     refused(edit(&paper_text(), "\"count\": 3", &to).as_bytes());
 }
 
-/// The paper scenario with `field` replaced by `n` elements from `element`.
-fn paper_with_many(field: &str, n: usize, element: impl Fn(usize) -> Value) -> Vec<u8> {
-    let mut doc: Value = serde_json::from_str(&paper_text()).unwrap();
+/// `text` with `field` replaced by `n` elements from `element`.
+fn with_many(text: &str, field: &str, n: usize, element: impl Fn(usize) -> Value) -> Vec<u8> {
+    let mut doc: Value = serde_json::from_str(text).unwrap();
     doc[field] = (0..n).map(element).collect::<Vec<_>>().into();
     doc.to_string().into_bytes()
 }
 
+/// A circle of 1 cm on a 0.5 m lattice, 50 per row.
+fn tiny_circle(k: usize) -> Value {
+    let (x, y) = (0.25 + (k % 50) as f64 * 0.5, 0.25 + (k / 50) as f64 * 0.5);
+    json!({"kind": "circle", "centre_x_m": x, "centre_y_m": y, "radius_m": 0.01})
+}
+
 #[test]
-fn a_hundred_thousand_tiny_obstacles_are_handled_within_the_limit() {
-    let text = paper_with_many("obstacles", 100_000, |k| {
-        let (x, y) = ((k % 400) as f64 * 0.125, (k / 400) as f64 * 0.2);
-        json!({"kind": "circle", "centre_x_m": x, "centre_y_m": y, "radius_m": 0.01})
-    });
-    // In time, as `refused` checks; (5, 5) m is on a circle.
-    let m = refused(&text);
-    assert!(
-        m.starts_with("transport_points[0]: (5, 5) m is not free"),
-        "{m}"
-    );
+fn a_hundred_thousand_obstacles_are_refused_within_the_limit() {
+    let m = refused(&with_many(&paper_text(), "obstacles", 100_000, tiny_circle));
+    assert!(m.starts_with("obstacles: "), "{m}");
+}
+
+#[test]
+fn the_most_obstacles_allowed_are_handled_within_the_limit_on_the_largest_hall() {
+    // The time is what `regression` checks here; whether the transport
+    // points stay free does not matter.
+    let text = std::fs::read_to_string(common::workspace_root().join("scenarios/warehouse.json"));
+    let n = scenario::limits::MAX_OBSTACLES as usize;
+    regression(&with_many(&text.unwrap(), "obstacles", n, tiny_circle));
 }
 
 /// The paper's `area`, as the file spells it.
@@ -659,10 +645,12 @@ fn a_section_given_as_an_array_is_refused() {
 #[test]
 fn a_hundred_thousand_transport_points_are_refused_within_the_limit() {
     let (side, step) = (317, 0.13);
-    let m = refused(&paper_with_many(
+    let point = |k: usize| json!({"x_m": 3.5 + step * (k % side) as f64, "y_m": 3.5 + step * (k / side) as f64});
+    let m = refused(&with_many(
+        &paper_text(),
         "transport_points",
         100_000,
-        |k| json!({"x_m": 3.5 + step * (k % side) as f64, "y_m": 3.5 + step * (k / side) as f64}),
+        point,
     ));
     assert!(m.starts_with("transport_points: "), "{m}");
 }
@@ -674,12 +662,7 @@ fn a_long_decorrelation_is_refused_within_the_limit() {
     assert!(m.starts_with("radio.shadowing.decorrelation_m: "), "{m}");
 }
 
-// Cases that break the contract for a reason in another crate, one per class
-// of `AWAITING_FIX`; the reason names the crate. `cargo test -p qosnav --test
-// fuzz -- --ignored` runs them.
-
 #[test]
-#[ignore = "AWAITING_FIX (scenario): a missing top-level field is named without a path"]
 fn a_missing_top_level_field_is_named_by_its_path() {
     let mut doc: Value = serde_json::from_str(&paper_text()).unwrap();
     doc.as_object_mut().unwrap().remove("obstacles");
@@ -688,16 +671,18 @@ fn a_missing_top_level_field_is_named_by_its_path() {
 }
 
 #[test]
-#[ignore = "AWAITING_FIX (scenario): a duplicate top-level key is named without a path"]
 fn a_duplicate_top_level_key_is_named_by_its_path() {
     let m = refused(edit(&paper_text(), AREA, &format!("{AREA},\n  {AREA}")).as_bytes());
     assert!(m.starts_with("area: "), "{m}");
 }
 
 #[test]
-#[ignore = "AWAITING_FIX (scenario): a root that is not an object names no field (a scalar one a Rust type)"]
-fn a_root_that_is_not_an_object_is_refused_in_one_line_of_the_contract() {
+fn a_root_that_is_not_an_object_is_refused_as_malformed() {
     for text in ["true", "\"x\"", "[]", "null", "3"] {
-        refused(text.as_bytes());
+        let m = refused(text.as_bytes());
+        assert!(
+            m.starts_with("malformed JSON at line 1, column "),
+            "{text}: {m}"
+        );
     }
 }
