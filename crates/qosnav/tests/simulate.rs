@@ -263,3 +263,70 @@ fn the_summary_reports_separation_at_sub_steps() {
     );
     assert!(n("min_agv_distance_m") > 0.0);
 }
+
+/// Coordinated fleets keep their distance (docs/model.md §5, "Coordinated
+/// fleets"): with reservations and the safety filter no AGV comes nearer
+/// than D_hit = 1 m to another or to an obstacle, at any sub-step of any
+/// sampling time, for either method. Without coordination the same trials
+/// come far closer, which is what makes this a test of the coordination.
+#[test]
+fn coordinated_fleets_keep_d_hit_at_every_sub_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |method: &str, coordination: &str| {
+        let out = dir.path().join(format!("{method}-{coordination}.json"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_qosnav"))
+            .args([
+                "simulate",
+                "--scenario",
+                paper().to_str().unwrap(),
+                "--method",
+                method,
+                "--coordination",
+                coordination,
+                "--trials",
+                "2",
+                "--seed",
+                "7",
+                "--duration-s",
+                "1800",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        v["summary"].clone()
+    };
+    for method in ["proposed", "astar"] {
+        let s = run(method, "reservations");
+        assert_eq!(s["coordination"], "reservations");
+        for key in [
+            "agv_violations",
+            "obstacle_violations",
+            "agv_violations_substep",
+            "obstacle_violations_substep",
+        ] {
+            assert_eq!(s[key], 0, "{method}: {key}: {s}");
+        }
+        assert!(
+            s["min_agv_distance_m"].as_f64().unwrap() >= 1.0,
+            "{method}: {s}"
+        );
+        assert!(
+            s["min_obstacle_distance_m"].as_f64().unwrap() >= 1.0,
+            "{method}: {s}"
+        );
+        assert!(s["tasks_finished"].as_u64().unwrap() > 0, "{method}: {s}");
+        let alone = run(method, "none");
+        assert!(
+            alone["agv_violations_substep"].as_u64().unwrap() > 0,
+            "{method}: {alone}"
+        );
+        assert!(
+            alone["min_agv_distance_m"].as_f64().unwrap() < 1.0,
+            "{method}: {alone}"
+        );
+    }
+}
