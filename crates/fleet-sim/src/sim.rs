@@ -169,7 +169,11 @@ impl Fleet<'_> {
         previous: usize,
         t_s: f64,
     ) -> Result<Task, SimError> {
-        let destination = self.destinations[agv].next(previous);
+        let destination = if self.plans.book.is_some() {
+            self.free_destination(agv, previous)
+        } else {
+            self.destinations[agv].next(previous)
+        };
         let goal = self.cfg.transport_points[destination];
         let start = self.states[agv].pose.position;
         let to_goal = goal - start;
@@ -189,6 +193,28 @@ impl Fleet<'_> {
             waiting: false,
         };
         self.plan_task(agv, task, t_s)
+    }
+
+    /// A coordinated AGV's destination: drawn as usual, again while another
+    /// AGV is bound for the same point (its plan holds that point until it
+    /// leaves, so no plan there could be conflict-free), at most once per
+    /// transport point; a rejection draw, so uniform among the points that are
+    /// free (docs/model.md §5, "Coordinated fleets").
+    fn free_destination(&mut self, agv: usize, previous: usize) -> usize {
+        let taken = |d: usize, tasks: &[Task]| {
+            tasks
+                .iter()
+                .enumerate()
+                .any(|(other, t)| other != agv && t.destination == d)
+        };
+        let mut destination = self.destinations[agv].next(previous);
+        for _ in 1..self.cfg.transport_points.len() {
+            if !taken(destination, &self.tasks) {
+                break;
+            }
+            destination = self.destinations[agv].next(previous);
+        }
+        destination
     }
 
     /// Plans `task` (a new one, or one waiting for a conflict-free plan) at
