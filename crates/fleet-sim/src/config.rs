@@ -40,11 +40,21 @@ pub struct FleetConfig {
     /// again at the next sampling time; a task still without a plan this long
     /// after it was assigned is abandoned (the measure of gridlock).
     pub plan_wait_limit_s: f64,
+    /// A coordinated AGV further than this from the centre of the cell its
+    /// plan has it on at a sampling time plans its task again from where it
+    /// is: its reservations no longer cover it, and the plan's cells ahead
+    /// may lie behind an obstacle it cannot steer around. `f64::INFINITY`
+    /// never replans.
+    pub replan_deviation_m: f64,
 }
 
 /// [`FleetConfig::plan_wait_limit_s`] by default: two minutes, about twice the
 /// longest planned task of the paper's hall.
 pub const DEFAULT_PLAN_WAIT_LIMIT_S: f64 = 120.0;
+
+/// [`FleetConfig::replan_deviation_m`] by default (docs/model.md §5,
+/// "Coordinated fleets").
+pub const DEFAULT_REPLAN_DEVIATION_M: f64 = 6.0;
 
 impl FleetConfig {
     /// The paper's fleet: three AGVs for one hour, 0.5 m arrival radius,
@@ -61,6 +71,7 @@ impl FleetConfig {
             memoize_plans: false,
             substeps: crate::DEFAULT_SUBSTEPS,
             plan_wait_limit_s: DEFAULT_PLAN_WAIT_LIMIT_S,
+            replan_deviation_m: DEFAULT_REPLAN_DEVIATION_M,
         }
     }
 
@@ -114,6 +125,13 @@ impl FleetConfig {
                 name: "plan_wait_limit_s",
                 expected: ">= 0 (infinity never abandons a waiting task)",
                 value: self.plan_wait_limit_s,
+            });
+        }
+        if self.replan_deviation_m.is_nan() || self.replan_deviation_m <= 0.0 {
+            return Err(SimError::BadParameter {
+                name: "replan_deviation_m",
+                expected: "> 0 (infinity never replans)",
+                value: self.replan_deviation_m,
             });
         }
         if self.substeps == 0 {

@@ -83,6 +83,10 @@ pub struct TrialOutcome {
     /// AGV-sampling times a coordinated AGV spent without a plan, waiting for
     /// a conflict-free one (0 without coordination).
     pub plan_waits: u64,
+    /// Plans made again because a coordinated AGV was further than
+    /// [`crate::FleetConfig::replan_deviation_m`] from where its plan had it
+    /// (0 without coordination).
+    pub replans: u64,
     /// One row per AGV per sampling time, time outer and AGV inner; empty
     /// unless the trace was asked for.
     pub trace: Vec<TraceRow>,
@@ -209,6 +213,8 @@ pub struct RunSummary {
     pub separation: Separation,
     /// AGV-sampling times spent waiting for a conflict-free plan.
     pub plan_waits: u64,
+    /// Plans made again by AGVs that had left their plans.
+    pub replans: u64,
     /// Normalised times of every finished task, trial by trial (Fig. 3).
     pub normalised_times: Vec<f64>,
     se_sum: f64,
@@ -235,6 +241,7 @@ impl RunSummary {
         self.distance_m += outcome.distance_m.iter().sum::<f64>();
         self.separation.merge(&outcome.separation);
         self.plan_waits += outcome.plan_waits;
+        self.replans += outcome.replans;
         self.normalised_times.extend(outcome.normalised_times());
         self.se_sum += outcome.se.iter().flatten().sum::<f64>();
         self.se_samples += outcome.se.iter().map(|s| s.len() as u64).sum::<u64>();

@@ -4,10 +4,11 @@ use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcom
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
     AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
-    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Trajectory,
+    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Reservations, Trajectory,
 };
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
+use std::ops::ControlFlow;
 
 /// The global planner of a trial, with the optional memo of its plans.
 struct Plans<'a> {
@@ -87,6 +88,37 @@ impl<'a> Plans<'a> {
         Ok(self.plan_alone(start, destination, request))
     }
 
+    /// A coordinated plan for `agv`, entered into the reservations only if
+    /// one is found; `None` leaves the book as it was.
+    fn try_plan(
+        &mut self,
+        agv: usize,
+        start: DVec2,
+        goal: DVec2,
+        t0_s: f64,
+    ) -> Result<Option<Trajectory>, SimError> {
+        let agent = AgentId(agv as u32);
+        let request = PlanRequest {
+            start,
+            goal,
+            t0_s,
+            agent,
+        };
+        let Some(book) = self.book.as_deref_mut() else {
+            return Ok(None);
+        };
+        match self
+            .global
+            .plan(&request, self.map, self.radio, book.as_reservations())
+        {
+            Ok(trajectory) if !trajectory.cells.is_empty() => {
+                book.reserve_plan(agent, &trajectory)?;
+                Ok(Some(trajectory))
+            }
+            _ => Ok(None),
+        }
+    }
+
     fn plan_alone(
         &mut self,
         start: DVec2,
@@ -119,6 +151,21 @@ impl<'a> Plans<'a> {
     }
 }
 
+/// Whether an agent other than `me` holds `cell` for ever from some instant
+/// after `from_s` on: its last safe interval is finite, or it has none.
+fn held_for_ever(book: &dyn Reservations, me: AgentId, cell: Cell, from_s: f64) -> bool {
+    let mut open = false;
+    book.safe_intervals(me, cell, from_s, &mut |_, end| {
+        open = end == f64::INFINITY;
+        if open {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    !open
+}
+
 /// The task an AGV is on.
 #[derive(Debug)]
 struct Task {
@@ -129,9 +176,31 @@ struct Task {
     /// `None` when planning failed: the AGV stands still until the next
     /// sampling time.
     plan: Option<Trajectory>,
-    /// A coordinated AGV found no conflict-free plan: it holds its cell and
-    /// plans the same task again at the next sampling time.
-    waiting: bool,
+    /// What the task's first plan promised; replans keep it.
+    promise: Option<Promise>,
+    /// Since when a coordinated AGV has found no conflict-free plan: it holds
+    /// its cell and plans the same task again at every sampling time.
+    waiting_since_s: Option<f64>,
+}
+
+/// A task's first plan: abandonment (5·τ_t0 after its t0) and the normalised
+/// time of Fig. 3 count from it, through any replanning (docs/model.md §5,
+/// "Coordinated fleets").
+#[derive(Clone, Copy, Debug)]
+struct Promise {
+    t0_s: f64,
+    travel_s: f64,
+    slots: usize,
+}
+
+impl Promise {
+    fn of(trajectory: &Trajectory) -> Self {
+        Promise {
+            t0_s: trajectory.t0_s,
+            travel_s: trajectory.travel_time_s(),
+            slots: trajectory.slots(),
+        }
+    }
 }
 
 impl Task {
@@ -143,7 +212,8 @@ impl Task {
             start: DVec2::ZERO,
             t0_s: 0.0,
             plan: None,
-            waiting: false,
+            promise: None,
+            waiting_since_s: None,
         }
     }
 }
@@ -158,6 +228,8 @@ struct Fleet<'a> {
     destinations: Vec<Destinations>,
     /// Closed tasks per AGV, in index order.
     records: Vec<Vec<TaskRecord>>,
+    /// Plans made again because a coordinated AGV had left its plan.
+    replans: u64,
 }
 
 impl Fleet<'_> {
@@ -170,7 +242,7 @@ impl Fleet<'_> {
         t_s: f64,
     ) -> Result<Task, SimError> {
         let destination = if self.plans.book.is_some() {
-            self.free_destination(agv, previous)
+            self.free_destination(agv, previous, t_s)
         } else {
             self.destinations[agv].next(previous)
         };
@@ -190,22 +262,33 @@ impl Fleet<'_> {
             start,
             t0_s: t_s,
             plan: None,
-            waiting: false,
+            promise: None,
+            waiting_since_s: None,
         };
         self.plan_task(agv, task, t_s)
     }
 
-    /// A coordinated AGV's destination: drawn as usual, again while another
-    /// AGV is bound for the same point (its plan holds that point until it
-    /// leaves, so no plan there could be conflict-free), at most once per
-    /// transport point; a rejection draw, so uniform among the points that are
-    /// free (docs/model.md §5, "Coordinated fleets").
-    fn free_destination(&mut self, agv: usize, previous: usize) -> usize {
+    /// A coordinated AGV's destination: drawn as usual, again while the point
+    /// is taken, at most once per transport point; a rejection draw, so
+    /// uniform among the points that are free (docs/model.md §5, "Coordinated
+    /// fleets"). A point is taken when another AGV is bound for it (its plan
+    /// will hold it once there), or when its cell is held for ever already:
+    /// by another plan's final hold, or by an AGV standing there without a
+    /// plan (at t = 0 every AGV not planned yet). No plan to a taken point can
+    /// be conflict-free, and two AGVs each bound for where the other stands
+    /// would wait for each other until both abandon.
+    fn free_destination(&mut self, agv: usize, previous: usize, t_s: f64) -> usize {
+        let (me, map) = (AgentId(agv as u32), self.plans.map);
+        let book = self.plans.book.as_deref().map(|b| b.as_reservations());
         let taken = |d: usize, tasks: &[Task]| {
-            tasks
+            let bound = tasks
                 .iter()
                 .enumerate()
-                .any(|(other, t)| other != agv && t.destination == d)
+                .any(|(other, t)| other != agv && t.destination == d);
+            bound
+                || book
+                    .zip(map.discretize(self.cfg.transport_points[d]).ok())
+                    .is_some_and(|(book, cell)| held_for_ever(book, me, cell, t_s))
         };
         let mut destination = self.destinations[agv].next(previous);
         for _ in 1..self.cfg.transport_points.len() {
@@ -217,8 +300,9 @@ impl Fleet<'_> {
         destination
     }
 
-    /// Plans `task` (a new one, or one waiting for a conflict-free plan) at
-    /// `t_s`. A coordinated AGV that finds none waits instead of failing.
+    /// Plans `task` (a new one, one waiting for a conflict-free plan, or one
+    /// replanned from where the AGV is) at `t_s`. A coordinated AGV that finds
+    /// no conflict-free plan waits instead of failing.
     fn plan_task(&mut self, agv: usize, mut task: Task, t_s: f64) -> Result<Task, SimError> {
         let (start, destination) = (self.states[agv].pose.position, task.destination);
         let goal = self.cfg.transport_points[destination];
@@ -230,22 +314,27 @@ impl Fleet<'_> {
             }),
             other => other,
         };
-        task.waiting = false;
         task.plan = match plan {
-            Ok(trajectory) => Some(trajectory),
+            Ok(trajectory) => {
+                task.waiting_since_s = None;
+                task.promise.get_or_insert(Promise::of(&trajectory));
+                Some(trajectory)
+            }
             Err(PlanError::NoConflictFreePlan { .. }) if self.plans.book.is_some() => {
-                task.waiting = true;
+                task.waiting_since_s.get_or_insert(t_s);
                 None
             }
             Err(error) => {
+                task.waiting_since_s = None;
+                let promise = task.promise.take();
                 self.records[agv].push(TaskRecord {
                     agv,
                     index: task.index,
                     start: task.start,
                     destination,
                     t0_s: task.t0_s,
-                    slots: 0,
-                    planned_travel_s: 0.0,
+                    slots: promise.map_or(0, |p| p.slots),
+                    planned_travel_s: promise.map_or(0.0, |p| p.travel_s),
                     end_s: t_s,
                     status: TaskStatus::PlanFailed(error),
                 });
@@ -255,35 +344,61 @@ impl Fleet<'_> {
         Ok(task)
     }
 
+    /// Plans the task of `agv` again at `t_s`; returns whether it now waits.
+    fn replan(&mut self, agv: usize, t_s: f64) -> Result<bool, SimError> {
+        let task = std::mem::replace(&mut self.tasks[agv], Task::placeholder());
+        self.tasks[agv] = self.plan_task(agv, task, t_s)?;
+        Ok(self.tasks[agv].waiting_since_s.is_some())
+    }
+
+    /// Plans the task of a coordinated AGV that has left its plan again from
+    /// where it is; if no conflict-free plan is found, the AGV keeps its plan
+    /// (and its holds) and tries again at the next sampling time.
+    fn replan_deviated(&mut self, agv: usize, t_s: f64) -> Result<bool, SimError> {
+        let task = &self.tasks[agv];
+        let (start, goal) = (
+            self.states[agv].pose.position,
+            self.cfg.transport_points[task.destination],
+        );
+        if let Some(trajectory) = self.plans.try_plan(agv, start, goal, t_s)? {
+            self.replans += 1;
+            self.tasks[agv].plan = Some(trajectory);
+        }
+        Ok(false)
+    }
+
     /// Step (1) of the time line for one AGV: closes a finished, overdue or
     /// unplanned task and starts the next at once; a task waiting for a
-    /// conflict-free plan plans again, or is abandoned after waiting too long.
+    /// conflict-free plan plans again, or is abandoned after waiting too long;
+    /// a coordinated AGV that has left its plan plans again from where it is.
     /// Returns whether the AGV spent this sampling time waiting.
     fn close_or_keep(&mut self, agv: usize, t_s: f64) -> Result<bool, SimError> {
         let task = &self.tasks[agv];
-        if task.waiting {
-            if t_s - task.t0_s <= self.cfg.plan_wait_limit_s {
-                let task = std::mem::replace(&mut self.tasks[agv], Task::placeholder());
-                self.tasks[agv] = self.plan_task(agv, task, t_s)?;
-                return Ok(self.tasks[agv].waiting);
+        if let Some(since_s) = task.waiting_since_s {
+            if t_s - since_s <= self.cfg.plan_wait_limit_s {
+                return self.replan(agv, t_s);
             }
             self.close(agv, t_s, TaskStatus::Abandoned);
         } else {
-            let status = match &task.plan {
-                None => None,
-                Some(trajectory) => {
+            let status = match (&task.plan, task.promise) {
+                (Some(trajectory), Some(promise)) => {
                     let position = self.states[agv].pose.position;
                     let goal = self.cfg.transport_points[task.destination];
                     if position.distance(goal) <= self.cfg.arrival_radius_m {
                         Some(TaskStatus::Finished)
-                    } else if t_s - trajectory.t0_s
-                        > self.cfg.abandon_factor * trajectory.travel_time_s()
-                    {
+                    } else if t_s - promise.t0_s > self.cfg.abandon_factor * promise.travel_s {
                         Some(TaskStatus::Abandoned)
+                    } else if self.plans.book.is_some()
+                        && position.distance(
+                            self.plans.map.geometry().centre(trajectory.cell_due(t_s)),
+                        ) > self.cfg.replan_deviation_m
+                    {
+                        return self.replan_deviated(agv, t_s);
                     } else {
                         return Ok(false);
                     }
                 }
+                _ => None,
             };
             if let Some(status) = status {
                 self.close(agv, t_s, status);
@@ -291,37 +406,28 @@ impl Fleet<'_> {
         }
         let (next, previous) = (self.tasks[agv].index + 1, self.tasks[agv].destination);
         self.tasks[agv] = self.assign(agv, next, previous, t_s)?;
-        Ok(self.tasks[agv].waiting)
+        Ok(self.tasks[agv].waiting_since_s.is_some())
     }
 
+    /// Records the task of `agv` as ended at `end_s`, unless planning failed
+    /// (then it is recorded already).
     fn close(&mut self, agv: usize, end_s: f64, status: TaskStatus) {
         let task = &self.tasks[agv];
-        if task.waiting {
-            // Closed without ever having a plan: no slots, no planned time.
-            self.records[agv].push(TaskRecord {
-                agv,
-                index: task.index,
-                start: task.start,
-                destination: task.destination,
-                t0_s: task.t0_s,
-                slots: 0,
-                planned_travel_s: 0.0,
-                end_s,
-                status,
-            });
-        } else if let Some(trajectory) = &task.plan {
-            self.records[agv].push(TaskRecord {
-                agv,
-                index: task.index,
-                start: task.start,
-                destination: task.destination,
-                t0_s: task.t0_s,
-                slots: trajectory.slots(),
-                planned_travel_s: trajectory.travel_time_s(),
-                end_s,
-                status,
-            });
+        if task.plan.is_none() && task.waiting_since_s.is_none() {
+            return;
         }
+        // A task that never had a plan has no slots and no planned time.
+        self.records[agv].push(TaskRecord {
+            agv,
+            index: task.index,
+            start: task.start,
+            destination: task.destination,
+            t0_s: task.t0_s,
+            slots: task.promise.map_or(0, |p| p.slots),
+            planned_travel_s: task.promise.map_or(0.0, |p| p.travel_s),
+            end_s,
+            status,
+        });
     }
 }
 
@@ -420,12 +526,17 @@ fn run<'a>(
             })
             .collect(),
         records: vec![Vec::new(); n],
+        replans: 0,
     };
     for (agv, &start) in starts.iter().enumerate() {
         let task = fleet.assign(agv, 0, start, 0.0)?;
         fleet.tasks.push(task);
     }
-    let mut plan_waits = fleet.tasks.iter().filter(|t| t.waiting).count() as u64;
+    let mut plan_waits = fleet
+        .tasks
+        .iter()
+        .filter(|t| t.waiting_since_s.is_some())
+        .count() as u64;
 
     let geometry = *map.geometry();
     let mut monitor = Monitor::new(map, cfg.hit_distance_m, cfg.substeps, n);
@@ -514,6 +625,7 @@ fn run<'a>(
         distance_m,
         separation: monitor.finish(),
         plan_waits,
+        replans: fleet.replans,
         trace,
     })
 }

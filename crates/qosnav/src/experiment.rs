@@ -361,6 +361,8 @@ pub struct MethodSummary {
     pub plan_failures: u64,
     /// AGV-sampling times a coordinated AGV waited for a conflict-free plan.
     pub plan_waits: u64,
+    /// Plans a coordinated AGV made again after leaving its plan.
+    pub replans: u64,
     pub tasks_finished_per_agv_hour: f64,
     /// (arrival - t0)/τ_t0 over finished tasks (Fig. 3).
     pub normalised_time: Option<Stats>,
@@ -398,6 +400,7 @@ impl MethodSummary {
             tasks_unfinished: s.tasks_unfinished,
             plan_failures: s.plan_failures,
             plan_waits: s.plan_waits,
+            replans: s.replans,
             tasks_finished_per_agv_hour: s.tasks_finished as f64 / agv_hours,
             normalised_time: Stats::of(&s.normalised_times),
             obstacle_violations: s.obstacle_violations,
@@ -445,6 +448,7 @@ mod tests {
             trace: Vec::new(),
             separation: fleet_sim::Separation::default(),
             plan_waits: 0,
+            replans: 0,
         }
     }
 

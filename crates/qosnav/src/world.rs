@@ -348,6 +348,7 @@ impl World {
             memoize_plans: true,
             substeps: fleet_sim::DEFAULT_SUBSTEPS,
             plan_wait_limit_s: s.fleet.plan_wait_limit_s,
+            replan_deviation_m: s.fleet.replan_deviation_m,
         }
     }
 

@@ -309,6 +309,8 @@ pub struct Fleet {
     pub hold_after_s: f64,
     /// A task that finds no conflict-free plan for this long is abandoned.
     pub plan_wait_limit_s: f64,
+    /// An AGV further than this from where its plan has it plans again.
+    pub replan_deviation_m: f64,
 }
 
 impl Default for Fleet {
@@ -319,6 +321,7 @@ impl Default for Fleet {
             hold_before_s: 1.0,
             hold_after_s: 2.0,
             plan_wait_limit_s: 120.0,
+            replan_deviation_m: 6.0,
         }
     }
 }

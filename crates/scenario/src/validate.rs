@@ -325,7 +325,8 @@ impl Scenario {
         Check::non_negative_up_to("fleet.tracking_margin_m", f.tracking_margin_m, 100.0)?;
         Check::non_negative_up_to("fleet.hold_before_s", f.hold_before_s, 3600.0)?;
         Check::non_negative_up_to("fleet.hold_after_s", f.hold_after_s, 3600.0)?;
-        Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)
+        Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)?;
+        Check::positive_up_to("fleet.replan_deviation_m", f.replan_deviation_m, 1e6)
     }
 
     fn validate_area(&self) -> Result<GridGeometry, ScenarioError> {
