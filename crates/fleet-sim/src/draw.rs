@@ -55,6 +55,20 @@ impl Destinations {
         // Skipping over `previous` maps 0..n-1 one-to-one onto the others.
         if r >= previous { r + 1 } else { r }
     }
+
+    /// A transport point drawn uniformly from those other than `previous`
+    /// that `free` accepts, with one draw from the stream; [`Self::next`]
+    /// when it accepts none of them.
+    pub(crate) fn next_free(&mut self, previous: usize, free: impl Fn(usize) -> bool) -> usize {
+        let accepted = |&d: &usize| d != previous && free(d);
+        let count = (0..self.points).filter(accepted).count();
+        if count == 0 {
+            return self.next(previous);
+        }
+        let r = uniform_below(&mut self.rng, count as u64) as usize;
+        // `count` > r points are accepted, so the r-th exists.
+        (0..self.points).filter(accepted).nth(r).unwrap_or(previous)
+    }
 }
 
 #[cfg(test)]
@@ -89,6 +103,32 @@ mod tests {
             .collect();
         let chi2 = chi_square(&others);
         assert!(chi2 < 35.0, "chi2 = {chi2}, counts {counts:?}");
+    }
+
+    #[test]
+    fn free_destinations_are_uniform_over_the_free_others() {
+        // Points 1, 4 and 6 are taken and 3 is the previous one: the draw is
+        // uniform over the 4 others (3 degrees of freedom: P(chi2 > 28) is
+        // about 4e-6) and never a taken point. A draw that skipped a taken
+        // point to its neighbour (as `next` skips `previous`) would give
+        // points 2, 5 and 7 twice the weight of 0 and fail at once.
+        let taken = [1, 4, 6];
+        let mut d = Destinations::new(42, 8);
+        let mut counts = [0u64; 8];
+        for _ in 0..80_000 {
+            counts[d.next_free(3, |p| !taken.contains(&p))] += 1;
+        }
+        for p in taken.into_iter().chain([3]) {
+            assert_eq!(counts[p], 0, "{counts:?}");
+        }
+        let free: Vec<u64> = [0, 2, 5, 7].iter().map(|&p| counts[p]).collect();
+        let chi2 = chi_square(&free);
+        assert!(chi2 < 28.0, "chi2 = {chi2}, counts {counts:?}");
+        // With every other point taken the draw is the plain one.
+        let (mut a, mut b) = (Destinations::new(5, 8), Destinations::new(5, 8));
+        for _ in 0..100 {
+            assert_eq!(a.next_free(2, |_| false), b.next(2));
+        }
     }
 
     #[test]

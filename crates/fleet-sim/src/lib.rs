@@ -110,9 +110,7 @@ mod parallel;
 mod separation;
 mod sim;
 
-pub use config::{
-    DEFAULT_PLAN_WAIT_LIMIT_S, DEFAULT_REPLAN_DEVIATION_M, FleetConfig, MAX_SAMPLES,
-};
+pub use config::{DEFAULT_PLAN_WAIT_LIMIT_S, DEFAULT_REPLAN_DEVIATION_M, FleetConfig, MAX_SAMPLES};
 pub use error::SimError;
 pub use outcome::{RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::run_trials;

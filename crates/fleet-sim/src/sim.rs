@@ -268,36 +268,30 @@ impl Fleet<'_> {
         self.plan_task(agv, task, t_s)
     }
 
-    /// A coordinated AGV's destination: drawn as usual, again while the point
-    /// is taken, at most once per transport point; a rejection draw, so
-    /// uniform among the points that are free (docs/model.md §5, "Coordinated
-    /// fleets"). A point is taken when another AGV is bound for it (its plan
-    /// will hold it once there), or when its cell is held for ever already:
-    /// by another plan's final hold, or by an AGV standing there without a
-    /// plan (at t = 0 every AGV not planned yet). No plan to a taken point can
-    /// be conflict-free, and two AGVs each bound for where the other stands
+    /// A coordinated AGV's destination: uniform among the points other than
+    /// its previous one that are not taken (docs/model.md §5, "Coordinated
+    /// fleets"), as drawn without coordination when every point is taken. A
+    /// point is taken when another AGV is bound for it (its plan will hold
+    /// it once there), or when its cell is held for ever already: by another
+    /// plan's final hold, or by an AGV standing there without a plan (at
+    /// t = 0 every AGV not planned yet). No plan to a taken point can be
+    /// conflict-free, and two AGVs each bound for where the other stands
     /// would wait for each other until both abandon.
     fn free_destination(&mut self, agv: usize, previous: usize, t_s: f64) -> usize {
-        let (me, map) = (AgentId(agv as u32), self.plans.map);
+        let (me, map, tasks) = (AgentId(agv as u32), self.plans.map, &self.tasks);
         let book = self.plans.book.as_deref().map(|b| b.as_reservations());
-        let taken = |d: usize, tasks: &[Task]| {
+        let points = &self.cfg.transport_points;
+        self.destinations[agv].next_free(previous, |d| {
             let bound = tasks
                 .iter()
                 .enumerate()
                 .any(|(other, t)| other != agv && t.destination == d);
-            bound
-                || book
-                    .zip(map.discretize(self.cfg.transport_points[d]).ok())
+            let held = || {
+                book.zip(map.discretize(points[d]).ok())
                     .is_some_and(|(book, cell)| held_for_ever(book, me, cell, t_s))
-        };
-        let mut destination = self.destinations[agv].next(previous);
-        for _ in 1..self.cfg.transport_points.len() {
-            if !taken(destination, &self.tasks) {
-                break;
-            }
-            destination = self.destinations[agv].next(previous);
-        }
-        destination
+            };
+            !bound && !held()
+        })
     }
 
     /// Plans `task` (a new one, one waiting for a conflict-free plan, or one
@@ -389,9 +383,9 @@ impl Fleet<'_> {
                     } else if t_s - promise.t0_s > self.cfg.abandon_factor * promise.travel_s {
                         Some(TaskStatus::Abandoned)
                     } else if self.plans.book.is_some()
-                        && position.distance(
-                            self.plans.map.geometry().centre(trajectory.cell_due(t_s)),
-                        ) > self.cfg.replan_deviation_m
+                        && position
+                            .distance(self.plans.map.geometry().centre(trajectory.cell_due(t_s)))
+                            > self.cfg.replan_deviation_m
                     {
                         return self.replan_deviated(agv, t_s);
                     } else {

@@ -346,3 +346,23 @@ fn trailing_content_is_refused() {
     }
     assert!(Scenario::from_json(&format!("{PAPER} \n\t ")).is_ok());
 }
+
+#[test]
+fn fleet_margins_out_of_range_name_their_field() {
+    for (field, value) in [
+        ("replan_deviation_m", json!(0.0)),
+        ("replan_deviation_m", json!(-1.0)),
+        ("replan_deviation_m", json!(1e7)),
+        ("tracking_margin_m", json!(-0.5)),
+        ("hold_after_s", json!(1e5)),
+        ("plan_wait_limit_s", json!(-1.0)),
+    ] {
+        let mut v = paper();
+        v["fleet"] = json!({ field: value });
+        refused(&v.to_string(), &format!("fleet.{field}"));
+    }
+    let mut v = paper();
+    v["fleet"] = json!({"replan_deviation_m": 4.0});
+    let s = Scenario::from_json(&v.to_string()).unwrap();
+    assert_eq!(s.fleet.replan_deviation_m, 4.0);
+}
