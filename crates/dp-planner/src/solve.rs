@@ -42,11 +42,13 @@ use nav_core::{Cell, Conflicts, GridGeometry, PlanningMap};
 use std::cell::RefCell;
 
 /// The most slot-cells (Σ over slots of the cells the pass visits, plus one
-/// per row and slot for the span table) a plan may need; their policy codes
-/// take half a byte each, so 2²⁶ of them are 32 MiB. On the paper's 100 x 100
-/// lattice that allows N in the thousands even if every slot visited the
-/// whole lattice.
-pub const MAX_SLOT_CELLS: usize = 1 << 26;
+/// per row and slot for the span table) a plan may need: 2³² - 1, so that
+/// every offset into the policy and every slot number fits a u32. Their
+/// policy codes take half a byte each, so the limit is a policy of 2 GiB:
+/// memory runs out before it on most machines, while a 400 m x 400 m hall
+/// of 0.5 m cells with shelf rows, planned corner to corner, needs a
+/// twentieth of it (about 99 MB).
+pub const MAX_SLOT_CELLS: usize = u32::MAX as usize;
 
 /// Policy code → move. Code `3·dj_rank + di_rank`, rank 0 = no change,
 /// 1 = -1, 2 = +1: code 0 is "stay".

@@ -54,23 +54,7 @@ impl PlanningMap for RasterPlanningMap {
     }
 
     fn nearest_free(&self, p: DVec2) -> Result<Cell, MapError> {
-        if !self.geometry.contains(p) {
-            return Err(MapError::Outside(p));
-        }
-        // Index order is (j, i) lexicographic, so a strict `<` keeps the first
-        // of equally near cells: the tie rule of docs/model.md §2.
-        let mut best: Option<(f64, usize)> = None;
-        for (k, _) in self.free.iter().enumerate().filter(|(_, f)| **f) {
-            let d2 = self
-                .geometry
-                .centre(self.geometry.cell(k))
-                .distance_squared(p);
-            if best.is_none_or(|(b, _)| d2 < b) {
-                best = Some((d2, k));
-            }
-        }
-        best.map(|(_, k)| self.geometry.cell(k))
-            .ok_or(MapError::NoFreeCell)
+        nearest_free_by_scan(&self.geometry, &self.free, p)
     }
 
     fn obstacle_distance(&self, p: DVec2) -> f64 {
@@ -95,6 +79,33 @@ impl PlanningMap for RasterPlanningMap {
             })
             .fold(f64::INFINITY, f64::min)
     }
+}
+
+/// [`PlanningMap::nearest_free`] by a plain scan of a free mask indexed by
+/// [`GridGeometry::index`]: for maps given cell by cell.
+///
+/// # Errors
+/// [`MapError::Outside`] for a point off the area, [`MapError::NoFreeCell`]
+/// when no cell is free.
+pub fn nearest_free_by_scan(
+    geometry: &GridGeometry,
+    free: &[bool],
+    p: DVec2,
+) -> Result<Cell, MapError> {
+    if !geometry.contains(p) {
+        return Err(MapError::Outside(p));
+    }
+    // Index order is (j, i) lexicographic, so a strict `<` keeps the first
+    // of equally near cells: the tie rule of docs/model.md §2.
+    let mut best: Option<(f64, usize)> = None;
+    for (k, _) in free.iter().enumerate().filter(|(_, f)| **f) {
+        let d2 = geometry.centre(geometry.cell(k)).distance_squared(p);
+        if best.is_none_or(|(b, _)| d2 < b) {
+            best = Some((d2, k));
+        }
+    }
+    best.map(|(_, k)| geometry.cell(k))
+        .ok_or(MapError::NoFreeCell)
 }
 
 /// A radio map given as SE per cell. The SNR follows from SE by inverting
