@@ -64,7 +64,20 @@ fn line_chart<'a, DB: DrawingBackend>(
     caption: &str,
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
+    descs: (&str, &str),
+) -> Result<Chart<'a, DB>, String> {
+    chart_with_x_labels(root, caption, x, y, descs, None)
+}
+
+/// [`line_chart`] with the x axis labelled by `x_label` rather than by
+/// plotters' default for f64.
+fn chart_with_x_labels<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
     (x_desc, y_desc): (&str, &str),
+    x_label: Option<&dyn Fn(&f64) -> String>,
 ) -> Result<Chart<'a, DB>, String> {
     t!(root.fill(&WHITE));
     let mut chart = t!(ChartBuilder::on(root)
@@ -73,13 +86,15 @@ fn line_chart<'a, DB: DrawingBackend>(
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(x, y));
-    t!(chart
-        .configure_mesh()
-        .x_desc(x_desc)
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
         .y_desc(y_desc)
         .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .draw());
+        .axis_desc_style((FONT, 16));
+    if let Some(x_label) = x_label {
+        mesh.x_label_formatter(x_label);
+    }
+    t!(mesh.draw());
     Ok(chart)
 }
 
@@ -430,7 +445,8 @@ pub fn fleet(to: &Staging, rows: &[crate::fleet::Row]) -> Result<(), Box<dyn std
 }
 
 /// One panel per quantity, fleet size on the x axis, one line per method and
-/// coordination mode (colour: method; marker: mode).
+/// coordination mode (colour: method; marker and line: mode), and one legend
+/// for all four in a strip below the panels, where it hides no point.
 fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::fleet::Row]) -> R {
     t!(root.fill(&WHITE));
     type Quantity = fn(&crate::fleet::Row) -> f64;
@@ -452,7 +468,8 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
             }
         }),
     ];
-    let areas = root.split_evenly((2, 2));
+    let (plots, strip) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(60));
+    let areas = plots.split_evenly((2, 2));
     let sizes: Vec<f64> = rows.iter().map(|r| r.agvs as f64).collect();
     let (x_lo, x_hi) = sizes
         .iter()
@@ -467,6 +484,14 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
             lines.push(key);
         }
     }
+    let style = |method: &str, coordination: &str| {
+        let colour = if method == Method::PROPOSED.name {
+            PROPOSED
+        } else {
+            ASTAR
+        };
+        (colour, coordination == "none")
+    };
     for (area, (title, value)) in areas.iter().zip(panels) {
         let ys: Vec<f64> = rows.iter().map(value).collect();
         let (y_lo, y_hi) = ys
@@ -481,7 +506,7 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
             (0.0, 1.0)
         };
         let y_pad = ((y_hi - y_lo) * 0.1).max(0.05);
-        let mut chart = line_chart(
+        let mut chart = chart_with_x_labels(
             area,
             title,
             (x_lo - x_pad)..(x_hi + x_pad),
@@ -492,21 +517,23 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
                 y_lo - y_pad
             }..(y_hi + y_pad),
             ("AGVs", ""),
+            // Fleet sizes are whole numbers.
+            Some(&|x| format!("{x:.0}")),
         )?;
         for &(method, coordination) in &lines {
-            let colour = if method == Method::PROPOSED.name {
-                PROPOSED
-            } else {
-                ASTAR
-            };
+            let (colour, alone) = style(method, coordination);
             let points: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| r.summary.method == method && r.summary.coordination == coordination)
                 .map(|r| (r.agvs as f64, value(r)))
                 .collect();
-            let label = format!("{method}, coordination {coordination}");
-            method_line(&mut chart, &label, colour, points.clone())?;
-            if coordination == "none" {
+            let line = if alone {
+                colour.stroke_width(1)
+            } else {
+                colour.stroke_width(2)
+            };
+            t!(chart.draw_series(LineSeries::new(points.clone(), line)));
+            if alone {
                 t!(chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled()))));
             } else {
                 t!(
@@ -518,7 +545,27 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
                 );
             }
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    // The legend: a short line, the marker and the label per curve.
+    // Two columns (the methods, as the modes alternate) of two rows.
+    let half = i32::try_from(strip.dim_in_pixel().0 / 2).unwrap_or(i32::MAX);
+    for (k, &(method, coordination)) in lines.iter().enumerate() {
+        let (colour, alone) = style(method, coordination);
+        let (column, row) = (i32::from(k % 2 == 1), i32::try_from(k / 2).unwrap_or(0));
+        let (x, y) = (column * half + 150, 14 + 24 * row);
+        let line = if alone {
+            colour.stroke_width(1)
+        } else {
+            colour.stroke_width(2)
+        };
+        t!(strip.draw(&PathElement::new(vec![(x, y), (x + 30, y)], line)));
+        if alone {
+            t!(strip.draw(&Circle::new((x + 15, y), 4, colour.filled())));
+        } else {
+            t!(strip.draw(&TriangleMarker::new((x + 15, y), 6, colour.filled())));
+        }
+        let label = format!("{method}, coordination {coordination}");
+        t!(strip.draw(&Text::new(label, (x + 38, y - 8), (FONT, 15))));
     }
     Ok(())
 }
