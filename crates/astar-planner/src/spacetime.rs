@@ -145,9 +145,11 @@ struct Label {
 /// Per-thread buffers, reused by the thread's next search.
 #[derive(Default)]
 struct Scratch {
-    /// Fewest moves to the goal per cell, [`FAR`] where not reached; all
-    /// [`FAR`] between searches.
+    /// Fewest moves to the goal per cell, [`FAR`] where not reached: the
+    /// current search's goal distances, taken from [`GoalMemo`] and given
+    /// back after it.
     to_goal: Vec<u32>,
+    memo: GoalMemo,
     queue: Vec<u32>,
     labels: Vec<Label>,
     heap: BinaryHeap<Reverse<(u128, u32)>>,
@@ -161,10 +163,65 @@ struct Scratch {
     search: u32,
 }
 
+/// The goal distances of a thread's latest goals on one free mask. A fleet
+/// plans to the same few transport points over and over, and an AGV that
+/// waits asks for the same goal at every sampling time; the breadth-first
+/// search over the whole lattice was a fifth of a coordinated trial. The
+/// memo is keyed by the goal and by the free mask itself (compared in full,
+/// which costs a fraction of one search), so a new map, or another map at
+/// the same address, never sees another map's distances.
+#[derive(Default)]
+struct GoalMemo {
+    free: Vec<bool>,
+    /// (goal index, cells connected to it, distances), oldest first.
+    entries: Vec<(usize, usize, Vec<u32>)>,
+}
+
+/// The memo holds at most this many goals, and at most [`MEMO_BYTES`] of
+/// distances.
+const MEMO_GOALS: usize = 32;
+const MEMO_BYTES: usize = 16 << 20;
+
+impl GoalMemo {
+    /// The goal distances of `goal` on `free` and how many cells reach it,
+    /// moved out of the memo, or searched anew.
+    fn take(
+        &mut self,
+        queue: &mut Vec<u32>,
+        geometry: &GridGeometry,
+        free: &[bool],
+        goal: usize,
+    ) -> (usize, Vec<u32>) {
+        if self.free.as_slice() != free {
+            self.free.clear();
+            self.free.extend_from_slice(free);
+            self.entries.clear();
+        }
+        if let Some(at) = self.entries.iter().position(|e| e.0 == goal) {
+            let (_, component, dist) = self.entries.remove(at);
+            return (component, dist);
+        }
+        let room = (MEMO_BYTES / (4 * free.len().max(1))).clamp(1, MEMO_GOALS);
+        let mut dist = if self.entries.len() >= room {
+            self.entries.remove(0).2
+        } else {
+            Vec::new()
+        };
+        dist.clear();
+        dist.resize(free.len(), FAR);
+        let component = bfs_to_goal(&mut dist, queue, geometry, free, goal);
+        (component, dist)
+    }
+
+    /// Gives back the distances [`GoalMemo::take`] handed out, as the newest.
+    fn give_back(&mut self, goal: usize, component: usize, dist: Vec<u32>) {
+        self.entries.push((goal, component, dist));
+    }
+}
+
 impl Scratch {
     fn begin(&mut self, cells: usize) {
-        if self.to_goal.len() != cells || self.search == u32::MAX {
-            self.to_goal = vec![FAR; cells];
+        if self.runs_of.len() != cells || self.search == u32::MAX {
             self.runs_of = vec![(0, 0, 0); cells];
             self.search = 0;
         }
@@ -312,22 +369,26 @@ pub fn space_time_path(
     }
     SCRATCH.with_borrow_mut(|sc| {
         sc.begin(geometry.len());
-        let component = bfs_to_goal(sc, &geometry, free, t);
+        let (component, dist) = sc.memo.take(&mut sc.queue, &geometry, free, t);
+        sc.to_goal = dist;
         let result = search(
             sc, &geometry, free, start, goal, conflicts, horizon, component,
         );
-        let Scratch { to_goal, queue, .. } = sc;
-        for &k in queue.iter() {
-            to_goal[k as usize] = FAR;
-        }
+        let dist = std::mem::take(&mut sc.to_goal);
+        sc.memo.give_back(t, component, dist);
         result
     })
 }
 
-/// Fewest moves to the goal from every cell connected to it; returns how
-/// many cells that is.
-fn bfs_to_goal(sc: &mut Scratch, geometry: &GridGeometry, free: &[bool], goal: usize) -> usize {
-    let Scratch { to_goal, queue, .. } = sc;
+/// Fewest moves to the goal from every cell connected to it, into
+/// `to_goal` (all [`FAR`] on entry); returns how many cells that is.
+fn bfs_to_goal(
+    to_goal: &mut [u32],
+    queue: &mut Vec<u32>,
+    geometry: &GridGeometry,
+    free: &[bool],
+    goal: usize,
+) -> usize {
     let (nx, ny) = (geometry.nx() as usize, geometry.ny() as usize);
     queue.clear();
     queue.push(goal as u32);

@@ -296,3 +296,33 @@ fn horizons_must_cover_the_trip() {
     assert_eq!(h.slots(20), 70);
     assert_eq!(Horizon::DEFAULT.slots(127), 318);
 }
+
+/// The goal distances a thread keeps between searches belong to one free
+/// mask: a second map on the same lattice with a wall across the way gets
+/// its own (the detour a fresh thread finds), and the first map its own
+/// again afterwards.
+#[test]
+fn kept_goal_distances_never_leak_between_maps() {
+    let g = GridGeometry::new(10.0, 10.0, 1.0).expect("a lattice");
+    let open = RasterPlanningMap::new(g, vec![false; g.len()], 0.0);
+    // A wall along column 5 from row 0 to row 8: the way round is by row 9.
+    let walled_cells = (0..g.len())
+        .map(|k| {
+            let c = g.cell(k);
+            c.i == 5 && c.j <= 8
+        })
+        .collect();
+    let walled = RasterPlanningMap::new(g, walled_cells, 0.0);
+    let (start, goal) = (Cell::new(0, 0), Cell::new(9, 0));
+    let table = ReservationTable::new(g, HoldRule::NONE);
+    let conflicts = Conflicts::new(&table, ME, 0.0, 1.0).expect("a usable time");
+    let plan = |map: &RasterPlanningMap| {
+        space_time_path(map, start, goal, &conflicts, Horizon::DEFAULT).expect("a plan")
+    };
+    let first = plan(&open);
+    let detour = plan(&walled);
+    let fresh = std::thread::scope(|s| s.spawn(|| plan(&walled)).join().expect("no panic"));
+    assert_eq!(detour, fresh);
+    assert!(detour.cells.len() > first.cells.len() + 5, "{detour:?}");
+    assert_eq!(plan(&open), first);
+}
