@@ -78,6 +78,7 @@ extern crate self as grid;
 mod field;
 mod index;
 mod occupancy;
+mod pixels;
 mod shape;
 #[cfg(test)]
 mod testing;
@@ -86,4 +87,5 @@ pub use nav_core::PlanningMap;
 pub use occupancy::{
     GridError, MAX_FIELD_NODES, OccupancyGrid, TARGET_FIELD_STEP_M, default_field_step,
 };
+pub use pixels::{PixelError, PixelObstacles};
 pub use shape::{MAX_COORDINATE_M, Shape, ShapeError};

@@ -1,5 +1,6 @@
 use crate::field::DistanceField;
 use crate::index::BlockIndex;
+use crate::pixels::PixelObstacles;
 use crate::shape::{Obstacle, Shape, ShapeError};
 use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap};
 
@@ -20,6 +21,8 @@ const NODES_PER_BLOCK: usize = 8;
 pub enum GridError {
     #[error("obstacle {index}: {reason}")]
     Obstacle { index: usize, reason: ShapeError },
+    #[error("pixel obstacles of {got_m} m do not fit the area: {reason}")]
+    Pixels { got_m: f64, reason: &'static str },
     #[error("clearance must be finite and non-negative, got {0} m")]
     BadClearance(f64),
     #[error("distance-field step must be finite and positive, got {0} m")]
@@ -42,6 +45,8 @@ pub struct OccupancyGrid {
     clearance_m: f64,
     shapes: Vec<Shape>,
     obstacles: Vec<Obstacle>,
+    /// Obstacles as blocked pixels (a Nav2 map), beside the shapes.
+    pixels: Option<PixelObstacles>,
     /// `None` without obstacles: the distance is then infinite everywhere,
     /// and a raster of infinities would interpolate to NaN.
     field: Option<DistanceField>,
@@ -84,6 +89,43 @@ impl OccupancyGrid {
         clearance_m: f64,
         field_step_m: f64,
     ) -> Result<Self, GridError> {
+        Self::build(geometry, shapes, None, clearance_m, field_step_m)
+    }
+
+    /// Builds the map with obstacles given as blocked pixels as well as
+    /// shapes (docs/model.md §2, "Maps from Nav2"), with the default field
+    /// step. The pixel raster is anchored at the area's corner (0, 0) and
+    /// must lie within the area.
+    pub fn with_pixels(
+        geometry: GridGeometry,
+        shapes: &[Shape],
+        pixels: PixelObstacles,
+        clearance_m: f64,
+    ) -> Result<Self, GridError> {
+        let extent = pixels.extent_m();
+        let fits = |len: f64, area: f64| len <= area * (1.0 + 1e-12);
+        if !(fits(extent.x, geometry.width_m()) && fits(extent.y, geometry.height_m())) {
+            return Err(GridError::Pixels {
+                got_m: pixels.pixel_m(),
+                reason: "the raster is larger than the area",
+            });
+        }
+        Self::build(
+            geometry,
+            shapes,
+            Some(pixels),
+            clearance_m,
+            default_field_step(&geometry),
+        )
+    }
+
+    fn build(
+        geometry: GridGeometry,
+        shapes: &[Shape],
+        pixels: Option<PixelObstacles>,
+        clearance_m: f64,
+        field_step_m: f64,
+    ) -> Result<Self, GridError> {
         let obstacles = shapes
             .iter()
             .enumerate()
@@ -113,12 +155,22 @@ impl OccupancyGrid {
         }
         let (nx, ny) = (fx as usize, fy as usize);
 
+        let mut roundoff_m = roundoff_bound(&obstacles, nx, ny, field_step_m);
+        // The pixels' distances are f64, rounded once to f32 in the raster:
+        // at most 2^-24 of the longest distance on it, well within 2^-20·L
+        // for L the raster's diagonal (see the crate documentation).
+        let pixels = pixels.filter(|p| p.blocked_count() > 0);
+        if pixels.is_some() {
+            let diagonal = (nx as f64 * field_step_m).hypot(ny as f64 * field_step_m);
+            roundoff_m = roundoff_m.max(diagonal * (-20f64).exp2());
+        }
         let mut grid = Self {
             geometry,
             clearance_m,
             shapes: shapes.to_vec(),
-            roundoff_m: roundoff_bound(&obstacles, nx, ny, field_step_m),
+            roundoff_m,
             obstacles,
+            pixels,
             field: None,
             field_step_m,
             index: None,
@@ -134,7 +186,15 @@ impl OccupancyGrid {
                 NODES_PER_BLOCK as f64 * field_step_m,
                 8.0 * grid.roundoff_m,
             ));
-            let values = grid.node_distances(nx, ny);
+        }
+        if !grid.obstacles.is_empty() || grid.pixels.is_some() {
+            let mut values = grid.node_distances(nx, ny);
+            if let Some(pixels) = &grid.pixels {
+                let from_pixels = pixels.node_distances(field_step_m, nx, ny);
+                for (v, p) in values.iter_mut().zip(from_pixels) {
+                    *v = v.min(p);
+                }
+            }
             grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, &values));
         }
         grid.free = (0..geometry.len())
@@ -150,6 +210,11 @@ impl OccupancyGrid {
     /// The obstacles as given.
     pub fn shapes(&self) -> &[Shape] {
         &self.shapes
+    }
+
+    /// The pixel obstacles, if any pixel is blocked.
+    pub fn pixels(&self) -> Option<&PixelObstacles> {
+        self.pixels.as_ref()
     }
 
     /// Number of cells free for global planning.
@@ -350,7 +415,11 @@ impl PlanningMap for OccupancyGrid {
             // Infinitely far from every bounded shape; f32 would give NaN.
             return f64::INFINITY;
         }
-        f64::from(self.indexed_distance(p))
+        let shapes = f64::from(self.indexed_distance(p));
+        match &self.pixels {
+            Some(pixels) => shapes.min(pixels.distance(p)),
+            None => shapes,
+        }
     }
 }
 

@@ -312,3 +312,69 @@ proptest! {
         }
     }
 }
+
+/// A 10 m x 6 m area at 0.5 m over a raster of 0.05 m pixels: a wall of
+/// pixels along the bottom, a block in the middle, plus one circle.
+fn pixel_map() -> (OccupancyGrid, crate::PixelObstacles, Vec<bool>) {
+    let (nx, ny) = (200, 120);
+    let blocked: Vec<bool> = (0..nx * ny)
+        .map(|k| {
+            let (a, b) = (k % nx, k / nx);
+            b < 4 || ((90..110).contains(&a) && (50..70).contains(&b))
+        })
+        .collect();
+    let pixels = crate::PixelObstacles::new(nx, ny, 0.05, &blocked).expect("pixels");
+    let circle = Shape::Circle {
+        centre: d(8.0, 4.0),
+        radius_m: 0.3,
+    };
+    let geometry = GridGeometry::new(10.0, 6.0, 0.5).expect("geometry");
+    let map = OccupancyGrid::with_pixels(geometry, &[circle], pixels.clone(), 1.0).expect("map");
+    (map, pixels, blocked)
+}
+
+#[test]
+fn pixel_obstacles_join_the_shapes() {
+    let (map, pixels, _) = pixel_map();
+    // Beside the block (x 4.5..5.5, y 2.5..3.5) and above the wall (y < 0.2).
+    assert_eq!(map.exact_obstacle_distance(d(4.0, 3.0)), 0.5);
+    assert_eq!(map.exact_obstacle_distance(d(5.0, 3.0)), 0.0);
+    assert!((map.exact_obstacle_distance(d(1.0, 1.2)) - 1.0).abs() < 1e-12);
+    // The circle still counts: 0.2 m from its rim.
+    assert!((map.exact_obstacle_distance(d(8.5, 4.0)) - 0.2).abs() < 1e-6);
+    assert_eq!(
+        map.pixels().map(|p| p.blocked_count()),
+        Some(pixels.blocked_count())
+    );
+    // Free cells: centre at least the clearance from every pixel and shape.
+    for k in 0..map.geometry().len() {
+        let c = map.geometry().centre(map.geometry().cell(k));
+        assert_eq!(
+            map.free_mask()[k],
+            map.exact_obstacle_distance(c) >= 1.0,
+            "{c}"
+        );
+    }
+    assert!(map.free_count() > 0 && map.free_count() < map.geometry().len());
+    // A raster larger than the area is refused.
+    let small = GridGeometry::new(5.0, 6.0, 0.5).expect("geometry");
+    assert!(OccupancyGrid::with_pixels(small, &[], pixels, 1.0).is_err());
+}
+
+#[test]
+fn pixel_field_error_is_within_the_bound() {
+    let (map, _, _) = pixel_map();
+    let bound = map.distance_error_bound_m();
+    let mut worst = 0.0f64;
+    for k in 0..20_000u32 {
+        let p = d(
+            f64::from(k * 7919 % 10_007) / 10_007.0 * 10.0,
+            f64::from(k * 104_729 % 10_009) / 10_009.0 * 6.0,
+        );
+        let err = (map.obstacle_distance(p) - map.exact_obstacle_distance(p)).abs();
+        worst = worst.max(err);
+        assert!(err <= bound, "{p}: {err} > {bound}");
+    }
+    // The bound is h/√2 + 3ε; the worst seen is a good part of it.
+    assert!(worst > 0.2 * bound, "{worst} vs {bound}");
+}
