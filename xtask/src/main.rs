@@ -21,6 +21,7 @@ mod figures;
 mod fleet;
 mod plot;
 mod reproduce;
+mod sample_map;
 mod staging;
 mod sweep;
 
@@ -39,6 +40,8 @@ enum Task {
     Sweep(sweep::SweepArgs),
     /// Beyond the paper: every method and coordination mode against fleet size.
     Fleet(fleet::FleetArgs),
+    /// Write the sample Nav2 map of scenarios/ros-hall.json (scenarios/maps/).
+    SampleMap(sample_map::SampleMapArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
+        Task::SampleMap(args) => sample_map::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

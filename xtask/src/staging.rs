@@ -38,7 +38,12 @@ impl Staging {
 
     /// Writes `text` as the output `name`.
     pub fn write(&self, name: &str, text: &str) -> Result<(), Box<dyn std::error::Error>> {
-        Ok(self.staged(name)?.write(|w| w.write_all(text.as_bytes()))?)
+        self.write_bytes(name, text.as_bytes())
+    }
+
+    /// Writes `bytes` as the output `name`.
+    pub fn write_bytes(&self, name: &str, bytes: &[u8]) -> Result<(), Box<dyn std::error::Error>> {
+        Ok(self.staged(name)?.write(|w| w.write_all(bytes))?)
     }
 
     /// Moves every file into place.

@@ -3,13 +3,13 @@ use astar_planner::{AStar, AStarConfig};
 use dp_planner::{DpConfig, DpPlanner};
 use dwa_planner::{Dwa, DwaConfig, DwaError};
 use fleet_sim::FleetConfig;
-use grid::{OccupancyGrid, Shape};
+use grid::{OccupancyGrid, PixelObstacles, Shape};
 use nav_core::{
     Cell, DVec2, GlobalPlanner, GridGeometry, HoldRule, LocalPlanner, MotionLimits, Num,
     PlanningMap,
 };
 use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
-use scenario::{Obstacle, PathLoss, Scenario};
+use scenario::{Obstacle, PathLoss, Scenario, UnknownPixels, limits};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -114,8 +114,11 @@ impl std::fmt::Display for WorldParameter<'_> {
 /// reason alone when the reason names its field itself.
 struct WorldParameter<'a>(&'a str, &'a str);
 
-/// Scenario obstacles as the grid crate's shapes.
-fn shape_of(o: &Obstacle) -> Shape {
+/// Scenario obstacles as the grid crate's shapes, in the area's own frame
+/// (corner at (0, 0)): `origin` is the map frame position of that corner
+/// (docs/model.md §2). Subtracting (0, 0) changes no bit.
+fn shape_of(o: &Obstacle, origin: DVec2) -> Shape {
+    let at = |x: f64, y: f64| DVec2::new(x, y) - origin;
     match o {
         Obstacle::Rectangle {
             min_x_m,
@@ -124,8 +127,8 @@ fn shape_of(o: &Obstacle) -> Shape {
             max_y_m,
             ..
         } => Shape::Rectangle {
-            min: DVec2::new(*min_x_m, *min_y_m),
-            max: DVec2::new(*max_x_m, *max_y_m),
+            min: at(*min_x_m, *min_y_m),
+            max: at(*max_x_m, *max_y_m),
         },
         Obstacle::Circle {
             centre_x_m,
@@ -133,11 +136,11 @@ fn shape_of(o: &Obstacle) -> Shape {
             radius_m,
             ..
         } => Shape::Circle {
-            centre: DVec2::new(*centre_x_m, *centre_y_m),
+            centre: at(*centre_x_m, *centre_y_m),
             radius_m: *radius_m,
         },
         Obstacle::Polygon { vertices_m, .. } => Shape::ConvexPolygon {
-            vertices: vertices_m.iter().map(|v| DVec2::new(v[0], v[1])).collect(),
+            vertices: vertices_m.iter().map(|v| at(v[0], v[1])).collect(),
         },
     }
 }
@@ -165,10 +168,35 @@ impl World {
         Self::build(scenario, Some(self)).map_err(|e| WorldError::parameter(flag, e))
     }
 
-    fn build(scenario: Scenario, base: Option<&World>) -> Result<World, WorldError> {
+    fn build(mut scenario: Scenario, base: Option<&World>) -> Result<World, WorldError> {
         scenario
             .validate()
             .map_err(|e| WorldError::parameter("", e))?;
+        let same_map = |a: &Scenario, b: &Scenario| a.layout == b.layout && a.base_dir == b.base_dir;
+        let map_base = base.filter(|b| same_map(&b.scenario, &scenario));
+        // The floor of a Nav2 map: read once, shared with the variants.
+        let layout = scenario.layout.clone();
+        let pixels = match (layout, map_base) {
+            (None, _) => None,
+            (Some(_), Some(b)) => {
+                let a = &b.scenario.area;
+                (scenario.area.width_m, scenario.area.height_m) = (a.width_m, a.height_m);
+                scenario.area.origin_m = a.origin_m;
+                b.grid.pixels().cloned()
+            }
+            (Some(layout), None) => read_map(&mut scenario, layout)?,
+        };
+        if scenario.area.origin_m.is_none() {
+            scenario.area.origin_m = Some([0.0, 0.0]);
+        }
+        if scenario.layout.is_some() {
+            // Now with the map's extent: the points inside it, the
+            // decorrelation distance against its size.
+            scenario
+                .validate()
+                .map_err(|e| WorldError::parameter("", e))?;
+        }
+        let origin = scenario.origin();
         let a = &scenario.area;
         let geometry = GridGeometry::new(a.width_m, a.height_m, a.grid_step_m)
             .map_err(|e| WorldError::parameter("area", e))?;
@@ -176,14 +204,27 @@ impl World {
         let same_grid = |b: &&World| {
             b.geometry == geometry
                 && b.scenario.obstacles == scenario.obstacles
+                && same_map(&b.scenario, &scenario)
                 && b.scenario.planning.hit_distance_m + b.scenario.planning.safety_margin_m
                     == clearance
         };
         let grid = match base.filter(same_grid) {
             Some(b) => Arc::clone(&b.grid),
             None => {
-                let shapes: Vec<Shape> = scenario.obstacles.iter().map(shape_of).collect();
-                Arc::new(OccupancyGrid::new(geometry, &shapes, clearance).map_err(grid_error)?)
+                let shapes: Vec<Shape> = scenario
+                    .obstacles
+                    .iter()
+                    .map(|o| shape_of(o, origin))
+                    .collect();
+                Arc::new(
+                    match pixels {
+                        Some(pixels) => {
+                            OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
+                        }
+                        None => OccupancyGrid::new(geometry, &shapes, clearance),
+                    }
+                    .map_err(grid_error)?,
+                )
             }
         };
         check_transport_points(&scenario, &grid, clearance)?;
@@ -258,6 +299,26 @@ impl World {
         &self.scenario
     }
 
+    /// The map frame position of the area's corner, which is (0, 0) in the
+    /// frame every engine works in (docs/model.md §2): (0, 0) without a Nav2
+    /// map. Outputs add it back; [`World::to_map`] and [`World::from_map`]
+    /// convert.
+    pub fn origin(&self) -> DVec2 {
+        self.scenario.origin()
+    }
+
+    /// A position of the engines' frame in the map frame. Unchanged, bit for
+    /// bit, at a zero origin (where adding 0 would turn −0 into 0).
+    pub fn to_map(&self, p: DVec2) -> DVec2 {
+        let origin = self.origin();
+        if origin == DVec2::ZERO { p } else { p + origin }
+    }
+
+    /// A position of the map frame in the engines' frame.
+    pub fn from_map(&self, p: DVec2) -> DVec2 {
+        p - self.origin()
+    }
+
     /// The lattice shared by every map of the world.
     pub fn geometry(&self) -> GridGeometry {
         self.geometry
@@ -266,6 +327,11 @@ impl World {
     /// What the planners may know of the space.
     pub fn planning_map(&self) -> &dyn PlanningMap {
         self.grid.as_ref()
+    }
+
+    /// The occupancy grid itself, for what describes it (pixel obstacles).
+    pub fn planning_map_grid(&self) -> &OccupancyGrid {
+        &self.grid
     }
 
     /// The radio map of trial `trial` of a run seeded `run_seed`: the same
@@ -352,12 +418,12 @@ impl World {
         }
     }
 
-    /// The transport points as positions.
+    /// The transport points as positions, in the engines' frame.
     pub fn transport_points(&self) -> Vec<DVec2> {
         self.scenario
             .transport_points
             .iter()
-            .map(|t| DVec2::new(t.x_m, t.y_m))
+            .map(|t| self.from_map(DVec2::new(t.x_m, t.y_m)))
             .collect()
     }
 }
@@ -371,9 +437,10 @@ fn check_transport_points(
     clearance: f64,
 ) -> Result<(), WorldError> {
     let g = *grid.geometry();
+    let origin = scenario.origin();
     let mut cells = Vec::with_capacity(scenario.transport_points.len());
     for (index, t) in scenario.transport_points.iter().enumerate() {
-        let p = DVec2::new(t.x_m, t.y_m);
+        let p = DVec2::new(t.x_m, t.y_m) - origin;
         let distance = grid.exact_obstacle_distance(p);
         let not_free = WorldError::TransportPointNotFree {
             index,
@@ -389,12 +456,17 @@ fn check_transport_points(
             Some(c) if grid.is_free(c) => cells.push(c),
             Some(c) => {
                 let centre = g.centre(c);
+                let shown = if origin == DVec2::ZERO {
+                    centre
+                } else {
+                    centre + origin
+                };
                 return Err(WorldError::TransportPointCellNotFree {
                     index,
                     x: t.x_m,
                     y: t.y_m,
-                    centre_x: centre.x,
-                    centre_y: centre.y,
+                    centre_x: shown.x,
+                    centre_y: shown.y,
                     distance: grid.exact_obstacle_distance(centre),
                     clearance,
                 });
@@ -446,6 +518,53 @@ fn free_component(map: &dyn PlanningMap, from: Cell) -> Vec<bool> {
     seen
 }
 
+/// Reads the Nav2 map of `layout` (docs/model.md §2, "Maps from Nav2"),
+/// sets the scenario's area to its extent and origin, and gives its
+/// obstacle pixels: occupied ones, and unknown ones unless `layout.unknown`
+/// is `free`.
+fn read_map(
+    scenario: &mut Scenario,
+    layout: scenario::Layout,
+) -> Result<Option<PixelObstacles>, WorldError> {
+    let folder = scenario.base_dir.clone().unwrap_or_default();
+    let path = folder.join(&layout.ros_map);
+    let map = ros_map::load(&path, limits::MAX_MAP_PIXELS)
+        .map_err(|e| WorldError::parameter("layout.ros_map", e))?;
+    let [w, h] = map.extent_m();
+    let step = scenario.area.grid_step_m;
+    if GridGeometry::new(w, h, step).is_err() {
+        return Err(WorldError::parameter(
+            "area.grid_step_m",
+            format!(
+                "the map is {} m x {} m ({} x {} pixels of {} m), not a whole number of {} m cells",
+                Num(w),
+                Num(h),
+                map.width,
+                map.height,
+                Num(map.resolution_m),
+                Num(step)
+            ),
+        ));
+    }
+    let unknown_blocks = layout.unknown == UnknownPixels::Obstacle;
+    let blocked: Vec<bool> = map
+        .values
+        .iter()
+        .map(|&v| v == ros_map::OCCUPIED || (v == ros_map::UNKNOWN && unknown_blocks))
+        .collect();
+    let pixels = PixelObstacles::new(
+        map.width as usize,
+        map.height as usize,
+        map.resolution_m,
+        &blocked,
+    )
+    .map_err(|e| WorldError::parameter("layout.ros_map", e))?;
+    scenario.area.width_m = w;
+    scenario.area.height_m = h;
+    scenario.area.origin_m = Some(map.origin_m);
+    Ok(Some(pixels))
+}
+
 fn radio_config(s: &Scenario) -> RadioConfig {
     let r = &s.radio;
     let path_loss = match r.path_loss {
@@ -457,7 +576,7 @@ fn radio_config(s: &Scenario) -> RadioConfig {
         PathLoss::Custom { a, b_db, c } => PathLossModel::Custom { a, b_db, c },
     };
     RadioConfig {
-        bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m),
+        bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m) - s.origin(),
         bs_height_m: s.base_station.height_m,
         agv_height_m: s.agvs.antenna_height_m,
         tx_power_dbm: r.tx_power_dbm(),

@@ -41,6 +41,9 @@ impl Scenario {
                 ScenarioErrorKind::Invalid("trailing content after the scenario object".into()),
             )
         })?;
+        if scenario.layout.is_some() {
+            refuse_area_size_beside_a_map(text)?;
+        }
         scenario.validate()?;
         Ok(scenario)
     }
@@ -48,13 +51,35 @@ impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(path, &e))?;
-        Self::from_json(&text)
+        let mut scenario = Self::from_json(&text)?;
+        scenario.base_dir = Some(
+            path.parent()
+                .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf),
+        );
+        Ok(scenario)
     }
 
     /// The scenario as pretty JSON, every default spelt out.
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).expect("a scenario always serialises")
     }
+}
+
+/// With a Nav2 map the area is the map's extent (docs/model.md §2): a size
+/// in the file beside it would be ignored or contradict it, so it is refused.
+fn refuse_area_size_beside_a_map(text: &str) -> Result<(), ScenarioError> {
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        ScenarioError::invalid("", format!("malformed JSON: {e}"))
+    })?;
+    for field in ["width_m", "height_m"] {
+        if value.pointer(&format!("/area/{field}")).is_some() {
+            return Err(ScenarioError::invalid(
+                format!("area.{field}"),
+                "not allowed with layout.ros_map: the area is the map's extent",
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

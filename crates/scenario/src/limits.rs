@@ -47,6 +47,12 @@ pub const MIN_GRID_STEP_M: f64 = 1e-3;
 /// of lengths finite.
 pub const MAX_COORDINATE_M: f64 = 1e7;
 
+/// The most pixels of a Nav2 map's image (4096 x 4096). Reading one keeps
+/// about 10 bytes per pixel (the image, its classes, the grid's two nearest
+/// blocked columns per pixel), 170 MB at the limit; a 2000 x 2000 map of a
+/// 100 m hall at 5 cm loads in a fraction of a second.
+pub const MAX_MAP_PIXELS: u64 = 1 << 24;
+
 /// The most AGVs. Each decision of the DWA looks at every other AGV over its
 /// horizon, so a sampling time costs O(AGVs²); 1024 is two orders of
 /// magnitude beyond the fleets of a hall.

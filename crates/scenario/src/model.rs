@@ -22,12 +22,43 @@ pub struct Scenario {
     pub simulation: Simulation,
     #[serde(default)]
     pub fleet: Fleet,
+    /// The floor from a Nav2 map (docs/model.md §2, "Maps from Nav2"); the
+    /// obstacles below come on top of it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layout: Option<Layout>,
     /// Walls, shelves, pillars: walls are obstacles like any other.
     pub obstacles: Vec<Obstacle>,
     pub transport_points: Vec<Point>,
+    /// The folder that relative paths of the file (`layout.ros_map`) are
+    /// relative to: the scenario file's own. Not a field of the file.
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
 }
 
-/// The hall `[0, width] x [0, height]` and the planning lattice over it.
+/// A layout read from a Nav2 / ROS map_server map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layout {
+    /// The map's YAML file, relative to the scenario file.
+    pub ros_map: String,
+    /// What the map's unknown pixels are.
+    #[serde(default)]
+    pub unknown: UnknownPixels,
+}
+
+/// What the unknown pixels of a map are for planning.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UnknownPixels {
+    /// Obstacles: no AGV is sent where nobody has looked.
+    #[default]
+    Obstacle,
+    Free,
+}
+
+/// The hall `[0, width] x [0, height]` and the planning lattice over it;
+/// with a Nav2 map, the map's extent `[x0, x0 + width] x [y0, y0 + height]`
+/// in the map frame, (x0, y0) its origin.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Area {
@@ -35,6 +66,11 @@ pub struct Area {
     pub height_m: f64,
     /// Δarea.
     pub grid_step_m: f64,
+    /// The map frame position of the area's corner: (0, 0) without a map,
+    /// the map's origin with one, and `None` until the map is read. Not a
+    /// field of the file.
+    #[serde(skip)]
+    pub origin_m: Option<[f64; 2]>,
 }
 
 impl Default for Area {
@@ -43,6 +79,7 @@ impl Default for Area {
             width_m: 50.0,
             height_m: 50.0,
             grid_step_m: 0.5,
+            origin_m: None,
         }
     }
 }

@@ -286,11 +286,29 @@ impl Scenario {
     /// range and every size within its limit ([`limits`]), so that a file
     /// that passes never fails in an engine for a reason the file could
     /// show. The first failure is returned.
+    ///
+    /// A scenario whose layout is a Nav2 map that has not been read yet
+    /// (`area.origin_m` is `None`) has no area: what needs one (points
+    /// inside it, the decorrelation distance against its size) is checked
+    /// once the façade has read the map and set the area to its extent.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let geometry = self.validate_area()?;
-        self.validate_base_station(&geometry)?;
+        let geometry = if self.awaits_map() {
+            self.validate_grid_step()?;
+            None
+        } else {
+            Some(self.validate_area()?)
+        };
+        if let Some(layout) = &self.layout
+            && layout.ros_map.is_empty()
+        {
+            return Err(ScenarioError::invalid(
+                "layout.ros_map",
+                "must name a map's YAML file",
+            ));
+        }
+        self.validate_base_station(geometry.as_ref())?;
         self.validate_agvs()?;
-        self.validate_radio()?;
+        self.validate_radio(geometry.is_some())?;
         self.validate_planning()?;
         self.validate_dwa()?;
         self.validate_simulation()?;
@@ -304,7 +322,24 @@ impl Scenario {
         for (k, o) in self.obstacles.iter().enumerate() {
             validate_obstacle(&format!("obstacles[{k}]"), o)?;
         }
-        self.validate_transport_points(&geometry)
+        self.validate_transport_points(geometry.as_ref())
+    }
+
+    /// Whether the layout is a Nav2 map not read yet, so that the area is
+    /// not known.
+    pub fn awaits_map(&self) -> bool {
+        self.layout.is_some() && self.area.origin_m.is_none()
+    }
+
+    /// The map frame position of the area's corner (docs/model.md §2).
+    pub fn origin(&self) -> DVec2 {
+        let [x, y] = self.area.origin_m.unwrap_or([0.0, 0.0]);
+        DVec2::new(x, y)
+    }
+
+    /// `p` of the map frame in the area's own frame, whose corner is (0, 0).
+    fn local(&self, p: DVec2) -> DVec2 {
+        p - self.origin()
     }
 
     /// The size of the run the scenario describes, for `methods` methods per
@@ -329,13 +364,18 @@ impl Scenario {
         Check::positive_up_to("fleet.replan_deviation_m", f.replan_deviation_m, 1e6)
     }
 
+    fn validate_grid_step(&self) -> Result<(), ScenarioError> {
+        let step = self.area.grid_step_m;
+        Check::positive("area.grid_step_m", step)?;
+        Check::at_least("area.grid_step_m", step, limits::MIN_GRID_STEP_M)?;
+        Check::at_most("area.grid_step_m", step, limits::MAX_COORDINATE_M)
+    }
+
     fn validate_area(&self) -> Result<GridGeometry, ScenarioError> {
         let a = &self.area;
         Check::length("area.width_m", a.width_m)?;
         Check::length("area.height_m", a.height_m)?;
-        Check::positive("area.grid_step_m", a.grid_step_m)?;
-        Check::at_least("area.grid_step_m", a.grid_step_m, limits::MIN_GRID_STEP_M)?;
-        Check::at_most("area.grid_step_m", a.grid_step_m, limits::MAX_COORDINATE_M)?;
+        self.validate_grid_step()?;
         let (w, h, step) = (a.width_m, a.height_m, a.grid_step_m);
         // The cell count first, in f64: nav-core refuses a lattice beyond
         // its own size limit as "not a whole number of cells", which would
@@ -382,12 +422,12 @@ impl Scenario {
         Ok(geometry)
     }
 
-    fn validate_base_station(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
+    fn validate_base_station(&self, geometry: Option<&GridGeometry>) -> Result<(), ScenarioError> {
         let bs = &self.base_station;
         Check::finite("base_station.x_m", bs.x_m)?;
         Check::finite("base_station.y_m", bs.y_m)?;
         Check::length("base_station.height_m", bs.height_m)?;
-        if !geometry.contains(DVec2::new(bs.x_m, bs.y_m)) {
+        if geometry.is_some_and(|g| !g.contains(self.local(DVec2::new(bs.x_m, bs.y_m)))) {
             return Err(ScenarioError::invalid(
                 "base_station",
                 format!("{} is outside the area", point(bs.x_m, bs.y_m)),
@@ -424,7 +464,7 @@ impl Scenario {
         Check::length("agvs.arrival_radius_m", g.arrival_radius_m)
     }
 
-    fn validate_radio(&self) -> Result<(), ScenarioError> {
+    fn validate_radio(&self, has_area: bool) -> Result<(), ScenarioError> {
         let r = &self.radio;
         Check::positive("radio.tx_power_mw", r.tx_power_mw)?;
         let dbm = r.tx_power_dbm();
@@ -466,6 +506,9 @@ impl Scenario {
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
         )?;
+        if !has_area {
+            return Ok(());
+        }
         let longest = self.area.width_m.max(self.area.height_m);
         Check::at_most(
             "radio.shadowing.decorrelation_m",
@@ -541,7 +584,10 @@ impl Scenario {
         )
     }
 
-    fn validate_transport_points(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
+    fn validate_transport_points(
+        &self,
+        geometry: Option<&GridGeometry>,
+    ) -> Result<(), ScenarioError> {
         let points = &self.transport_points;
         // Before the pairwise check below, whose cost grows with the square.
         Check::count(
@@ -556,7 +602,7 @@ impl Scenario {
             Check::finite(&format!("{path}.x_m"), t.x_m)?;
             Check::finite(&format!("{path}.y_m"), t.y_m)?;
             let p = DVec2::new(t.x_m, t.y_m);
-            if !geometry.contains(p) {
+            if geometry.is_some_and(|g| !g.contains(self.local(p))) {
                 return Err(ScenarioError::invalid(
                     path,
                     format!("{} is outside the area", point(t.x_m, t.y_m)),

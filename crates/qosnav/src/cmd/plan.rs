@@ -53,19 +53,22 @@ pub fn run(args: &Args) -> Result<(), Error> {
     };
     let planner = world.global_planner(args.planner);
     let map = world.planning_map();
+    // --from and --to are in the map frame, the engines' frame has the
+    // area's corner at (0, 0) (docs/model.md §2).
+    let (from, to) = (world.from_map(args.from), world.from_map(args.to));
     let request = PlanRequest {
-        start: args.from,
-        goal: args.to,
+        start: from,
+        goal: to,
         t0_s: 0.0,
         agent: AgentId(0),
     };
     // g(u) moves a point that is merely too near an obstacle to the nearest
     // free cell (docs/model.md §2); a point inside an obstacle is a mistake.
-    for (flag, p) in [("--from", args.from), ("--to", args.to)] {
+    for (flag, p, given) in [("--from", from, args.from), ("--to", to, args.to)] {
         if world.geometry().contains(p) && map.exact_obstacle_distance(p) <= 0.0 {
             return Err(Error::Usage(format!(
                 "{flag} ({}, {}) m is inside an obstacle",
-                p.x, p.y
+                given.x, given.y
             )));
         }
     }
@@ -75,7 +78,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         slots: plan.slots(),
         slot_s: plan.slot_s,
         objective: plan.objective,
-        cells: plan.points(&world.geometry()).map(|p| [p.x, p.y]).collect(),
+        cells: plan
+            .points(&world.geometry())
+            .map(|p| world.to_map(p))
+            .map(|p| [p.x, p.y])
+            .collect(),
     };
     let text = serde_json::to_string(&json).map_err(|e| Error::Usage(e.to_string()))?;
     output::stdout(|w| writeln!(w, "{text}"))?;

@@ -23,7 +23,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
         // Index order is j outer, i inner: the row order of docs/model.md §7.
         for k in 0..g.len() {
-            let c = g.centre(g.cell(k));
+            let c = world.to_map(g.centre(g.cell(k)));
             // `{}` prints the shortest text that reads back to the same f64,
             // so sums over the CSV equal sums over the map.
             writeln!(

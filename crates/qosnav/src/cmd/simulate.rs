@@ -123,14 +123,16 @@ pub fn run(args: &Args) -> Result<(), Error> {
             )?;
             for o in &outcomes {
                 for r in &o.trace {
+                    // In the map frame (docs/model.md §2).
+                    let at = world.to_map(r.pose.position);
                     writeln!(
                         w,
                         "{},{},{},{},{},{},{},{},{},{}",
                         o.trial,
                         r.t_s,
                         r.agv,
-                        r.pose.position.x,
-                        r.pose.position.y,
+                        at.x,
+                        at.y,
                         r.pose.theta,
                         r.control.v,
                         r.control.omega,

@@ -39,6 +39,25 @@ pub fn run(args: &Args) -> Result<(), Error> {
             g.ny(),
             g.step_m()
         )?;
+        if let Some(layout) = &s.layout {
+            let o = world.origin();
+            let pixels = world.planning_map_grid().pixels();
+            writeln!(
+                w,
+                "map: {} ({} x {} pixels of {} m, {} obstacle pixels, unknown pixels {}), origin ({}, {}) m",
+                layout.ros_map,
+                pixels.map_or(0, |p| p.size().0),
+                pixels.map_or(0, |p| p.size().1),
+                pixels.map_or(0.0, |p| p.pixel_m()),
+                pixels.map_or(0, |p| p.blocked_count()),
+                match layout.unknown {
+                    scenario::UnknownPixels::Obstacle => "obstacles",
+                    scenario::UnknownPixels::Free => "free",
+                },
+                o.x,
+                o.y
+            )?;
+        }
         writeln!(
             w,
             "obstacles: {} ({} rectangles, {} circles, {} polygons)",
