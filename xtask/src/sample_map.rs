@@ -66,10 +66,9 @@ fn grey(x: f64, y: f64) -> u8 {
 
 /// The map as a binary PGM (top row first, as images are stored).
 pub fn pgm() -> Vec<u8> {
-    let mut bytes = format!(
-        "P5\n# the sample hall of cargo xtask sample-map\n{WIDTH} {HEIGHT}\n255\n"
-    )
-    .into_bytes();
+    let mut bytes =
+        format!("P5\n# the sample hall of cargo xtask sample-map\n{WIDTH} {HEIGHT}\n255\n")
+            .into_bytes();
     for row in (0..HEIGHT).rev() {
         for col in 0..WIDTH {
             let (x, y) = (

@@ -172,7 +172,8 @@ impl World {
         scenario
             .validate()
             .map_err(|e| WorldError::parameter("", e))?;
-        let same_map = |a: &Scenario, b: &Scenario| a.layout == b.layout && a.base_dir == b.base_dir;
+        let same_map =
+            |a: &Scenario, b: &Scenario| a.layout == b.layout && a.base_dir == b.base_dir;
         let map_base = base.filter(|b| same_map(&b.scenario, &scenario));
         // The floor of a Nav2 map: read once, shared with the variants.
         let layout = scenario.layout.clone();

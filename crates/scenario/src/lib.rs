@@ -68,9 +68,8 @@ impl Scenario {
 /// With a Nav2 map the area is the map's extent (docs/model.md §2): a size
 /// in the file beside it would be ignored or contradict it, so it is refused.
 fn refuse_area_size_beside_a_map(text: &str) -> Result<(), ScenarioError> {
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        ScenarioError::invalid("", format!("malformed JSON: {e}"))
-    })?;
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| ScenarioError::invalid("", format!("malformed JSON: {e}")))?;
     for field in ["width_m", "height_m"] {
         if value.pointer(&format!("/area/{field}")).is_some() {
             return Err(ScenarioError::invalid(
