@@ -236,9 +236,12 @@ fn a_2000_by_2000_map_loads_in_well_under_a_second() {
         for col in 0..n {
             let v = if row < 10 || col < 10 || row >= n - 10 || col >= n - 10 {
                 205
-            } else if row < 20 || col < 20 || row >= n - 20 || col >= n - 20 {
-                0
-            } else if col % 100 < 20 && (200..1800).contains(&row) {
+            } else if row < 20
+                || col < 20
+                || row >= n - 20
+                || col >= n - 20
+                || (col % 100 < 20 && (200..1800).contains(&row))
+            {
                 0
             } else {
                 254

@@ -315,7 +315,7 @@ proptest! {
 
 /// A 10 m x 6 m area at 0.5 m over a raster of 0.05 m pixels: a wall of
 /// pixels along the bottom, a block in the middle, plus one circle.
-fn pixel_map() -> (OccupancyGrid, grid::PixelObstacles, Vec<bool>) {
+fn pixel_map() -> (OccupancyGrid, PixelObstacles, Vec<bool>) {
     let (nx, ny) = (200, 120);
     let blocked: Vec<bool> = (0..nx * ny)
         .map(|k| {
@@ -323,7 +323,7 @@ fn pixel_map() -> (OccupancyGrid, grid::PixelObstacles, Vec<bool>) {
             b < 4 || ((90..110).contains(&a) && (50..70).contains(&b))
         })
         .collect();
-    let pixels = grid::PixelObstacles::new(nx, ny, 0.05, &blocked).expect("pixels");
+    let pixels = PixelObstacles::new(nx, ny, 0.05, &blocked).expect("pixels");
     let circle = Shape::Circle {
         centre: d(8.0, 4.0),
         radius_m: 0.3,
