@@ -1,28 +1,47 @@
 //! The numbers behind the figures: pure functions of the trial outcomes.
 
-use fleet_sim::TrialOutcome;
 use serde::Serialize;
 use std::fmt::Write;
 
 /// z of a two-sided 95 % normal interval.
 const Z95: f64 = 1.959_963_984_540_054;
 
-/// Mean and the half-width of its 95 % normal interval, over trials.
-fn mean_ci(values: impl Iterator<Item = f64>) -> (f64, f64, usize) {
-    // Welford's update: one pass, no cancellation in the variance.
-    let (mut n, mut mean, mut m2) = (0usize, 0.0, 0.0);
-    for x in values {
-        n += 1;
-        let d = x - mean;
-        mean += d / n as f64;
-        m2 += d * (x - mean);
+/// A mean and its 95 % normal interval over trials, updated one trial at a
+/// time in trial order (Welford's update: one pass, no cancellation in the
+/// variance), so a run need not keep the values (docs/model.md §6).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MeanCi {
+    n: usize,
+    mean: f64,
+    m2: f64,
+}
+
+impl MeanCi {
+    pub fn push(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
     }
-    let half = if n > 1 {
-        Z95 * (m2 / (n - 1) as f64).sqrt() / (n as f64).sqrt()
-    } else {
-        f64::NAN
-    };
-    (mean, half, n)
+
+    /// Mean, half-width of the interval (NaN below two values), count.
+    pub fn get(&self) -> (f64, f64, usize) {
+        let n = self.n;
+        let half = if n > 1 {
+            Z95 * (self.m2 / (n - 1) as f64).sqrt() / (n as f64).sqrt()
+        } else {
+            f64::NAN
+        };
+        (self.mean, half, n)
+    }
+}
+
+/// Mean and the half-width of its 95 % normal interval, over trials.
+#[cfg(test)]
+fn mean_ci(values: impl Iterator<Item = f64>) -> (f64, f64, usize) {
+    let mut m = MeanCi::default();
+    values.for_each(|x| m.push(x));
+    m.get()
 }
 
 /// Fig. 3: the empirical CDF of the normalised task times of each method,
@@ -80,21 +99,43 @@ pub struct Fig4 {
     pub astar: Vec<(f64, f64)>,
 }
 
-fn band(trials: &[&TrialOutcome]) -> Vec<(f64, f64)> {
-    let series: Vec<Vec<f64>> = trials.iter().map(|t| t.running_average_se()).collect();
-    let steps = series.iter().map(Vec::len).min().unwrap_or(0);
-    (0..steps)
-        .map(|k| {
-            let (m, h, _) = mean_ci(series.iter().map(|s| s[k]));
-            (m, h)
-        })
-        .collect()
+/// Fig. 4 of one method as the trials come: per sampling time, the mean and
+/// interval of the trials' running averages. Memory is one [`MeanCi`] per
+/// sampling time, whatever the number of trials.
+#[derive(Clone, Debug, Default)]
+pub struct Band {
+    steps: Option<Vec<MeanCi>>,
+}
+
+impl Band {
+    /// Adds the next trial's running average SE.
+    pub fn push(&mut self, series: &[f64]) {
+        let steps = self
+            .steps
+            .get_or_insert_with(|| vec![MeanCi::default(); series.len()]);
+        // Only the sampling times every trial reaches are drawn.
+        steps.truncate(series.len());
+        for (m, &x) in steps.iter_mut().zip(series) {
+            m.push(x);
+        }
+    }
+
+    fn get(&self) -> Vec<(f64, f64)> {
+        self.steps
+            .iter()
+            .flatten()
+            .map(|m| {
+                let (mean, half, _) = m.get();
+                (mean, half)
+            })
+            .collect()
+    }
 }
 
 impl Fig4 {
-    pub fn new(proposed: &[&TrialOutcome], astar: &[&TrialOutcome]) -> Self {
-        let dt = proposed.first().map_or(1.0, |t| t.sampling_time_s);
-        let (p, a) = (band(proposed), band(astar));
+    /// The figure of two bands whose trials step by `dt`.
+    pub fn new(dt: f64, proposed: &Band, astar: &Band) -> Self {
+        let (p, a) = (proposed.get(), astar.get());
         Self {
             t_s: (0..p.len()).map(|k| k as f64 * dt).collect(),
             proposed: p,
@@ -139,23 +180,45 @@ pub struct GainEstimate {
     pub how: &'static str,
 }
 
-impl GainEstimate {
-    pub fn paired(proposed: &[&TrialOutcome], astar: &[&TrialOutcome]) -> Self {
-        let pairs: Vec<(f64, f64)> = proposed
-            .iter()
-            .zip(astar)
-            .map(|(p, a)| (p.mean_se(), a.mean_se()))
-            .collect();
-        let (diff, half, n) = mean_ci(pairs.iter().map(|(p, a)| p - a));
-        let (base, _, _) = mean_ci(pairs.iter().map(|(_, a)| *a));
-        Self {
+/// The paired gain as the trials come (see [`GainEstimate`]).
+#[derive(Clone, Debug, Default)]
+pub struct Gain {
+    diff: MeanCi,
+    base: MeanCi,
+    better: usize,
+}
+
+impl Gain {
+    /// Adds the next trial's mean SE of proposed and of A*.
+    pub fn push(&mut self, proposed: f64, astar: f64) {
+        self.diff.push(proposed - astar);
+        self.base.push(astar);
+        self.better += usize::from(proposed > astar);
+    }
+
+    pub fn estimate(&self) -> GainEstimate {
+        let (diff, half, n) = self.diff.get();
+        let (base, _, _) = self.base.get();
+        GainEstimate {
             estimate: 100.0 * diff / base,
             ci95_low: 100.0 * (diff - half) / base,
             ci95_high: 100.0 * (diff + half) / base,
             paired_trials: n,
-            trials_proposed_better: pairs.iter().filter(|(p, a)| p > a).count(),
+            trials_proposed_better: self.better,
             how: "100 * mean(d) / mean(SE_astar), d = per-trial mean SE difference; CI = mean(d) +- 1.96 sd(d)/sqrt(n), scaled by the same mean",
         }
+    }
+}
+
+impl GainEstimate {
+    /// The gain of proposed over A* from each trial's mean SE of both, in
+    /// trial order.
+    pub fn paired(pairs: impl IntoIterator<Item = (f64, f64)>) -> Self {
+        let mut g = Gain::default();
+        for (p, a) in pairs {
+            g.push(p, a);
+        }
+        g.estimate()
     }
 }
 

@@ -108,9 +108,11 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
             let benchmark = methods.iter().position(|m| {
                 m.global == Method::ASTAR.global && m.coordination == method.coordination
             });
-            let gain = benchmark
-                .filter(|&b| b != k)
-                .map(|b| GainEstimate::paired(&outcomes, &of(b)));
+            let gain = benchmark.filter(|&b| b != k).map(|b| {
+                let base = of(b);
+                let pairs = outcomes.iter().zip(base);
+                GainEstimate::paired(pairs.map(|(p, a)| (p.mean_se(), a.mean_se())))
+            });
             rows.push(Row {
                 agvs: options.agvs,
                 summary: MethodSummary::new(method, &options, &summary),

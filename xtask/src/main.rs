@@ -19,8 +19,10 @@ use std::process::ExitCode;
 
 mod figures;
 mod fleet;
+mod merge;
 mod plot;
 mod reproduce;
+mod shards;
 mod staging;
 mod sweep;
 
@@ -39,6 +41,9 @@ enum Task {
     Sweep(sweep::SweepArgs),
     /// Beyond the paper: every method and coordination mode against fleet size.
     Fleet(fleet::FleetArgs),
+    /// Merge the shards of a `reproduce` or `sweep` into the files the
+    /// one-machine command writes.
+    Merge(merge::MergeArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -52,7 +57,10 @@ pub struct ReproduceArgs {
     pub coordination: Option<qosnav::Coordination>,
     #[command(flatten)]
     pub run: qosnav::experiment::RunArgs,
-    /// Output directory [default: results/ of the workspace].
+    #[command(flatten)]
+    pub shard: qosnav::shard::ShardArgs,
+    /// Output directory [default: results/ of the workspace]; with
+    /// `--shard`, where the shard's records and manifest go.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -93,6 +101,7 @@ fn main() -> ExitCode {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
+        Task::Merge(args) => merge::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

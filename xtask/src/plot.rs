@@ -360,19 +360,22 @@ pub fn sweep(to: &Staging, s: &crate::sweep::Sweep) -> Result<(), Box<dyn std::e
     )?)
 }
 
-/// SE against tasks per AGV-hour: each slack a point of the proposed
-/// method's curve, A* a point of its own.
+/// SE against tasks per AGV-hour: each point of the grid a point of the
+/// proposed method (joined in grid order when one field is swept), each
+/// distinct A* run a point of its own.
 fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::sweep::Sweep) -> R {
-    let xs = s
-        .points
+    let at = |r: &crate::sweep::Row| {
+        (
+            r.summary.tasks_finished_per_agv_hour,
+            r.summary.mean_se_bps_hz,
+        )
+    };
+    let proposed: Vec<&crate::sweep::Row> = s.rows.iter().filter(|r| r.gain.is_some()).collect();
+    let astar: Vec<&crate::sweep::Row> = s
+        .rows
         .iter()
-        .map(|p| p.proposed.tasks_finished_per_agv_hour)
-        .chain([s.astar.tasks_finished_per_agv_hour]);
-    let ys = s
-        .points
-        .iter()
-        .map(|p| p.proposed.mean_se_bps_hz)
-        .chain([s.astar.mean_se_bps_hz]);
+        .filter(|r| r.gain.is_none() && r.astar_from == r.point)
+        .collect();
     let span = |v: Vec<f64>| {
         let (lo, hi) = v
             .iter()
@@ -382,40 +385,41 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &crate::swee
         let pad = ((hi - lo) * 0.1).max(0.1);
         (lo - pad)..(hi + pad)
     };
+    let all: Vec<(f64, f64)> = proposed.iter().chain(&astar).map(|r| at(r)).collect();
     let mut chart = line_chart(
         root,
-        "Slot slack: SE bought with task throughput (proposed vs A*)",
-        span(xs.collect()),
-        span(ys.collect()),
+        &format!(
+            "Sweep of {}: SE against task throughput",
+            s.paths.join(" x ")
+        ),
+        span(all.iter().map(|p| p.0).collect()),
+        span(all.iter().map(|p| p.1).collect()),
         ("tasks finished per AGV-hour", "mean SE per AGV [bit/s/Hz]"),
     )?;
-    let curve: Vec<(f64, f64)> = s
-        .points
-        .iter()
-        .map(|p| {
-            (
-                p.proposed.tasks_finished_per_agv_hour,
-                p.proposed.mean_se_bps_hz,
-            )
-        })
-        .collect();
-    let label = format!("{}, one point per slack", Method::PROPOSED.label);
-    method_line(&mut chart, &label, PROPOSED, curve.clone())?;
-    t!(chart.draw_series(curve.iter().map(|&p| Circle::new(p, 4, PROPOSED.filled()))));
-    t!(chart.draw_series(s.points.iter().map(|p| {
+    let curve: Vec<(f64, f64)> = proposed.iter().map(|r| at(r)).collect();
+    let label = format!("{}, one point per grid point", Method::PROPOSED.label);
+    if s.paths.len() == 1 {
+        method_line(&mut chart, &label, PROPOSED, curve.clone())?;
+        t!(chart.draw_series(curve.iter().map(|&p| Circle::new(p, 4, PROPOSED.filled()))));
+    } else {
+        t!(chart.draw_series(curve.iter().map(|&p| Circle::new(p, 4, PROPOSED.filled()))))
+            .label(label)
+            .legend(|(x, y)| Circle::new((x + 12, y), 4, PROPOSED.filled()));
+    }
+    let text = |r: &crate::sweep::Row| {
         Text::new(
-            format!("{}", p.slack),
-            (
-                p.proposed.tasks_finished_per_agv_hour,
-                p.proposed.mean_se_bps_hz,
-            ),
+            r.values.join(", "),
+            at(r),
             (FONT, 14).into_font().color(&BLACK),
         )
-    })));
-    let a = (s.astar.tasks_finished_per_agv_hour, s.astar.mean_se_bps_hz);
-    t!(chart.draw_series(std::iter::once(Circle::new(a, 6, ASTAR.filled()))))
+    };
+    t!(chart.draw_series(proposed.iter().map(|r| text(r))));
+    t!(chart.draw_series(astar.iter().map(|r| Circle::new(at(r), 6, ASTAR.filled()))))
         .label(Method::ASTAR.label)
         .legend(|(x, y)| Circle::new((x + 12, y), 5, ASTAR.filled()));
+    if astar.len() > 1 {
+        t!(chart.draw_series(astar.iter().map(|r| text(r))));
+    }
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 

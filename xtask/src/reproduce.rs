@@ -1,10 +1,11 @@
 //! `cargo xtask reproduce`: both methods on the same trials, then the files.
 
 use crate::ReproduceArgs;
-use crate::figures::{Fig3, Fig4, GainEstimate};
+use crate::figures::{Band, Fig3, Fig4, Gain, GainEstimate};
 use crate::staging::Staging;
-use fleet_sim::{RunSummary, TrialOutcome};
-use qosnav::experiment::{self, MethodSummary, RunOptions};
+use fleet_sim::{RunSummary, TrialDigest, TrialOutcome};
+use qosnav::experiment::{self, MethodSummary, PlanFailures, RunOptions};
+use qosnav::shard::{MANIFEST_FORMAT, Manifest, Shard, fnv1a64};
 use qosnav::{Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::Path;
@@ -46,53 +47,165 @@ struct Summary<'a> {
     median_normalised_time_ratio: Option<f64>,
 }
 
+/// What a reproduce adds up as the trials come, in trial order: per method
+/// its totals and Fig. 4's band, and the paired gain. Its size does not grow
+/// with the trials but for the normalised task times (docs/model.md §6,
+/// "Flat memory").
+pub struct Totals {
+    summaries: [RunSummary; 2],
+    bands: [Band; 2],
+    gain: Gain,
+    dt: Option<f64>,
+    pub plan_failures: Vec<PlanFailures>,
+}
+
+impl Totals {
+    pub fn new(methods: &[Method; 2]) -> Self {
+        Self {
+            summaries: Default::default(),
+            bands: Default::default(),
+            gain: Gain::default(),
+            dt: None,
+            plan_failures: methods.iter().map(|m| PlanFailures::new(m.name)).collect(),
+        }
+    }
+
+    /// Adds the next trial: each method's digest and failed plans.
+    pub fn add(&mut self, digests: &[TrialDigest], failures: &[PlanFailures]) {
+        for ((s, b), d) in self.summaries.iter_mut().zip(&mut self.bands).zip(digests) {
+            s.add_digest(d);
+            b.push(&d.running_average_se);
+        }
+        if let [p, a] = digests {
+            self.dt.get_or_insert(p.sampling_time_s);
+            self.gain.push(p.mean_se(), a.mean_se());
+        }
+        for (total, f) in self.plan_failures.iter_mut().zip(failures) {
+            total.merge(f);
+        }
+    }
+}
+
+/// What a reproduce is, whether it runs on one machine or is merged from
+/// shards: the world, the run and the names its summary gives.
+pub struct Study<'a> {
+    pub args: &'a ReproduceArgs,
+    pub world: World,
+    pub methods: [Method; 2],
+    pub options: RunOptions,
+}
+
+impl<'a> Study<'a> {
+    pub fn new(args: &'a ReproduceArgs, scenario: Scenario) -> Result<Self, Error> {
+        let world = World::new(scenario)?;
+        let coordination = args.coordination.unwrap_or(world.coordination());
+        let methods = Method::ALL.map(|m| m.with_coordination(coordination));
+        let options = args.run.options(&world, methods.len(), false)?;
+        Ok(Self {
+            args,
+            world,
+            methods,
+            options,
+        })
+    }
+}
+
 pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
+    let shard = args.shard.resolve()?;
     let scenario_path = args
         .scenario
         .clone()
         .unwrap_or_else(|| root.join(DEFAULT_SCENARIO));
+    let text = std::fs::read_to_string(&scenario_path)
+        .map_err(|e| scenario::ScenarioError::io(&scenario_path, &e))?;
+    let mut study = Study::new(args, Scenario::from_json(&text)?)?;
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
-    let world = World::new(Scenario::load(&scenario_path)?)?;
-    let coordination = args.coordination.unwrap_or(world.coordination());
-    let methods = Method::ALL.map(|m| m.with_coordination(coordination));
-    let options = args.run.options(&world, methods.len(), false)?;
+    if let Some(shard) = shard {
+        study.options.shard = shard;
+        let manifest = Manifest {
+            format: MANIFEST_FORMAT,
+            task: "reproduce".into(),
+            args: canonical_args(args),
+            code_version: code_version(root),
+            scenario_fnv1a64: fnv1a64(text.as_bytes()),
+            scenario_text: text,
+            seed: study.options.seed,
+            trials: study.options.trials,
+            points: 1,
+            methods: study.methods.iter().map(|m| m.name.to_string()).collect(),
+            shard_index: shard.index,
+            shard_count: shard.count,
+        };
+        let s = &study;
+        return crate::shards::run_shard(&out_dir, &manifest, |write| {
+            let bar = progress::trials_bar(shard.trials_of(s.options.trials), "reproduce");
+            let run = experiment::run_each(
+                &s.world,
+                &s.methods,
+                &s.options,
+                |_, o| TrialDigest::of(&o),
+                || bar.inc(1),
+                |trial, digests, failures| write(0, trial, &digests, &failures),
+            );
+            bar.finish_and_clear();
+            warn(&run?);
+            Ok(())
+        });
+    }
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
     let staging = Staging::new(&out_dir, &OUTPUTS)?;
-
     let started = Instant::now();
-    let bar = progress::trials_bar(options.trials, "reproduce");
-    let agvs = options.agvs;
-    // Whole outcomes are kept (without traces): 1000 trials x 2 methods hold
-    // about 170 MB of SE samples, which this machine affords, and every
-    // figure is then computed from the same data.
-    let run = experiment::run(&world, &methods, &options, |_, o| o, || bar.inc(1));
+    let bar = progress::trials_bar(study.options.trials, "reproduce");
+    let mut totals = Totals::new(&study.methods);
+    // Each trial is reduced to its digest on the worker and added up here in
+    // trial order, so memory stays flat in the number of trials.
+    let run = experiment::run_each(
+        &study.world,
+        &study.methods,
+        &study.options,
+        |_, o| TrialDigest::of(&o),
+        || bar.inc(1),
+        |_, digests, failures| {
+            totals.add(&digests, &failures);
+            Ok(())
+        },
+    );
     bar.finish_and_clear();
-    let run = run?;
-    for warning in run.plan_failures.iter().filter_map(|f| f.warning()) {
+    warn(&run?);
+    let simulated = started.elapsed();
+    finish(
+        root,
+        &study,
+        totals,
+        staging,
+        &code_version(root),
+        simulated,
+    )
+}
+
+pub fn warn(failures: &[PlanFailures]) {
+    for warning in failures.iter().filter_map(PlanFailures::warning) {
         output::stderr_line(format_args!("xtask: warning: {warning}"));
     }
-    let per_trial = run.per_trial;
-    let simulated = started.elapsed();
+}
 
-    let per_method = |m: usize| per_trial.iter().map(|t| &t[m]).collect::<Vec<_>>();
-    let (proposed, astar) = (per_method(0), per_method(1));
-    let summaries: Vec<RunSummary> = [&proposed, &astar]
-        .iter()
-        .map(|trials| {
-            let mut s = RunSummary::new();
-            for t in trials.iter() {
-                s.add(t);
-            }
-            s
-        })
-        .collect();
-    let fig3 = Fig3::new(
-        &summaries[0].normalised_times,
-        &summaries[1].normalised_times,
-    );
-    let fig4 = Fig4::new(&proposed, &astar);
-    let gain = GainEstimate::paired(&proposed, &astar);
+/// The outputs of a reproduce from its totals: what the one-machine run and
+/// a merge of its shards both end with, so their files are the same.
+pub fn finish(
+    root: &Path,
+    study: &Study<'_>,
+    totals: Totals,
+    staging: Staging,
+    code_version: &str,
+    simulated: std::time::Duration,
+) -> Result<(), Error> {
+    let (world, options, args) = (&study.world, &study.options, study.args);
+    let methods = study.methods;
+    let [proposed, astar] = &totals.summaries;
+    let fig3 = Fig3::new(&proposed.normalised_times, &astar.normalised_times);
+    let fig4 = Fig4::new(totals.dt.unwrap_or(1.0), &totals.bands[0], &totals.bands[1]);
+    let gain = totals.gain.estimate();
 
     // The layout picture shows trial 0's radio map and the first tasks of
     // both methods, driven from the trace.
@@ -100,25 +213,27 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     let first = RunOptions {
         trials: 1,
         record_trace: true,
+        shard: Shard::WHOLE,
         ..options.clone()
     };
-    let traces: Vec<TrialOutcome> = experiment::run(&world, &methods, &first, |_, o| o, || ())?
+    let traces: Vec<TrialOutcome> = experiment::run(world, &methods, &first, |_, o| o, || ())?
         .per_trial
         .into_iter()
         .flatten()
         .collect();
 
-    let methods = [
-        MethodSummary::new(methods[0], &options, &summaries[0]),
-        MethodSummary::new(methods[1], &options, &summaries[1]),
+    let agvs = options.agvs;
+    let summaries = [
+        MethodSummary::new(methods[0], options, proposed),
+        MethodSummary::new(methods[1], options, astar),
     ];
-    let median_ratio = match (&methods[0].normalised_time, &methods[1].normalised_time) {
+    let median_ratio = match (&summaries[0].normalised_time, &summaries[1].normalised_time) {
         (Some(p), Some(a)) => Some(p.median / a.median),
         _ => None,
     };
     let summary = Summary {
         command: command_line(args),
-        code_version: code_version(root),
+        code_version: code_version.to_string(),
         scenario: &world.scenario().name,
         scenario_file: args
             .scenario
@@ -128,7 +243,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         trials: options.trials,
         duration_s: options.duration_s,
         agvs,
-        methods,
+        methods: summaries,
         se_gain_percent: gain,
         median_normalised_time_ratio: median_ratio,
     };
@@ -142,11 +257,12 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     staging.write("trial0-tasks.csv", &first_tasks_csv(&traces))?;
     crate::plot::fig3(&staging, &fig3)?;
     crate::plot::fig4(&staging, &fig4, options.duration_s)?;
-    crate::plot::layout(&staging, &world, &radio, &traces)?;
+    crate::plot::layout(&staging, world, &radio, &traces)?;
     staging.write("README.txt", &readme(&summary))?;
 
     staging.commit()?;
     let s = &summary;
+    let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     output::stderr_line(format_args!(
         "{} trials x {} s x {} AGVs x 2 methods simulated in {:.1} s; files in {}",
         s.trials,
@@ -166,22 +282,38 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn command_line(args: &ReproduceArgs) -> String {
-    let mut c = String::from("cargo xtask reproduce");
+/// The flags of the run as the one-machine command takes them, without
+/// `--out` and the shard flags: what a shard's manifest records and a merge
+/// parses again.
+pub fn canonical_args(args: &ReproduceArgs) -> Vec<String> {
+    let mut c = Vec::new();
+    let mut flag = |name: &str, value: String| {
+        c.push(name.to_string());
+        c.push(value);
+    };
     if let Some(t) = args.run.trials {
-        c += &format!(" --trials {t}");
+        flag("--trials", t.to_string());
     }
     if args.run.seed != 0 {
-        c += &format!(" --seed {}", args.run.seed);
+        flag("--seed", args.run.seed.to_string());
     }
     if let Some(coordination) = args.coordination {
-        c += &format!(" --coordination {}", coordination.name());
+        flag("--coordination", coordination.name().to_string());
     }
     if let Some(d) = args.run.duration_s {
-        c += &format!(" --duration-s {d}");
+        flag("--duration-s", d.to_string());
     }
     if let Some(s) = &args.scenario {
-        c += &format!(" --scenario {}", s.display());
+        flag("--scenario", s.display().to_string());
+    }
+    c
+}
+
+fn command_line(args: &ReproduceArgs) -> String {
+    let mut c = String::from("cargo xtask reproduce");
+    for a in canonical_args(args) {
+        c += " ";
+        c += &a;
     }
     if let Some(o) = &args.out {
         c += &format!(" --out {}", o.display());
@@ -190,7 +322,7 @@ fn command_line(args: &ReproduceArgs) -> String {
 }
 
 /// The commit the results come from, if git can tell; the crate version otherwise.
-fn code_version(root: &Path) -> String {
+pub fn code_version(root: &Path) -> String {
     let git = std::process::Command::new("git")
         .args(["describe", "--always", "--dirty", "--tags"])
         .current_dir(root)

@@ -8,17 +8,18 @@ use std::path::Path;
 #[derive(Debug)]
 pub struct Staging {
     outputs: Outputs,
-    files: Vec<(&'static str, Staged)>,
+    files: Vec<(String, Staged)>,
 }
 
 impl Staging {
     /// Creates `dir` if needed and stages `names` in it.
-    pub fn new(dir: &Path, names: &[&'static str]) -> Result<Self, OutputError> {
+    pub fn new(dir: &Path, names: &[impl AsRef<str>]) -> Result<Self, OutputError> {
         let mut outputs = Outputs::new();
         outputs.create_dir_all(dir)?;
         let mut files = Vec::with_capacity(names.len());
-        for &name in names {
-            files.push((name, outputs.stage(&dir.join(name))?));
+        for name in names {
+            let name = name.as_ref();
+            files.push((name.to_string(), outputs.stage(&dir.join(name))?));
         }
         Ok(Self { outputs, files })
     }

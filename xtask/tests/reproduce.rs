@@ -188,14 +188,22 @@ fn small_sweep_writes_its_files() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let rows = numbers(&std::fs::read_to_string(out.join("sweep.csv")).unwrap(), 11);
-    assert_eq!(rows.len(), 2);
-    assert_eq!((rows[0][0], rows[1][0]), (1.0, 1.3));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // One row per point and method: the slack, the method, ..., the gain.
+    assert_eq!(rows.len(), 4);
+    let col = |r: &Vec<&str>, k: usize| -> f64 { r[k].parse().unwrap() };
+    assert_eq!((rows[0][0], rows[2][0]), ("1.0", "1.3"));
+    assert_eq!((rows[0][1], rows[1][1]), ("proposed", "astar"));
     // The same A* trials serve every slack.
-    assert_eq!(rows[0][2], rows[1][2]);
-    for r in &rows {
+    assert_eq!(rows[1][6], rows[3][6]);
+    for r in [&rows[0], &rows[2]] {
         assert!(
-            r[4] <= r[3] && r[3] <= r[5],
+            col(r, 14) <= col(r, 13) && col(r, 13) <= col(r, 15),
             "the gain lies in its interval: {r:?}"
         );
     }

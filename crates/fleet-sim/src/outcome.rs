@@ -194,6 +194,63 @@ impl Separation {
     }
 }
 
+/// What a run keeps of one trial once it is over: every total its summaries
+/// and figures need, without the per-AGV series, so that a run's memory does
+/// not grow with AGVs x duration x trials (docs/model.md §6, "Flat memory").
+/// Its size is the trial's sampling times plus its finished tasks, in f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialDigest {
+    pub trial: u64,
+    /// Δt of the trial.
+    pub sampling_time_s: f64,
+    pub tasks_finished: u64,
+    pub tasks_abandoned: u64,
+    pub tasks_unfinished: u64,
+    pub plan_failures: u64,
+    pub obstacle_violations: u64,
+    pub agv_violations: u64,
+    /// Σ over AGVs of the path length, summed in AGV order.
+    pub distance_m: f64,
+    pub separation: Separation,
+    pub plan_waits: u64,
+    pub replans: u64,
+    /// Σ of SE over every AGV and sampling time (AGV outer, time inner).
+    pub se_sum: f64,
+    pub se_samples: u64,
+    /// [`TrialOutcome::normalised_times`], in task order.
+    pub normalised_times: Vec<f64>,
+    /// [`TrialOutcome::running_average_se`].
+    pub running_average_se: Vec<f64>,
+}
+
+impl TrialDigest {
+    pub fn of(o: &TrialOutcome) -> Self {
+        Self {
+            trial: o.trial,
+            sampling_time_s: o.sampling_time_s,
+            tasks_finished: o.tasks_finished(),
+            tasks_abandoned: o.tasks_abandoned(),
+            tasks_unfinished: o.tasks_unfinished(),
+            plan_failures: o.plan_failures(),
+            obstacle_violations: o.obstacle_violations,
+            agv_violations: o.agv_violations,
+            distance_m: o.distance_m.iter().sum::<f64>(),
+            separation: o.separation,
+            plan_waits: o.plan_waits,
+            replans: o.replans,
+            se_sum: o.se.iter().flatten().sum::<f64>(),
+            se_samples: o.se.iter().map(|s| s.len() as u64).sum::<u64>(),
+            normalised_times: o.normalised_times().collect(),
+            running_average_se: o.running_average_se(),
+        }
+    }
+
+    /// [`TrialOutcome::mean_se`], bit for bit.
+    pub fn mean_se(&self) -> f64 {
+        self.se_sum / self.se_samples as f64
+    }
+}
+
 /// Totals over the trials of a run, added one trial at a time in trial order
 /// (the order fixes the float sums, so a run's summary is reproducible).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -231,21 +288,27 @@ impl RunSummary {
 
     /// Adds the next trial.
     pub fn add(&mut self, outcome: &TrialOutcome) {
+        self.add_digest(&TrialDigest::of(outcome));
+    }
+
+    /// Adds the next trial from what a run keeps of it: the same sums in the
+    /// same order as [`RunSummary::add`], so both give bit-identical totals.
+    pub fn add_digest(&mut self, d: &TrialDigest) {
         self.trials += 1;
-        self.tasks_finished += outcome.tasks_finished();
-        self.tasks_abandoned += outcome.tasks_abandoned();
-        self.tasks_unfinished += outcome.tasks_unfinished();
-        self.plan_failures += outcome.plan_failures();
-        self.obstacle_violations += outcome.obstacle_violations;
-        self.agv_violations += outcome.agv_violations;
-        self.distance_m += outcome.distance_m.iter().sum::<f64>();
-        self.separation.merge(&outcome.separation);
-        self.plan_waits += outcome.plan_waits;
-        self.replans += outcome.replans;
-        self.normalised_times.extend(outcome.normalised_times());
-        self.se_sum += outcome.se.iter().flatten().sum::<f64>();
-        self.se_samples += outcome.se.iter().map(|s| s.len() as u64).sum::<u64>();
-        let series = outcome.running_average_se();
+        self.tasks_finished += d.tasks_finished;
+        self.tasks_abandoned += d.tasks_abandoned;
+        self.tasks_unfinished += d.tasks_unfinished;
+        self.plan_failures += d.plan_failures;
+        self.obstacle_violations += d.obstacle_violations;
+        self.agv_violations += d.agv_violations;
+        self.distance_m += d.distance_m;
+        self.separation.merge(&d.separation);
+        self.plan_waits += d.plan_waits;
+        self.replans += d.replans;
+        self.normalised_times.extend_from_slice(&d.normalised_times);
+        self.se_sum += d.se_sum;
+        self.se_samples += d.se_samples;
+        let series = &d.running_average_se;
         if self.running_sum.len() < series.len() {
             self.running_sum.resize(series.len(), 0.0);
             self.running_trials.resize(series.len(), 0);

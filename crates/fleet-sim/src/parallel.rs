@@ -14,3 +14,9 @@ where
 {
     trials.into_par_iter().map(trial).collect()
 }
+
+/// Threads of the current rayon pool, for callers that size batches of
+/// [`run_trials`] by it (the results never depend on it).
+pub fn current_threads() -> usize {
+    rayon::current_num_threads()
+}

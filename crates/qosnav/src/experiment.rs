@@ -2,9 +2,9 @@
 //! difference is paired, and trials run in parallel with results in trial
 //! order (bit-identical for any number of threads).
 
+use crate::shard::Shard;
 use crate::{Coordination, Error, Method, World};
 use fleet_sim::{FleetConfig, RunSummary, TaskStatus, TrialOutcome};
-use nav_core::PlanError;
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
@@ -19,6 +19,8 @@ pub struct RunOptions {
     /// nothing but the run.
     pub agvs: usize,
     pub record_trace: bool,
+    /// The trials of 0..trials this run does (docs/model.md §6, "Shards").
+    pub shard: Shard,
 }
 
 impl RunOptions {
@@ -31,6 +33,7 @@ impl RunOptions {
             duration_s: s.simulation.duration_s,
             agvs: s.agvs.count,
             record_trace: false,
+            shard: Shard::WHOLE,
         }
     }
 }
@@ -112,7 +115,9 @@ pub struct PlanFailure {
     pub trial: u64,
     pub t0_s: f64,
     pub agv: usize,
-    pub error: PlanError,
+    /// The planner's error, as its message: a shard's records carry it as
+    /// text (docs/model.md §6, "Shards").
+    pub error: String,
 }
 
 impl std::fmt::Display for PlanFailure {
@@ -138,7 +143,7 @@ pub struct PlanFailures {
 }
 
 impl PlanFailures {
-    fn new(method: &'static str) -> Self {
+    pub fn new(method: &'static str) -> Self {
         Self {
             method,
             plans: 0,
@@ -154,7 +159,7 @@ impl PlanFailures {
                 trial: outcome.trial,
                 t0_s: t.t0_s,
                 agv: t.agv,
-                error: error.clone(),
+                error: error.to_string(),
             }),
             _ => None,
         });
@@ -171,6 +176,16 @@ impl PlanFailures {
             if earlier {
                 self.first = Some(failure);
             }
+        }
+    }
+
+    /// Adds the failures of a later trial (trials come in order, so the
+    /// first failure stays the earliest).
+    pub fn merge(&mut self, later: &PlanFailures) {
+        self.plans += later.plans;
+        self.failed += later.failed;
+        if self.first.is_none() {
+            self.first.clone_from(&later.first);
         }
     }
 
@@ -193,15 +208,19 @@ pub struct Run<T> {
     pub plan_failures: Vec<PlanFailures>,
 }
 
-/// Runs `methods` on trials 0..T. `digest` lets a large run keep only what it
-/// needs of each trial.
-///
-/// Work is split in pairs of trials (2m, 2m+1), whose shadowing fields come
-/// from one complex FFT; `on_trial` is called once per finished trial.
+/// Pairs of trials handed to the pool at a time, per thread. Results of a
+/// batch are passed on in trial order before the next batch starts, so at
+/// most this many pairs' digests are held at once (docs/model.md §6, "Flat
+/// memory"); large enough that the wait for a batch's slowest pair costs
+/// little.
+const BATCH_PAIRS_PER_THREAD: u64 = 32;
+
+/// Runs `methods` on trials 0..T and keeps them all: [`run_each`] with a
+/// sink that collects. For runs whose trials fit in memory (tests, the
+/// fleet study's few trials, one trial's trace).
 ///
 /// # Errors
-/// Besides a bad option, [`Error::AllPlansFailed`] when every plan of some
-/// method failed: such a run measures nothing.
+/// As [`run_each`].
 pub fn run<T: Send>(
     world: &World,
     methods: &[Method],
@@ -209,6 +228,38 @@ pub fn run<T: Send>(
     digest: impl Fn(Method, TrialOutcome) -> T + Sync + Send,
     on_trial: impl Fn() + Sync + Send,
 ) -> Result<Run<T>, Error> {
+    let mut per_trial = Vec::new();
+    let plan_failures = run_each(world, methods, options, digest, on_trial, |_, d, _| {
+        per_trial.push(d);
+        Ok(())
+    })?;
+    Ok(Run {
+        per_trial,
+        plan_failures,
+    })
+}
+
+/// Runs `methods` on the trials of `options` (those of its shard) and hands
+/// each trial to `sink` as it is done, in trial order: its number, what
+/// `digest` made of each method's outcome (in the order of the methods), and
+/// each method's failed plans in it. Returns the failed plans of the run.
+///
+/// Work is split in pairs of trials (2m, 2m+1), whose shadowing fields come
+/// from one complex FFT, run on rayon in batches; `digest` runs on the
+/// worker, so a trial's full outcome lives only while it is in flight.
+/// `on_trial` is called once per finished trial.
+///
+/// # Errors
+/// Besides a bad option or the sink's error, [`Error::AllPlansFailed`] when
+/// every plan of some method failed: such a run measures nothing.
+pub fn run_each<T: Send>(
+    world: &World,
+    methods: &[Method],
+    options: &RunOptions,
+    digest: impl Fn(Method, TrialOutcome) -> T + Sync + Send,
+    on_trial: impl Fn() + Sync + Send,
+    mut sink: impl FnMut(u64, Vec<T>, Vec<PlanFailures>) -> Result<(), Error>,
+) -> Result<Vec<PlanFailures>, Error> {
     let fleet = FleetConfig {
         duration_s: options.duration_s,
         ..world.fleet_config(options.record_trace)
@@ -222,15 +273,22 @@ pub fn run<T: Send>(
             .last_step(dt)
             .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
     }
-    let pairs = options.trials.div_ceil(2);
-    type Digested<T> = Vec<(Vec<T>, Vec<PlanFailures>)>;
-    let per_pair = fleet_sim::run_trials(0..pairs, |pair| -> Result<Digested<T>, Error> {
-        let maps = world.radio_map_pair(options.seed, pair)?;
+    let shard = options.shard;
+    let owned = |trial: u64| trial < options.trials && shard.owns(trial);
+    // A pair's finished trials: number, digests, failed plans.
+    type Finished<T> = Vec<(u64, Vec<T>, Vec<PlanFailures>)>;
+    let trial_of_pair = |pair: u64| -> Result<Finished<T>, Error> {
         let mut out = Vec::with_capacity(2);
+        if !owned(2 * pair) && !owned(2 * pair + 1) {
+            return Ok(out);
+        }
+        // Both halves of the pair's FFT, even when the shard owns one: a
+        // trial's field never depends on the shard.
+        let maps = world.radio_map_pair(options.seed, pair)?;
         for (half, radio) in maps.iter().enumerate() {
             let trial = 2 * pair + half as u64;
-            if trial >= options.trials {
-                break;
+            if !owned(trial) {
+                continue;
             }
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
@@ -267,35 +325,35 @@ pub fn run<T: Send>(
                 failures.push(tally);
                 per_method.push(digest(method, outcome));
             }
-            out.push((per_method, failures));
+            out.push((trial, per_method, failures));
             on_trial();
         }
         Ok(out)
-    });
-    let mut per_trial = Vec::with_capacity(usize::try_from(options.trials).unwrap_or(0));
+    };
     let mut plan_failures: Vec<PlanFailures> =
         methods.iter().map(|m| PlanFailures::new(m.name)).collect();
-    for pair in per_pair {
-        for (digests, failures) in pair? {
-            per_trial.push(digests);
-            for (total, trial) in plan_failures.iter_mut().zip(failures) {
-                total.plans += trial.plans;
-                total.failed += trial.failed;
-                if total.first.is_none() {
-                    total.first = trial.first;
+    let pairs = options.trials.div_ceil(2);
+    let threads = fleet_sim::current_threads().max(1) as u64;
+    let batch = BATCH_PAIRS_PER_THREAD.saturating_mul(threads);
+    let mut first = 0;
+    while first < pairs {
+        let last = first.saturating_add(batch).min(pairs);
+        for pair in fleet_sim::run_trials(first..last, trial_of_pair) {
+            for (trial, digests, failures) in pair? {
+                for (total, trial) in plan_failures.iter_mut().zip(&failures) {
+                    total.merge(trial);
                 }
+                sink(trial, digests, failures)?;
             }
         }
+        first = last;
     }
     refuse_all_failed(&plan_failures)?;
-    Ok(Run {
-        per_trial,
-        plan_failures,
-    })
+    Ok(plan_failures)
 }
 
 /// A method none of whose plans succeeded measured nothing: an error.
-fn refuse_all_failed(failures: &[PlanFailures]) -> Result<(), Error> {
+pub fn refuse_all_failed(failures: &[PlanFailures]) -> Result<(), Error> {
     match failures.iter().find(|f| f.plans > 0 && f.failed == f.plans) {
         Some(all) => Err(Error::AllPlansFailed {
             method: all.method,
@@ -420,7 +478,7 @@ impl MethodSummary {
 mod tests {
     use super::*;
     use fleet_sim::TaskRecord;
-    use nav_core::{Cell, DVec2};
+    use nav_core::{Cell, DVec2, PlanError};
 
     fn task(agv: usize, t0_s: f64, status: TaskStatus) -> TaskRecord {
         TaskRecord {

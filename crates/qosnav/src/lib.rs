@@ -10,6 +10,7 @@ pub mod experiment;
 mod method;
 pub mod output;
 pub mod progress;
+pub mod shard;
 mod world;
 
 pub use method::{Coordination, GlobalKind, LocalKind, Method};
@@ -30,6 +31,8 @@ pub enum Error {
     Output(#[from] output::OutputError),
     #[error("{0}")]
     Sim(#[from] fleet_sim::SimError),
+    #[error("{0}")]
+    Shard(#[from] shard::ShardError),
     /// A run that measured nothing because the global planner refused every
     /// task.
     #[error("{method}: all {plans} plans failed{}", .first.as_ref().map(|f| format!(", the first: {f}")).unwrap_or_default())]

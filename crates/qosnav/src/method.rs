@@ -3,6 +3,8 @@
 //! (or [`LocalKind`]) and its line in [`crate::World`]; adding a method means
 //! one entry in [`Method::ALL`]. Nothing else names them.
 
+use scenario::Scenario;
+
 /// The global planners a method can name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum GlobalKind {
@@ -135,6 +137,24 @@ impl Method {
         }
     }
 
+    /// Scenario fields that only the DP planner reads: A* + DWA runs the same
+    /// trials whatever their values (docs/model.md §6, "Sweeps"). Every other
+    /// field may change an A* trial (`planning.dp_slot_s` times A*'s plans
+    /// too, so it is not here).
+    pub const DP_ONLY_FIELDS: [&'static str; 1] = ["planning.slot_slack"];
+
+    /// Whether this method runs bit-identical trials in `a` and `b` (for the
+    /// same run options): the scenarios are equal but for their name and,
+    /// for a method that does not plan with the DP, [`Method::DP_ONLY_FIELDS`].
+    pub fn same_trials(self, a: &Scenario, b: &Scenario) -> bool {
+        let mut b = b.clone();
+        b.name.clone_from(&a.name);
+        if self.global != GlobalKind::Dp {
+            b.planning.slot_slack = a.planning.slot_slack;
+        }
+        *a == b
+    }
+
     /// The names `by_name` knows, for messages.
     pub fn names() -> String {
         Self::ALL.map(|m| m.name).join(", ")
@@ -143,6 +163,7 @@ impl Method {
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
     use super::*;
 
     #[test]
@@ -155,5 +176,21 @@ mod tests {
         }
         assert_eq!(Method::by_name("dp"), None);
         assert_eq!(Method::names(), "proposed, astar");
+    }
+
+    #[test]
+    fn astar_ignores_exactly_the_dp_only_fields() {
+        let text = include_str!("../../../scenarios/paper.json");
+        let a = Scenario::from_json(text).unwrap();
+        let slack = a.with_field(Method::DP_ONLY_FIELDS[0], 2.0.into()).unwrap();
+        assert!(Method::ASTAR.same_trials(&a, &slack));
+        assert!(!Method::PROPOSED.same_trials(&a, &slack));
+        // A* times its plans by the DP's slot too.
+        let slot = a.with_field("planning.dp_slot_s", 0.5.into()).unwrap();
+        assert!(!Method::ASTAR.same_trials(&a, &slot));
+        let fleet = a.with_field("agvs.count", 4.into()).unwrap();
+        assert!(!Method::ASTAR.same_trials(&a, &fleet));
+        let named = a.with_field("name", "other".into()).unwrap();
+        assert!(Method::ASTAR.same_trials(&a, &named) && Method::PROPOSED.same_trials(&a, &named));
     }
 }

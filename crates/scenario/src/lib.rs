@@ -51,6 +51,58 @@ impl Scenario {
         Self::from_json(&text)
     }
 
+    /// This scenario with the field at the dotted `path` (`planning.slot_slack`,
+    /// `transport_points.3.x_m`: object fields by name, array items by index)
+    /// set to `value`, then checked exactly as a file is, so an error names
+    /// the path (docs/model.md §6, "Sweeps").
+    pub fn with_field(
+        &self,
+        path: &str,
+        value: serde_json::Value,
+    ) -> Result<Scenario, ScenarioError> {
+        use serde_json::Value;
+        let mut root =
+            serde_json::to_value(self).map_err(|e| ScenarioError::invalid("", e.to_string()))?;
+        let parts: Vec<&str> = path.split('.').collect();
+        let mut node = &mut root;
+        for (k, part) in parts.iter().enumerate() {
+            let here = parts[..=k].join(".");
+            let parent = parts[..k].join(".");
+            let last = k + 1 == parts.len();
+            let slot = match node {
+                Value::Object(map) => {
+                    if !last && !map.contains_key(*part) {
+                        return Err(ScenarioError::invalid(here.as_str(), "no such field"));
+                    }
+                    // A new last key is left to the file's check, which
+                    // refuses an unknown field by its path.
+                    map.entry(part.to_string()).or_insert(Value::Null)
+                }
+                Value::Array(items) => {
+                    let len = items.len();
+                    part.parse::<usize>()
+                        .ok()
+                        .and_then(|i| items.get_mut(i))
+                        .ok_or_else(|| {
+                            ScenarioError::invalid(
+                                here.as_str(),
+                                format!("not an index of the {len} items of `{parent}`"),
+                            )
+                        })?
+                }
+                _ => {
+                    return Err(ScenarioError::invalid(
+                        here.as_str(),
+                        format!("`{parent}` is a value, not an object or array"),
+                    ));
+                }
+            };
+            node = slot;
+        }
+        *node = value;
+        Self::from_json(&root.to_string())
+    }
+
     /// The scenario as pretty JSON, every default spelt out.
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).expect("a scenario always serialises")

@@ -52,7 +52,7 @@ impl ScenarioError {
         Self::new(path, ScenarioErrorKind::Invalid(reason.into()))
     }
 
-    pub(crate) fn io(path: &Path, err: &std::io::Error) -> Self {
+    pub fn io(path: &Path, err: &std::io::Error) -> Self {
         let reason = match err.kind() {
             std::io::ErrorKind::NotFound => "no such file".to_string(),
             _ => err.to_string(),

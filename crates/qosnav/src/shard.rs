@@ -1,0 +1,654 @@
+//! Studies split over machines (docs/model.md §6, "Shards"): which trials a
+//! shard runs, the flags that choose it, and the records file and manifest a
+//! shard writes for `cargo xtask merge` to read.
+//!
+//! Trial k belongs to shard k mod N, and its seeds are functions of (seed,
+//! trial) alone, so a trial is the same wherever it runs. A shard keeps a
+//! [`TrialDigest`] per trial and method, written with every f64 as its bits,
+//! so a merge adds exactly the numbers a one-machine run adds, in the same
+//! order, and writes byte-identical files.
+
+use crate::experiment::{PlanFailure, PlanFailures};
+use fleet_sim::{Separation, TrialDigest};
+use serde::{Deserialize, Serialize};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Shard `index` of `count`: trials k with k mod count = index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Self::WHOLE
+    }
+}
+
+/// Errors of shards, their flags and their files; each names the flag or
+/// the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ShardError {
+    #[error("--shard: {0}")]
+    Flag(String),
+    #[error("--shard-count: {0}")]
+    Count(String),
+    #[error("{}: {reason}", .path.display())]
+    File { path: PathBuf, reason: String },
+    #[error("merge: {0}")]
+    Merge(String),
+}
+
+impl ShardError {
+    pub fn file(path: &Path, reason: impl ToString) -> Self {
+        ShardError::File {
+            path: path.to_path_buf(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+/// The largest shard count: far beyond any job array, and small enough that
+/// a merge can keep one open reader per shard.
+pub const MAX_SHARDS: u64 = 4096;
+
+impl Shard {
+    /// The whole run on one machine.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    pub fn new(index: u64, count: u64) -> Result<Shard, String> {
+        if count == 0 || count > MAX_SHARDS {
+            return Err(format!(
+                "the shard count {count} is not in 1..={MAX_SHARDS}"
+            ));
+        }
+        if index >= count {
+            return Err(format!(
+                "shard {index} does not exist among {count} (0..{count})"
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// `I/N`.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("`{text}` is not I/N or auto"))?;
+        let number = |s: &str| {
+            s.trim()
+                .parse::<u64>()
+                .map_err(|_| format!("`{text}` is not I/N or auto"))
+        };
+        Shard::new(number(i)?, number(n)?)
+    }
+
+    pub fn owns(self, trial: u64) -> bool {
+        trial % self.count == self.index
+    }
+
+    /// How many of trials 0..total the shard owns.
+    pub fn trials_of(self, total: u64) -> u64 {
+        if total > self.index {
+            (total - self.index - 1) / self.count + 1
+        } else {
+            0
+        }
+    }
+
+    /// The file names of the shard's records and manifest.
+    pub fn file_names(self) -> (String, String) {
+        let stem = format!("shard-{}-of-{}", self.index, self.count);
+        (format!("{stem}.records"), format!("{stem}.json"))
+    }
+}
+
+/// The flags that make a run one shard of a study.
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct ShardArgs {
+    /// Run only shard I of N (trial k belongs to shard k mod N) and write its
+    /// records and manifest into the output folder, for `cargo xtask merge`;
+    /// `auto` takes I and N from a Slurm job array or a Kubernetes Indexed Job.
+    #[arg(long, allow_hyphen_values = true)]
+    pub shard: Option<String>,
+    /// N for `--shard auto` under Kubernetes (the Job's completions), which
+    /// does not tell a pod how many indices there are.
+    #[arg(long)]
+    pub shard_count: Option<u64>,
+}
+
+impl ShardArgs {
+    /// The shard these flags ask for, `None` for the whole run; `auto` reads
+    /// the process's environment.
+    pub fn resolve(&self) -> Result<Option<Shard>, ShardError> {
+        self.resolve_with(|k| std::env::var(k).ok())
+    }
+
+    /// [`ShardArgs::resolve`] with the environment given (for tests).
+    pub fn resolve_with(
+        &self,
+        env: impl Fn(&str) -> Option<String>,
+    ) -> Result<Option<Shard>, ShardError> {
+        let Some(text) = self.shard.as_deref() else {
+            return match self.shard_count {
+                Some(_) => Err(ShardError::Count("only with --shard auto".into())),
+                None => Ok(None),
+            };
+        };
+        if text != "auto" {
+            if self.shard_count.is_some() {
+                return Err(ShardError::Count("only with --shard auto".into()));
+            }
+            return Shard::parse(text).map(Some).map_err(ShardError::Flag);
+        }
+        let var = |k: &str| -> Result<Option<u64>, ShardError> {
+            env(k)
+                .map(|v| {
+                    v.trim().parse::<u64>().map_err(|_| {
+                        ShardError::Flag(format!("auto: {k}={v} is not a whole number"))
+                    })
+                })
+                .transpose()
+        };
+        let (index, count) = if let Some(id) = var("SLURM_ARRAY_TASK_ID")? {
+            if let Some(step) = var("SLURM_ARRAY_TASK_STEP")?
+                && step != 1
+            {
+                return Err(ShardError::Flag(format!(
+                    "auto: a Slurm array with step {step}: use --array=A-B without a step"
+                )));
+            }
+            let min = var("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let count = var("SLURM_ARRAY_TASK_COUNT")?.ok_or_else(|| {
+                ShardError::Flag(
+                    "auto: SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not".into(),
+                )
+            })?;
+            if let Some(n) = self.shard_count
+                && n != count
+            {
+                return Err(ShardError::Count(format!(
+                    "{n} disagrees with SLURM_ARRAY_TASK_COUNT={count}"
+                )));
+            }
+            let index = id.checked_sub(min).ok_or_else(|| {
+                ShardError::Flag(format!(
+                    "auto: SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
+                ))
+            })?;
+            (index, count)
+        } else if let Some(index) = var("JOB_COMPLETION_INDEX")? {
+            let count = self.shard_count.ok_or_else(|| {
+                ShardError::Count(
+                    "JOB_COMPLETION_INDEX is set: give the Job's completions as --shard-count"
+                        .into(),
+                )
+            })?;
+            (index, count)
+        } else {
+            return Err(ShardError::Flag(
+                "auto: neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX is set; give --shard I/N"
+                    .into(),
+            ));
+        };
+        Shard::new(index, count)
+            .map(Some)
+            .map_err(|e| ShardError::Flag(format!("auto: {e}")))
+    }
+}
+
+/// FNV-1a, 64 bits: a fingerprint by which manifests show they ran the same
+/// scenario text (not a defence against anyone).
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// What a shard ran, written beside its records. Every field but
+/// `shard_index` must agree among the shards a merge takes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub format: u32,
+    /// `reproduce`, `sweep` or `simulate`.
+    pub task: String,
+    /// The task's flags as the one-machine command takes them, without
+    /// `--shard`, `--shard-count` and `--out`; a merge parses them again.
+    pub args: Vec<String>,
+    pub code_version: String,
+    pub scenario_fnv1a64: String,
+    /// The scenario file's text: the merge builds the world from it, so the
+    /// file need not exist where the merge runs.
+    pub scenario_text: String,
+    pub seed: u64,
+    pub trials: u64,
+    /// Points of a sweep (1 otherwise), each run on every trial of the shard.
+    pub points: u64,
+    /// The methods of every record, in order.
+    pub methods: Vec<String>,
+    pub shard_index: u64,
+    pub shard_count: u64,
+}
+
+/// The manifest format this code writes and reads.
+pub const MANIFEST_FORMAT: u32 = 1;
+
+impl Manifest {
+    pub fn shard(&self) -> Result<Shard, String> {
+        Shard::new(self.shard_index, self.shard_count)
+    }
+
+    /// The records a complete shard holds, in the order it holds them:
+    /// point-major, then its trials in order.
+    pub fn expected(&self) -> Result<impl Iterator<Item = (u64, u64)> + use<>, String> {
+        let shard = self.shard()?;
+        let trials = self.trials;
+        Ok((0..self.points).flat_map(move |p| {
+            (shard.index..trials)
+                .step_by(usize::try_from(shard.count).unwrap_or(usize::MAX))
+                .map(move |t| (p, t))
+        }))
+    }
+}
+
+const MAGIC: &[u8; 8] = b"QOSNAVR1";
+const BLOCK: u8 = 1;
+const END: u8 = 0;
+
+/// Writes a shard's records: one block per (point, trial) with each method's
+/// digest and failed plans, then an end mark with the block count, so that a
+/// file cut short is never taken for a complete one.
+#[derive(Debug)]
+pub struct RecordWriter<W: Write> {
+    w: W,
+    blocks: u64,
+}
+
+fn put_u64(w: &mut impl Write, x: u64) -> io::Result<()> {
+    w.write_all(&x.to_le_bytes())
+}
+
+fn put_f64(w: &mut impl Write, x: f64) -> io::Result<()> {
+    put_u64(w, x.to_bits())
+}
+
+fn put_f64s(w: &mut impl Write, xs: &[f64]) -> io::Result<()> {
+    put_u64(w, xs.len() as u64)?;
+    xs.iter().try_for_each(|&x| put_f64(w, x))
+}
+
+impl<W: Write> RecordWriter<W> {
+    pub fn new(mut w: W) -> io::Result<Self> {
+        w.write_all(MAGIC)?;
+        Ok(Self { w, blocks: 0 })
+    }
+
+    pub fn write(
+        &mut self,
+        point: u64,
+        trial: u64,
+        digests: &[TrialDigest],
+        failures: &[PlanFailures],
+    ) -> io::Result<()> {
+        let w = &mut self.w;
+        w.write_all(&[BLOCK])?;
+        put_u64(w, point)?;
+        put_u64(w, trial)?;
+        put_u64(w, digests.len() as u64)?;
+        for (d, f) in digests.iter().zip(failures) {
+            put_u64(w, f.plans)?;
+            put_u64(w, f.failed)?;
+            match &f.first {
+                None => w.write_all(&[0])?,
+                Some(first) => {
+                    w.write_all(&[1])?;
+                    put_u64(w, first.trial)?;
+                    put_f64(w, first.t0_s)?;
+                    put_u64(w, first.agv as u64)?;
+                    put_u64(w, first.error.len() as u64)?;
+                    w.write_all(first.error.as_bytes())?;
+                }
+            }
+            put_u64(w, d.trial)?;
+            put_f64(w, d.sampling_time_s)?;
+            for n in [
+                d.tasks_finished,
+                d.tasks_abandoned,
+                d.tasks_unfinished,
+                d.plan_failures,
+                d.obstacle_violations,
+                d.agv_violations,
+            ] {
+                put_u64(w, n)?;
+            }
+            put_f64(w, d.distance_m)?;
+            let s = &d.separation;
+            put_f64(w, s.min_agv_distance_m)?;
+            put_f64(w, s.min_obstacle_distance_m)?;
+            put_u64(w, s.agv_violations_substep)?;
+            put_u64(w, s.obstacle_violations_substep)?;
+            put_u64(w, d.plan_waits)?;
+            put_u64(w, d.replans)?;
+            put_f64(w, d.se_sum)?;
+            put_u64(w, d.se_samples)?;
+            put_f64s(w, &d.normalised_times)?;
+            put_f64s(w, &d.running_average_se)?;
+        }
+        self.blocks += 1;
+        Ok(())
+    }
+
+    /// Writes the end mark; the file is complete only with it.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.w.write_all(&[END])?;
+        put_u64(&mut self.w, self.blocks)?;
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
+/// One block of a records file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    pub point: u64,
+    pub trial: u64,
+    pub digests: Vec<TrialDigest>,
+    pub failures: Vec<PlanFailures>,
+}
+
+/// Reads the blocks a [`RecordWriter`] wrote, refusing a file that is cut
+/// short, has bytes after its end mark, or holds other methods.
+#[derive(Debug)]
+pub struct RecordReader<R: Read> {
+    r: R,
+    methods: Vec<&'static str>,
+    blocks: u64,
+    ended: bool,
+}
+
+/// No count in a records file may exceed this: it bounds what a corrupt
+/// file can make the reader allocate (a trial has at most 2^28 samples,
+/// docs/model.md §8).
+const MAX_LEN: u64 = 1 << 28;
+
+impl<R: Read> RecordReader<R> {
+    /// `methods` are the names the records' methods have, in order.
+    pub fn new(mut r: R, methods: Vec<&'static str>) -> io::Result<Self> {
+        let mut magic = [0; 8];
+        r.read_exact(&mut magic)?;
+        if &magic != MAGIC {
+            return Err(io::Error::other("not a qosnav records file"));
+        }
+        Ok(Self {
+            r,
+            methods,
+            blocks: 0,
+            ended: false,
+        })
+    }
+
+    fn u8(&mut self) -> io::Result<u8> {
+        let mut b = [0; 1];
+        self.r.read_exact(&mut b)?;
+        Ok(b[0])
+    }
+
+    fn u64(&mut self) -> io::Result<u64> {
+        let mut b = [0; 8];
+        self.r.read_exact(&mut b)?;
+        Ok(u64::from_le_bytes(b))
+    }
+
+    fn f64(&mut self) -> io::Result<f64> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+
+    fn len(&mut self) -> io::Result<usize> {
+        let n = self.u64()?;
+        if n > MAX_LEN {
+            return Err(io::Error::other(format!("a length of {n} is corrupt")));
+        }
+        usize::try_from(n).map_err(io::Error::other)
+    }
+
+    fn f64s(&mut self) -> io::Result<Vec<f64>> {
+        let n = self.len()?;
+        let mut v = Vec::with_capacity(n);
+        for _ in 0..n {
+            v.push(self.f64()?);
+        }
+        Ok(v)
+    }
+
+    /// The next block, `None` after the end mark.
+    pub fn next_record(&mut self) -> io::Result<Option<Record>> {
+        if self.ended {
+            return Ok(None);
+        }
+        let cut = |e: io::Error| match e.kind() {
+            io::ErrorKind::UnexpectedEof => io::Error::other("cut short (no end mark)"),
+            _ => e,
+        };
+        match self.u8().map_err(cut)? {
+            END => {
+                let count = self.u64().map_err(cut)?;
+                if count != self.blocks {
+                    return Err(io::Error::other(format!(
+                        "the end mark counts {count} records, the file holds {}",
+                        self.blocks
+                    )));
+                }
+                let mut rest = [0; 1];
+                if self.r.read(&mut rest)? != 0 {
+                    return Err(io::Error::other("bytes after the end mark"));
+                }
+                self.ended = true;
+                Ok(None)
+            }
+            BLOCK => self.block().map(Some).map_err(cut),
+            other => Err(io::Error::other(format!("corrupt (block tag {other})"))),
+        }
+    }
+
+    fn block(&mut self) -> io::Result<Record> {
+        let point = self.u64()?;
+        let trial = self.u64()?;
+        // A record holds the first methods of the manifest: a sweep's point
+        // that shares another's A* trials holds the proposed method alone.
+        let methods = self.u64()?;
+        if methods == 0 || methods > self.methods.len() as u64 {
+            return Err(io::Error::other(format!(
+                "a record of {methods} methods, the manifest names {}",
+                self.methods.len()
+            )));
+        }
+        let methods = methods as usize;
+        let mut digests = Vec::with_capacity(methods);
+        let mut failures = Vec::with_capacity(methods);
+        for k in 0..methods {
+            let mut f = PlanFailures::new(self.methods[k]);
+            f.plans = self.u64()?;
+            f.failed = self.u64()?;
+            if self.u8()? == 1 {
+                let trial = self.u64()?;
+                let t0_s = self.f64()?;
+                let agv = usize::try_from(self.u64()?).map_err(io::Error::other)?;
+                let n = self.len()?;
+                let mut text = vec![0; n];
+                self.r.read_exact(&mut text)?;
+                let error = String::from_utf8(text).map_err(io::Error::other)?;
+                f.first = Some(PlanFailure {
+                    trial,
+                    t0_s,
+                    agv,
+                    error,
+                });
+            }
+            failures.push(f);
+            let trial = self.u64()?;
+            let sampling_time_s = self.f64()?;
+            let mut counts = [0u64; 6];
+            for c in &mut counts {
+                *c = self.u64()?;
+            }
+            let distance_m = self.f64()?;
+            let separation = Separation {
+                min_agv_distance_m: self.f64()?,
+                min_obstacle_distance_m: self.f64()?,
+                agv_violations_substep: self.u64()?,
+                obstacle_violations_substep: self.u64()?,
+            };
+            let [
+                tasks_finished,
+                tasks_abandoned,
+                tasks_unfinished,
+                plan_failures,
+                obstacle_violations,
+                agv_violations,
+            ] = counts;
+            digests.push(TrialDigest {
+                trial,
+                sampling_time_s,
+                tasks_finished,
+                tasks_abandoned,
+                tasks_unfinished,
+                plan_failures,
+                obstacle_violations,
+                agv_violations,
+                distance_m,
+                separation,
+                plan_waits: self.u64()?,
+                replans: self.u64()?,
+                se_sum: self.f64()?,
+                se_samples: self.u64()?,
+                normalised_times: self.f64s()?,
+                running_average_se: self.f64s()?,
+            });
+        }
+        self.blocks += 1;
+        Ok(Record {
+            point,
+            trial,
+            digests,
+            failures,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+    use super::*;
+
+    fn digest(trial: u64) -> TrialDigest {
+        TrialDigest {
+            trial,
+            sampling_time_s: 1.0,
+            tasks_finished: 3,
+            tasks_abandoned: 1,
+            tasks_unfinished: 2,
+            plan_failures: 1,
+            obstacle_violations: 4,
+            agv_violations: 5,
+            distance_m: 0.1 + 0.2,
+            separation: Separation::default(),
+            plan_waits: 6,
+            replans: 7,
+            se_sum: 1.0 / 3.0,
+            se_samples: 9,
+            normalised_times: vec![1.25, f64::MIN_POSITIVE],
+            running_average_se: vec![2.0; 5],
+        }
+    }
+
+    #[test]
+    fn records_read_back_bit_for_bit_and_a_cut_file_is_refused() {
+        let mut f = PlanFailures::new("m");
+        f.plans = 3;
+        f.failed = 1;
+        f.first = Some(PlanFailure {
+            trial: 4,
+            t0_s: 2.5,
+            agv: 1,
+            error: "unreachable ✓".into(),
+        });
+        let mut w = RecordWriter::new(Vec::new()).unwrap();
+        w.write(0, 4, &[digest(4)], std::slice::from_ref(&f))
+            .unwrap();
+        w.write(1, 8, &[digest(8)], &[PlanFailures::new("m")])
+            .unwrap();
+        let bytes = w.finish().unwrap();
+        let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
+        let a = r.next_record().unwrap().unwrap();
+        assert_eq!((a.point, a.trial), (0, 4));
+        assert_eq!(a.digests, vec![digest(4)]);
+        assert_eq!(a.failures, vec![f]);
+        assert_eq!(r.next_record().unwrap().unwrap().trial, 8);
+        assert!(r.next_record().unwrap().is_none());
+        for cut in [bytes.len() - 1, bytes.len() - 9, 40] {
+            let mut r = RecordReader::new(&bytes[..cut], vec!["m"]).unwrap();
+            let e = loop {
+                match r.next_record() {
+                    Ok(Some(_)) => {}
+                    Ok(None) => panic!("a file cut at {cut} read as complete"),
+                    Err(e) => break e,
+                }
+            };
+            assert!(e.to_string().contains("cut short"), "{e}");
+        }
+    }
+
+    #[test]
+    fn shards_own_trials_modulo_their_count() {
+        let s = Shard::parse("1/4").unwrap();
+        assert!(s.owns(5) && !s.owns(4));
+        assert_eq!(s.trials_of(10), 3); // 1, 5, 9
+        assert_eq!(Shard::new(7, 8).unwrap().trials_of(5), 0);
+        for bad in ["4/4", "1/0", "x", "-1/4", "1/4097"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn auto_reads_slurm_or_kubernetes_and_says_when_neither() {
+        let auto = |count: Option<u64>| ShardArgs {
+            shard: Some("auto".into()),
+            shard_count: count,
+        };
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        let slurm = env(&[
+            ("SLURM_ARRAY_TASK_ID", "7"),
+            ("SLURM_ARRAY_TASK_MIN", "5"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]);
+        assert_eq!(
+            auto(None).resolve_with(slurm).unwrap(),
+            Some(Shard { index: 2, count: 4 })
+        );
+        let k8s = env(&[("JOB_COMPLETION_INDEX", "3")]);
+        assert_eq!(
+            auto(Some(8)).resolve_with(k8s).unwrap(),
+            Some(Shard { index: 3, count: 8 })
+        );
+        let e = auto(None).resolve_with(k8s).unwrap_err().to_string();
+        assert!(e.starts_with("--shard-count: "), "{e}");
+        let e = auto(None).resolve_with(env(&[])).unwrap_err().to_string();
+        assert!(e.starts_with("--shard: auto: neither"), "{e}");
+        assert!(!e.contains('\n'));
+        let none = ShardArgs::default();
+        assert_eq!(none.resolve_with(env(&[])).unwrap(), None);
+    }
+}

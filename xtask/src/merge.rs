@@ -1,0 +1,81 @@
+//! `cargo xtask merge`: the shards of a study, from any number of folders,
+//! into exactly the files the one-machine command writes (docs/model.md §6,
+//! "Shards").
+
+use crate::ReproduceArgs;
+use crate::reproduce::{self, Totals};
+use crate::shards::Study;
+use crate::staging::Staging;
+use clap::Parser;
+use qosnav::Scenario;
+use qosnav::experiment::refuse_all_failed;
+use qosnav::shard::ShardError;
+use std::path::{Path, PathBuf};
+
+type Error = Box<dyn std::error::Error>;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// Folders that hold the shards' records and manifests (`shard-I-of-N.*`).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where the merged outputs go: the files the one-machine command with
+    /// this `--out` writes.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// A task's flags parsed again from a manifest, as clap parsed them the
+/// first time.
+pub fn parse_again<T: clap::Args>(task: &str, args: &[String]) -> Result<T, Error> {
+    #[derive(Parser)]
+    struct Again<T: clap::Args> {
+        #[command(flatten)]
+        args: T,
+    }
+    let argv = std::iter::once(task.to_string()).chain(args.iter().cloned());
+    Again::<T>::try_parse_from(argv)
+        .map(|a| a.args)
+        .map_err(|e| {
+            let text = e.render().to_string();
+            let line = text.lines().next().unwrap_or("bad flags").to_string();
+            ShardError::Merge(format!("the manifest's flags do not parse: {line}")).into()
+        })
+}
+
+pub fn run(root: &Path, args: &MergeArgs) -> Result<(), Error> {
+    let study = Study::open(&args.dirs)?;
+    let m = study.manifest.clone();
+    let scenario = Scenario::from_json(&m.scenario_text)?;
+    match m.task.as_str() {
+        "reproduce" => {
+            let mut run: ReproduceArgs = parse_again("reproduce", &m.args)?;
+            run.out = Some(args.out.clone());
+            let one = reproduce::Study::new(&run, scenario)?;
+            if (one.options.trials, one.options.seed) != (m.trials, m.seed) {
+                return Err(ShardError::Merge(
+                    "the manifest's trials or seed disagree with its flags".into(),
+                )
+                .into());
+            }
+            let staging = Staging::new(&args.out, &reproduce::OUTPUTS)?;
+            let mut totals = Totals::new(&one.methods);
+            study.replay(|r| {
+                totals.add(&r.digests, &r.failures);
+                Ok(())
+            })?;
+            refuse_all_failed(&totals.plan_failures)?;
+            reproduce::warn(&totals.plan_failures);
+            reproduce::finish(
+                root,
+                &one,
+                totals,
+                staging,
+                &m.code_version,
+                std::time::Duration::ZERO,
+            )
+        }
+        "sweep" => crate::sweep::merge(root, args, study, scenario),
+        other => Err(ShardError::Merge(format!("cannot merge shards of `{other}`")).into()),
+    }
+}
