@@ -19,9 +19,11 @@ use std::process::ExitCode;
 
 mod figures;
 mod fleet;
+mod merge;
 mod plot;
 mod reproduce;
 mod sample_map;
+mod shards;
 mod staging;
 mod sweep;
 
@@ -42,6 +44,9 @@ enum Task {
     Fleet(fleet::FleetArgs),
     /// Write the sample Nav2 map of scenarios/ros-hall.json (scenarios/maps/).
     SampleMap(sample_map::SampleMapArgs),
+    /// Merge the shards of a `reproduce` or `sweep` into the files the
+    /// one-machine command writes.
+    Merge(merge::MergeArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -55,7 +60,10 @@ pub struct ReproduceArgs {
     pub coordination: Option<qosnav::Coordination>,
     #[command(flatten)]
     pub run: qosnav::experiment::RunArgs,
-    /// Output directory [default: results/ of the workspace].
+    #[command(flatten)]
+    pub shard: qosnav::shard::ShardArgs,
+    /// Output directory [default: results/ of the workspace]; with
+    /// `--shard`, where the shard's records and manifest go.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -97,6 +105,7 @@ fn main() -> ExitCode {
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
         Task::SampleMap(args) => sample_map::run(&root, &args),
+        Task::Merge(args) => merge::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
