@@ -331,13 +331,15 @@ fn draw_layout<DB: DrawingBackend>(
             (FONT, 14).into_font().color(&BLACK)
         ))));
     }
-    let bs = &world.scenario().base_station;
     const BS: RGBColor = RGBColor(255, 0, 255);
-    t!(chart.draw_series(std::iter::once(TriangleMarker::new(
-        (bs.x_m, bs.y_m),
-        9,
-        BS.filled()
-    ))))
+    let stations = world.scenario().stations();
+    t!(
+        chart.draw_series(stations.iter().map(|bs| TriangleMarker::new(
+            (bs.x_m, bs.y_m),
+            9,
+            BS.filled()
+        )))
+    )
     .label("base station")
     .legend(|(x, y)| TriangleMarker::new((x + 12, y), 6, BS.filled()));
     t!(chart

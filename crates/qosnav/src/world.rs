@@ -8,7 +8,10 @@ use nav_core::{
     Cell, DVec2, GlobalPlanner, GridGeometry, HoldRule, LocalPlanner, MotionLimits, Num,
     PlanningMap,
 };
-use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
+use radio::{
+    Interference, Link, Network, PathLossModel, RadioConfig, RadioError, RadioGrid, ShadowingField,
+    ShadowingGenerator,
+};
 use scenario::{Obstacle, PathLoss, Scenario};
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -25,7 +28,11 @@ pub struct World {
     geometry: GridGeometry,
     /// Shared with the variants of [`World::with_slot_slack`].
     grid: Arc<OccupancyGrid>,
+    /// The first base station's link (every station shares its shadowing
+    /// parameters).
     radio: RadioConfig,
+    /// Every base station, in the scenario's order.
+    network: Network,
     /// `None` when the scenario has no shadowing; built eagerly, since the
     /// torus search is where a lattice too fine for the decorrelation distance
     /// is found.
@@ -188,10 +195,8 @@ impl World {
         };
         check_transport_points(&scenario, &grid, clearance)?;
 
-        let radio = radio_config(&scenario);
-        radio
-            .validate()
-            .map_err(|e| WorldError::parameter("radio", e))?;
+        let network = network(&scenario)?;
+        let radio = network.links()[0].config;
         let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
             // The torus search fails only for a decorrelation distance long
             // against the lattice, so that is the field to name.
@@ -236,6 +241,7 @@ impl World {
             geometry,
             grid,
             radio,
+            network,
             shadowing,
             astar,
             dp,
@@ -277,11 +283,22 @@ impl World {
         trial: u64,
         shadowing: bool,
     ) -> Result<RadioGrid, WorldError> {
-        let field = match (&self.shadowing, shadowing) {
-            (Some(generator), true) => generator.field(run_seed, trial),
-            _ => ShadowingField::zero(self.geometry),
+        let stations = 0..self.station_count();
+        let fields: Vec<ShadowingField> = match (&self.shadowing, shadowing) {
+            (Some(generator), true) => stations
+                .map(|b| generator.station_field(run_seed, trial, b))
+                .collect(),
+            _ => stations
+                .map(|_| ShadowingField::zero(self.geometry))
+                .collect(),
         };
-        self.map_of(&field)
+        self.map_of(&fields)
+    }
+
+    /// The number of base stations (at most `radio::MAX_STATIONS`, checked
+    /// by the scenario).
+    fn station_count(&self) -> u32 {
+        self.network.links().len() as u32
     }
 
     /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT:
@@ -291,17 +308,28 @@ impl World {
             let map = self.radio_map(run_seed, 0, false)?;
             return Ok([map.clone(), map]);
         };
-        let [a, b] = generator.field_pair(run_seed, pair);
-        Ok([self.map_of(&a)?, self.map_of(&b)?])
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        for b in 0..self.station_count() {
+            let [x, y] = generator.station_field_pair(run_seed, pair, b);
+            first.push(x);
+            second.push(y);
+        }
+        Ok([self.map_of(&first)?, self.map_of(&second)?])
     }
 
-    fn map_of(&self, field: &ShadowingField) -> Result<RadioGrid, WorldError> {
-        RadioGrid::new(&self.radio, self.geometry, field)
-            .map_err(|e| WorldError::parameter("radio", e))
+    fn map_of(&self, fields: &[ShadowingField]) -> Result<RadioGrid, WorldError> {
+        RadioGrid::with_network(&self.network, self.geometry, fields)
+            .map_err(|e| radio_error(&self.scenario, e))
     }
 
+    /// The first base station's link.
     pub fn radio_config(&self) -> &RadioConfig {
         &self.radio
+    }
+
+    /// Every base station's link and their interference.
+    pub fn network(&self) -> &Network {
+        &self.network
     }
 
     /// The global planner a method names.
@@ -446,6 +474,46 @@ fn free_component(map: &dyn PlanningMap, from: Cell) -> Vec<bool> {
     seen
 }
 
+/// The base stations of the scenario as the radio crate's network; a
+/// station's refusal names its field.
+fn network(s: &Scenario) -> Result<Network, WorldError> {
+    // The shared parameters first, so that their refusal names `radio`; then
+    // each station's own.
+    radio_config(s)
+        .validate()
+        .map_err(|e| WorldError::parameter("radio", e))?;
+    let links = s
+        .stations()
+        .iter()
+        .map(|bs| Link {
+            config: RadioConfig {
+                bs_position: DVec2::new(bs.x_m, bs.y_m),
+                bs_height_m: bs.height_m,
+                tx_power_dbm: s.radio.station_power_dbm(bs),
+                ..radio_config(s)
+            },
+            channel: bs.channel,
+        })
+        .collect();
+    let interference = match s.radio.interference {
+        scenario::Interference::None => Interference::None,
+        scenario::Interference::CoChannel => Interference::CoChannel,
+    };
+    Network::new(links, interference).map_err(|e| radio_error(s, e))
+}
+
+/// A radio error under the scenario field it comes from: a station's own
+/// parameter under the station's path, anything else under `radio`.
+fn radio_error(s: &Scenario, e: RadioError) -> WorldError {
+    match e {
+        RadioError::Station { station, source } => {
+            WorldError::parameter(s.station_path(station), source)
+        }
+        other => WorldError::parameter("radio", other),
+    }
+}
+
+/// The link budget shared by every station, with the paper's station.
 fn radio_config(s: &Scenario) -> RadioConfig {
     let r = &s.radio;
     let path_loss = match r.path_loss {
@@ -457,8 +525,6 @@ fn radio_config(s: &Scenario) -> RadioConfig {
         PathLoss::Custom { a, b_db, c } => PathLossModel::Custom { a, b_db, c },
     };
     RadioConfig {
-        bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m),
-        bs_height_m: s.base_station.height_m,
         agv_height_m: s.agvs.antenna_height_m,
         tx_power_dbm: r.tx_power_dbm(),
         carrier_ghz: r.carrier_ghz,
@@ -471,6 +537,7 @@ fn radio_config(s: &Scenario) -> RadioConfig {
             .or(path_loss.shadowing_std_db())
             .unwrap_or(0.0),
         decorrelation_m: r.shadowing.decorrelation_m,
+        ..RadioConfig::default()
     }
 }
 

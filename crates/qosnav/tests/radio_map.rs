@@ -162,3 +162,41 @@ fn bad_input_is_refused() {
     ]);
     assert_refused(&o, "cannot write");
 }
+
+#[test]
+fn several_base_stations_add_the_serving_column() {
+    let o = qosnav(&[
+        "radio-map",
+        "--scenario",
+        "scenarios/two-bs.json",
+        "--no-shadowing",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(
+        text.lines().next(),
+        Some("x_m,y_m,snr_db,se_bps_hz,free,serving_bs")
+    );
+    // Stations at (12.5, 25) and (37.5, 25) m on one channel: the nearer
+    // serves, the farther interferes (docs/model.md §1):
+    // SINR = S / (1 + I) in linear units over the noise.
+    let snr = |x: f64, y: f64, bx: f64| {
+        let d = ((x - bx).powi(2) + (y - 25.0).powi(2) + 14.0f64.powi(2)).sqrt();
+        10.0 * 20f64.log10() - (32.4 + 23.0 * d.log10() + 20.0 * 6f64.log10()) + 94.0
+    };
+    let rows = rows(&text);
+    assert_eq!(rows.len(), 10_000);
+    for r in rows.iter().step_by(89) {
+        let (w, e) = (snr(r[0], r[1], 12.5), snr(r[0], r[1], 37.5));
+        let (s, i, serving) = if w >= e { (w, e, 0.0) } else { (e, w, 1.0) };
+        let sinr = s - 10.0 * (1.0 + 10f64.powf(i / 10.0)).log10();
+        assert!((sinr - r[2]).abs() < 1e-9, "{r:?} {sinr}");
+        assert_eq!(r[5], serving, "{r:?}");
+        assert_eq!(serving, f64::from(u8::from(r[0] > 25.0)));
+    }
+}

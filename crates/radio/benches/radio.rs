@@ -5,7 +5,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nav_core::{DVec2, RadioMap};
 use qosnav_fixtures::paper;
-use radio::{RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
+use radio::{
+    Interference, Link, Network, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator,
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -39,6 +41,41 @@ fn bench(c: &mut Criterion) {
             generator
                 .field_pair(black_box(0), black_box(3))
                 .map(|f: ShadowingField| RadioGrid::new(&config, geometry, &f))
+        })
+    });
+    // Four co-channel stations in the quarters of the hall: four fields and
+    // the SINR of every cell (docs/model.md §1, "Several base stations").
+    let four = Network::new(
+        [(12.5, 12.5), (37.5, 12.5), (12.5, 37.5), (37.5, 37.5)]
+            .map(|(x, y)| Link {
+                config: RadioConfig {
+                    bs_position: DVec2::new(x, y),
+                    ..config
+                },
+                channel: 0,
+            })
+            .to_vec(),
+        Interference::CoChannel,
+    )
+    .expect("four stations");
+    c.bench_function("trial_map_4bs_100x100", |b| {
+        b.iter(|| {
+            let fields: Vec<ShadowingField> = (0..4)
+                .map(|s| generator.station_field(black_box(0), black_box(3), s))
+                .collect();
+            RadioGrid::with_network(&four, geometry, &fields)
+        })
+    });
+    c.bench_function("trial_map_4bs_per_trial_of_a_pair_100x100", |b| {
+        // Two maps per iteration, as a run makes them.
+        b.iter(|| {
+            let pairs: Vec<[ShadowingField; 2]> = (0..4)
+                .map(|s| generator.station_field_pair(black_box(0), black_box(1), s))
+                .collect();
+            [0, 1].map(|h| {
+                let fields: Vec<ShadowingField> = pairs.iter().map(|p| p[h].clone()).collect();
+                RadioGrid::with_network(&four, geometry, &fields)
+            })
         })
     });
     let map = RadioGrid::new(&config, geometry, &field).expect("map");

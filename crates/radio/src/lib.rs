@@ -52,6 +52,7 @@
 
 mod config;
 mod map;
+mod network;
 mod normal;
 mod pathloss;
 mod shadowing;
@@ -64,9 +65,11 @@ pub use config::{
     TX_POWER_RANGE_DBM,
 };
 pub use map::RadioGrid;
+pub use network::{Interference, Link, MAX_STATIONS, Network};
 pub use pathloss::{MIN_DISTANCE_M, PathLossModel};
 pub use shadowing::{
-    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, trial_field,
+    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, station_seed,
+    trial_field,
 };
 
 /// What can go wrong building a radio map.
@@ -130,6 +133,38 @@ pub enum RadioError {
         decorrelation_m: f64,
         /// The largest torus tried, [`MAX_TORUS_CELLS`].
         max_cells: usize,
+    },
+    /// A network of no base station, or of more than [`MAX_STATIONS`].
+    #[error("a network needs 1 to {max} base stations, got {got}")]
+    StationCount {
+        /// Stations given.
+        got: usize,
+        /// [`MAX_STATIONS`].
+        max: usize,
+    },
+    /// A base station's own parameter refused.
+    #[error("base station {station}: {source}")]
+    Station {
+        /// Its index, from 0.
+        station: usize,
+        /// What is wrong with it.
+        source: Box<RadioError>,
+    },
+    /// A parameter of the receiver (the AGV) that differs between stations.
+    #[error("base station {station}: {what} must be the same for every station")]
+    ReceiverMismatch {
+        /// The first station that differs from station 0.
+        station: usize,
+        /// The parameter.
+        what: &'static str,
+    },
+    /// Not one shadowing field per base station.
+    #[error("a network of {expected} base stations needs as many shadowing fields, got {got}")]
+    FieldCount {
+        /// Stations.
+        expected: usize,
+        /// Fields given.
+        got: usize,
     },
     /// A cell whose SNR or SE is not a finite number: a map must never hand
     /// infinities or NaN to a planner or an output file.

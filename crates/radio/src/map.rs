@@ -1,29 +1,51 @@
-//! The radio map of one trial: SNR and SE per cell and at any point.
+//! The radio map of one trial: SNR (or SINR) and SE per cell and at any
+//! point, from one or several base stations.
 
+use crate::network::{Link, MAX_STATIONS, Network};
 use crate::pathloss::PathLossCurve;
 use crate::{RadioConfig, RadioError, ShadowingField};
 use nav_core::{DVec2, GridGeometry, RadioMap, raster, se_from_snr_db};
 
-/// SNR (eq. 3) and spectral efficiency of the link to the BS over the area,
-/// for one shadowing draw.
-///
-/// Per-cell values are computed once at construction; a query at a
-/// continuous position costs one square root, one `log10` and a bilinear
-/// look-up (plus the `powf` and `ln_1p` of Shannon's formula for SE).
+/// One station's part of a map: its path loss at the map's carrier, its
+/// budget and its shadowing draw.
 #[derive(Clone, Debug)]
-pub struct RadioGrid {
-    geometry: GridGeometry,
+struct StationMap {
     config: RadioConfig,
     curve: PathLossCurve,
     /// P - σ², dB: the part of the SNR that does not depend on position.
     budget_db: f64,
     shadowing_db: Vec<f64>,
+}
+
+impl StationMap {
+    /// The SNR of this station's link alone, without shadowing, at `p`.
+    #[inline]
+    fn snr_without_shadowing_db(&self, p: DVec2) -> f64 {
+        self.budget_db - self.curve.path_loss_db(self.config.distance_3d_m(p))
+    }
+}
+
+/// SNR (eq. 3) and spectral efficiency over the area for one shadowing draw
+/// per base station; with several stations, of the link to the serving one,
+/// and SINR under co-channel interference (docs/model.md §1).
+///
+/// Per-cell values are computed once at construction; a query at a
+/// continuous position costs, per station, one square root, one `log10` and
+/// a bilinear look-up (plus the `powf` and `ln_1p` of Shannon's formula for
+/// SE, and one `powf` per interferer).
+#[derive(Clone, Debug)]
+pub struct RadioGrid {
+    geometry: GridGeometry,
+    network: Network,
+    stations: Vec<StationMap>,
+    serving: Vec<u32>,
     snr_db: Vec<f64>,
     se: Vec<f64>,
 }
 
 impl RadioGrid {
-    /// The map of `config` over `geometry` with the shadowing draw `shadowing`.
+    /// The map of `config` (one base station) over `geometry` with the
+    /// shadowing draw `shadowing`.
     ///
     /// Fails if the configuration is invalid, the field is for another
     /// lattice, or any cell's SNR or SE is not finite.
@@ -33,61 +55,125 @@ impl RadioGrid {
         shadowing: &ShadowingField,
     ) -> Result<Self, RadioError> {
         config.validate()?;
-        if *shadowing.geometry() != geometry {
-            let g = shadowing.geometry();
-            return Err(RadioError::GeometryMismatch {
-                map: (geometry.nx(), geometry.ny(), geometry.step_m()),
-                field: (g.nx(), g.ny(), g.step_m()),
+        Self::build(
+            Network::single(*config),
+            geometry,
+            std::slice::from_ref(shadowing),
+        )
+    }
+
+    /// The map of a network of base stations, `shadowing[b]` being station
+    /// b's draw.
+    ///
+    /// Fails if a field is for another lattice, the number of fields is not
+    /// the number of stations, or any cell's SINR or SE is not finite.
+    pub fn with_network(
+        network: &Network,
+        geometry: GridGeometry,
+        shadowing: &[ShadowingField],
+    ) -> Result<Self, RadioError> {
+        if shadowing.len() != network.links().len() {
+            return Err(RadioError::FieldCount {
+                expected: network.links().len(),
+                got: shadowing.len(),
             });
         }
-        let mut grid = Self {
-            geometry,
-            config: *config,
-            curve: config.path_loss.at_carrier(config.carrier_ghz),
-            budget_db: config.tx_power_dbm - config.noise_dbm,
-            shadowing_db: shadowing.values_db().to_vec(),
-            snr_db: Vec::new(),
-            se: Vec::new(),
-        };
-        grid.snr_db = (0..geometry.len())
-            .map(|k| {
-                let p = geometry.centre(geometry.cell(k));
-                grid.snr_without_shadowing_db(p) - grid.shadowing_db[k]
+        Self::build(network.clone(), geometry, shadowing)
+    }
+
+    fn build(
+        network: Network,
+        geometry: GridGeometry,
+        shadowing: &[ShadowingField],
+    ) -> Result<Self, RadioError> {
+        for field in shadowing {
+            if *field.geometry() != geometry {
+                let g = field.geometry();
+                return Err(RadioError::GeometryMismatch {
+                    map: (geometry.nx(), geometry.ny(), geometry.step_m()),
+                    field: (g.nx(), g.ny(), g.step_m()),
+                });
+            }
+        }
+        let stations: Vec<StationMap> = (network.links().iter().zip(shadowing))
+            .map(|(&Link { config, .. }, field)| StationMap {
+                config,
+                curve: config.path_loss.at_carrier(config.carrier_ghz),
+                budget_db: config.tx_power_dbm - config.noise_dbm,
+                shadowing_db: field.values_db().to_vec(),
             })
             .collect();
-        grid.se = grid.snr_db.iter().map(|&s| se_from_snr_db(s)).collect();
+        let n = geometry.len();
+        let (mut serving, mut snr_db) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut each = [0.0; MAX_STATIONS];
+        for k in 0..n {
+            let p = geometry.centre(geometry.cell(k));
+            for (s, station) in each.iter_mut().zip(&stations) {
+                *s = station.snr_without_shadowing_db(p) - station.shadowing_db[k];
+            }
+            let (b, snr) = network.combine(&each[..stations.len()]);
+            // At most MAX_STATIONS, far below u32::MAX.
+            serving.push(b as u32);
+            snr_db.push(snr);
+        }
+        let se: Vec<f64> = snr_db.iter().map(|&s| se_from_snr_db(s)).collect();
         // A validated configuration keeps the budget finite, but the field is
         // data: a value of -1e308 dB is finite and still makes SE infinite.
-        let bad =
-            (grid.snr_db.iter().zip(&grid.se)).position(|(s, e)| !(s.is_finite() && e.is_finite()));
+        let bad = (snr_db.iter().zip(&se)).position(|(s, e)| !(s.is_finite() && e.is_finite()));
         if let Some(k) = bad {
             return Err(RadioError::NonFiniteLink {
                 cell: geometry.cell(k),
-                snr_db: grid.snr_db[k],
-                se: grid.se[k],
+                snr_db: snr_db[k],
+                se: se[k],
             });
         }
-        Ok(grid)
+        Ok(Self {
+            geometry,
+            network,
+            stations,
+            serving,
+            snr_db,
+            se,
+        })
     }
 
-    /// The (validated) configuration the map was built from.
+    /// The (validated) configuration of the first base station.
     pub fn config(&self) -> &RadioConfig {
-        &self.config
+        &self.stations[0].config
     }
 
-    /// ξ in dB per cell, indexed by [`GridGeometry::index`].
+    /// The base stations and their interference.
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// ξ of the first base station in dB per cell, indexed by
+    /// [`GridGeometry::index`].
     pub fn shadowing_db(&self) -> &[f64] {
-        &self.shadowing_db
+        &self.stations[0].shadowing_db
     }
 
-    /// Path loss in dB at the exact position `p` (3-D distance to the BS).
+    /// The index of the station serving each cell (the strongest received),
+    /// indexed by [`GridGeometry::index`].
+    pub fn serving_cells(&self) -> &[u32] {
+        &self.serving
+    }
+
+    /// Path loss in dB at the exact position `p` (3-D distance to the first
+    /// base station).
     pub fn path_loss_db_at(&self, p: DVec2) -> f64 {
-        self.curve.path_loss_db(self.config.distance_3d_m(p))
+        let s = &self.stations[0];
+        s.curve.path_loss_db(s.config.distance_3d_m(p))
     }
 
-    #[inline]
-    fn snr_without_shadowing_db(&self, p: DVec2) -> f64 {
-        self.budget_db - self.path_loss_db_at(p)
+    /// The serving station and the SINR in dB at a continuous position.
+    pub fn link_at(&self, p: DVec2) -> (usize, f64) {
+        let mut each = [0.0; MAX_STATIONS];
+        for (s, station) in each.iter_mut().zip(&self.stations) {
+            *s = station.snr_without_shadowing_db(p)
+                - raster::bilinear(&self.geometry, &station.shadowing_db, p);
+        }
+        self.network.combine(&each[..self.stations.len()])
     }
 }
 
@@ -104,18 +190,19 @@ impl RadioMap for RadioGrid {
         &self.snr_db
     }
 
-    /// P - PL(d3(p)) - ξ(p) - σ², with ξ bilinear between centres and
-    /// clamped at the border. Outside the area the path loss is still exact
-    /// and ξ is the border's.
+    /// Per station P - PL(d3(p)) - ξ(p) - σ², with ξ bilinear between
+    /// centres and clamped at the border, then association and interference
+    /// as at the centres. Outside the area the path loss is still exact and
+    /// ξ is the border's.
     fn snr_db_at(&self, p: DVec2) -> f64 {
-        self.snr_without_shadowing_db(p) - raster::bilinear(&self.geometry, &self.shadowing_db, p)
+        self.link_at(p).1
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::PathLossModel;
+    use crate::{Interference, PathLossModel};
     use nav_core::Cell;
     use proptest::prelude::*;
 
@@ -263,6 +350,108 @@ mod tests {
             assert!(map.snr_db_cells().iter().all(|s| s.is_finite()));
             assert!(map.se_cells().iter().all(|s| s.is_finite()));
         }
+    }
+
+    fn station(x: f64, y: f64, channel: u32) -> Link {
+        Link {
+            config: RadioConfig {
+                bs_position: DVec2::new(x, y),
+                ..RadioConfig::default()
+            },
+            channel,
+        }
+    }
+
+    fn two_stations(interference: Interference, channels: (u32, u32)) -> RadioGrid {
+        let net = Network::new(
+            vec![
+                station(10.0, 25.0, channels.0),
+                station(40.0, 25.0, channels.1),
+            ],
+            interference,
+        )
+        .unwrap();
+        let zero = ShadowingField::zero(paper());
+        RadioGrid::with_network(&net, paper(), &[zero.clone(), zero]).unwrap()
+    }
+
+    #[test]
+    fn sinr_and_association_by_hand_without_shadowing() {
+        // BSs 15 m high at (10, 25) and (40, 25) m, 20 mW each, SH NLOS, 6 GHz.
+        // At (15, 25) m: d0 = √(5² + 14²) = 14.866 m, d1 = √(25² + 14²) =
+        // 28.653 m; PL = 32.4 + 23·log10(d) + 15.563 dB gives 74.924 and
+        // 81.478 dB, SNR 32.087 and 25.532 dB (1616.9 and 357.46).
+        let p = DVec2::new(15.0, 25.0);
+        let snr = |d: f64| 13.0103 + 94.0 - (32.4 + 23.0 * d.log10() + 20.0 * 6f64.log10());
+        let (s0, s1) = (snr(14.866), snr(28.653));
+        assert!((s0 - 32.087).abs() < 1e-3 && (s1 - 25.532).abs() < 1e-3);
+        let quiet = two_stations(Interference::None, (0, 0));
+        let (b, at) = quiet.link_at(p);
+        assert_eq!(b, 0);
+        assert!((at - 32.087).abs() < 1e-3, "{at}");
+        // Co-channel: SINR = 1616.9 / (1 + 357.46) = 4.5106, 6.5423 dB.
+        let loud = two_stations(Interference::CoChannel, (0, 0));
+        let (b, at) = loud.link_at(p);
+        assert_eq!(b, 0);
+        assert!((at - 6.5423).abs() < 1e-3, "{at}");
+        assert!((loud.se_at(p) - (1.0f64 + 4.5106).log2()).abs() < 1e-3);
+        // On other channels the second station is not heard.
+        let apart = two_stations(Interference::CoChannel, (0, 1));
+        assert_eq!(apart.link_at(p), quiet.link_at(p));
+        // The cell arrays are the same function at the centres, and the
+        // second station serves the right half of the hall.
+        let g = paper();
+        for (i, j) in [(30, 50), (50, 50), (90, 10), (99, 99)] {
+            let c = Cell::new(i, j);
+            let k = g.index(c);
+            let (b, at) = loud.link_at(g.centre(c));
+            assert_eq!(
+                (loud.serving_cells()[k] as usize, loud.snr_db_cells()[k]),
+                (b, at)
+            );
+            assert_eq!(b, usize::from(i >= 50));
+        }
+    }
+
+    #[test]
+    fn a_point_equidistant_to_two_equal_stations() {
+        // On x = 25 m both stations are received equally: the first serves,
+        // and on one channel SINR = S / (1 + S) just below 0 dB.
+        let p = DVec2::new(25.0, 25.0);
+        let quiet = two_stations(Interference::None, (0, 0));
+        let loud = two_stations(Interference::CoChannel, (0, 0));
+        let (b, snr) = quiet.link_at(p);
+        assert_eq!(b, 0);
+        let s = 10f64.powf(snr / 10.0);
+        let (b, sinr) = loud.link_at(p);
+        assert_eq!(b, 0);
+        assert!(
+            (sinr - 10.0 * (s / (1.0 + s)).log10()).abs() < 1e-12,
+            "{sinr}"
+        );
+        assert!(sinr < 0.0 && sinr > -0.01, "{sinr}");
+        assert!((loud.se_at(p) - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn one_station_as_a_network_is_the_single_map_bit_for_bit() {
+        let config = RadioConfig::default();
+        let field = crate::trial_field(paper(), 5.9, 20.0, 5, 1).unwrap();
+        let single = RadioGrid::new(&config, paper(), &field).unwrap();
+        for interference in [Interference::None, Interference::CoChannel] {
+            let net = Network::new(vec![Link { config, channel: 3 }], interference).unwrap();
+            let map = RadioGrid::with_network(&net, paper(), std::slice::from_ref(&field)).unwrap();
+            assert_eq!(map.snr_db_cells(), single.snr_db_cells());
+            assert_eq!(map.se_cells(), single.se_cells());
+            let p = DVec2::new(12.34, 37.89);
+            assert_eq!(map.snr_db_at(p), single.snr_db_at(p));
+        }
+        let net = Network::single(config);
+        let err = RadioGrid::with_network(&net, paper(), &[]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "a network of 1 base stations needs as many shadowing fields, got 0"
+        );
     }
 
     fn model() -> impl Strategy<Value = PathLossModel> {

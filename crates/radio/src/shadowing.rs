@@ -12,7 +12,7 @@
 
 use crate::normal::normal_pair;
 use crate::{RadioConfig, RadioError, check};
-use nav_core::seed::{Stream, stream_seed};
+use nav_core::seed::{Stream, mix64, stream_seed};
 use nav_core::{Cell, DVec2, GridGeometry, raster};
 use rand_core::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -336,10 +336,29 @@ impl ShadowingGenerator {
     /// The fields of trials 2·`pair` and 2·`pair` + 1 (`pair` is taken
     /// modulo 2^63, as trial numbers are u64).
     pub fn field_pair(&self, run_seed: u64, pair: u64) -> [ShadowingField; 2] {
+        self.station_field_pair(run_seed, pair, 0)
+    }
+
+    /// The field of base station `station` in trial `trial`: station 0's is
+    /// [`field`](Self::field), every other station's comes from a seed
+    /// stream of its own ([`station_seed`]), so the fields of different
+    /// stations are independent (docs/model.md §1, "Several base stations").
+    pub fn station_field(&self, run_seed: u64, trial: u64, station: u32) -> ShadowingField {
+        let (pair, half) = Self::pair_of(trial);
+        let [re, im] = self.station_field_pair(run_seed, pair, station);
+        if half == 0 { re } else { im }
+    }
+
+    /// [`field_pair`](Self::field_pair) for base station `station`.
+    pub fn station_field_pair(
+        &self,
+        run_seed: u64,
+        pair: u64,
+        station: u32,
+    ) -> [ShadowingField; 2] {
         let first = pair << 1;
-        let mut rng_re = Pcg64Mcg::seed_from_u64(stream_seed(run_seed, first, Stream::Shadowing));
-        let mut rng_im =
-            Pcg64Mcg::seed_from_u64(stream_seed(run_seed, first | 1, Stream::Shadowing));
+        let mut rng_re = Pcg64Mcg::seed_from_u64(station_seed(run_seed, first, station));
+        let mut rng_im = Pcg64Mcg::seed_from_u64(station_seed(run_seed, first | 1, station));
         // Normal draws come two at a time; an odd torus drops the last half pair.
         let mut noise: Vec<Complex<f64>> = Vec::with_capacity(self.amplitude.len());
         for amp in self.amplitude.chunks(2) {
@@ -386,6 +405,23 @@ impl ShadowingGenerator {
         })
     }
 }
+
+/// The seed of base station `station`'s shadowing in trial `trial`: station
+/// 0 keeps the trial's shadowing stream (so a single-BS run draws what it
+/// always drew), station b > 0 mixes that seed with a tag of its own, a
+/// stream no other draw of the trial uses.
+pub fn station_seed(run_seed: u64, trial: u64, station: u32) -> u64 {
+    let seed = stream_seed(run_seed, trial, Stream::Shadowing);
+    if station == 0 {
+        seed
+    } else {
+        mix64(seed ^ mix64(STATION_TAG | u64::from(station)))
+    }
+}
+
+/// Distinguishes the stations' streams from every [`Stream`] id (which are
+/// below 2^32).
+const STATION_TAG: u64 = 0x5354_4154 << 32;
 
 /// The shadowing field of trial `trial` of a run seeded `run_seed`, from
 /// scratch: what `qosnav radio-map --seed S --trial K` needs. A simulation
@@ -528,6 +564,31 @@ mod tests {
         }
         assert_eq!(ShadowingGenerator::pair_of(7), (3, 1));
         assert_eq!(ShadowingGenerator::pair_of(u64::MAX), (u64::MAX >> 1, 1));
+    }
+
+    #[test]
+    fn stations_draw_their_own_fields() {
+        let g = ShadowingGenerator::new(paper(), 5.9, 20.0).unwrap();
+        // Station 0 is the trial's field of a single-BS run.
+        assert_eq!(g.station_field(42, 7, 0), g.field(42, 7));
+        assert_eq!(
+            station_seed(42, 7, 0),
+            stream_seed(42, 7, Stream::Shadowing)
+        );
+        let [a, b] = g.station_field_pair(42, 3, 2);
+        assert_eq!(b, g.station_field(42, 7, 2));
+        assert_eq!(a, g.station_field(42, 6, 2));
+        // Other stations differ from it and from each other everywhere.
+        let fields: Vec<_> = (0..4).map(|s| g.station_field(42, 7, s)).collect();
+        for x in 0..4 {
+            for y in x + 1..4 {
+                let same = (fields[x].values_db().iter())
+                    .zip(fields[y].values_db())
+                    .filter(|(p, q)| p == q)
+                    .count();
+                assert_eq!(same, 0, "stations {x} and {y}");
+            }
+        }
     }
 
     #[test]

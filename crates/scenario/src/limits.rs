@@ -62,6 +62,12 @@ pub const MAX_OBSTACLES: u64 = 10_000;
 /// of points against the arrival radius, 8 million pairs at this limit.
 pub const MAX_TRANSPORT_POINTS: u64 = 4096;
 
+/// The most base stations (the radio crate's `MAX_STATIONS`): each costs a
+/// shadowing field per trial (about 1.7 ms on the paper's lattice when two
+/// trials share an FFT) and a path loss per cell and per query; a hall of the
+/// size these limits allow needs far fewer access points.
+pub const MAX_BASE_STATIONS: u64 = 64;
+
 /// The most trials of a run: a thousand times the paper's 1000.
 pub const MAX_TRIALS: u64 = 1_000_000;
 

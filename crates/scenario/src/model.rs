@@ -8,8 +8,13 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub area: Area,
-    #[serde(default)]
-    pub base_station: BaseStation,
+    /// The one base station of the paper; `base_stations` gives several.
+    /// Neither given: the paper's station. Read them through
+    /// [`Scenario::stations`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_station: Option<BaseStation>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_stations: Option<Vec<BaseStation>>,
     #[serde(default)]
     pub agvs: Agvs,
     #[serde(default)]
@@ -47,22 +52,67 @@ impl Default for Area {
     }
 }
 
+/// A base station (an access point) of the hall.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BaseStation {
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub name: String,
     pub x_m: f64,
     pub y_m: f64,
     pub height_m: f64,
+    /// `null`: `radio.tx_power_mw`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tx_power_mw: Option<f64>,
+    /// Stations on one channel interfere under `radio.interference:
+    /// "co-channel"`.
+    pub channel: u32,
 }
 
 impl Default for BaseStation {
     fn default() -> Self {
         Self {
+            name: String::new(),
             x_m: 25.0,
             y_m: 25.0,
             height_m: 15.0,
+            tx_power_mw: None,
+            channel: 0,
         }
     }
+}
+
+impl Scenario {
+    /// The base stations, in the order that numbers them: `base_stations`,
+    /// or `base_station` as a list of one, or the paper's station.
+    pub fn stations(&self) -> Vec<BaseStation> {
+        match (&self.base_stations, &self.base_station) {
+            (Some(list), _) => list.clone(),
+            (None, Some(one)) => vec![one.clone()],
+            (None, None) => vec![BaseStation::default()],
+        }
+    }
+
+    /// The field path of station `k` as the file spells it.
+    pub fn station_path(&self, k: usize) -> String {
+        if self.base_stations.is_some() {
+            format!("base_stations[{k}]")
+        } else {
+            "base_station".to_string()
+        }
+    }
+}
+
+/// How the stations' signals combine (docs/model.md §1, "Several base
+/// stations").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interference {
+    /// SNR of the serving station.
+    #[default]
+    None,
+    /// SINR: the other stations on the serving station's channel interfere.
+    CoChannel,
 }
 
 /// The fleet: how many AGVs and their motion limits (eqs. 2a-2d).
@@ -109,6 +159,7 @@ pub struct Radio {
     pub noise_dbm: f64,
     pub path_loss: PathLoss,
     pub shadowing: Shadowing,
+    pub interference: Interference,
 }
 
 impl Default for Radio {
@@ -120,6 +171,7 @@ impl Default for Radio {
             noise_dbm: -94.0,
             path_loss: PathLoss::InfShNlos,
             shadowing: Shadowing::default(),
+            interference: Interference::None,
         }
     }
 }
@@ -129,6 +181,11 @@ impl Radio {
     /// 13.0103 dBm.
     pub fn tx_power_dbm(&self) -> f64 {
         10.0 * self.tx_power_mw.log10()
+    }
+
+    /// P of a station in dBm: its own power, or the radio's.
+    pub fn station_power_dbm(&self, station: &BaseStation) -> f64 {
+        10.0 * station.tx_power_mw.unwrap_or(self.tx_power_mw).log10()
     }
 }
 

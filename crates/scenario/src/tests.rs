@@ -27,7 +27,7 @@ fn paper_scenario_is_the_spec_layout() {
     // Every parameter of the file equals its default: the file spells the defaults out.
     let d = Scenario::from_json(MINIMAL).unwrap();
     assert_eq!(s.area, d.area);
-    assert_eq!(s.base_station, d.base_station);
+    assert_eq!(s.stations(), d.stations());
     assert_eq!(s.agvs, d.agvs);
     assert_eq!(s.planning, d.planning);
     assert_eq!(s.dwa, d.dwa);
@@ -237,4 +237,80 @@ fn missing_file_names_the_file() {
         e.to_string(),
         "cannot read no/such/scenario.json: no such file"
     );
+}
+
+/// The paper with `base_station` replaced by the list `stations`.
+fn with_stations(stations: serde_json::Value) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("base_station");
+    o.insert("base_stations".into(), stations);
+    v.to_string()
+}
+
+#[test]
+fn base_stations_as_a_list_or_one() {
+    use serde_json::json;
+    // The single form is a list of one with the radio's power and channel 0.
+    let one = Scenario::from_json(PAPER).unwrap();
+    let stations = one.stations();
+    assert_eq!(stations.len(), 1);
+    assert_eq!((stations[0].tx_power_mw, stations[0].channel), (None, 0));
+    assert_eq!(
+        one.radio.station_power_dbm(&stations[0]),
+        one.radio.tx_power_dbm()
+    );
+    assert_eq!(one.station_path(0), "base_station");
+    // Neither given: the paper's station.
+    assert_eq!(Scenario::from_json(MINIMAL).unwrap().stations(), stations);
+    let two = Scenario::from_json(&with_stations(json!([
+        {"name": "a", "x_m": 10, "y_m": 25},
+        {"x_m": 40, "y_m": 25, "tx_power_mw": 100, "channel": 2}
+    ])))
+    .unwrap();
+    let s = two.stations();
+    assert_eq!((s.len(), s[0].height_m, s[1].channel), (2, 15.0, 2));
+    assert_eq!(two.radio.station_power_dbm(&s[1]), 20.0);
+    assert_eq!(two.station_path(1), "base_stations[1]");
+    // A round trip keeps the list.
+    assert_eq!(Scenario::from_json(&two.to_json_pretty()).unwrap(), two);
+
+    let cases = [
+        (json!([]), "base_stations: must be at least 1, got 0"),
+        (
+            json!([{"x_m": 10, "y_m": 25}, {"x_m": 60, "y_m": 25}]),
+            "base_stations[1]: (60, 25) m is outside the area",
+        ),
+        (
+            json!([{"x_m": 10, "y_m": 25, "tx_power_mw": 0}]),
+            "base_stations[0].tx_power_mw: must be positive, got 0",
+        ),
+        (
+            json!([{"x_m": 10, "y_m": 25, "tx_power_mw": 1e7}]),
+            "base_stations[0].tx_power_mw: 10000000 mW is 70.0 dBm, outside -60 to 60 dBm",
+        ),
+        (
+            json!([{"x_m": 10, "y_m": 25, "height_m": 0}]),
+            "base_stations[0].height_m: must be positive, got 0",
+        ),
+    ];
+    for (list, expect) in cases {
+        assert_eq!(err(&with_stations(list)), expect);
+    }
+    let many: Vec<_> = (0..=limits::MAX_BASE_STATIONS)
+        .map(|k| json!({"x_m": 1 + k % 40, "y_m": 25}))
+        .collect();
+    let e = err(&with_stations(json!(many)));
+    assert!(e.starts_with("base_stations: "), "{e}");
+    // Both forms at once are ambiguous.
+    let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+    v["base_stations"] = json!([{"x_m": 10, "y_m": 25}]);
+    assert_eq!(
+        err(&v.to_string()),
+        "base_stations: give either base_station (one) or base_stations (a list), not both"
+    );
+    let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+    v["radio"]["interference"] = json!("loud");
+    let e = err(&v.to_string());
+    assert!(e.starts_with("radio.interference: "), "{e}");
 }

@@ -288,7 +288,7 @@ impl Scenario {
     /// show. The first failure is returned.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let geometry = self.validate_area()?;
-        self.validate_base_station(&geometry)?;
+        self.validate_base_stations(&geometry)?;
         self.validate_agvs()?;
         self.validate_radio()?;
         self.validate_planning()?;
@@ -382,16 +382,35 @@ impl Scenario {
         Ok(geometry)
     }
 
-    fn validate_base_station(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
-        let bs = &self.base_station;
-        Check::finite("base_station.x_m", bs.x_m)?;
-        Check::finite("base_station.y_m", bs.y_m)?;
-        Check::length("base_station.height_m", bs.height_m)?;
-        if !geometry.contains(DVec2::new(bs.x_m, bs.y_m)) {
+    fn validate_base_stations(&self, geometry: &GridGeometry) -> Result<(), ScenarioError> {
+        if self.base_station.is_some() && self.base_stations.is_some() {
             return Err(ScenarioError::invalid(
-                "base_station",
-                format!("{} is outside the area", point(bs.x_m, bs.y_m)),
+                "base_stations",
+                "give either base_station (one) or base_stations (a list), not both",
             ));
+        }
+        if let Some(list) = &self.base_stations {
+            Check::count(
+                "base_stations",
+                list.len() as u64,
+                1,
+                limits::MAX_BASE_STATIONS,
+            )?;
+        }
+        for (k, bs) in self.stations().iter().enumerate() {
+            let path = self.station_path(k);
+            Check::finite(&format!("{path}.x_m"), bs.x_m)?;
+            Check::finite(&format!("{path}.y_m"), bs.y_m)?;
+            Check::length(&format!("{path}.height_m"), bs.height_m)?;
+            if !geometry.contains(DVec2::new(bs.x_m, bs.y_m)) {
+                return Err(ScenarioError::invalid(
+                    path,
+                    format!("{} is outside the area", point(bs.x_m, bs.y_m)),
+                ));
+            }
+            if let Some(mw) = bs.tx_power_mw {
+                check_tx_power(&format!("{path}.tx_power_mw"), mw)?;
+            }
         }
         Ok(())
     }
@@ -426,20 +445,7 @@ impl Scenario {
 
     fn validate_radio(&self) -> Result<(), ScenarioError> {
         let r = &self.radio;
-        Check::positive("radio.tx_power_mw", r.tx_power_mw)?;
-        let dbm = r.tx_power_dbm();
-        let range = limits::TX_POWER_DBM;
-        if !range.contains(&dbm) {
-            return Err(ScenarioError::invalid(
-                "radio.tx_power_mw",
-                format!(
-                    "{} mW is {dbm:.1} dBm, outside {} to {} dBm",
-                    Num(r.tx_power_mw),
-                    Num(*range.start()),
-                    Num(*range.end())
-                ),
-            ));
-        }
+        check_tx_power("radio.tx_power_mw", r.tx_power_mw)?;
         Check::within("radio.carrier_ghz", r.carrier_ghz, &limits::CARRIER_GHZ)?;
         Check::positive("radio.bandwidth_mhz", r.bandwidth_mhz)?;
         Check::within("radio.noise_dbm", r.noise_dbm, &limits::NOISE_DBM)?;
@@ -594,6 +600,25 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// A transmit power in mW, positive and within [`limits::TX_POWER_DBM`].
+fn check_tx_power(path: &str, mw: f64) -> Result<(), ScenarioError> {
+    Check::positive(path, mw)?;
+    let dbm = 10.0 * mw.log10();
+    let range = limits::TX_POWER_DBM;
+    if !range.contains(&dbm) {
+        return Err(ScenarioError::invalid(
+            path,
+            format!(
+                "{} mW is {dbm:.1} dBm, outside {} to {} dBm",
+                Num(mw),
+                Num(*range.start()),
+                Num(*range.end())
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {

@@ -39,6 +39,7 @@ fn restated_limits_equal_the_engines_own() {
     assert_eq!(limits::TX_POWER_DBM, radio::TX_POWER_RANGE_DBM);
     assert_eq!(limits::NOISE_DBM, radio::NOISE_RANGE_DBM);
     assert_eq!(limits::MAX_SHADOWING_STD_DB, radio::MAX_SHADOWING_STD_DB);
+    assert_eq!(limits::MAX_BASE_STATIONS as usize, radio::MAX_STATIONS);
     assert_eq!(
         limits::MAX_PATH_LOSS_EXPONENT,
         radio::MAX_PATH_LOSS_EXPONENT
@@ -98,7 +99,7 @@ fn scenario_defaults_are_the_engines_defaults() {
     assert_eq!((p.dp_slot_s, p.slot_slack), (dp.slot_s(), dp.slack()));
 
     let radio = RadioConfig::default();
-    let (bs, r) = (&s.base_station, &s.radio);
+    let (bs, r) = (&s.stations()[0], &s.radio);
     assert_eq!(DVec2::new(bs.x_m, bs.y_m), radio.bs_position);
     assert_eq!(bs.height_m, radio.bs_height_m);
     assert_eq!(a.antenna_height_m, radio.agv_height_m);

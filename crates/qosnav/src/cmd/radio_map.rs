@@ -19,14 +19,18 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let g = world.geometry();
     let free = world.planning_map().free_mask();
     let (snr, se) = (map.snr_db_cells(), map.se_cells());
+    // With one base station every cell is served by it: the column would say
+    // nothing, and the paper's map keeps its five columns (docs/model.md §7).
+    let serving = (map.network().links().len() > 1).then(|| map.serving_cells());
     let fill = |w: &mut dyn std::io::Write| {
-        writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free")?;
+        let extra = if serving.is_some() { ",serving_bs" } else { "" };
+        writeln!(w, "x_m,y_m,snr_db,se_bps_hz,free{extra}")?;
         // Index order is j outer, i inner: the row order of docs/model.md §7.
         for k in 0..g.len() {
             let c = g.centre(g.cell(k));
             // `{}` prints the shortest text that reads back to the same f64,
             // so sums over the CSV equal sums over the map.
-            writeln!(
+            write!(
                 w,
                 "{},{},{},{},{}",
                 c.x,
@@ -35,6 +39,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 se[k],
                 u8::from(free[k])
             )?;
+            match serving {
+                Some(s) => writeln!(w, ",{}", s[k])?,
+                None => writeln!(w)?,
+            }
         }
         Ok(())
     };

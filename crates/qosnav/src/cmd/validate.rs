@@ -58,11 +58,25 @@ pub fn run(args: &Args) -> Result<(), Error> {
             "transport points: {} (all free and reachable from one another)",
             s.transport_points.len()
         )?;
-        writeln!(
-            w,
-            "base station: ({}, {}) m, {} m high; {} AGVs",
-            s.base_station.x_m, s.base_station.y_m, s.base_station.height_m, s.agvs.count
-        )
+        let stations = s.stations();
+        if let [bs] = stations.as_slice() {
+            writeln!(
+                w,
+                "base station: ({}, {}) m, {} m high; {} AGVs",
+                bs.x_m, bs.y_m, bs.height_m, s.agvs.count
+            )
+        } else {
+            let list: Vec<String> = (stations.iter())
+                .map(|bs| format!("({}, {}) m", bs.x_m, bs.y_m))
+                .collect();
+            writeln!(
+                w,
+                "base stations: {} at {}; {} AGVs",
+                stations.len(),
+                list.join(", "),
+                s.agvs.count
+            )
+        }
     })?;
     Ok(())
 }
