@@ -9,10 +9,10 @@ use nav_core::{
     PlanningMap,
 };
 use radio::{
-    Interference, Link, Network, PathLossModel, RadioConfig, RadioError, RadioGrid, ShadowingField,
-    ShadowingGenerator,
+    Clutter, Interference, Link, LosModel, Network, PathLossModel, RadioConfig, RadioError,
+    RadioGrid, ShadowingField, ShadowingGenerator,
 };
-use scenario::{Obstacle, PathLoss, Scenario};
+use scenario::{Los, Obstacle, PathLoss, Scenario};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -37,6 +37,9 @@ pub struct World {
     /// torus search is where a lattice too fine for the decorrelation distance
     /// is found.
     shadowing: Option<Arc<ShadowingGenerator>>,
+    /// The unit-variance fields behind a probabilistic LOS state
+    /// (docs/model.md §1, "LOS probability"); `None` without one.
+    los: Option<Arc<ShadowingGenerator>>,
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
@@ -217,6 +220,24 @@ impl World {
         } else {
             None
         };
+        let los = match radio.los {
+            LosModel::Probabilistic(c) => {
+                let reusable = base.and_then(|b| {
+                    b.los.as_ref().filter(|g| {
+                        *g.geometry() == geometry && g.decorrelation_m() == c.correlation_m
+                    })
+                });
+                Some(match reusable {
+                    Some(g) => Arc::clone(g),
+                    None => Arc::new(
+                        ShadowingGenerator::new(geometry, 1.0, c.correlation_m).map_err(|e| {
+                            WorldError::parameter("radio.clutter.los_correlation_m", e)
+                        })?,
+                    ),
+                })
+            }
+            LosModel::Never | LosModel::Always => None,
+        };
 
         let p = &scenario.planning;
         let astar = AStar::new(
@@ -243,6 +264,7 @@ impl World {
             radio,
             network,
             shadowing,
+            los,
             astar,
             dp,
             dwa,
@@ -286,13 +308,23 @@ impl World {
         let stations = 0..self.station_count();
         let fields: Vec<ShadowingField> = match (&self.shadowing, shadowing) {
             (Some(generator), true) => stations
+                .clone()
                 .map(|b| generator.station_field(run_seed, trial, b))
                 .collect(),
             _ => stations
+                .clone()
                 .map(|_| ShadowingField::zero(self.geometry))
                 .collect(),
         };
-        self.map_of(&fields)
+        // The LOS state is part of the path loss: drawn with or without
+        // shadowing.
+        let los: Vec<ShadowingField> = match &self.los {
+            Some(generator) => stations
+                .map(|b| generator.los_field(run_seed, trial, b))
+                .collect(),
+            None => Vec::new(),
+        };
+        self.map_of(&fields, &los)
     }
 
     /// The number of base stations (at most `radio::MAX_STATIONS`, checked
@@ -301,24 +333,43 @@ impl World {
         self.network.links().len() as u32
     }
 
-    /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT:
-    /// what [`World::radio_map`] gives for each, at half the cost.
+    /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT
+    /// per station and field: what [`World::radio_map`] gives for each, at
+    /// half the cost.
     pub fn radio_map_pair(&self, run_seed: u64, pair: u64) -> Result<[RadioGrid; 2], WorldError> {
-        let Some(generator) = &self.shadowing else {
+        if self.shadowing.is_none() && self.los.is_none() {
             let map = self.radio_map(run_seed, 0, false)?;
             return Ok([map.clone(), map]);
-        };
-        let (mut first, mut second) = (Vec::new(), Vec::new());
-        for b in 0..self.station_count() {
-            let [x, y] = generator.station_field_pair(run_seed, pair, b);
-            first.push(x);
-            second.push(y);
         }
-        Ok([self.map_of(&first)?, self.map_of(&second)?])
+        let mut fields = [Vec::new(), Vec::new()];
+        let mut los = [Vec::new(), Vec::new()];
+        for b in 0..self.station_count() {
+            let zero = || ShadowingField::zero(self.geometry);
+            let pair_fields = match &self.shadowing {
+                Some(g) => g.station_field_pair(run_seed, pair, b),
+                None => [zero(), zero()],
+            };
+            for (half, f) in fields.iter_mut().zip(pair_fields) {
+                half.push(f);
+            }
+            if let Some(g) = &self.los {
+                for (half, f) in los.iter_mut().zip(g.los_field_pair(run_seed, pair, b)) {
+                    half.push(f);
+                }
+            }
+        }
+        Ok([
+            self.map_of(&fields[0], &los[0])?,
+            self.map_of(&fields[1], &los[1])?,
+        ])
     }
 
-    fn map_of(&self, fields: &[ShadowingField]) -> Result<RadioGrid, WorldError> {
-        RadioGrid::with_network(&self.network, self.geometry, fields)
+    fn map_of(
+        &self,
+        fields: &[ShadowingField],
+        los: &[ShadowingField],
+    ) -> Result<RadioGrid, WorldError> {
+        RadioGrid::with_network_los(&self.network, self.geometry, fields, los)
             .map_err(|e| radio_error(&self.scenario, e))
     }
 
@@ -517,10 +568,10 @@ fn radio_error(s: &Scenario, e: RadioError) -> WorldError {
 fn radio_config(s: &Scenario) -> RadioConfig {
     let r = &s.radio;
     let path_loss = match r.path_loss {
-        PathLoss::InfShNlos => PathLossModel::InfShNlos,
-        PathLoss::InfSlNlos => PathLossModel::InfSlNlos,
-        PathLoss::InfDlNlos => PathLossModel::InfDlNlos,
-        PathLoss::InfDhNlos => PathLossModel::InfDhNlos,
+        PathLoss::InfShNlos { .. } => PathLossModel::InfShNlos,
+        PathLoss::InfSlNlos { .. } => PathLossModel::InfSlNlos,
+        PathLoss::InfDlNlos { .. } => PathLossModel::InfDlNlos,
+        PathLoss::InfDhNlos { .. } => PathLossModel::InfDhNlos,
         PathLoss::InfLos => PathLossModel::InfLos,
         PathLoss::Custom { a, b_db, c } => PathLossModel::Custom { a, b_db, c },
     };
@@ -537,6 +588,19 @@ fn radio_config(s: &Scenario) -> RadioConfig {
             .or(path_loss.shadowing_std_db())
             .unwrap_or(0.0),
         decorrelation_m: r.shadowing.decorrelation_m,
+        los: match r.path_loss.los() {
+            Los::Never => LosModel::Never,
+            Los::Always => LosModel::Always,
+            Los::Probabilistic => {
+                let c = r.resolved_clutter();
+                LosModel::Probabilistic(Clutter {
+                    density: c.density,
+                    height_m: c.height_m,
+                    size_m: c.size_m,
+                    correlation_m: c.correlation_m,
+                })
+            }
+        },
         ..RadioConfig::default()
     }
 }
@@ -670,6 +734,28 @@ mod tests {
             base.shadowing.as_ref().expect("shadowing"),
             decorrelation.shadowing.as_ref().expect("shadowing")
         ));
+    }
+
+    #[test]
+    fn pairs_are_the_trials_maps_with_several_stations_and_los() {
+        for text in [
+            include_str!("../../../scenarios/four-bs.json"),
+            include_str!("../../../scenarios/paper-los.json"),
+        ] {
+            let world = World::new(Scenario::from_json(text).expect("parses")).expect("builds");
+            let [a, b] = world.radio_map_pair(7, 3).expect("pair");
+            for (map, trial) in [(a, 6), (b, 7)] {
+                let alone = world.radio_map(7, trial, true).expect("map");
+                assert_eq!(map.se_cells(), alone.se_cells());
+                assert_eq!(map.serving_cells(), alone.serving_cells());
+            }
+        }
+        // The LOS state is drawn without shadowing too: it is path loss.
+        let text = include_str!("../../../scenarios/paper-los.json");
+        let world = World::new(Scenario::from_json(text).expect("parses")).expect("builds");
+        let los = |trial| world.radio_map(1, trial, false).expect("map").los_cells(0);
+        assert_ne!(los(0), los(1));
+        assert!(los(0).iter().any(|&l| l));
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The link budget of one AGV-to-BS link.
 
-use crate::{PathLossModel, RadioError, check_range};
+use crate::{LosModel, PathLossModel, RadioError, check_range};
 use glam::DVec2;
 use std::ops::RangeInclusive;
 
@@ -58,6 +58,9 @@ pub struct RadioConfig {
     /// Decorrelation distance d_cor of the shadowing, m: the correlation
     /// between two points at distance d is exp(-d / d_cor).
     pub decorrelation_m: f64,
+    /// Whether the link has a line of sight (docs/model.md §1, "LOS
+    /// probability"); `shadowing_std_db` is then the NLOS state's σ.
+    pub los: LosModel,
 }
 
 impl Default for RadioConfig {
@@ -73,6 +76,7 @@ impl Default for RadioConfig {
             path_loss: PathLossModel::InfShNlos,
             shadowing_std_db: 5.9,
             decorrelation_m: 20.0,
+            los: LosModel::Never,
         }
     }
 }
@@ -133,7 +137,22 @@ impl RadioConfig {
             self.shadowing_std_db,
             &(0.0..=MAX_SHADOWING_STD_DB),
         )?;
-        crate::shadowing::check_shadowing(self.shadowing_std_db, self.decorrelation_m)
+        crate::shadowing::check_shadowing(self.shadowing_std_db, self.decorrelation_m)?;
+        self.check_los()
+    }
+
+    /// A LOS state needs an InF NLOS model: the LOS law and the probability
+    /// are InF's, and a custom or LOS-only model has neither.
+    fn check_los(&self) -> Result<(), RadioError> {
+        let clutter = match self.los {
+            LosModel::Never => return Ok(()),
+            LosModel::Always => None,
+            LosModel::Probabilistic(c) => Some(c),
+        };
+        if crate::Clutter::example_for(self.path_loss).is_none() {
+            return Err(RadioError::LosWithoutNlosModel);
+        }
+        clutter.map_or(Ok(()), |c| c.validate())
     }
 
     /// The 3-D distance from an AGV antenna at `p` to the BS antenna, m.

@@ -51,6 +51,7 @@
 //! ```
 
 mod config;
+mod los;
 mod map;
 mod network;
 mod normal;
@@ -64,12 +65,16 @@ pub use config::{
     MAX_SHADOWING_STD_DB, NOISE_RANGE_DBM, PATH_LOSS_OFFSET_RANGE_DB, RadioConfig,
     TX_POWER_RANGE_DBM,
 };
+pub use los::{
+    CLUTTER_DENSITY_RANGE, Clutter, LOS_SHADOWING_STD_DB, LosModel, is_los, los_probability,
+    normal_cdf,
+};
 pub use map::RadioGrid;
 pub use network::{Interference, Link, MAX_STATIONS, Network};
 pub use pathloss::{MIN_DISTANCE_M, PathLossModel};
 pub use shadowing::{
-    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, station_seed,
-    trial_field,
+    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, los_seed,
+    station_seed, trial_field,
 };
 
 /// What can go wrong building a radio map.
@@ -165,6 +170,15 @@ pub enum RadioError {
         expected: usize,
         /// Fields given.
         got: usize,
+    },
+    /// A LOS state asked of a model without a LOS law.
+    #[error("a LOS state needs an InF NLOS path-loss model (sl, dl, sh or dh)")]
+    LosWithoutNlosModel,
+    /// A probabilistic LOS state without its Gaussian field.
+    #[error("base station {station} has a probabilistic LOS state but no LOS field was given")]
+    MissingLosField {
+        /// The station, from 0.
+        station: usize,
     },
     /// A cell whose SNR or SE is not a finite number: a map must never hand
     /// infinities or NaN to a planner or an output file.

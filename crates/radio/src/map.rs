@@ -3,26 +3,127 @@
 
 use crate::network::{Link, MAX_STATIONS, Network};
 use crate::pathloss::PathLossCurve;
-use crate::{RadioConfig, RadioError, ShadowingField};
-use nav_core::{DVec2, GridGeometry, RadioMap, raster, se_from_snr_db};
+use crate::{
+    LOS_SHADOWING_STD_DB, LosModel, PathLossModel, RadioConfig, RadioError, ShadowingField, is_los,
+    los_probability,
+};
+use nav_core::{Cell, DVec2, GridGeometry, RadioMap, raster, se_from_snr_db};
 
 /// One station's part of a map: its path loss at the map's carrier, its
-/// budget and its shadowing draw.
+/// budget, its shadowing draw and its LOS state.
 #[derive(Clone, Debug)]
 struct StationMap {
     config: RadioConfig,
+    /// The model's own law (NLOS, or whatever the model is).
     curve: PathLossCurve,
+    /// PL_LOS, for the cells in the LOS state.
+    los_curve: PathLossCurve,
     /// P - σ², dB: the part of the SNR that does not depend on position.
     budget_db: f64,
+    /// ξ per cell, each scaled to its cell's state (docs/model.md §1, "LOS
+    /// probability").
     shadowing_db: Vec<f64>,
+    /// The LOS state per cell; `None` when every cell has the same,
+    /// `all_los`.
+    los: Option<Vec<bool>>,
+    all_los: bool,
 }
 
 impl StationMap {
-    /// The SNR of this station's link alone, without shadowing, at `p`.
-    #[inline]
-    fn snr_without_shadowing_db(&self, p: DVec2) -> f64 {
-        self.budget_db - self.curve.path_loss_db(self.config.distance_3d_m(p))
+    fn new(
+        config: RadioConfig,
+        geometry: &GridGeometry,
+        shadowing: &ShadowingField,
+        los_field: Option<&ShadowingField>,
+        station: usize,
+    ) -> Result<Self, RadioError> {
+        let los = match config.los {
+            LosModel::Never | LosModel::Always => None,
+            LosModel::Probabilistic(clutter) => {
+                let g = los_field.ok_or(RadioError::MissingLosField { station })?;
+                check_geometry(geometry, g)?;
+                let states = (0..geometry.len()).map(|k| {
+                    let d2 = geometry
+                        .centre(geometry.cell(k))
+                        .distance(config.bs_position);
+                    let p = los_probability(
+                        config.path_loss,
+                        &clutter,
+                        config.bs_height_m,
+                        config.agv_height_m,
+                        d2,
+                    );
+                    is_los(g.values_db()[k], p)
+                });
+                Some(states.collect::<Vec<bool>>())
+            }
+        };
+        let all_los = config.los == LosModel::Always;
+        let mut shadowing_db = shadowing.values_db().to_vec();
+        if config.los != LosModel::Never {
+            // The field is drawn with the NLOS σ; a LOS cell gets the LOS σ
+            // by scaling its unit-variance value.
+            let scale = if config.shadowing_std_db > 0.0 {
+                LOS_SHADOWING_STD_DB / config.shadowing_std_db
+            } else {
+                0.0
+            };
+            for (k, xi) in shadowing_db.iter_mut().enumerate() {
+                if los.as_ref().map_or(all_los, |v| v[k]) {
+                    *xi *= scale;
+                }
+            }
+        }
+        Ok(Self {
+            config,
+            curve: config.path_loss.at_carrier(config.carrier_ghz),
+            los_curve: PathLossModel::InfLos.at_carrier(config.carrier_ghz),
+            budget_db: config.tx_power_dbm - config.noise_dbm,
+            shadowing_db,
+            los,
+            all_los,
+        })
     }
+
+    /// Whether cell `k` is in the LOS state.
+    #[inline]
+    fn is_los_cell(&self, k: usize) -> bool {
+        self.los.as_ref().map_or(self.all_los, |v| v[k])
+    }
+
+    /// The SNR of this station's link alone, without shadowing, at `p` in
+    /// the state `los`.
+    #[inline]
+    fn snr_without_shadowing_db(&self, p: DVec2, los: bool) -> f64 {
+        let curve = if los { &self.los_curve } else { &self.curve };
+        self.budget_db - curve.path_loss_db(self.config.distance_3d_m(p))
+    }
+}
+
+fn check_geometry(geometry: &GridGeometry, field: &ShadowingField) -> Result<(), RadioError> {
+    if field.geometry() == geometry {
+        return Ok(());
+    }
+    let g = field.geometry();
+    Err(RadioError::GeometryMismatch {
+        map: (geometry.nx(), geometry.ny(), geometry.step_m()),
+        field: (g.nx(), g.ny(), g.step_m()),
+    })
+}
+
+/// The index of the cell containing `p`, or of the border cell nearest to
+/// it outside the area: where a continuous position takes its LOS state.
+fn clamped_cell(geometry: &GridGeometry, p: DVec2) -> usize {
+    let h = geometry.step_m();
+    let clamp = |v: f64, n: u32| {
+        // `as` saturates, and a NaN becomes 0: any cell will do for a
+        // position that has no distance either.
+        ((v / h).floor().max(0.0) as u32).min(n - 1)
+    };
+    geometry.index(Cell::new(
+        clamp(p.x, geometry.nx()),
+        clamp(p.y, geometry.ny()),
+    ))
 }
 
 /// SNR (eq. 3) and spectral efficiency over the area for one shadowing draw
@@ -59,11 +160,12 @@ impl RadioGrid {
             Network::single(*config),
             geometry,
             std::slice::from_ref(shadowing),
+            &[],
         )
     }
 
     /// The map of a network of base stations, `shadowing[b]` being station
-    /// b's draw.
+    /// b's draw, none of them with a probabilistic LOS state.
     ///
     /// Fails if a field is for another lattice, the number of fields is not
     /// the number of stations, or any cell's SINR or SE is not finite.
@@ -72,44 +174,50 @@ impl RadioGrid {
         geometry: GridGeometry,
         shadowing: &[ShadowingField],
     ) -> Result<Self, RadioError> {
+        Self::with_network_los(network, geometry, shadowing, &[])
+    }
+
+    /// [`with_network`](Self::with_network) where `los[b]` is the
+    /// zero-mean, unit-variance Gaussian field behind station b's LOS state
+    /// (drawn with the state's correlation distance); needed for the
+    /// stations with [`LosModel::Probabilistic`], ignored for the others.
+    pub fn with_network_los(
+        network: &Network,
+        geometry: GridGeometry,
+        shadowing: &[ShadowingField],
+        los: &[ShadowingField],
+    ) -> Result<Self, RadioError> {
         if shadowing.len() != network.links().len() {
             return Err(RadioError::FieldCount {
                 expected: network.links().len(),
                 got: shadowing.len(),
             });
         }
-        Self::build(network.clone(), geometry, shadowing)
+        Self::build(network.clone(), geometry, shadowing, los)
     }
 
     fn build(
         network: Network,
         geometry: GridGeometry,
         shadowing: &[ShadowingField],
+        los: &[ShadowingField],
     ) -> Result<Self, RadioError> {
         for field in shadowing {
-            if *field.geometry() != geometry {
-                let g = field.geometry();
-                return Err(RadioError::GeometryMismatch {
-                    map: (geometry.nx(), geometry.ny(), geometry.step_m()),
-                    field: (g.nx(), g.ny(), g.step_m()),
-                });
-            }
+            check_geometry(&geometry, field)?;
         }
-        let stations: Vec<StationMap> = (network.links().iter().zip(shadowing))
-            .map(|(&Link { config, .. }, field)| StationMap {
-                config,
-                curve: config.path_loss.at_carrier(config.carrier_ghz),
-                budget_db: config.tx_power_dbm - config.noise_dbm,
-                shadowing_db: field.values_db().to_vec(),
+        let stations = (network.links().iter().zip(shadowing).enumerate())
+            .map(|(b, (&Link { config, .. }, field))| {
+                StationMap::new(config, &geometry, field, los.get(b), b)
             })
-            .collect();
+            .collect::<Result<Vec<StationMap>, RadioError>>()?;
         let n = geometry.len();
         let (mut serving, mut snr_db) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut each = [0.0; MAX_STATIONS];
         for k in 0..n {
             let p = geometry.centre(geometry.cell(k));
             for (s, station) in each.iter_mut().zip(&stations) {
-                *s = station.snr_without_shadowing_db(p) - station.shadowing_db[k];
+                *s = station.snr_without_shadowing_db(p, station.is_los_cell(k))
+                    - station.shadowing_db[k];
             }
             let (b, snr) = network.combine(&each[..stations.len()]);
             // At most MAX_STATIONS, far below u32::MAX.
@@ -160,17 +268,29 @@ impl RadioGrid {
     }
 
     /// Path loss in dB at the exact position `p` (3-D distance to the first
-    /// base station).
+    /// base station, in the state of the cell containing `p`).
     pub fn path_loss_db_at(&self, p: DVec2) -> f64 {
         let s = &self.stations[0];
-        s.curve.path_loss_db(s.config.distance_3d_m(p))
+        let los = s.is_los_cell(clamped_cell(&self.geometry, p));
+        let curve = if los { &s.los_curve } else { &s.curve };
+        curve.path_loss_db(s.config.distance_3d_m(p))
+    }
+
+    /// Whether each cell's link to station `station` is in the LOS state,
+    /// indexed by [`GridGeometry::index`].
+    pub fn los_cells(&self, station: usize) -> Vec<bool> {
+        let s = &self.stations[station];
+        (0..self.geometry.len()).map(|k| s.is_los_cell(k)).collect()
     }
 
     /// The serving station and the SINR in dB at a continuous position.
+    /// Each station's LOS state is that of the cell containing `p` (the
+    /// nearest border cell outside the area).
     pub fn link_at(&self, p: DVec2) -> (usize, f64) {
         let mut each = [0.0; MAX_STATIONS];
+        let k = clamped_cell(&self.geometry, p);
         for (s, station) in each.iter_mut().zip(&self.stations) {
-            *s = station.snr_without_shadowing_db(p)
+            *s = station.snr_without_shadowing_db(p, station.is_los_cell(k))
                 - raster::bilinear(&self.geometry, &station.shadowing_db, p);
         }
         self.network.combine(&each[..self.stations.len()])
@@ -431,6 +551,62 @@ mod tests {
         );
         assert!(sinr < 0.0 && sinr > -0.01, "{sinr}");
         assert!((loud.se_at(p) - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_los_state_switches_path_loss_and_shadowing_std() {
+        let geo = GridGeometry::new(3.0, 2.0, 1.0).unwrap();
+        let xi = ShadowingField::from_values(geo, vec![5.9, -5.9, 0.0, 1.0, 2.0, 3.0]).unwrap();
+        let nlos = RadioConfig {
+            bs_position: DVec2::new(0.5, 0.5),
+            ..RadioConfig::default()
+        };
+        let always = RadioConfig {
+            los: LosModel::Always,
+            ..nlos
+        };
+        let (a, b) = (
+            RadioGrid::new(&nlos, geo, &xi).unwrap(),
+            RadioGrid::new(&always, geo, &xi).unwrap(),
+        );
+        // Under the BS (d = 14 m): PL_LOS = 31.84 + 21.5·log10(14) +
+        // 19·log10(6) = 71.2667 dB against SH's 74.3240 dB, and ξ scaled
+        // from 5.9 dB to 4.3 dB.
+        let pl_los = 31.84 + 21.5 * 14f64.log10() + 19.0 * 6f64.log10();
+        let budget = nlos.tx_power_dbm + 94.0;
+        assert!((b.snr_db_cells()[0] - (budget - pl_los - 4.3)).abs() < 1e-12);
+        assert!(
+            (a.snr_db_cells()[0] - (budget - a.path_loss_db_at(DVec2::new(0.5, 0.5)) - 5.9)).abs()
+                < 1e-12
+        );
+        assert!((b.path_loss_db_at(DVec2::new(0.5, 0.5)) - pl_los).abs() < 1e-12);
+        assert!(b.los_cells(0).iter().all(|&l| l) && !a.los_cells(0).iter().any(|&l| l));
+        // A probabilistic state needs its field, and an NLOS model.
+        let clutter = crate::Clutter::example_for(PathLossModel::InfShNlos).unwrap();
+        let prob = RadioConfig {
+            los: LosModel::Probabilistic(clutter),
+            ..nlos
+        };
+        let e = RadioGrid::new(&prob, geo, &xi).unwrap_err();
+        assert_eq!(e, RadioError::MissingLosField { station: 0 });
+        let custom = RadioConfig {
+            path_loss: PathLossModel::Custom {
+                a: 2.0,
+                b_db: 30.0,
+                c: 2.0,
+            },
+            ..always
+        };
+        assert_eq!(custom.validate(), Err(RadioError::LosWithoutNlosModel));
+        // The state between centres is that of the cell containing the
+        // point: with g = -9 (LOS wherever P > 0) left and +9 (NLOS) right.
+        let g = ShadowingField::from_values(geo, vec![-9.0, 9.0, 9.0, -9.0, 9.0, 9.0]).unwrap();
+        let net = Network::single(prob);
+        let zero = ShadowingField::zero(geo);
+        let m = RadioGrid::with_network_los(&net, geo, &[zero], &[g]).unwrap();
+        assert_eq!(m.los_cells(0), [true, false, false, true, false, false]);
+        let (left, right) = (DVec2::new(0.999, 0.5), DVec2::new(1.001, 0.5));
+        assert!(m.path_loss_db_at(left) < m.path_loss_db_at(right) - 2.0);
     }
 
     #[test]

@@ -357,8 +357,35 @@ impl ShadowingGenerator {
         station: u32,
     ) -> [ShadowingField; 2] {
         let first = pair << 1;
-        let mut rng_re = Pcg64Mcg::seed_from_u64(station_seed(run_seed, first, station));
-        let mut rng_im = Pcg64Mcg::seed_from_u64(station_seed(run_seed, first | 1, station));
+        self.pair_from_seeds(
+            station_seed(run_seed, first, station),
+            station_seed(run_seed, first | 1, station),
+        )
+    }
+
+    /// The Gaussian fields behind base station `station`'s LOS state in
+    /// trials 2·`pair` and 2·`pair` + 1 ([`los_seed`]); a generator of unit
+    /// std and the state's correlation distance draws them (docs/model.md
+    /// §1, "LOS probability").
+    pub fn los_field_pair(&self, run_seed: u64, pair: u64, station: u32) -> [ShadowingField; 2] {
+        let first = pair << 1;
+        self.pair_from_seeds(
+            los_seed(run_seed, first, station),
+            los_seed(run_seed, first | 1, station),
+        )
+    }
+
+    /// [`los_field_pair`](Self::los_field_pair) for one trial.
+    pub fn los_field(&self, run_seed: u64, trial: u64, station: u32) -> ShadowingField {
+        let (pair, half) = Self::pair_of(trial);
+        let [re, im] = self.los_field_pair(run_seed, pair, station);
+        if half == 0 { re } else { im }
+    }
+
+    /// The two fields of the noise drawn from `re` (real part) and `im`.
+    fn pair_from_seeds(&self, re: u64, im: u64) -> [ShadowingField; 2] {
+        let mut rng_re = Pcg64Mcg::seed_from_u64(re);
+        let mut rng_im = Pcg64Mcg::seed_from_u64(im);
         // Normal draws come two at a time; an odd torus drops the last half pair.
         let mut noise: Vec<Complex<f64>> = Vec::with_capacity(self.amplitude.len());
         for amp in self.amplitude.chunks(2) {
@@ -419,9 +446,20 @@ pub fn station_seed(run_seed: u64, trial: u64, station: u32) -> u64 {
     }
 }
 
+/// The seed of the Gaussian field behind base station `station`'s LOS state
+/// in trial `trial`: the trial's shadowing seed mixed with a tag of its own,
+/// so the state is independent of the shadowing and of the other stations.
+pub fn los_seed(run_seed: u64, trial: u64, station: u32) -> u64 {
+    let seed = stream_seed(run_seed, trial, Stream::Shadowing);
+    mix64(seed ^ mix64(LOS_TAG | u64::from(station)))
+}
+
 /// Distinguishes the stations' streams from every [`Stream`] id (which are
 /// below 2^32).
 const STATION_TAG: u64 = 0x5354_4154 << 32;
+
+/// Distinguishes the LOS streams from the stations' and every [`Stream`].
+const LOS_TAG: u64 = 0x4C4F_5321 << 32;
 
 /// The shadowing field of trial `trial` of a run seeded `run_seed`, from
 /// scratch: what `qosnav radio-map --seed S --trial K` needs. A simulation

@@ -68,6 +68,11 @@ pub const MAX_TRANSPORT_POINTS: u64 = 4096;
 /// size these limits allow needs far fewer access points.
 pub const MAX_BASE_STATIONS: u64 = 64;
 
+/// The clutter densities r of a probabilistic LOS state (the radio crate's
+/// `CLUTTER_DENSITY_RANGE`): strictly between no clutter (always LOS) and a
+/// floor covered by it (never LOS), each said better by `los` itself.
+pub const CLUTTER_DENSITY: RangeInclusive<f64> = 1e-6..=0.999_999;
+
 /// The most trials of a run: a thousand times the paper's 1000.
 pub const MAX_TRIALS: u64 = 1_000_000;
 

@@ -160,6 +160,49 @@ pub struct Radio {
     pub path_loss: PathLoss,
     pub shadowing: Shadowing,
     pub interference: Interference,
+    #[serde(skip_serializing_if = "Clutter::is_unset")]
+    pub clutter: Clutter,
+}
+
+impl Clutter {
+    pub fn is_unset(&self) -> bool {
+        *self == Clutter::default()
+    }
+}
+
+/// [`Clutter`] with every default filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResolvedClutter {
+    pub density: f64,
+    pub height_m: f64,
+    pub size_m: f64,
+    pub correlation_m: f64,
+}
+
+impl Radio {
+    /// The clutter with TR 38.901's example for the path-loss model's
+    /// sub-scenario where the file leaves a value `null` (Table 7.8-7 for
+    /// r, h_c and d_clutter, Table 7.6.3.1-2's d_clutter / 2 for the
+    /// correlation); dense for DL and DH, sparse otherwise.
+    pub fn resolved_clutter(&self) -> ResolvedClutter {
+        let dense = matches!(
+            self.path_loss,
+            PathLoss::InfDlNlos { .. } | PathLoss::InfDhNlos { .. }
+        );
+        let (density, size_m, height_m) = if dense {
+            (0.6, 2.0, 6.0)
+        } else {
+            (0.2, 10.0, 2.0)
+        };
+        let c = &self.clutter;
+        let size_m = c.size_m.unwrap_or(size_m);
+        ResolvedClutter {
+            density: c.density.unwrap_or(density),
+            height_m: c.height_m.unwrap_or(height_m),
+            size_m,
+            correlation_m: c.los_correlation_m.unwrap_or(size_m / 2.0),
+        }
+    }
 }
 
 impl Default for Radio {
@@ -169,9 +212,10 @@ impl Default for Radio {
             carrier_ghz: 6.0,
             bandwidth_mhz: 100.0,
             noise_dbm: -94.0,
-            path_loss: PathLoss::InfShNlos,
+            path_loss: PathLoss::PAPER,
             shadowing: Shadowing::default(),
             interference: Interference::None,
+            clutter: Clutter::default(),
         }
     }
 }
@@ -191,13 +235,28 @@ impl Radio {
 
 /// 3GPP TR 38.901 indoor-factory path-loss models, or the paper's formula
 /// with custom coefficients: PL_dB = 10a·log10(d) + b + 10c·log10(f_GHz).
+///
+/// The four InF NLOS models take a LOS state (`los`, docs/model.md §1, "LOS
+/// probability"); `never`, the paper's, is left out when written.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", from = "PathLossFields")]
 pub enum PathLoss {
-    InfShNlos,
-    InfSlNlos,
-    InfDlNlos,
-    InfDhNlos,
+    InfShNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfSlNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfDlNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfDhNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
     InfLos,
     Custom {
         /// Distance coefficient (dimensionless; 10a dB per decade).
@@ -216,25 +275,95 @@ pub enum PathLoss {
 #[derive(Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 enum PathLossFields {
-    InfShNlos {},
-    InfSlNlos {},
-    InfDlNlos {},
-    InfDhNlos {},
+    InfShNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfSlNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfDlNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfDhNlos {
+        #[serde(default)]
+        los: Los,
+    },
     InfLos {},
-    Custom { a: f64, b_db: f64, c: f64 },
+    Custom {
+        a: f64,
+        b_db: f64,
+        c: f64,
+    },
 }
 
 impl From<PathLossFields> for PathLoss {
     fn from(fields: PathLossFields) -> Self {
         match fields {
-            PathLossFields::InfShNlos {} => PathLoss::InfShNlos,
-            PathLossFields::InfSlNlos {} => PathLoss::InfSlNlos,
-            PathLossFields::InfDlNlos {} => PathLoss::InfDlNlos,
-            PathLossFields::InfDhNlos {} => PathLoss::InfDhNlos,
+            PathLossFields::InfShNlos { los } => PathLoss::InfShNlos { los },
+            PathLossFields::InfSlNlos { los } => PathLoss::InfSlNlos { los },
+            PathLossFields::InfDlNlos { los } => PathLoss::InfDlNlos { los },
+            PathLossFields::InfDhNlos { los } => PathLoss::InfDhNlos { los },
             PathLossFields::InfLos {} => PathLoss::InfLos,
             PathLossFields::Custom { a, b_db, c } => PathLoss::Custom { a, b_db, c },
         }
     }
+}
+
+impl PathLoss {
+    /// The paper's model: InF-SH, always NLOS.
+    pub const PAPER: PathLoss = PathLoss::InfShNlos { los: Los::Never };
+
+    /// The LOS state of the link (`never` for InF-LOS and custom, which have
+    /// one law only).
+    pub fn los(&self) -> Los {
+        match self {
+            PathLoss::InfShNlos { los }
+            | PathLoss::InfSlNlos { los }
+            | PathLoss::InfDlNlos { los }
+            | PathLoss::InfDhNlos { los } => *los,
+            PathLoss::InfLos | PathLoss::Custom { .. } => Los::Never,
+        }
+    }
+}
+
+/// Whether a link has a line of sight (docs/model.md §1, "LOS probability").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Los {
+    /// Always NLOS: the model's own law (the paper).
+    #[default]
+    Never,
+    /// Always LOS: PL_LOS and σ_SF = 4.3 dB.
+    Always,
+    /// LOS with TR 38.901's probability for the model's sub-scenario,
+    /// spatially consistent (`radio.clutter`).
+    Probabilistic,
+}
+
+impl Los {
+    pub fn is_never(&self) -> bool {
+        *self == Los::Never
+    }
+}
+
+/// The clutter of the hall behind a probabilistic LOS state; `null` takes
+/// TR 38.901's example for the path-loss model's sub-scenario (Table 7.8-7:
+/// sparse 0.2, 2 m, 10 m; dense 0.6, 6 m, 2 m) and the state's correlation
+/// distance d_clutter / 2 (Table 7.6.3.1-2).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Clutter {
+    /// r, the fraction of the floor the clutter covers.
+    pub density: Option<f64>,
+    /// h_c, the effective clutter height.
+    pub height_m: Option<f64>,
+    /// d_clutter, the typical clutter size.
+    pub size_m: Option<f64>,
+    /// The correlation distance of the LOS state.
+    pub los_correlation_m: Option<f64>,
 }
 
 /// Spatially correlated log-normal shadowing.

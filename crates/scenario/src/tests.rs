@@ -314,3 +314,68 @@ fn base_stations_as_a_list_or_one() {
     let e = err(&v.to_string());
     assert!(e.starts_with("radio.interference: "), "{e}");
 }
+
+#[test]
+fn the_los_state_and_its_clutter() {
+    use serde_json::json;
+    let los = |pl: serde_json::Value, clutter: Option<serde_json::Value>| {
+        let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+        v["radio"]["path_loss"] = pl;
+        if let Some(c) = clutter {
+            v["radio"]["clutter"] = c;
+        }
+        v.to_string()
+    };
+    let s = Scenario::from_json(&los(
+        json!({"model": "inf-dh-nlos", "los": "probabilistic"}),
+        Some(json!({"density": 0.4})),
+    ))
+    .unwrap();
+    assert_eq!(s.radio.path_loss.los(), Los::Probabilistic);
+    let c = s.radio.resolved_clutter();
+    assert_eq!(
+        (c.density, c.height_m, c.size_m, c.correlation_m),
+        (0.4, 6.0, 2.0, 1.0)
+    );
+    // The paper's file stays as it was written: `never` is left out.
+    let paper = Scenario::from_json(PAPER).unwrap();
+    assert_eq!(paper.radio.path_loss, PathLoss::PAPER);
+    assert!(!paper.to_json_pretty().contains("\"los\""));
+    assert!(!paper.to_json_pretty().contains("clutter"));
+    let cases = [
+        (
+            los(json!({"model": "inf-los", "los": "always"}), None),
+            "radio.path_loss.los: unknown field `los`",
+        ),
+        (
+            los(json!({"model": "inf-sh-nlos", "los": "sometimes"}), None),
+            // A tagged enum's content is buffered: serde's path stops at it.
+            "radio.path_loss: unknown variant `sometimes`, expected one of `never`, `always`, `probabilistic`",
+        ),
+        (
+            los(
+                json!({"model": "inf-sh-nlos"}),
+                Some(json!({"density": 0.4})),
+            ),
+            "radio.clutter: only a probabilistic LOS state (radio.path_loss.los) uses the clutter",
+        ),
+        (
+            los(
+                json!({"model": "inf-sh-nlos", "los": "probabilistic"}),
+                Some(json!({"density": 1.0})),
+            ),
+            "radio.clutter.density: must be between 1e-6 and 0.999999, got 1",
+        ),
+        (
+            los(
+                json!({"model": "inf-sh-nlos", "los": "probabilistic"}),
+                Some(json!({"size_m": 400})),
+            ),
+            "radio.clutter.los_correlation_m: must be at most 25, got 200",
+        ),
+    ];
+    for (text, expect) in cases {
+        let e = err(&text);
+        assert!(e.starts_with(expect), "{e}");
+    }
+}

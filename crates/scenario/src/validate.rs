@@ -468,17 +468,50 @@ impl Scenario {
             }
             (None, _) => {}
         }
-        Check::length(
+        self.check_correlation_distance(
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
         )?;
+        self.validate_clutter()
+    }
+
+    /// A correlation distance of a field drawn by circulant embedding: a
+    /// length, and short enough for the torus search (docs/model.md §8).
+    fn check_correlation_distance(&self, path: &str, d: f64) -> Result<(), ScenarioError> {
+        Check::length(path, d)?;
         let longest = self.area.width_m.max(self.area.height_m);
         Check::at_most(
-            "radio.shadowing.decorrelation_m",
-            r.shadowing.decorrelation_m,
+            path,
+            d,
             (limits::MAX_DECORRELATION_PER_SIDE * longest)
                 .min(limits::MAX_DECORRELATION_CELLS * self.area.grid_step_m),
         )
+    }
+
+    fn validate_clutter(&self) -> Result<(), ScenarioError> {
+        let c = &self.radio.clutter;
+        if self.radio.path_loss.los() != crate::Los::Probabilistic {
+            if c.is_unset() {
+                return Ok(());
+            }
+            return Err(ScenarioError::invalid(
+                "radio.clutter",
+                "only a probabilistic LOS state (radio.path_loss.los) uses the clutter",
+            ));
+        }
+        if let Some(r) = c.density {
+            Check::within("radio.clutter.density", r, &limits::CLUTTER_DENSITY)?;
+        }
+        if let Some(h) = c.height_m {
+            Check::non_negative_up_to("radio.clutter.height_m", h, limits::MAX_COORDINATE_M)?;
+        }
+        if let Some(d) = c.size_m {
+            Check::length("radio.clutter.size_m", d)?;
+        }
+        // Checked with its default too (half the clutter size): the torus
+        // search needs it short against the lattice.
+        let resolved = self.radio.resolved_clutter();
+        self.check_correlation_distance("radio.clutter.los_correlation_m", resolved.correlation_m)
     }
 
     fn validate_planning(&self) -> Result<(), ScenarioError> {

@@ -40,6 +40,7 @@ fn restated_limits_equal_the_engines_own() {
     assert_eq!(limits::NOISE_DBM, radio::NOISE_RANGE_DBM);
     assert_eq!(limits::MAX_SHADOWING_STD_DB, radio::MAX_SHADOWING_STD_DB);
     assert_eq!(limits::MAX_BASE_STATIONS as usize, radio::MAX_STATIONS);
+    assert_eq!(limits::CLUTTER_DENSITY, radio::CLUTTER_DENSITY_RANGE);
     assert_eq!(
         limits::MAX_PATH_LOSS_EXPONENT,
         radio::MAX_PATH_LOSS_EXPONENT
@@ -106,7 +107,7 @@ fn scenario_defaults_are_the_engines_defaults() {
     assert_eq!(r.tx_power_dbm(), radio.tx_power_dbm);
     assert_eq!(r.carrier_ghz, radio.carrier_ghz);
     assert_eq!(r.noise_dbm, radio.noise_dbm);
-    assert_eq!(r.path_loss, PathLoss::InfShNlos);
+    assert_eq!(r.path_loss, PathLoss::PAPER);
     assert_eq!(radio.path_loss, PathLossModel::InfShNlos);
     // `null` takes the model's own std, which is the engine's default.
     assert_eq!(r.shadowing.std_db, None);
@@ -290,4 +291,45 @@ fn thin_polygons_are_refused_by_both_or_neither() {
         thin > 0 && refused > 0 && accepted > 0,
         "{thin} {refused} {accepted}"
     );
+}
+
+#[test]
+fn clutter_defaults_are_the_radio_crates_tr_examples() {
+    let models = [
+        (
+            PathLoss::InfShNlos {
+                los: scenario::Los::Probabilistic,
+            },
+            PathLossModel::InfShNlos,
+        ),
+        (
+            PathLoss::InfSlNlos {
+                los: scenario::Los::Probabilistic,
+            },
+            PathLossModel::InfSlNlos,
+        ),
+        (
+            PathLoss::InfDlNlos {
+                los: scenario::Los::Probabilistic,
+            },
+            PathLossModel::InfDlNlos,
+        ),
+        (
+            PathLoss::InfDhNlos {
+                los: scenario::Los::Probabilistic,
+            },
+            PathLossModel::InfDhNlos,
+        ),
+    ];
+    for (file, engine) in models {
+        let mut s = minimal();
+        s.radio.path_loss = file;
+        let c = s.radio.resolved_clutter();
+        let e = radio::Clutter::example_for(engine).expect("an InF NLOS model");
+        assert_eq!(
+            (c.density, c.height_m, c.size_m, c.correlation_m),
+            (e.density, e.height_m, e.size_m, e.correlation_m),
+            "{engine:?}"
+        );
+    }
 }
