@@ -17,6 +17,7 @@ use qosnav::output;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod example_map;
 mod figures;
 mod fleet;
 mod plot;
@@ -39,6 +40,8 @@ enum Task {
     Sweep(sweep::SweepArgs),
     /// Beyond the paper: every method and coordination mode against fleet size.
     Fleet(fleet::FleetArgs),
+    /// Write the example imported radio map (scenarios/maps/paper-blockage.npy).
+    ExampleMap(example_map::ExampleMapArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
+        Task::ExampleMap(args) => example_map::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

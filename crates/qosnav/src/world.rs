@@ -9,8 +9,8 @@ use nav_core::{
     PlanningMap,
 };
 use radio::{
-    Clutter, Interference, Link, LosModel, Network, PathLossModel, RadioConfig, RadioError,
-    RadioGrid, ShadowingField, ShadowingGenerator,
+    Clutter, ImportError, ImportedGrid, Interference, Link, LosModel, Network, PathLossModel,
+    Quantity, RadioConfig, RadioError, RadioGrid, ShadowingField, ShadowingGenerator,
 };
 use scenario::{Los, Obstacle, PathLoss, Scenario};
 use std::collections::VecDeque;
@@ -40,6 +40,9 @@ pub struct World {
     /// The unit-variance fields behind a probabilistic LOS state
     /// (docs/model.md §1, "LOS probability"); `None` without one.
     los: Option<Arc<ShadowingGenerator>>,
+    /// An imported map's SNR without shadowing per cell (docs/model.md §1,
+    /// "Imported maps"); `None` when path loss makes the map.
+    imported: Option<Arc<Vec<f64>>>,
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
@@ -200,7 +203,17 @@ impl World {
 
         let network = network(&scenario)?;
         let radio = network.links()[0].config;
-        let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
+        let imported = match &scenario.radio.import {
+            Some(im) => Some(Arc::new(import(&scenario, im, &geometry, &radio)?)),
+            None => None,
+        };
+        // An imported map has its own shadowing: the scenario's goes on top
+        // only when asked.
+        let shadowing_asked = scenario.radio.import.as_ref().is_none_or(|im| im.shadowing);
+        let shadowing = if shadowing_asked
+            && scenario.radio.shadowing.enabled
+            && radio.shadowing_std_db > 0.0
+        {
             // The torus search fails only for a decorrelation distance long
             // against the lattice, so that is the field to name.
             let reusable = base.and_then(|b| {
@@ -265,6 +278,7 @@ impl World {
             network,
             shadowing,
             los,
+            imported,
             astar,
             dp,
             dwa,
@@ -369,8 +383,13 @@ impl World {
         fields: &[ShadowingField],
         los: &[ShadowingField],
     ) -> Result<RadioGrid, WorldError> {
-        RadioGrid::with_network_los(&self.network, self.geometry, fields, los)
-            .map_err(|e| radio_error(&self.scenario, e))
+        match (&self.imported, fields) {
+            (Some(snr), [field]) => {
+                RadioGrid::imported(&self.radio, self.geometry, snr.to_vec(), field)
+            }
+            _ => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
+        }
+        .map_err(|e| radio_error(&self.scenario, e))
     }
 
     /// The first base station's link.
@@ -523,6 +542,76 @@ fn free_component(map: &dyn PlanningMap, from: Cell) -> Vec<bool> {
         }
     }
     seen
+}
+
+/// Reads and resamples `radio.import` onto the lattice: SNR without
+/// shadowing per cell. Every refusal names the field and, for the file's
+/// content, the file.
+fn import(
+    s: &Scenario,
+    im: &scenario::Import,
+    geometry: &GridGeometry,
+    radio: &RadioConfig,
+) -> Result<Vec<f64>, WorldError> {
+    let file = s
+        .base_dir
+        .as_deref()
+        .unwrap_or(std::path::Path::new(""))
+        .join(&im.path);
+    let shown = file.display().to_string();
+    let at_path = |e: &dyn std::fmt::Display| {
+        WorldError::parameter("radio.import.path", format!("{shown}: {e}"))
+    };
+    let size = std::fs::metadata(&file)
+        .map_err(|e| at_path(&io_reason(&e)))?
+        .len();
+    if size > scenario::limits::MAX_IMPORT_BYTES {
+        return Err(at_path(&format!(
+            "{size} bytes, more than the limit of {}",
+            scenario::limits::MAX_IMPORT_BYTES
+        )));
+    }
+    let bytes = std::fs::read(&file).map_err(|e| at_path(&io_reason(&e)))?;
+    let v = |a: Option<[f64; 2]>| a.map_or(DVec2::ZERO, |[x, y]| DVec2::new(x, y));
+    let grid = match im.format {
+        scenario::ImportFormat::Npy => ImportedGrid::from_npy(
+            &bytes,
+            im.tx,
+            v(im.center_m),
+            v(im.size_m),
+            v(im.cell_size_m),
+        ),
+        scenario::ImportFormat::Csv => match std::str::from_utf8(&bytes) {
+            Ok(text) => ImportedGrid::from_csv(text),
+            Err(_) => return Err(at_path(&"not UTF-8 text")),
+        },
+    }
+    .map_err(|e| import_error(&shown, e))?;
+    let quantity = match im.quantity() {
+        scenario::ImportQuantity::PathGain => Quantity::PathGain,
+        scenario::ImportQuantity::RssDbm => Quantity::RssDbm,
+        scenario::ImportQuantity::SnrDb => Quantity::SnrDb,
+    };
+    grid.snr_db_on(geometry, quantity, radio.tx_power_dbm, radio.noise_dbm)
+        .map_err(|e| import_error(&shown, e))
+}
+
+/// An import's refusal under its field: the lattice, the extent, or the
+/// file's content.
+fn import_error(file: &str, e: ImportError) -> WorldError {
+    match e {
+        ImportError::Geometry(_) => WorldError::parameter("radio.import.size_m", e),
+        ImportError::Extent { .. } => WorldError::parameter("radio.import", format!("{file}: {e}")),
+        _ => WorldError::parameter("radio.import.path", format!("{file}: {e}")),
+    }
+}
+
+/// An I/O error in the words of the scenario's own (`no such file`).
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".into(),
+        _ => e.to_string(),
+    }
 }
 
 /// The base stations of the scenario as the radio crate's network; a

@@ -51,6 +51,7 @@
 //! ```
 
 mod config;
+mod import;
 mod los;
 mod map;
 mod network;
@@ -65,6 +66,7 @@ pub use config::{
     MAX_SHADOWING_STD_DB, NOISE_RANGE_DBM, PATH_LOSS_OFFSET_RANGE_DB, RadioConfig,
     TX_POWER_RANGE_DBM,
 };
+pub use import::{ImportError, ImportedGrid, Quantity, npy_f32};
 pub use los::{
     CLUTTER_DENSITY_RANGE, Clutter, LOS_SHADOWING_STD_DB, LosModel, is_los, los_probability,
     normal_cdf,
@@ -171,6 +173,9 @@ pub enum RadioError {
         /// Fields given.
         got: usize,
     },
+    /// An imported map with a LOS state: the import is the whole link.
+    #[error("an imported map is the whole link: it takes no LOS state")]
+    LosWithImport,
     /// A LOS state asked of a model without a LOS law.
     #[error("a LOS state needs an InF NLOS path-loss model (sl, dl, sh or dh)")]
     LosWithoutNlosModel,

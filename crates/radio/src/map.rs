@@ -27,6 +27,9 @@ struct StationMap {
     /// `all_los`.
     los: Option<Vec<bool>>,
     all_los: bool,
+    /// An imported map's SNR without shadowing per cell, in place of the
+    /// path loss (docs/model.md §1, "Imported maps").
+    imported: Option<Vec<f64>>,
 }
 
 impl StationMap {
@@ -82,6 +85,7 @@ impl StationMap {
             shadowing_db,
             los,
             all_los,
+            imported: None,
         })
     }
 
@@ -94,9 +98,28 @@ impl StationMap {
     /// The SNR of this station's link alone, without shadowing, at `p` in
     /// the state `los`.
     #[inline]
-    fn snr_without_shadowing_db(&self, p: DVec2, los: bool) -> f64 {
+    fn snr_without_shadowing_db(&self, geometry: &GridGeometry, p: DVec2, los: bool) -> f64 {
+        if let Some(snr) = &self.imported {
+            return raster::bilinear(geometry, snr, p);
+        }
         let curve = if los { &self.los_curve } else { &self.curve };
         self.budget_db - curve.path_loss_db(self.config.distance_3d_m(p))
+    }
+
+    /// The same at the centre `p` of cell `k`: an imported map's own value.
+    #[inline]
+    fn cell_snr_without_shadowing_db(&self, k: usize, p: DVec2) -> f64 {
+        match &self.imported {
+            Some(snr) => snr[k],
+            None => {
+                let curve = if self.is_los_cell(k) {
+                    &self.los_curve
+                } else {
+                    &self.curve
+                };
+                self.budget_db - curve.path_loss_db(self.config.distance_3d_m(p))
+            }
+        }
     }
 }
 
@@ -164,6 +187,33 @@ impl RadioGrid {
         )
     }
 
+    /// The map of an imported SNR without shadowing, `snr_db[k]` at cell k
+    /// (from [`ImportedGrid::snr_db_on`](crate::ImportedGrid::snr_db_on)),
+    /// with `shadowing` on top (docs/model.md §1, "Imported maps"). One
+    /// station, `config`'s, whose LOS state must be `Never`: the import is
+    /// the whole link.
+    pub fn imported(
+        config: &RadioConfig,
+        geometry: GridGeometry,
+        snr_db: Vec<f64>,
+        shadowing: &ShadowingField,
+    ) -> Result<Self, RadioError> {
+        config.validate()?;
+        if config.los != LosModel::Never {
+            return Err(RadioError::LosWithImport);
+        }
+        if snr_db.len() != geometry.len() {
+            return Err(RadioError::WrongLength {
+                expected: geometry.len(),
+                got: snr_db.len(),
+            });
+        }
+        check_geometry(&geometry, shadowing)?;
+        let mut station = StationMap::new(*config, &geometry, shadowing, None, 0)?;
+        station.imported = Some(snr_db);
+        Self::finish(Network::single(*config), geometry, vec![station])
+    }
+
     /// The map of a network of base stations, `shadowing[b]` being station
     /// b's draw, none of them with a probabilistic LOS state.
     ///
@@ -210,14 +260,22 @@ impl RadioGrid {
                 StationMap::new(config, &geometry, field, los.get(b), b)
             })
             .collect::<Result<Vec<StationMap>, RadioError>>()?;
+        Self::finish(network, geometry, stations)
+    }
+
+    /// Association, SINR and SE at every cell.
+    fn finish(
+        network: Network,
+        geometry: GridGeometry,
+        stations: Vec<StationMap>,
+    ) -> Result<Self, RadioError> {
         let n = geometry.len();
         let (mut serving, mut snr_db) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut each = [0.0; MAX_STATIONS];
         for k in 0..n {
             let p = geometry.centre(geometry.cell(k));
             for (s, station) in each.iter_mut().zip(&stations) {
-                *s = station.snr_without_shadowing_db(p, station.is_los_cell(k))
-                    - station.shadowing_db[k];
+                *s = station.cell_snr_without_shadowing_db(k, p) - station.shadowing_db[k];
             }
             let (b, snr) = network.combine(&each[..stations.len()]);
             // At most MAX_STATIONS, far below u32::MAX.
@@ -272,6 +330,10 @@ impl RadioGrid {
     pub fn path_loss_db_at(&self, p: DVec2) -> f64 {
         let s = &self.stations[0];
         let los = s.is_los_cell(clamped_cell(&self.geometry, p));
+        if s.imported.is_some() {
+            // An imported map's loss is what its SNR leaves of the budget.
+            return s.budget_db - s.snr_without_shadowing_db(&self.geometry, p, los);
+        }
         let curve = if los { &s.los_curve } else { &s.curve };
         curve.path_loss_db(s.config.distance_3d_m(p))
     }
@@ -290,7 +352,7 @@ impl RadioGrid {
         let mut each = [0.0; MAX_STATIONS];
         let k = clamped_cell(&self.geometry, p);
         for (s, station) in each.iter_mut().zip(&self.stations) {
-            *s = station.snr_without_shadowing_db(p, station.is_los_cell(k))
+            *s = station.snr_without_shadowing_db(&self.geometry, p, station.is_los_cell(k))
                 - raster::bilinear(&self.geometry, &station.shadowing_db, p);
         }
         self.network.combine(&each[..self.stations.len()])

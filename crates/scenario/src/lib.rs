@@ -48,7 +48,12 @@ impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(path, &e))?;
-        Self::from_json(&text)
+        let mut scenario = Self::from_json(&text)?;
+        scenario.base_dir = Some(
+            path.parent()
+                .map_or_else(std::path::PathBuf::new, Path::to_path_buf),
+        );
+        Ok(scenario)
     }
 
     /// The scenario as pretty JSON, every default spelt out.

@@ -73,6 +73,10 @@ pub const MAX_BASE_STATIONS: u64 = 64;
 /// floor covered by it (never LOS), each said better by `los` itself.
 pub const CLUTTER_DENSITY: RangeInclusive<f64> = 1e-6..=0.999_999;
 
+/// The largest imported radio-map file, bytes: 1 GiB holds 2^24 cells of
+/// f64 for 8 transmitters; it is checked before the file is read.
+pub const MAX_IMPORT_BYTES: u64 = 1 << 30;
+
 /// The most trials of a run: a thousand times the paper's 1000.
 pub const MAX_TRIALS: u64 = 1_000_000;
 

@@ -30,6 +30,10 @@ pub struct Scenario {
     /// Walls, shelves, pillars: walls are obstacles like any other.
     pub obstacles: Vec<Obstacle>,
     pub transport_points: Vec<Point>,
+    /// The folder of the file the scenario was read from, against which
+    /// `radio.import.path` is read; not part of the file.
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
 }
 
 /// The hall `[0, width] x [0, height]` and the planning lattice over it.
@@ -162,6 +166,72 @@ pub struct Radio {
     pub interference: Interference,
     #[serde(skip_serializing_if = "Clutter::is_unset")]
     pub clutter: Clutter,
+    /// A map made elsewhere in place of path loss (docs/model.md §1,
+    /// "Imported maps").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub import: Option<Import>,
+}
+
+/// How an imported map is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImportFormat {
+    /// A .npy array in Sionna RT's radio-map convention.
+    Npy,
+    /// The CSV of `qosnav radio-map`.
+    Csv,
+}
+
+/// What the imported values are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImportQuantity {
+    /// Linear power gain.
+    PathGain,
+    /// Received power, dBm.
+    RssDbm,
+    /// SNR, dB.
+    SnrDb,
+}
+
+/// `radio.import`: a radio map read from a file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Import {
+    pub format: ImportFormat,
+    /// Relative to the scenario file's folder.
+    pub path: String,
+    /// `null`: `path_gain` for npy, `snr_db` for csv.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<ImportQuantity>,
+    /// The transmitter of a [num_tx, cells_y, cells_x] array.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tx: Option<u64>,
+    /// npy: the map's centre, size and cell size (Sionna's `center`,
+    /// `size`, `cell_size`), x and y.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_size_m: Option<[f64; 2]>,
+    /// Sionna's `orientation`: only the horizontal plane, [0, 0, 0].
+    #[serde(default)]
+    pub orientation_deg: [f64; 3],
+    /// Shadowing (`radio.shadowing`) on top of the imported map; off, since
+    /// a ray-traced or measured map has its own.
+    #[serde(default)]
+    pub shadowing: bool,
+}
+
+impl Import {
+    /// The quantity, with its default for the format.
+    pub fn quantity(&self) -> ImportQuantity {
+        self.quantity.unwrap_or(match self.format {
+            ImportFormat::Npy => ImportQuantity::PathGain,
+            ImportFormat::Csv => ImportQuantity::SnrDb,
+        })
+    }
 }
 
 impl Clutter {
@@ -216,6 +286,7 @@ impl Default for Radio {
             shadowing: Shadowing::default(),
             interference: Interference::None,
             clutter: Clutter::default(),
+            import: None,
         }
     }
 }

@@ -379,3 +379,72 @@ fn the_los_state_and_its_clutter() {
         assert!(e.starts_with(expect), "{e}");
     }
 }
+
+#[test]
+fn an_import_is_checked_by_the_file_alone() {
+    use serde_json::json;
+    let import = |im: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+        v["radio"]["import"] = im;
+        v
+    };
+    let ok = import(json!({"format": "npy", "path": "m.npy",
+        "center_m": [25, 25], "size_m": [52, 52], "cell_size_m": [1, 1]}));
+    let s = Scenario::from_json(&ok.to_string()).unwrap();
+    let im = s.radio.import.as_ref().unwrap();
+    assert_eq!(
+        (im.quantity(), im.shadowing),
+        (ImportQuantity::PathGain, false)
+    );
+    assert_eq!(Scenario::from_json(&s.to_json_pretty()).unwrap(), s);
+    let mut two = ok.clone();
+    let o = two.as_object_mut().unwrap();
+    o.remove("base_station");
+    o.insert(
+        "base_stations".into(),
+        json!([{"x_m": 10, "y_m": 25}, {"x_m": 40, "y_m": 25}]),
+    );
+    let mut los = ok.clone();
+    los["radio"]["path_loss"]["los"] = json!("always");
+    let cases = [
+        (
+            import(json!({"format": "csv", "path": "m.csv", "size_m": [50, 50]})),
+            "radio.import.size_m: a CSV map carries its own lattice: leave it out",
+        ),
+        (
+            import(json!({"format": "csv", "path": "m.csv", "quantity": "rss_dbm"})),
+            "radio.import: a CSV map is read from its snr_db column",
+        ),
+        (
+            import(json!({"format": "npy", "path": "m.npy", "center_m": [25, 25]})),
+            "radio.import.size_m: a .npy map needs it",
+        ),
+        (
+            import(
+                json!({"format": "npy", "path": "m.npy", "center_m": [25, 25],
+                "size_m": [50, -1], "cell_size_m": [1, 1]}),
+            ),
+            "radio.import.size_m: must be positive, got -1",
+        ),
+        (
+            import(json!({"format": "npy", "path": ""})),
+            "radio.import.path: must name a file",
+        ),
+        (
+            import(json!({"format": "hdf5", "path": "m.h5"})),
+            "radio.import.format: unknown variant `hdf5`",
+        ),
+        (
+            two,
+            "radio.import: an imported map is one station's link; base_stations has 2",
+        ),
+        (
+            los,
+            "radio.path_loss.los: an imported map is the whole link",
+        ),
+    ];
+    for (v, expect) in cases {
+        let e = err(&v.to_string());
+        assert!(e.starts_with(expect), "{e}");
+    }
+}

@@ -472,7 +472,8 @@ impl Scenario {
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
         )?;
-        self.validate_clutter()
+        self.validate_clutter()?;
+        self.validate_import()
     }
 
     /// A correlation distance of a field drawn by circulant embedding: a
@@ -512,6 +513,91 @@ impl Scenario {
         // search needs it short against the lattice.
         let resolved = self.radio.resolved_clutter();
         self.check_correlation_distance("radio.clutter.los_correlation_m", resolved.correlation_m)
+    }
+
+    fn validate_import(&self) -> Result<(), ScenarioError> {
+        let Some(im) = &self.radio.import else {
+            return Ok(());
+        };
+        let refuse = |path: &str, why: String| Err(ScenarioError::invalid(path, why));
+        if im.path.is_empty() {
+            return refuse("radio.import.path", "must name a file".into());
+        }
+        let stations = self.stations().len();
+        if stations > 1 {
+            return refuse(
+                "radio.import",
+                format!("an imported map is one station's link; base_stations has {stations}"),
+            );
+        }
+        if self.radio.path_loss.los() != crate::Los::Never {
+            return refuse(
+                "radio.path_loss.los",
+                "an imported map is the whole link: it takes no LOS state".into(),
+            );
+        }
+        if im.orientation_deg != [0.0; 3] {
+            return refuse(
+                "radio.import.orientation_deg",
+                format!(
+                    "only the horizontal plane [0, 0, 0] is a floor map, got [{}, {}, {}]",
+                    Num(im.orientation_deg[0]),
+                    Num(im.orientation_deg[1]),
+                    Num(im.orientation_deg[2])
+                ),
+            );
+        }
+        let lattice = [
+            ("center_m", im.center_m),
+            ("size_m", im.size_m),
+            ("cell_size_m", im.cell_size_m),
+        ];
+        match im.format {
+            crate::ImportFormat::Csv => {
+                if let Some((name, _)) = lattice.iter().find(|(_, v)| v.is_some()) {
+                    return refuse(
+                        &format!("radio.import.{name}"),
+                        "a CSV map carries its own lattice: leave it out".into(),
+                    );
+                }
+                if im.quantity() != crate::ImportQuantity::SnrDb || im.tx.is_some() {
+                    return refuse(
+                        "radio.import",
+                        "a CSV map is read from its snr_db column, with no quantity but snr_db and no tx"
+                            .into(),
+                    );
+                }
+            }
+            crate::ImportFormat::Npy => {
+                for (name, v) in lattice {
+                    let path = format!("radio.import.{name}");
+                    let Some(v) = v else {
+                        return refuse(&path, "a .npy map needs it (Sionna's lattice)".into());
+                    };
+                    for x in v {
+                        if name == "center_m" {
+                            Check::coordinate(&path, x)?;
+                        } else {
+                            Check::length(&path, x)?;
+                        }
+                    }
+                }
+                if let (Some(size), Some(cell)) = (im.size_m, im.cell_size_m) {
+                    let cells = (size[0] / cell[0]).round() * (size[1] / cell[1]).round();
+                    if cells > limits::MAX_GRID_CELLS as f64 {
+                        return refuse(
+                            "radio.import.cell_size_m",
+                            format!(
+                                "{} cells, more than the limit of {}",
+                                Num(cells),
+                                limits::MAX_GRID_CELLS
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     fn validate_planning(&self) -> Result<(), ScenarioError> {

@@ -59,6 +59,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
             s.transport_points.len()
         )?;
         let stations = s.stations();
+        if let Some(im) = &s.radio.import {
+            writeln!(w, "radio map: imported from {}", im.path)?;
+        }
         if let [bs] = stations.as_slice() {
             writeln!(
                 w,
