@@ -17,6 +17,7 @@ use qosnav::output;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod example_map;
 mod figures;
 mod fleet;
 mod merge;
@@ -47,6 +48,8 @@ enum Task {
     /// Merge the shards of a `reproduce` or `sweep` into the files the
     /// one-machine command writes.
     Merge(merge::MergeArgs),
+    /// Write the example imported radio map (scenarios/maps/paper-blockage.npy).
+    ExampleMap(example_map::ExampleMapArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -106,6 +109,7 @@ fn main() -> ExitCode {
         Task::Fleet(args) => fleet::run(&root, &args),
         Task::SampleMap(args) => sample_map::run(&root, &args),
         Task::Merge(args) => merge::run(&root, &args),
+        Task::ExampleMap(args) => example_map::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

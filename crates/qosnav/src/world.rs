@@ -8,8 +8,11 @@ use nav_core::{
     Cell, DVec2, GlobalPlanner, GridGeometry, HoldRule, LocalPlanner, MotionLimits, Num,
     PlanningMap,
 };
-use radio::{PathLossModel, RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator};
-use scenario::{Obstacle, PathLoss, Scenario, UnknownPixels, limits};
+use radio::{
+    Clutter, ImportError, ImportedGrid, Interference, Link, LosModel, Network, PathLossModel,
+    Quantity, RadioConfig, RadioError, RadioGrid, ShadowingField, ShadowingGenerator,
+};
+use scenario::{Los, Obstacle, PathLoss, Scenario, UnknownPixels, limits};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -25,11 +28,21 @@ pub struct World {
     geometry: GridGeometry,
     /// Shared with the variants of [`World::with_slot_slack`].
     grid: Arc<OccupancyGrid>,
+    /// The first base station's link (every station shares its shadowing
+    /// parameters).
     radio: RadioConfig,
+    /// Every base station, in the scenario's order.
+    network: Network,
     /// `None` when the scenario has no shadowing; built eagerly, since the
     /// torus search is where a lattice too fine for the decorrelation distance
     /// is found.
     shadowing: Option<Arc<ShadowingGenerator>>,
+    /// The unit-variance fields behind a probabilistic LOS state
+    /// (docs/model.md §1, "LOS probability"); `None` without one.
+    los: Option<Arc<ShadowingGenerator>>,
+    /// An imported map's SNR without shadowing per cell (docs/model.md §1,
+    /// "Imported maps"); `None` when path loss makes the map.
+    imported: Option<Arc<Vec<f64>>>,
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
@@ -230,11 +243,19 @@ impl World {
         };
         check_transport_points(&scenario, &grid, clearance)?;
 
-        let radio = radio_config(&scenario);
-        radio
-            .validate()
-            .map_err(|e| WorldError::parameter("radio", e))?;
-        let shadowing = if scenario.radio.shadowing.enabled && radio.shadowing_std_db > 0.0 {
+        let network = network(&scenario)?;
+        let radio = network.links()[0].config;
+        let imported = match &scenario.radio.import {
+            Some(im) => Some(Arc::new(import(&scenario, im, &geometry, &radio)?)),
+            None => None,
+        };
+        // An imported map has its own shadowing: the scenario's goes on top
+        // only when asked.
+        let shadowing_asked = scenario.radio.import.as_ref().is_none_or(|im| im.shadowing);
+        let shadowing = if shadowing_asked
+            && scenario.radio.shadowing.enabled
+            && radio.shadowing_std_db > 0.0
+        {
             // The torus search fails only for a decorrelation distance long
             // against the lattice, so that is the field to name.
             let reusable = base.and_then(|b| {
@@ -253,6 +274,24 @@ impl World {
             })
         } else {
             None
+        };
+        let los = match radio.los {
+            LosModel::Probabilistic(c) => {
+                let reusable = base.and_then(|b| {
+                    b.los.as_ref().filter(|g| {
+                        *g.geometry() == geometry && g.decorrelation_m() == c.correlation_m
+                    })
+                });
+                Some(match reusable {
+                    Some(g) => Arc::clone(g),
+                    None => Arc::new(
+                        ShadowingGenerator::new(geometry, 1.0, c.correlation_m).map_err(|e| {
+                            WorldError::parameter("radio.clutter.los_correlation_m", e)
+                        })?,
+                    ),
+                })
+            }
+            LosModel::Never | LosModel::Always => None,
         };
 
         let p = &scenario.planning;
@@ -278,7 +317,10 @@ impl World {
             geometry,
             grid,
             radio,
+            network,
             shadowing,
+            los,
+            imported,
             astar,
             dp,
             dwa,
@@ -344,31 +386,87 @@ impl World {
         trial: u64,
         shadowing: bool,
     ) -> Result<RadioGrid, WorldError> {
-        let field = match (&self.shadowing, shadowing) {
-            (Some(generator), true) => generator.field(run_seed, trial),
-            _ => ShadowingField::zero(self.geometry),
+        let stations = 0..self.station_count();
+        let fields: Vec<ShadowingField> = match (&self.shadowing, shadowing) {
+            (Some(generator), true) => stations
+                .clone()
+                .map(|b| generator.station_field(run_seed, trial, b))
+                .collect(),
+            _ => stations
+                .clone()
+                .map(|_| ShadowingField::zero(self.geometry))
+                .collect(),
         };
-        self.map_of(&field)
+        // The LOS state is part of the path loss: drawn with or without
+        // shadowing.
+        let los: Vec<ShadowingField> = match &self.los {
+            Some(generator) => stations
+                .map(|b| generator.los_field(run_seed, trial, b))
+                .collect(),
+            None => Vec::new(),
+        };
+        self.map_of(&fields, &los)
     }
 
-    /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT:
-    /// what [`World::radio_map`] gives for each, at half the cost.
+    /// The number of base stations (at most `radio::MAX_STATIONS`, checked
+    /// by the scenario).
+    fn station_count(&self) -> u32 {
+        self.network.links().len() as u32
+    }
+
+    /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT
+    /// per station and field: what [`World::radio_map`] gives for each, at
+    /// half the cost.
     pub fn radio_map_pair(&self, run_seed: u64, pair: u64) -> Result<[RadioGrid; 2], WorldError> {
-        let Some(generator) = &self.shadowing else {
+        if self.shadowing.is_none() && self.los.is_none() {
             let map = self.radio_map(run_seed, 0, false)?;
             return Ok([map.clone(), map]);
-        };
-        let [a, b] = generator.field_pair(run_seed, pair);
-        Ok([self.map_of(&a)?, self.map_of(&b)?])
+        }
+        let mut fields = [Vec::new(), Vec::new()];
+        let mut los = [Vec::new(), Vec::new()];
+        for b in 0..self.station_count() {
+            let zero = || ShadowingField::zero(self.geometry);
+            let pair_fields = match &self.shadowing {
+                Some(g) => g.station_field_pair(run_seed, pair, b),
+                None => [zero(), zero()],
+            };
+            for (half, f) in fields.iter_mut().zip(pair_fields) {
+                half.push(f);
+            }
+            if let Some(g) = &self.los {
+                for (half, f) in los.iter_mut().zip(g.los_field_pair(run_seed, pair, b)) {
+                    half.push(f);
+                }
+            }
+        }
+        Ok([
+            self.map_of(&fields[0], &los[0])?,
+            self.map_of(&fields[1], &los[1])?,
+        ])
     }
 
-    fn map_of(&self, field: &ShadowingField) -> Result<RadioGrid, WorldError> {
-        RadioGrid::new(&self.radio, self.geometry, field)
-            .map_err(|e| WorldError::parameter("radio", e))
+    fn map_of(
+        &self,
+        fields: &[ShadowingField],
+        los: &[ShadowingField],
+    ) -> Result<RadioGrid, WorldError> {
+        match (&self.imported, fields) {
+            (Some(snr), [field]) => {
+                RadioGrid::imported(&self.radio, self.geometry, snr.to_vec(), field)
+            }
+            _ => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
+        }
+        .map_err(|e| radio_error(&self.scenario, e))
     }
 
+    /// The first base station's link.
     pub fn radio_config(&self) -> &RadioConfig {
         &self.radio
+    }
+
+    /// Every base station's link and their interference.
+    pub fn network(&self) -> &Network {
+        &self.network
     }
 
     /// The global planner a method names.
@@ -566,19 +664,130 @@ fn read_map(
     Ok(Some(pixels))
 }
 
+/// Reads and resamples `radio.import` onto the lattice: SNR without
+/// shadowing per cell. Every refusal names the field and, for the file's
+/// content, the file.
+fn import(
+    s: &Scenario,
+    im: &scenario::Import,
+    geometry: &GridGeometry,
+    radio: &RadioConfig,
+) -> Result<Vec<f64>, WorldError> {
+    let file = s
+        .base_dir
+        .as_deref()
+        .unwrap_or(std::path::Path::new(""))
+        .join(&im.path);
+    let shown = file.display().to_string();
+    let at_path = |e: &dyn std::fmt::Display| {
+        WorldError::parameter("radio.import.path", format!("{shown}: {e}"))
+    };
+    let size = std::fs::metadata(&file)
+        .map_err(|e| at_path(&io_reason(&e)))?
+        .len();
+    if size > limits::MAX_IMPORT_BYTES {
+        return Err(at_path(&format!(
+            "{size} bytes, more than the limit of {}",
+            limits::MAX_IMPORT_BYTES
+        )));
+    }
+    let bytes = std::fs::read(&file).map_err(|e| at_path(&io_reason(&e)))?;
+    let v = |a: Option<[f64; 2]>| a.map_or(DVec2::ZERO, |[x, y]| DVec2::new(x, y));
+    let grid = match im.format {
+        scenario::ImportFormat::Npy => ImportedGrid::from_npy(
+            &bytes,
+            im.tx,
+            v(im.center_m),
+            v(im.size_m),
+            v(im.cell_size_m),
+        ),
+        scenario::ImportFormat::Csv => match std::str::from_utf8(&bytes) {
+            Ok(text) => ImportedGrid::from_csv(text),
+            Err(_) => return Err(at_path(&"not UTF-8 text")),
+        },
+    }
+    .map_err(|e| import_error(&shown, e))?
+    // The file's positions are in the scenario's (the map's) frame.
+    .shifted(s.origin());
+    let quantity = match im.quantity() {
+        scenario::ImportQuantity::PathGain => Quantity::PathGain,
+        scenario::ImportQuantity::RssDbm => Quantity::RssDbm,
+        scenario::ImportQuantity::SnrDb => Quantity::SnrDb,
+    };
+    grid.snr_db_on(geometry, quantity, radio.tx_power_dbm, radio.noise_dbm)
+        .map_err(|e| import_error(&shown, e))
+}
+
+/// An import's refusal under its field: the lattice, the extent, or the
+/// file's content.
+fn import_error(file: &str, e: ImportError) -> WorldError {
+    match e {
+        ImportError::Geometry(_) => WorldError::parameter("radio.import.size_m", e),
+        ImportError::Extent { .. } => WorldError::parameter("radio.import", format!("{file}: {e}")),
+        _ => WorldError::parameter("radio.import.path", format!("{file}: {e}")),
+    }
+}
+
+/// An I/O error in the words of the scenario's own (`no such file`).
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".into(),
+        _ => e.to_string(),
+    }
+}
+
+/// The base stations of the scenario as the radio crate's network; a
+/// station's refusal names its field.
+fn network(s: &Scenario) -> Result<Network, WorldError> {
+    // The shared parameters first, so that their refusal names `radio`; then
+    // each station's own.
+    radio_config(s)
+        .validate()
+        .map_err(|e| WorldError::parameter("radio", e))?;
+    let links = s
+        .stations()
+        .iter()
+        .map(|bs| Link {
+            config: RadioConfig {
+                // The engines' frame has its corner at (0, 0) (docs/model.md §2).
+                bs_position: DVec2::new(bs.x_m, bs.y_m) - s.origin(),
+                bs_height_m: bs.height_m,
+                tx_power_dbm: s.radio.station_power_dbm(bs),
+                ..radio_config(s)
+            },
+            channel: bs.channel,
+        })
+        .collect();
+    let interference = match s.radio.interference {
+        scenario::Interference::None => Interference::None,
+        scenario::Interference::CoChannel => Interference::CoChannel,
+    };
+    Network::new(links, interference).map_err(|e| radio_error(s, e))
+}
+
+/// A radio error under the scenario field it comes from: a station's own
+/// parameter under the station's path, anything else under `radio`.
+fn radio_error(s: &Scenario, e: RadioError) -> WorldError {
+    match e {
+        RadioError::Station { station, source } => {
+            WorldError::parameter(s.station_path(station), source)
+        }
+        other => WorldError::parameter("radio", other),
+    }
+}
+
+/// The link budget shared by every station, with the paper's station.
 fn radio_config(s: &Scenario) -> RadioConfig {
     let r = &s.radio;
     let path_loss = match r.path_loss {
-        PathLoss::InfShNlos => PathLossModel::InfShNlos,
-        PathLoss::InfSlNlos => PathLossModel::InfSlNlos,
-        PathLoss::InfDlNlos => PathLossModel::InfDlNlos,
-        PathLoss::InfDhNlos => PathLossModel::InfDhNlos,
+        PathLoss::InfShNlos { .. } => PathLossModel::InfShNlos,
+        PathLoss::InfSlNlos { .. } => PathLossModel::InfSlNlos,
+        PathLoss::InfDlNlos { .. } => PathLossModel::InfDlNlos,
+        PathLoss::InfDhNlos { .. } => PathLossModel::InfDhNlos,
         PathLoss::InfLos => PathLossModel::InfLos,
         PathLoss::Custom { a, b_db, c } => PathLossModel::Custom { a, b_db, c },
     };
     RadioConfig {
-        bs_position: DVec2::new(s.base_station.x_m, s.base_station.y_m) - s.origin(),
-        bs_height_m: s.base_station.height_m,
         agv_height_m: s.agvs.antenna_height_m,
         tx_power_dbm: r.tx_power_dbm(),
         carrier_ghz: r.carrier_ghz,
@@ -591,6 +800,20 @@ fn radio_config(s: &Scenario) -> RadioConfig {
             .or(path_loss.shadowing_std_db())
             .unwrap_or(0.0),
         decorrelation_m: r.shadowing.decorrelation_m,
+        los: match r.path_loss.los() {
+            Los::Never => LosModel::Never,
+            Los::Always => LosModel::Always,
+            Los::Probabilistic => {
+                let c = r.resolved_clutter();
+                LosModel::Probabilistic(Clutter {
+                    density: c.density,
+                    height_m: c.height_m,
+                    size_m: c.size_m,
+                    correlation_m: c.correlation_m,
+                })
+            }
+        },
+        ..RadioConfig::default()
     }
 }
 
@@ -723,6 +946,28 @@ mod tests {
             base.shadowing.as_ref().expect("shadowing"),
             decorrelation.shadowing.as_ref().expect("shadowing")
         ));
+    }
+
+    #[test]
+    fn pairs_are_the_trials_maps_with_several_stations_and_los() {
+        for text in [
+            include_str!("../../../scenarios/four-bs.json"),
+            include_str!("../../../scenarios/paper-los.json"),
+        ] {
+            let world = World::new(Scenario::from_json(text).expect("parses")).expect("builds");
+            let [a, b] = world.radio_map_pair(7, 3).expect("pair");
+            for (map, trial) in [(a, 6), (b, 7)] {
+                let alone = world.radio_map(7, trial, true).expect("map");
+                assert_eq!(map.se_cells(), alone.se_cells());
+                assert_eq!(map.serving_cells(), alone.serving_cells());
+            }
+        }
+        // The LOS state is drawn without shadowing too: it is path loss.
+        let text = include_str!("../../../scenarios/paper-los.json");
+        let world = World::new(Scenario::from_json(text).expect("parses")).expect("builds");
+        let los = |trial| world.radio_map(1, trial, false).expect("map").los_cells(0);
+        assert_ne!(los(0), los(1));
+        assert!(los(0).iter().any(|&l| l));
     }
 
     #[test]

@@ -51,7 +51,10 @@
 //! ```
 
 mod config;
+mod import;
+mod los;
 mod map;
+mod network;
 mod normal;
 mod pathloss;
 mod shadowing;
@@ -63,10 +66,17 @@ pub use config::{
     MAX_SHADOWING_STD_DB, NOISE_RANGE_DBM, PATH_LOSS_OFFSET_RANGE_DB, RadioConfig,
     TX_POWER_RANGE_DBM,
 };
+pub use import::{ImportError, ImportedGrid, Quantity, npy_f32};
+pub use los::{
+    CLUTTER_DENSITY_RANGE, Clutter, LOS_SHADOWING_STD_DB, LosModel, is_los, los_probability,
+    normal_cdf,
+};
 pub use map::RadioGrid;
+pub use network::{Interference, Link, MAX_STATIONS, Network};
 pub use pathloss::{MIN_DISTANCE_M, PathLossModel};
 pub use shadowing::{
-    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, trial_field,
+    MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, los_seed,
+    station_seed, trial_field,
 };
 
 /// What can go wrong building a radio map.
@@ -130,6 +140,50 @@ pub enum RadioError {
         decorrelation_m: f64,
         /// The largest torus tried, [`MAX_TORUS_CELLS`].
         max_cells: usize,
+    },
+    /// A network of no base station, or of more than [`MAX_STATIONS`].
+    #[error("a network needs 1 to {max} base stations, got {got}")]
+    StationCount {
+        /// Stations given.
+        got: usize,
+        /// [`MAX_STATIONS`].
+        max: usize,
+    },
+    /// A base station's own parameter refused.
+    #[error("base station {station}: {source}")]
+    Station {
+        /// Its index, from 0.
+        station: usize,
+        /// What is wrong with it.
+        source: Box<RadioError>,
+    },
+    /// A parameter of the receiver (the AGV) that differs between stations.
+    #[error("base station {station}: {what} must be the same for every station")]
+    ReceiverMismatch {
+        /// The first station that differs from station 0.
+        station: usize,
+        /// The parameter.
+        what: &'static str,
+    },
+    /// Not one shadowing field per base station.
+    #[error("a network of {expected} base stations needs as many shadowing fields, got {got}")]
+    FieldCount {
+        /// Stations.
+        expected: usize,
+        /// Fields given.
+        got: usize,
+    },
+    /// An imported map with a LOS state: the import is the whole link.
+    #[error("an imported map is the whole link: it takes no LOS state")]
+    LosWithImport,
+    /// A LOS state asked of a model without a LOS law.
+    #[error("a LOS state needs an InF NLOS path-loss model (sl, dl, sh or dh)")]
+    LosWithoutNlosModel,
+    /// A probabilistic LOS state without its Gaussian field.
+    #[error("base station {station} has a probabilistic LOS state but no LOS field was given")]
+    MissingLosField {
+        /// The station, from 0.
+        station: usize,
     },
     /// A cell whose SNR or SE is not a finite number: a map must never hand
     /// infinities or NaN to a planner or an output file.

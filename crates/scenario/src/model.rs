@@ -8,8 +8,13 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub area: Area,
-    #[serde(default)]
-    pub base_station: BaseStation,
+    /// The one base station of the paper; `base_stations` gives several.
+    /// Neither given: the paper's station. Read them through
+    /// [`Scenario::stations`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_station: Option<BaseStation>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_stations: Option<Vec<BaseStation>>,
     #[serde(default)]
     pub agvs: Agvs,
     #[serde(default)]
@@ -29,8 +34,9 @@ pub struct Scenario {
     /// Walls, shelves, pillars: walls are obstacles like any other.
     pub obstacles: Vec<Obstacle>,
     pub transport_points: Vec<Point>,
-    /// The folder that relative paths of the file (`layout.ros_map`) are
-    /// relative to: the scenario file's own. Not a field of the file.
+    /// The folder that relative paths of the file (`layout.ros_map`,
+    /// `radio.import.path`) are relative to: the scenario file's own. Not a
+    /// field of the file.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
 }
@@ -84,22 +90,67 @@ impl Default for Area {
     }
 }
 
+/// A base station (an access point) of the hall.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BaseStation {
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub name: String,
     pub x_m: f64,
     pub y_m: f64,
     pub height_m: f64,
+    /// `null`: `radio.tx_power_mw`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tx_power_mw: Option<f64>,
+    /// Stations on one channel interfere under `radio.interference:
+    /// "co-channel"`.
+    pub channel: u32,
 }
 
 impl Default for BaseStation {
     fn default() -> Self {
         Self {
+            name: String::new(),
             x_m: 25.0,
             y_m: 25.0,
             height_m: 15.0,
+            tx_power_mw: None,
+            channel: 0,
         }
     }
+}
+
+impl Scenario {
+    /// The base stations, in the order that numbers them: `base_stations`,
+    /// or `base_station` as a list of one, or the paper's station.
+    pub fn stations(&self) -> Vec<BaseStation> {
+        match (&self.base_stations, &self.base_station) {
+            (Some(list), _) => list.clone(),
+            (None, Some(one)) => vec![one.clone()],
+            (None, None) => vec![BaseStation::default()],
+        }
+    }
+
+    /// The field path of station `k` as the file spells it.
+    pub fn station_path(&self, k: usize) -> String {
+        if self.base_stations.is_some() {
+            format!("base_stations[{k}]")
+        } else {
+            "base_station".to_string()
+        }
+    }
+}
+
+/// How the stations' signals combine (docs/model.md §1, "Several base
+/// stations").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interference {
+    /// SNR of the serving station.
+    #[default]
+    None,
+    /// SINR: the other stations on the serving station's channel interfere.
+    CoChannel,
 }
 
 /// The fleet: how many AGVs and their motion limits (eqs. 2a-2d).
@@ -146,6 +197,116 @@ pub struct Radio {
     pub noise_dbm: f64,
     pub path_loss: PathLoss,
     pub shadowing: Shadowing,
+    pub interference: Interference,
+    #[serde(skip_serializing_if = "Clutter::is_unset")]
+    pub clutter: Clutter,
+    /// A map made elsewhere in place of path loss (docs/model.md §1,
+    /// "Imported maps").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub import: Option<Import>,
+}
+
+/// How an imported map is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImportFormat {
+    /// A .npy array in Sionna RT's radio-map convention.
+    Npy,
+    /// The CSV of `qosnav radio-map`.
+    Csv,
+}
+
+/// What the imported values are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImportQuantity {
+    /// Linear power gain.
+    PathGain,
+    /// Received power, dBm.
+    RssDbm,
+    /// SNR, dB.
+    SnrDb,
+}
+
+/// `radio.import`: a radio map read from a file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Import {
+    pub format: ImportFormat,
+    /// Relative to the scenario file's folder.
+    pub path: String,
+    /// `null`: `path_gain` for npy, `snr_db` for csv.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<ImportQuantity>,
+    /// The transmitter of a [num_tx, cells_y, cells_x] array.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tx: Option<u64>,
+    /// npy: the map's centre, size and cell size (Sionna's `center`,
+    /// `size`, `cell_size`), x and y.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_size_m: Option<[f64; 2]>,
+    /// Sionna's `orientation`: only the horizontal plane, [0, 0, 0].
+    #[serde(default)]
+    pub orientation_deg: [f64; 3],
+    /// Shadowing (`radio.shadowing`) on top of the imported map; off, since
+    /// a ray-traced or measured map has its own.
+    #[serde(default)]
+    pub shadowing: bool,
+}
+
+impl Import {
+    /// The quantity, with its default for the format.
+    pub fn quantity(&self) -> ImportQuantity {
+        self.quantity.unwrap_or(match self.format {
+            ImportFormat::Npy => ImportQuantity::PathGain,
+            ImportFormat::Csv => ImportQuantity::SnrDb,
+        })
+    }
+}
+
+impl Clutter {
+    pub fn is_unset(&self) -> bool {
+        *self == Clutter::default()
+    }
+}
+
+/// [`Clutter`] with every default filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResolvedClutter {
+    pub density: f64,
+    pub height_m: f64,
+    pub size_m: f64,
+    pub correlation_m: f64,
+}
+
+impl Radio {
+    /// The clutter with TR 38.901's example for the path-loss model's
+    /// sub-scenario where the file leaves a value `null` (Table 7.8-7 for
+    /// r, h_c and d_clutter, Table 7.6.3.1-2's d_clutter / 2 for the
+    /// correlation); dense for DL and DH, sparse otherwise.
+    pub fn resolved_clutter(&self) -> ResolvedClutter {
+        let dense = matches!(
+            self.path_loss,
+            PathLoss::InfDlNlos { .. } | PathLoss::InfDhNlos { .. }
+        );
+        let (density, size_m, height_m) = if dense {
+            (0.6, 2.0, 6.0)
+        } else {
+            (0.2, 10.0, 2.0)
+        };
+        let c = &self.clutter;
+        let size_m = c.size_m.unwrap_or(size_m);
+        ResolvedClutter {
+            density: c.density.unwrap_or(density),
+            height_m: c.height_m.unwrap_or(height_m),
+            size_m,
+            correlation_m: c.los_correlation_m.unwrap_or(size_m / 2.0),
+        }
+    }
 }
 
 impl Default for Radio {
@@ -155,8 +316,11 @@ impl Default for Radio {
             carrier_ghz: 6.0,
             bandwidth_mhz: 100.0,
             noise_dbm: -94.0,
-            path_loss: PathLoss::InfShNlos,
+            path_loss: PathLoss::PAPER,
             shadowing: Shadowing::default(),
+            interference: Interference::None,
+            clutter: Clutter::default(),
+            import: None,
         }
     }
 }
@@ -167,17 +331,37 @@ impl Radio {
     pub fn tx_power_dbm(&self) -> f64 {
         10.0 * self.tx_power_mw.log10()
     }
+
+    /// P of a station in dBm: its own power, or the radio's.
+    pub fn station_power_dbm(&self, station: &BaseStation) -> f64 {
+        10.0 * station.tx_power_mw.unwrap_or(self.tx_power_mw).log10()
+    }
 }
 
 /// 3GPP TR 38.901 indoor-factory path-loss models, or the paper's formula
 /// with custom coefficients: PL_dB = 10a·log10(d) + b + 10c·log10(f_GHz).
+///
+/// The four InF NLOS models take a LOS state (`los`, docs/model.md §1, "LOS
+/// probability"); `never`, the paper's, is left out when written.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", from = "PathLossFields")]
 pub enum PathLoss {
-    InfShNlos,
-    InfSlNlos,
-    InfDlNlos,
-    InfDhNlos,
+    InfShNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfSlNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfDlNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
+    InfDhNlos {
+        #[serde(skip_serializing_if = "Los::is_never")]
+        los: Los,
+    },
     InfLos,
     Custom {
         /// Distance coefficient (dimensionless; 10a dB per decade).
@@ -196,25 +380,95 @@ pub enum PathLoss {
 #[derive(Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 enum PathLossFields {
-    InfShNlos {},
-    InfSlNlos {},
-    InfDlNlos {},
-    InfDhNlos {},
+    InfShNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfSlNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfDlNlos {
+        #[serde(default)]
+        los: Los,
+    },
+    InfDhNlos {
+        #[serde(default)]
+        los: Los,
+    },
     InfLos {},
-    Custom { a: f64, b_db: f64, c: f64 },
+    Custom {
+        a: f64,
+        b_db: f64,
+        c: f64,
+    },
 }
 
 impl From<PathLossFields> for PathLoss {
     fn from(fields: PathLossFields) -> Self {
         match fields {
-            PathLossFields::InfShNlos {} => PathLoss::InfShNlos,
-            PathLossFields::InfSlNlos {} => PathLoss::InfSlNlos,
-            PathLossFields::InfDlNlos {} => PathLoss::InfDlNlos,
-            PathLossFields::InfDhNlos {} => PathLoss::InfDhNlos,
+            PathLossFields::InfShNlos { los } => PathLoss::InfShNlos { los },
+            PathLossFields::InfSlNlos { los } => PathLoss::InfSlNlos { los },
+            PathLossFields::InfDlNlos { los } => PathLoss::InfDlNlos { los },
+            PathLossFields::InfDhNlos { los } => PathLoss::InfDhNlos { los },
             PathLossFields::InfLos {} => PathLoss::InfLos,
             PathLossFields::Custom { a, b_db, c } => PathLoss::Custom { a, b_db, c },
         }
     }
+}
+
+impl PathLoss {
+    /// The paper's model: InF-SH, always NLOS.
+    pub const PAPER: PathLoss = PathLoss::InfShNlos { los: Los::Never };
+
+    /// The LOS state of the link (`never` for InF-LOS and custom, which have
+    /// one law only).
+    pub fn los(&self) -> Los {
+        match self {
+            PathLoss::InfShNlos { los }
+            | PathLoss::InfSlNlos { los }
+            | PathLoss::InfDlNlos { los }
+            | PathLoss::InfDhNlos { los } => *los,
+            PathLoss::InfLos | PathLoss::Custom { .. } => Los::Never,
+        }
+    }
+}
+
+/// Whether a link has a line of sight (docs/model.md §1, "LOS probability").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Los {
+    /// Always NLOS: the model's own law (the paper).
+    #[default]
+    Never,
+    /// Always LOS: PL_LOS and σ_SF = 4.3 dB.
+    Always,
+    /// LOS with TR 38.901's probability for the model's sub-scenario,
+    /// spatially consistent (`radio.clutter`).
+    Probabilistic,
+}
+
+impl Los {
+    pub fn is_never(&self) -> bool {
+        *self == Los::Never
+    }
+}
+
+/// The clutter of the hall behind a probabilistic LOS state; `null` takes
+/// TR 38.901's example for the path-loss model's sub-scenario (Table 7.8-7:
+/// sparse 0.2, 2 m, 10 m; dense 0.6, 6 m, 2 m) and the state's correlation
+/// distance d_clutter / 2 (Table 7.6.3.1-2).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Clutter {
+    /// r, the fraction of the floor the clutter covers.
+    pub density: Option<f64>,
+    /// h_c, the effective clutter height.
+    pub height_m: Option<f64>,
+    /// d_clutter, the typical clutter size.
+    pub size_m: Option<f64>,
+    /// The correlation distance of the LOS state.
+    pub los_correlation_m: Option<f64>,
 }
 
 /// Spatially correlated log-normal shadowing.

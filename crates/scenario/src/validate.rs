@@ -306,7 +306,7 @@ impl Scenario {
                 "must name a map's YAML file",
             ));
         }
-        self.validate_base_station(geometry.as_ref())?;
+        self.validate_base_stations(geometry.as_ref())?;
         self.validate_agvs()?;
         self.validate_radio(geometry.is_some())?;
         self.validate_planning()?;
@@ -422,16 +422,35 @@ impl Scenario {
         Ok(geometry)
     }
 
-    fn validate_base_station(&self, geometry: Option<&GridGeometry>) -> Result<(), ScenarioError> {
-        let bs = &self.base_station;
-        Check::finite("base_station.x_m", bs.x_m)?;
-        Check::finite("base_station.y_m", bs.y_m)?;
-        Check::length("base_station.height_m", bs.height_m)?;
-        if geometry.is_some_and(|g| !g.contains(self.local(DVec2::new(bs.x_m, bs.y_m)))) {
+    fn validate_base_stations(&self, geometry: Option<&GridGeometry>) -> Result<(), ScenarioError> {
+        if self.base_station.is_some() && self.base_stations.is_some() {
             return Err(ScenarioError::invalid(
-                "base_station",
-                format!("{} is outside the area", point(bs.x_m, bs.y_m)),
+                "base_stations",
+                "give either base_station (one) or base_stations (a list), not both",
             ));
+        }
+        if let Some(list) = &self.base_stations {
+            Check::count(
+                "base_stations",
+                list.len() as u64,
+                1,
+                limits::MAX_BASE_STATIONS,
+            )?;
+        }
+        for (k, bs) in self.stations().iter().enumerate() {
+            let path = self.station_path(k);
+            Check::finite(&format!("{path}.x_m"), bs.x_m)?;
+            Check::finite(&format!("{path}.y_m"), bs.y_m)?;
+            Check::length(&format!("{path}.height_m"), bs.height_m)?;
+            if geometry.is_some_and(|g| !g.contains(self.local(DVec2::new(bs.x_m, bs.y_m)))) {
+                return Err(ScenarioError::invalid(
+                    path,
+                    format!("{} is outside the area", point(bs.x_m, bs.y_m)),
+                ));
+            }
+            if let Some(mw) = bs.tx_power_mw {
+                check_tx_power(&format!("{path}.tx_power_mw"), mw)?;
+            }
         }
         Ok(())
     }
@@ -466,20 +485,7 @@ impl Scenario {
 
     fn validate_radio(&self, has_area: bool) -> Result<(), ScenarioError> {
         let r = &self.radio;
-        Check::positive("radio.tx_power_mw", r.tx_power_mw)?;
-        let dbm = r.tx_power_dbm();
-        let range = limits::TX_POWER_DBM;
-        if !range.contains(&dbm) {
-            return Err(ScenarioError::invalid(
-                "radio.tx_power_mw",
-                format!(
-                    "{} mW is {dbm:.1} dBm, outside {} to {} dBm",
-                    Num(r.tx_power_mw),
-                    Num(*range.start()),
-                    Num(*range.end())
-                ),
-            ));
-        }
+        check_tx_power("radio.tx_power_mw", r.tx_power_mw)?;
         Check::within("radio.carrier_ghz", r.carrier_ghz, &limits::CARRIER_GHZ)?;
         Check::positive("radio.bandwidth_mhz", r.bandwidth_mhz)?;
         Check::within("radio.noise_dbm", r.noise_dbm, &limits::NOISE_DBM)?;
@@ -502,20 +508,150 @@ impl Scenario {
             }
             (None, _) => {}
         }
-        Check::length(
+        self.check_correlation_distance(
             "radio.shadowing.decorrelation_m",
             r.shadowing.decorrelation_m,
+            has_area,
         )?;
+        self.validate_clutter(has_area)?;
+        self.validate_import()
+    }
+
+    /// A correlation distance of a field drawn by circulant embedding: a
+    /// length, and short enough for the torus search (docs/model.md §8),
+    /// which needs the area (a Nav2 layout has none until its map is read).
+    fn check_correlation_distance(
+        &self,
+        path: &str,
+        d: f64,
+        has_area: bool,
+    ) -> Result<(), ScenarioError> {
+        Check::length(path, d)?;
         if !has_area {
             return Ok(());
         }
         let longest = self.area.width_m.max(self.area.height_m);
         Check::at_most(
-            "radio.shadowing.decorrelation_m",
-            r.shadowing.decorrelation_m,
+            path,
+            d,
             (limits::MAX_DECORRELATION_PER_SIDE * longest)
                 .min(limits::MAX_DECORRELATION_CELLS * self.area.grid_step_m),
         )
+    }
+
+    fn validate_clutter(&self, has_area: bool) -> Result<(), ScenarioError> {
+        let c = &self.radio.clutter;
+        if self.radio.path_loss.los() != crate::Los::Probabilistic {
+            if c.is_unset() {
+                return Ok(());
+            }
+            return Err(ScenarioError::invalid(
+                "radio.clutter",
+                "only a probabilistic LOS state (radio.path_loss.los) uses the clutter",
+            ));
+        }
+        if let Some(r) = c.density {
+            Check::within("radio.clutter.density", r, &limits::CLUTTER_DENSITY)?;
+        }
+        if let Some(h) = c.height_m {
+            Check::non_negative_up_to("radio.clutter.height_m", h, limits::MAX_COORDINATE_M)?;
+        }
+        if let Some(d) = c.size_m {
+            Check::length("radio.clutter.size_m", d)?;
+        }
+        // Checked with its default too (half the clutter size): the torus
+        // search needs it short against the lattice.
+        let resolved = self.radio.resolved_clutter();
+        self.check_correlation_distance(
+            "radio.clutter.los_correlation_m",
+            resolved.correlation_m,
+            has_area,
+        )
+    }
+
+    fn validate_import(&self) -> Result<(), ScenarioError> {
+        let Some(im) = &self.radio.import else {
+            return Ok(());
+        };
+        let refuse = |path: &str, why: String| Err(ScenarioError::invalid(path, why));
+        if im.path.is_empty() {
+            return refuse("radio.import.path", "must name a file".into());
+        }
+        let stations = self.stations().len();
+        if stations > 1 {
+            return refuse(
+                "radio.import",
+                format!("an imported map is one station's link; base_stations has {stations}"),
+            );
+        }
+        if self.radio.path_loss.los() != crate::Los::Never {
+            return refuse(
+                "radio.path_loss.los",
+                "an imported map is the whole link: it takes no LOS state".into(),
+            );
+        }
+        if im.orientation_deg != [0.0; 3] {
+            return refuse(
+                "radio.import.orientation_deg",
+                format!(
+                    "only the horizontal plane [0, 0, 0] is a floor map, got [{}, {}, {}]",
+                    Num(im.orientation_deg[0]),
+                    Num(im.orientation_deg[1]),
+                    Num(im.orientation_deg[2])
+                ),
+            );
+        }
+        let lattice = [
+            ("center_m", im.center_m),
+            ("size_m", im.size_m),
+            ("cell_size_m", im.cell_size_m),
+        ];
+        match im.format {
+            crate::ImportFormat::Csv => {
+                if let Some((name, _)) = lattice.iter().find(|(_, v)| v.is_some()) {
+                    return refuse(
+                        &format!("radio.import.{name}"),
+                        "a CSV map carries its own lattice: leave it out".into(),
+                    );
+                }
+                if im.quantity() != crate::ImportQuantity::SnrDb || im.tx.is_some() {
+                    return refuse(
+                        "radio.import",
+                        "a CSV map is read from its snr_db column, with no quantity but snr_db and no tx"
+                            .into(),
+                    );
+                }
+            }
+            crate::ImportFormat::Npy => {
+                for (name, v) in lattice {
+                    let path = format!("radio.import.{name}");
+                    let Some(v) = v else {
+                        return refuse(&path, "a .npy map needs it (Sionna's lattice)".into());
+                    };
+                    for x in v {
+                        if name == "center_m" {
+                            Check::coordinate(&path, x)?;
+                        } else {
+                            Check::length(&path, x)?;
+                        }
+                    }
+                }
+                if let (Some(size), Some(cell)) = (im.size_m, im.cell_size_m) {
+                    let cells = (size[0] / cell[0]).round() * (size[1] / cell[1]).round();
+                    if cells > limits::MAX_GRID_CELLS as f64 {
+                        return refuse(
+                            "radio.import.cell_size_m",
+                            format!(
+                                "{} cells, more than the limit of {}",
+                                Num(cells),
+                                limits::MAX_GRID_CELLS
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     fn validate_planning(&self) -> Result<(), ScenarioError> {
@@ -640,6 +776,25 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// A transmit power in mW, positive and within [`limits::TX_POWER_DBM`].
+fn check_tx_power(path: &str, mw: f64) -> Result<(), ScenarioError> {
+    Check::positive(path, mw)?;
+    let dbm = 10.0 * mw.log10();
+    let range = limits::TX_POWER_DBM;
+    if !range.contains(&dbm) {
+        return Err(ScenarioError::invalid(
+            path,
+            format!(
+                "{} mW is {dbm:.1} dBm, outside {} to {} dBm",
+                Num(mw),
+                Num(*range.start()),
+                Num(*range.end())
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn validate_obstacle(path: &str, o: &Obstacle) -> Result<(), ScenarioError> {
