@@ -112,7 +112,9 @@ mod sim;
 
 pub use config::{DEFAULT_PLAN_WAIT_LIMIT_S, DEFAULT_REPLAN_DEVIATION_M, FleetConfig, MAX_SAMPLES};
 pub use error::SimError;
-pub use outcome::{RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+pub use outcome::{
+    PlanRecord, RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome,
+};
 pub use parallel::run_trials;
 pub use separation::DEFAULT_SUBSTEPS;
 pub use sim::{run_coordinated_trial, run_trial};

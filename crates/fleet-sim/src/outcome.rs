@@ -1,4 +1,4 @@
-use nav_core::{Control, DVec2, PlanError, Pose};
+use nav_core::{Cell, Control, DVec2, PlanError, Pose};
 
 /// How a task ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,6 +60,23 @@ pub struct TraceRow {
     pub task: u32,
 }
 
+/// A global plan an AGV took up: its task's first plan or a later replan.
+/// Kept only when the trace is asked for, so that an AGV's current plan can
+/// be drawn at any sampling time (docs/model.md §7, the MCAP log and the
+/// replay page).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanRecord {
+    pub agv: usize,
+    /// The task it serves, as the trace's `task` column counts.
+    pub task: u32,
+    /// When the AGV took it up: the plan is its current one from this
+    /// sampling time until a later record of the same AGV or the end of the
+    /// task.
+    pub t_s: f64,
+    /// The plan's cells, one per slot.
+    pub cells: Vec<Cell>,
+}
+
 /// Everything one trial measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialOutcome {
@@ -90,6 +107,9 @@ pub struct TrialOutcome {
     /// One row per AGV per sampling time, time outer and AGV inner; empty
     /// unless the trace was asked for.
     pub trace: Vec<TraceRow>,
+    /// Every plan taken up, in the order they were made; empty unless the
+    /// trace was asked for.
+    pub plans: Vec<PlanRecord>,
 }
 
 impl TrialOutcome {

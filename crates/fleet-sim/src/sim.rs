@@ -1,6 +1,6 @@
 use crate::draw::{Destinations, distinct_starts};
 use crate::separation::Monitor;
-use crate::{FleetConfig, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+use crate::{FleetConfig, PlanRecord, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
     AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
@@ -230,6 +230,8 @@ struct Fleet<'a> {
     records: Vec<Vec<TaskRecord>>,
     /// Plans made again because a coordinated AGV had left its plan.
     replans: u64,
+    /// Every plan taken up, only with `record_trace`.
+    plan_log: Vec<PlanRecord>,
 }
 
 impl Fleet<'_> {
@@ -310,6 +312,7 @@ impl Fleet<'_> {
         };
         task.plan = match plan {
             Ok(trajectory) => {
+                self.log_plan(agv, task.index, t_s, &trajectory);
                 task.waiting_since_s = None;
                 task.promise.get_or_insert(Promise::of(&trajectory));
                 Some(trajectory)
@@ -356,6 +359,7 @@ impl Fleet<'_> {
         );
         if let Some(trajectory) = self.plans.try_plan(agv, start, goal, t_s)? {
             self.replans += 1;
+            self.log_plan(agv, self.tasks[agv].index, t_s, &trajectory);
             self.tasks[agv].plan = Some(trajectory);
         }
         Ok(false)
@@ -401,6 +405,19 @@ impl Fleet<'_> {
         let (next, previous) = (self.tasks[agv].index + 1, self.tasks[agv].destination);
         self.tasks[agv] = self.assign(agv, next, previous, t_s)?;
         Ok(self.tasks[agv].waiting_since_s.is_some())
+    }
+
+    /// Keeps a copy of a plan `agv` takes up at `t_s` when the trace is
+    /// asked for; otherwise nothing, so a run without a trace is unchanged.
+    fn log_plan(&mut self, agv: usize, task: u32, t_s: f64, trajectory: &Trajectory) {
+        if self.cfg.record_trace {
+            self.plan_log.push(PlanRecord {
+                agv,
+                task,
+                t_s,
+                cells: trajectory.cells.clone(),
+            });
+        }
     }
 
     /// Records the task of `agv` as ended at `end_s`, unless planning failed
@@ -521,6 +538,7 @@ fn run<'a>(
             .collect(),
         records: vec![Vec::new(); n],
         replans: 0,
+        plan_log: Vec::new(),
     };
     for (agv, &start) in starts.iter().enumerate() {
         let task = fleet.assign(agv, 0, start, 0.0)?;
@@ -621,5 +639,6 @@ fn run<'a>(
         plan_waits,
         replans: fleet.replans,
         trace,
+        plans: fleet.plan_log,
     })
 }
