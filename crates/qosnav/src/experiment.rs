@@ -235,33 +235,7 @@ pub fn run<T: Send>(
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
             for &method in methods {
-                let (map, global) = (world.planning_map(), world.global_planner(method.global));
-                let local = world.local_planner(method);
-                let outcome = match method.coordination {
-                    Coordination::None => fleet_sim::run_trial(
-                        &fleet,
-                        map,
-                        radio,
-                        global,
-                        local,
-                        options.seed,
-                        trial,
-                    )?,
-                    Coordination::Reservations => {
-                        // A fresh table per trial: trials share nothing.
-                        let mut table = ReservationTable::new(world.geometry(), world.hold_rule());
-                        fleet_sim::run_coordinated_trial(
-                            &fleet,
-                            map,
-                            radio,
-                            global,
-                            local,
-                            &mut table,
-                            options.seed,
-                            trial,
-                        )?
-                    }
-                };
+                let outcome = one_trial(world, &fleet, method, radio, options.seed, trial)?;
                 let mut tally = PlanFailures::new(method.name);
                 tally.add(&outcome);
                 failures.push(tally);
@@ -291,6 +265,58 @@ pub fn run<T: Send>(
     Ok(Run {
         per_trial,
         plan_failures,
+    })
+}
+
+/// Trial `trial` of `method` alone, exactly as [`run`] runs it in a run of
+/// more trials (the same radio map, from the same pair of fields), with a
+/// trace and its plans: what the MCAP log and the replay page show
+/// (docs/model.md §7) without running the trials before it.
+///
+/// # Errors
+/// As [`run`], for this one trial.
+pub fn run_one(
+    world: &World,
+    method: Method,
+    options: &RunOptions,
+    trial: u64,
+) -> Result<TrialOutcome, Error> {
+    let fleet = FleetConfig {
+        duration_s: options.duration_s,
+        ..world.fleet_config(true)
+    };
+    fleet
+        .last_step(world.local_planner(method).sampling_time_s())
+        .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
+    let radio = if trial % 2 == 0 { even } else { odd };
+    let outcome = one_trial(world, &fleet, method, &radio, options.seed, trial)?;
+    let mut tally = PlanFailures::new(method.name);
+    tally.add(&outcome);
+    refuse_all_failed(&[tally])?;
+    Ok(outcome)
+}
+
+/// One trial of one method on its radio map.
+fn one_trial(
+    world: &World,
+    fleet: &FleetConfig,
+    method: Method,
+    radio: &radio::RadioGrid,
+    seed: u64,
+    trial: u64,
+) -> Result<TrialOutcome, Error> {
+    let (map, global) = (world.planning_map(), world.global_planner(method.global));
+    let local = world.local_planner(method);
+    Ok(match method.coordination {
+        Coordination::None => fleet_sim::run_trial(fleet, map, radio, global, local, seed, trial)?,
+        Coordination::Reservations => {
+            // A fresh table per trial: trials share nothing.
+            let mut table = ReservationTable::new(world.geometry(), world.hold_rule());
+            fleet_sim::run_coordinated_trial(
+                fleet, map, radio, global, local, &mut table, seed, trial,
+            )?
+        }
     })
 }
 
@@ -446,6 +472,7 @@ mod tests {
             agv_violations: 0,
             distance_m: vec![0.0],
             trace: Vec::new(),
+            plans: Vec::new(),
             separation: fleet_sim::Separation::default(),
             plan_waits: 0,
             replans: 0,

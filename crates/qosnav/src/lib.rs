@@ -7,9 +7,12 @@
 
 pub mod cli;
 pub mod experiment;
+pub mod mcap_log;
 mod method;
 pub mod output;
 pub mod progress;
+pub mod replay;
+pub mod scene;
 mod world;
 
 pub use method::{Coordination, GlobalKind, LocalKind, Method};
@@ -40,4 +43,6 @@ pub enum Error {
     },
     #[error("{0}")]
     Usage(String),
+    #[error("{0}")]
+    McapLog(#[from] mcap_log::McapLogError),
 }

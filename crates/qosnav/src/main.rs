@@ -35,6 +35,8 @@ enum Command {
     Plan(cmd::plan::Args),
     /// Run fleet trials of one method and write a summary and a trace.
     Simulate(cmd::simulate::Args),
+    /// Write a replay page (one self-contained HTML file) of one trial.
+    Replay(cmd::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::RadioMap(args) => cmd::radio_map::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
         Command::Simulate(args) => cmd::simulate::run(&args),
+        Command::Replay(args) => cmd::replay::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -115,6 +115,17 @@ impl Staged {
         &self,
         fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
     ) -> Result<(), OutputError> {
+        self.write_seekable(|w| fill(w))
+    }
+
+    /// [`Staged::write`] for writers that seek back into what they wrote
+    /// (an MCAP file's summary points at its chunks). The staged file is
+    /// always a regular file, also for a device or FIFO target, so seeking
+    /// works whatever the target is.
+    pub fn write_seekable(
+        &self,
+        fill: impl FnOnce(&mut io::BufWriter<File>) -> io::Result<()>,
+    ) -> Result<(), OutputError> {
         let err = |e| OutputError::new(&self.shown, e);
         let mut w = io::BufWriter::new(File::create(&self.staged).map_err(err)?);
         fill(&mut w).map_err(err)?;

@@ -3,6 +3,7 @@
 
 pub mod plan;
 pub mod radio_map;
+pub mod replay;
 pub mod simulate;
 pub mod validate;
 

@@ -1,6 +1,7 @@
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunArgs};
-use qosnav::{Coordination, Error, Method, Scenario, World, output, progress};
+use qosnav::scene::Scene;
+use qosnav::{Coordination, Error, Method, Scenario, World, mcap_log, output, progress};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -24,9 +25,15 @@ pub struct Args {
     /// Write one CSV row per AGV per sampling time here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Write an MCAP log of one trial here, for Foxglove, Lichtblick or Rerun.
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
+    /// The trial the MCAP log shows (0 by default).
+    #[arg(long, requires = "mcap")]
+    pub mcap_trial: Option<u64>,
 }
 
-fn parse_method(s: &str) -> Result<Method, String> {
+pub fn parse_method(s: &str) -> Result<Method, String> {
     Method::by_name(s)
         .ok_or_else(|| format!("unknown method `{s}`, expected one of: {}", Method::names()))
 }
@@ -84,6 +91,14 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .method
         .with_coordination(args.coordination.unwrap_or(world.coordination()));
     let options = args.run.options(&world, 1, args.trace.is_some())?;
+    let mcap_trial = args.mcap_trial.unwrap_or(0);
+    if args.mcap.is_some() && mcap_trial >= options.trials {
+        return Err(Error::Usage(format!(
+            "--mcap-trial: trial {mcap_trial} is beyond the run's {} trials (0 to {})",
+            options.trials,
+            options.trials - 1
+        )));
+    }
     // Both files are staged before the trials run: an unwritable one fails
     // in milliseconds, and neither target changes unless both are written.
     let mut outputs = output::Outputs::new();
@@ -93,6 +108,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .as_deref()
         .map(|p| outputs.stage(p))
         .transpose()?;
+    let mcap = args.mcap.as_deref().map(|p| outputs.stage(p)).transpose()?;
     let bar = progress::trials_bar(options.trials, method.name);
     let run = experiment::run(&world, &[method], &options, |_, o| o, || bar.inc(1));
     bar.finish_and_clear();
@@ -144,8 +160,18 @@ pub fn run(args: &Args) -> Result<(), Error> {
             Ok(())
         })?;
     }
+    if let Some(mcap) = &mcap {
+        // The trial of the run itself when it was traced; otherwise run
+        // again alone, with a trace, which gives the same trial bit for bit
+        // (docs/model.md §6) and leaves the run's other outputs untouched.
+        let scene = match outcomes.iter().find(|o| o.trial == mcap_trial) {
+            Some(o) if options.record_trace => Scene::new(&world, method, options.seed, o)?,
+            _ => Scene::of_trial(&world, method, &options, mcap_trial)?,
+        };
+        mcap.write_seekable(|w| mcap_log::write(&scene, w).map_err(std::io::Error::other))?;
+    }
     outputs.commit()?;
-    if out.is_none() && trace.is_none() {
+    if out.is_none() && trace.is_none() && mcap.is_none() {
         let s = &method_summary;
         output::stdout(|w| {
             writeln!(
