@@ -5,6 +5,7 @@ use crate::figures::{Fig3, Fig4, GainEstimate};
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, RunOptions};
+use qosnav::scene::Scene;
 use qosnav::{Method, Scenario, World, output, progress};
 use serde::Serialize;
 use std::path::Path;
@@ -15,7 +16,7 @@ type Error = Box<dyn std::error::Error>;
 const DEFAULT_SCENARIO: &str = "scenarios/paper.json";
 
 /// The files a run writes, in the order they are listed to the user.
-pub const OUTPUTS: [&str; 11] = [
+pub const OUTPUTS: [&str; 12] = [
     "fig3.csv",
     "fig4.csv",
     "summary.json",
@@ -26,6 +27,7 @@ pub const OUTPUTS: [&str; 11] = [
     "layout.svg",
     "layout.png",
     "trial0-tasks.csv",
+    "trial0-proposed.mcap",
     "README.txt",
 ];
 
@@ -108,6 +110,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         .flatten()
         .collect();
 
+    let first_methods = methods;
     let methods = [
         MethodSummary::new(methods[0], &options, &summaries[0]),
         MethodSummary::new(methods[1], &options, &summaries[1]),
@@ -143,6 +146,12 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     crate::plot::fig3(&staging, &fig3)?;
     crate::plot::fig4(&staging, &fig4, options.duration_s)?;
     crate::plot::layout(&staging, &world, &radio, &traces)?;
+    // Trial 0 of the proposed method (the first of the methods) as an MCAP
+    // log (docs/model.md §7), from the traced run the layout comes from.
+    let scene = Scene::new(&world, first_methods[0], options.seed, &traces[0])?;
+    let mcap = staging.path("trial0-proposed.mcap")?;
+    let file = std::io::BufWriter::new(std::fs::File::create(mcap)?);
+    qosnav::mcap_log::write(&scene, file)?;
     staging.write("README.txt", &readme(&summary))?;
 
     staging.commit()?;
@@ -240,7 +249,8 @@ fn readme(s: &Summary<'_>) -> String {
          summary.json  per-method totals, the paired SE gain with its 95 % CI, the command and code version\n\
          fig3.svg/png, fig4.svg/png  the figures\n\
          layout.svg/png  trial 0's SE map, obstacles, BS, transport points and the first tasks driven\n\
-         trial0-tasks.csv  those first tasks\n",
+         trial0-tasks.csv  those first tasks\n\
+         trial0-proposed.mcap  trial 0 of the proposed method as an MCAP log (Foxglove: File > Open local file)\n",
         trials = s.trials,
         dur = s.duration_s,
         seed = s.seed,

@@ -97,7 +97,7 @@ fn links_in_the_folder_are_followed() {
         &fs::read(elsewhere.join("fig3.png")).unwrap()[..8],
         b"\x89PNG\r\n\x1a\n"
     );
-    assert_eq!(entries(&out).len(), 11, "{:?}", entries(&out));
+    assert_eq!(entries(&out).len(), 12, "{:?}", entries(&out));
     assert_eq!(entries(&elsewhere), ["fig3.png", "summary.json"]);
 }
 

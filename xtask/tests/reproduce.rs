@@ -91,12 +91,16 @@ fn small_reproduce_writes_every_file() {
         );
     }
     assert!(read("trial0-tasks.csv").starts_with("method,agv,"));
+    // Trial 0 of the proposed method as an MCAP log (docs/model.md §7).
+    let mcap = std::fs::read(out.join("trial0-proposed.mcap")).unwrap();
+    assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "an MCAP file");
+    assert!(read("README.txt").contains("trial0-proposed.mcap"));
     // Nothing is left of the staging directory.
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(names.len(), 11, "{names:?}");
+    assert_eq!(names.len(), 12, "{names:?}");
 
     // Same seed, same files (the summary names the command, which differs only by --out).
     let again = dir.path().join("again");
@@ -115,6 +119,8 @@ fn small_reproduce_writes_every_file() {
             "{name}"
         );
     }
+    let bytes = |d: &std::path::Path| std::fs::read(d.join("trial0-proposed.mcap")).unwrap();
+    assert_eq!(bytes(&out), bytes(&again), "trial0-proposed.mcap");
 }
 
 #[test]
