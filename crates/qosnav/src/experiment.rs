@@ -289,7 +289,7 @@ pub fn run_one(
         .last_step(world.local_planner(method).sampling_time_s())
         .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
     let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
-    let radio = if trial % 2 == 0 { even } else { odd };
+    let radio = if trial.is_multiple_of(2) { even } else { odd };
     let outcome = one_trial(world, &fleet, method, &radio, options.seed, trial)?;
     let mut tally = PlanFailures::new(method.name);
     tally.add(&outcome);
