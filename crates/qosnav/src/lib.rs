@@ -7,9 +7,12 @@
 
 pub mod cli;
 pub mod experiment;
+pub mod mcap_log;
 mod method;
 pub mod output;
 pub mod progress;
+pub mod replay;
+pub mod scene;
 pub mod shard;
 mod world;
 
@@ -43,4 +46,6 @@ pub enum Error {
     },
     #[error("{0}")]
     Usage(String),
+    #[error("{0}")]
+    McapLog(#[from] mcap_log::McapLogError),
 }
