@@ -113,8 +113,7 @@ mod sim;
 pub use config::{DEFAULT_PLAN_WAIT_LIMIT_S, DEFAULT_REPLAN_DEVIATION_M, FleetConfig, MAX_SAMPLES};
 pub use error::SimError;
 pub use outcome::{
-    PlanRecord, RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialDigest,
-    TrialOutcome,
+    PlanRecord, RunSummary, Separation, TaskRecord, TaskStatus, TraceRow, TrialDigest, TrialOutcome,
 };
 pub use parallel::{current_threads, run_trials};
 pub use separation::DEFAULT_SUBSTEPS;
