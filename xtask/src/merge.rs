@@ -46,7 +46,16 @@ pub fn parse_again<T: clap::Args>(task: &str, args: &[String]) -> Result<T, Erro
 pub fn run(root: &Path, args: &MergeArgs) -> Result<(), Error> {
     let study = Study::open(&args.dirs)?;
     let m = study.manifest.clone();
-    let scenario = Scenario::from_json(&m.scenario_text)?;
+    // The scenario is the text the shards ran; the files it names (a Nav2
+    // map, an imported radio map) are relative to where its file was, which
+    // the shards' `--scenario` says (the workspace's paper.json without it).
+    let scenario_path = m
+        .args
+        .iter()
+        .position(|a| a == "--scenario")
+        .and_then(|k| m.args.get(k + 1))
+        .map_or_else(|| root.join("scenarios/paper.json"), PathBuf::from);
+    let scenario = Scenario::from_json_at(&m.scenario_text, &scenario_path)?;
     match m.task.as_str() {
         "reproduce" => {
             let mut run: ReproduceArgs = parse_again("reproduce", &m.args)?;

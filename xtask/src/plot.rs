@@ -5,7 +5,7 @@
 use crate::figures::{Fig3, Fig4};
 use crate::staging::Staging;
 use fleet_sim::TrialOutcome;
-use nav_core::RadioMap;
+use nav_core::{DVec2, RadioMap};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -252,12 +252,16 @@ fn draw_layout<DB: DrawingBackend>(
     let caption = format!(
         "Trial 0: SE map ({se_lo:.1} to {se_hi:.1} bit/s/Hz, dark to light) and the first tasks"
     );
+    // Everything is drawn in the scenario's frame (a Nav2 map's, whose
+    // corner need not be at the origin: docs/model.md §2); the maps and the
+    // trace are in the engines' frame and are moved into it.
+    let corner = world.to_map(DVec2::ZERO);
     let mut chart = t!(ChartBuilder::on(root)
         .caption(caption, (FONT, 18))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(45)
-        .build_cartesian_2d(0.0..w, 0.0..h));
+        .build_cartesian_2d(corner.x..corner.x + w, corner.y..corner.y + h));
     t!(chart
         .configure_mesh()
         .disable_mesh()
@@ -270,7 +274,8 @@ fn draw_layout<DB: DrawingBackend>(
     let free = world.planning_map().free_mask();
     t!(chart.draw_series((0..g.len()).map(|k| {
         let c = g.cell(k);
-        let (x0, y0) = (f64::from(c.i) * step, f64::from(c.j) * step);
+        let at = world.to_map(DVec2::new(f64::from(c.i) * step, f64::from(c.j) * step));
+        let (x0, y0) = (at.x, at.y);
         let v = ((se[k] - se_lo) / (se_hi - se_lo).max(1e-12)) as f32;
         let RGBColor(r, gg, b) = ViridisRGB::get_color_normalized(v, 0.0, 1.0);
         // Cells the global planner may not use are paled.
@@ -283,7 +288,8 @@ fn draw_layout<DB: DrawingBackend>(
         Rectangle::new([(x0, y0), (x0 + step, y0 + step)], colour.filled())
     })));
     let px_per_m = f64::from(chart.plotting_area().dim_in_pixel().0) / w;
-    for o in &world.scenario().obstacles {
+    let pixels = qosnav::scene::pixel_runs(world);
+    for o in world.scenario().obstacles.iter().chain(&pixels) {
         match o {
             Obstacle::Rectangle {
                 min_x_m,
@@ -327,7 +333,8 @@ fn draw_layout<DB: DrawingBackend>(
                 .trace
                 .iter()
                 .filter(|r| r.agv == agv && r.task == 0)
-                .map(|r| (r.pose.position.x, r.pose.position.y))
+                .map(|r| world.to_map(r.pose.position))
+                .map(|p| (p.x, p.y))
                 .collect();
             let series = t!(chart.draw_series(LineSeries::new(path, colour.stroke_width(3))));
             if agv == 0 {

@@ -337,7 +337,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         .unwrap_or_else(|| root.join("results/sweep"));
     let text =
         std::fs::read_to_string(&path).map_err(|e| scenario::ScenarioError::io(&path, &e))?;
-    let base = World::new(Scenario::from_json(&text)?)?;
+    let base = World::new(Scenario::from_json_at(&text, &path)?)?;
     let plan = plan(args, &base)?;
     let Some(first) = plan.points.first() else {
         return Err("--set: the grid has no point".into());

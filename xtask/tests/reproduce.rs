@@ -228,3 +228,44 @@ fn small_sweep_writes_its_files() {
             .contains("--slacks: planning.slot_slack: must be at least 1, got 0.8")
     );
 }
+
+/// A scenario's own files (a Nav2 map, an imported radio map) are found
+/// relative to the scenario file, from any working directory, and the
+/// layout picture is drawn in the map's frame: its axes start at the map's
+/// origin, not at 0.
+#[test]
+fn scenarios_with_files_of_their_own_reproduce_from_anywhere() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (name, axis_start) in [("ros-hall.json", Some("-10.0")), ("imported.json", None)] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("results");
+        let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .current_dir(dir.path())
+            .args([
+                "reproduce",
+                "--trials",
+                "1",
+                "--duration-s",
+                "60",
+                "--scenario",
+            ])
+            .arg(root.join("scenarios").join(name))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        if let Some(label) = axis_start {
+            let svg = std::fs::read_to_string(out.join("layout.svg")).unwrap();
+            // plotters writes a label on a line of its own.
+            assert!(
+                svg.contains(&format!(">\n{label}\n<")),
+                "{name}: no axis label {label}"
+            );
+        }
+    }
+}

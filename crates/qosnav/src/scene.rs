@@ -175,7 +175,7 @@ impl Scene {
 /// A Nav2 map's blocked pixels as rectangles, one per run of blocked pixels
 /// in a row: the same area as the pixel squares (docs/model.md §2, "Maps
 /// from Nav2") in far fewer shapes than pixels.
-fn pixel_runs(world: &World) -> Vec<Obstacle> {
+pub fn pixel_runs(world: &World) -> Vec<Obstacle> {
     let Some(px) = world.planning_map_grid().pixels() else {
         return Vec::new();
     };

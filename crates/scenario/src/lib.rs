@@ -51,7 +51,14 @@ impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(path, &e))?;
-        let mut scenario = Self::from_json(&text)?;
+        Self::from_json_at(&text, path)
+    }
+
+    /// [`Scenario::from_json`] of the text of the file at `path` (read
+    /// already, or kept elsewhere): the paths in it (`layout.ros_map`,
+    /// `radio.import.path`) are relative to that file's folder.
+    pub fn from_json_at(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let mut scenario = Self::from_json(text)?;
         scenario.base_dir = Some(
             path.parent()
                 .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf),
