@@ -28,10 +28,11 @@ fn dp(c: &mut Criterion) {
         .expect("a plan");
         eprintln!(
             "dp {name}: P = {p}, N = {slots}, slot-cells = {} ({:.0} per slot), \
-             policy = {} B, DP buffers = {} B, objective {:.3}",
+             kept values = {} B (one slot in {}), DP buffers = {} B, objective {:.3}",
             plan.slot_cells,
             plan.slot_cells as f64 / slots as f64,
-            plan.policy_bytes,
+            plan.kept_bytes,
+            plan.kept_every,
             plan.workspace_bytes,
             plan.objective,
         );

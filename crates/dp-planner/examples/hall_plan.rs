@@ -41,9 +41,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if planner == "dp" {
         let plan = optimal_cells(&*map, radio.se_cells(), start, goal, slots)?;
         eprintln!(
-            "P = {p}, N = {slots}, slot-cells = {}, policy = {:.1} MB, DP buffers = {:.1} MB, objective {:.6}",
+            "P = {p}, N = {slots}, slot-cells = {}, kept values = {:.2} MB (one slot in {}), DP buffers = {:.1} MB, objective {:.6}",
             plan.slot_cells,
-            plan.policy_bytes as f64 / 1e6,
+            plan.kept_bytes as f64 / 1e6,
+            plan.kept_every,
             plan.workspace_bytes as f64 / 1e6,
             plan.objective,
         );

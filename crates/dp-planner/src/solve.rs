@@ -36,6 +36,22 @@
 //! ([`Conflicts::slot_runs`]) over its own slots ds + 1 ..= N - dg, laid out
 //! per slot; after the pass computes V_n, the blocked cells of slot n are set
 //! to -inf. The spans stay those of the free cells alone: supersets still.
+//!
+//! # Recovering the path: kept slots, not a policy
+//!
+//! The pass stores no move per slot-cell: computing and packing an argmax
+//! code per cell cost more than the values themselves. It keeps the values
+//! of every K-th slot instead (slots 1 + K, 1 + 2K, ... over their spans),
+//! and the forward walk recomputes, one stretch of at most K slots at a
+//! time, the values it needs from the next kept slot: those within m moves
+//! of the stretch's first cell at its m-th slot, the only ones the walk can
+//! read there. They are the pass's values bit for bit (the same sums in the
+//! same order, -inf outside the same spans, the same masks), so the walk
+//! takes the same moves a stored policy would have: at each slot the first
+//! neighbour, in the tie order of the crate documentation, whose V_{n+1} is
+//! the largest. K grows with the square root of the cells per slot, so the
+//! recomputation is a small fraction of the pass and the kept values a
+//! small fraction of the slot-cells.
 
 use crate::DpError;
 use nav_core::{Cell, Conflicts, GridGeometry, PlanningMap};
@@ -43,27 +59,36 @@ use std::cell::RefCell;
 
 /// The most slot-cells (Σ over slots of the cells the pass visits, plus one
 /// per row and slot for the span table) a plan may need: 2³² - 1, so that
-/// every offset into the policy and every slot number fits a u32. Their
-/// policy codes take half a byte each, so the limit is a policy of 2 GiB:
-/// memory runs out before it on most machines, while a 400 m x 400 m hall
-/// of 0.5 m cells with shelf rows, planned corner to corner, needs a
-/// twentieth of it (about 99 MB).
+/// every offset into the kept values and every slot number fits a u32.
+/// Memory runs out before it on most machines (the span table alone is
+/// 12 bytes per row and slot), while a 400 m x 400 m hall of 0.5 m cells
+/// with shelf rows, planned corner to corner, needs a twentieth of it.
 pub const MAX_SLOT_CELLS: usize = u32::MAX as usize;
 
-/// Policy code → move. Code `3·dj_rank + di_rank`, rank 0 = no change,
-/// 1 = -1, 2 = +1: code 0 is "stay".
-const RANK_TO_DELTA: [i32; 3] = [0, -1, 1];
+/// Moves in the tie order (docs/model.md §3): stay, then lexicographic in
+/// (dj, di) with 0 before -1 before +1.
+const MOVES: [(i32, i32); 9] = [
+    (0, 0),
+    (-1, 0),
+    (1, 0),
+    (0, -1),
+    (-1, -1),
+    (1, -1),
+    (0, 1),
+    (-1, 1),
+    (1, 1),
+];
 
 /// Unreached in a breadth-first search.
 const FAR: u32 = u32::MAX;
 
 /// The columns `lo..=hi` of one row that one slot visits (empty if lo > hi),
-/// and where their packed codes start in the policy.
+/// and, on a kept slot, where their values start in the kept values.
 #[derive(Clone, Copy, Debug, Default)]
 struct Span {
     lo: u32,
     hi: u32,
-    code_at: u32,
+    kept_at: u32,
 }
 
 impl Span {
@@ -71,14 +96,14 @@ impl Span {
     const EMPTY: Span = Span {
         lo: u32::MAX,
         hi: 0,
-        code_at: 0,
+        kept_at: 0,
     };
 
     fn at(i: u32) -> Span {
         Span {
             lo: i,
             hi: i,
-            code_at: 0,
+            kept_at: 0,
         }
     }
 
@@ -98,7 +123,7 @@ impl Span {
         Span {
             lo: self.lo.min(other.lo),
             hi: self.hi.max(other.hi),
-            code_at: 0,
+            kept_at: 0,
         }
     }
 
@@ -106,18 +131,17 @@ impl Span {
         Span {
             lo: self.lo.max(other.lo),
             hi: self.hi.min(other.hi),
-            code_at: 0,
+            kept_at: 0,
         }
     }
 }
 
 /// One row of the horizontal 3-max: its first column, and per column the
-/// max and its rank (buffers as wide as the lattice, used up to the span).
+/// max (a buffer as wide as the lattice, used up to the span).
 #[derive(Default)]
 struct RowMax {
     lo: u32,
     max: Vec<f64>,
-    rank: Vec<u64>,
 }
 
 /// Buffers of one plan, kept per thread and reused.
@@ -145,9 +169,12 @@ struct Workspace {
     /// The first and last row with a non-empty span, per slot.
     slot_rows: Vec<(u32, u32)>,
     ring: [RowMax; 3],
-    codes: Vec<u64>,
-    /// Packed codes of every slot 1..N-1.
-    policy: Vec<u8>,
+    /// Every K-th slot is kept (see the module documentation).
+    stride: usize,
+    /// The values of the kept slots over their spans.
+    kept: Vec<f64>,
+    /// The forward walk's recomputed values of one stretch.
+    window: Vec<f64>,
     /// Blocked slots (padded index, first, last) of the cells that need a
     /// mask, then the padded indices of each slot's blocked cells: those of
     /// slot n at `blocked[blocked_at[n - 1]..blocked_at[n]]`.
@@ -171,9 +198,7 @@ impl Workspace {
                 ring: std::array::from_fn(|_| RowMax {
                     lo: 0,
                     max: vec![f64::NEG_INFINITY; pw],
-                    rank: vec![0; pw],
                 }),
-                codes: vec![0; pw],
                 ..Workspace::default()
             };
         }
@@ -185,7 +210,7 @@ impl Workspace {
         fn held<T>(v: &[T]) -> usize {
             size_of_val(v)
         }
-        let ring: usize = self.ring.iter().map(|r| held(&r.max) + held(&r.rank)).sum();
+        let ring: usize = self.ring.iter().map(|r| held(&r.max)).sum();
         held(&self.se)
             + held(&self.next)
             + held(&self.cur)
@@ -198,8 +223,8 @@ impl Workspace {
             + held(&self.spans)
             + held(&self.slot_rows)
             + ring
-            + held(&self.codes)
-            + held(&self.policy)
+            + held(&self.kept)
+            + held(&self.window)
             + held(&self.blocked_runs)
             + held(&self.blocked_at)
             + held(&self.blocked)
@@ -218,10 +243,52 @@ impl Workspace {
             }
         }
     }
+
+    /// Sets the values of `old` (one span per row) in `buf` back to -inf
+    /// where `new` does not cover them: the pass is about to write all of
+    /// `new`, and spans move by a cell or so from slot to slot, so this
+    /// writes a few cells per row instead of every one.
+    fn clear_outside(buf: &mut [f64], pw: usize, old: &[Span], new: &[Span]) {
+        for (j, (old, new)) in old.iter().zip(new).enumerate() {
+            if old.is_empty() {
+                continue;
+            }
+            let row = (j + 1) * pw + 1;
+            let (lo, hi) = (old.lo as usize, old.hi as usize);
+            if new.is_empty() {
+                buf[row + lo..=row + hi].fill(f64::NEG_INFINITY);
+                continue;
+            }
+            let (keep_lo, keep_hi) = (new.lo as usize, new.hi as usize);
+            if lo < keep_lo {
+                buf[row + lo..row + keep_lo.min(hi + 1)].fill(f64::NEG_INFINITY);
+            }
+            if hi > keep_hi {
+                buf[row + lo.max(keep_hi + 1)..=row + hi].fill(f64::NEG_INFINITY);
+            }
+        }
+    }
 }
 
 thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
+    /// K chosen by the caller instead of [`stride`], if set.
+    static KEPT_EVERY: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// Runs `f` with every plan of this thread keeping the values of one slot
+/// in `k` (at least 1) instead of the K the planner would choose. Plans are
+/// the same for every K, bit for bit (the module documentation says why);
+/// only time and memory change. For tests that pin this, and for measuring.
+pub fn with_kept_every<T>(k: usize, f: impl FnOnce() -> T) -> T {
+    struct Restore(Option<usize>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            KEPT_EVERY.set(self.0);
+        }
+    }
+    let _restore = Restore(KEPT_EVERY.replace(Some(k.max(1))));
+    f()
 }
 
 /// Breadth-first search over free cells (finite `se`) from `from`, labelling
@@ -302,71 +369,33 @@ pub(crate) fn fewest_moves(map: &dyn PlanningMap, start: Cell, goal: Cell) -> Op
     (dist[at(goal)] != FAR).then(|| dist[at(goal)] as usize)
 }
 
-/// The horizontal 3-max of one padded row, with its argmax as a rank
-/// (0: same column, 1: column - 1, 2: column + 1; ties to the lower rank).
-/// `row` holds the values of columns lo - 1 ..= hi + 1.
-///
-/// Ranks are u64 so that every lane of the loop has the width of an f64 and
-/// the compiler vectorises it; they are narrowed when packed.
-#[inline]
-fn row_pass(row: &[f64], max: &mut [f64], rank: &mut [u64]) {
-    let w = max.len();
-    let (left, mid, right) = (&row[..w], &row[1..w + 1], &row[2..w + 2]);
-    let rank = &mut rank[..w];
-    for x in 0..w {
-        let (l, m, r) = (left[x], mid[x], right[x]);
-        // Plain comparisons rather than f64::max: no NaN can occur.
-        let right_wins = r > l;
-        let side = if right_wins { r } else { l };
-        let side_wins = side > m;
-        max[x] = if side_wins { side } else { m };
-        rank[x] = u64::from(side_wins) + u64::from(side_wins & right_wins);
-    }
+/// The larger of two values that are never NaN. Written as a comparison
+/// (not `f64::max`, which must handle NaN) it is one `maxpd` per two lanes.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
-/// The vertical 3-max of three row maxima, plus SE: V_n over one span, and
-/// the combined code `3·dj_rank + di_rank` of each cell.
+/// The horizontal 3-max of one padded row: `row` holds the values of
+/// columns lo - 1 ..= hi + 1, `out` gets one max per column lo..=hi.
 #[inline]
-fn column_pass(
-    below: (&[f64], &[u64]),
-    here: (&[f64], &[u64]),
-    above: (&[f64], &[u64]),
-    se: &[f64],
-    out: &mut [f64],
-    codes: &mut [u64],
-) {
+fn row_pass(row: &[f64], out: &mut [f64]) {
     let w = out.len();
-    let (b, bc) = (&below.0[..w], &below.1[..w]);
-    let (h, hc) = (&here.0[..w], &here.1[..w]);
-    let (a, ac) = (&above.0[..w], &above.1[..w]);
-    let se = &se[..w];
-    let codes = &mut codes[..w];
-    for x in 0..w {
-        let above_wins = a[x] > b[x];
-        let side = if above_wins { a[x] } else { b[x] };
-        let side_wins = side > h[x];
-        let best = if side_wins { side } else { h[x] };
-        out[x] = se[x] + best;
-        // The integer selects as masks: written as branches, they keep the
-        // compiler from vectorising the loop.
-        let above = 0u64.wrapping_sub(u64::from(above_wins));
-        let side_code = 3 + (above & 3) + ((ac[x] & above) | (bc[x] & !above));
-        let side = 0u64.wrapping_sub(u64::from(side_wins));
-        codes[x] = (side_code & side) | (hc[x] & !side);
+    let (left, mid, right) = (&row[..w], &row[1..w + 1], &row[2..w + 2]);
+    for (((out, &l), &m), &r) in out.iter_mut().zip(left).zip(mid).zip(right) {
+        *out = max(max(l, m), r);
     }
 }
 
-/// Packs codes two to a byte, the lower nibble first.
+/// The vertical 3-max of three row maxima, plus SE: V_n over one span.
+/// The max is exact whatever the order of its operands, so the values are
+/// those of the nine-move max of eq. (8).
 #[inline]
-fn pack(codes: &[u64], packed: &mut [u8]) {
-    // Codes are below 9: the casts keep every bit.
-    let pairs = codes.chunks_exact(2);
-    let odd = pairs.remainder().first().copied();
-    for (byte, pair) in packed.iter_mut().zip(pairs) {
-        *byte = pair[0] as u8 | (pair[1] as u8) << 4;
-    }
-    if let (Some(code), Some(byte)) = (odd, packed.last_mut()) {
-        *byte = code as u8;
+fn column_pass(below: &[f64], here: &[f64], above: &[f64], se: &[f64], out: &mut [f64]) {
+    let w = out.len();
+    let (below, here, above, se) = (&below[..w], &here[..w], &above[..w], &se[..w]);
+    for x in 0..w {
+        out[x] = se[x] + max(max(below[x], here[x]), above[x]);
     }
 }
 
@@ -380,10 +409,13 @@ pub struct DpPlan {
     pub objective: f64,
     /// The work of the plan: Σ over slots of the cells the backward pass visited.
     pub slot_cells: usize,
-    /// Bytes of the stored policy (4-bit codes, each row span padded to whole bytes).
-    pub policy_bytes: usize,
+    /// Bytes of the values kept to recover the path: every K-th slot's
+    /// (see [`DpPlan::kept_every`]) plus the walk's recomputed stretch.
+    pub kept_bytes: usize,
+    /// K: the values of one slot in K are kept.
+    pub kept_every: usize,
     /// Bytes of DP buffers this plan used: values, SE and distances over the
-    /// padded lattice, the span table, the policy and smaller scratch (A*'s
+    /// padded lattice, the span table, the kept values and smaller scratch (A*'s
     /// buffers come on top). The thread keeps them for its next plan.
     pub workspace_bytes: usize,
     /// Slot-cells the pass would visit that other agents hold: the mask's
@@ -415,7 +447,8 @@ pub(crate) fn solve(
             cells: vec![start],
             objective: se[s],
             slot_cells: 1,
-            policy_bytes: 0,
+            kept_bytes: 0,
+            kept_every: 1,
             workspace_bytes: 0,
             masked_slot_cells: 0,
         }));
@@ -449,13 +482,11 @@ pub(crate) fn solve(
         };
         reset(&mut ws.from_start, &ws.queue_s);
         reset(&mut ws.to_goal, &ws.queue_g);
-        let (slot_cells, policy_bytes) = lay_out_policy(ws, rows, slots);
+        let slot_cells = lay_out_kept(ws, rows, slots);
         if slot_cells + table > MAX_SLOT_CELLS {
             clear_values(ws, rows, slots);
             return Err(too_many(slot_cells + table));
         }
-        ws.policy.clear();
-        ws.policy.resize(policy_bytes, 0);
         let objective = backward_pass(ws, start, goal, slots, se[g]);
         if objective == f64::NEG_INFINITY {
             // Every trajectory meets another agent's hold (without
@@ -464,14 +495,16 @@ pub(crate) fn solve(
             clear_values(ws, rows, slots);
             return Ok(None);
         }
-        let cells = forward_walk(ws, start, slots);
+        let cells = forward_walk(ws, start, goal, slots, se[g]);
         debug_assert_eq!(cells.last(), Some(&goal));
         clear_values(ws, rows, slots);
+        let kept_bytes = size_of_val(&ws.kept[..]) + size_of_val(&ws.window[..]);
         Ok(Some(DpPlan {
             cells,
             objective,
             slot_cells,
-            policy_bytes,
+            kept_bytes,
+            kept_every: ws.stride,
             workspace_bytes: ws.bytes(),
             masked_slot_cells,
         }))
@@ -709,19 +742,39 @@ fn reset(dist: &mut [u32], reached: &[u32]) {
     }
 }
 
-/// Assigns every span of slots 1..N-1 its place in the policy; returns the
-/// slot-cells of the plan (all N slots) and the policy's size in bytes.
-fn lay_out_policy(ws: &mut Workspace, rows: usize, slots: usize) -> (usize, usize) {
-    let mut bytes = 0usize;
-    let mut cells = 0usize;
-    for (k, span) in ws.spans.iter_mut().enumerate() {
-        cells += span.width();
-        if k < (slots - 1) * rows {
-            span.code_at = u32::try_from(bytes).unwrap_or(u32::MAX);
-            bytes += span.width().div_ceil(2);
+/// K for a plan of `slot_cells` over `slots` slots. The walk recomputes
+/// about (4/3)·K² cells per slot and the pass keeps 1/K of its values, so
+/// K ~ sqrt(cells per slot / 16) keeps the first near a tenth of the pass
+/// and the second far below a byte per slot-cell on big halls.
+fn stride(slot_cells: usize, slots: usize) -> usize {
+    let per_slot = slot_cells / slots.max(1);
+    (per_slot / 16).isqrt().clamp(1, 1 << 10)
+}
+
+/// Whether the pass keeps the values of slot `n`: slots 1 + K, 1 + 2K, ...
+/// below N (V_N is the goal's SE alone, which the walk knows).
+fn is_kept(n: usize, slots: usize, stride: usize) -> bool {
+    n > 1 && n < slots && (n - 1).is_multiple_of(stride)
+}
+
+/// Chooses K, gives every span of a kept slot its place in the kept values
+/// and sizes them; returns the slot-cells of the plan (all N slots).
+fn lay_out_kept(ws: &mut Workspace, rows: usize, slots: usize) -> usize {
+    let cells: usize = ws.spans.iter().map(Span::width).sum();
+    ws.stride = KEPT_EVERY.get().unwrap_or_else(|| stride(cells, slots));
+    let mut kept = 0usize;
+    for n in (1 + ws.stride..slots).step_by(ws.stride) {
+        for span in &mut ws.spans[(n - 1) * rows..n * rows] {
+            // Below the slot-cell limit, so it fits (the caller checks).
+            span.kept_at = u32::try_from(kept).unwrap_or(u32::MAX);
+            kept += span.width();
         }
     }
-    (cells, bytes)
+    if cells + slots * rows <= MAX_SLOT_CELLS {
+        ws.kept.clear();
+        ws.kept.resize(kept, f64::NEG_INFINITY);
+    }
+    cells
 }
 
 /// Leaves both value buffers at -inf for the next plan.
@@ -733,17 +786,8 @@ fn clear_values(ws: &mut Workspace, rows: usize, slots: usize) {
     }
 }
 
-/// The span of `(slot, row)` with rows off the lattice empty.
-fn span_of(spans: &[Span], rows: usize, slot: usize, row: i64) -> Span {
-    if row < 0 || row as usize >= rows {
-        Span::EMPTY
-    } else {
-        spans[(slot - 1) * rows + row as usize]
-    }
-}
-
-/// Eq. (8) from slot N - 1 down to 1, storing the argmax codes; returns
-/// V_1(start).
+/// Eq. (8) from slot N - 1 down to 1, keeping every K-th slot's values;
+/// returns V_1(start).
 fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_goal: f64) -> f64 {
     let pw = ws.pw;
     let rows = ws.ph - 2;
@@ -755,10 +799,11 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
     }
 
     for n in (1..slots).rev() {
-        // `cur` still holds V_{n+2}: reset its spans before writing V_n.
+        let spans = &ws.spans[(n - 1) * rows..n * rows];
+        // `cur` still holds V_{n+2}: reset what V_n will not overwrite.
         if n + 2 <= slots {
             let old = &ws.spans[(n + 1) * rows..(n + 2) * rows];
-            Workspace::clear(&mut ws.cur, pw, old);
+            Workspace::clear_outside(&mut ws.cur, pw, old, spans);
         }
         let (first, last) = ws.slot_rows[n - 1];
         let (first, last) = (i64::from(first), i64::from(last));
@@ -767,9 +812,9 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
         // goes to ring slot (q + 1) % 3; once rows j - 1, j, j + 1 are in, the
         // output row j = q - 1 is done.
         for q in first - 1..=last + 1 {
-            let need = span_of(&ws.spans, rows, n, q - 1)
-                .union(span_of(&ws.spans, rows, n, q))
-                .union(span_of(&ws.spans, rows, n, q + 1));
+            let need = span_in(spans, q - 1)
+                .union(span_in(spans, q))
+                .union(span_in(spans, q + 1));
             let padded_row = (q + 1) as usize;
             let ring = &mut ws.ring[padded_row % 3];
             ring.lo = need.lo;
@@ -777,28 +822,22 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
             if w > 0 {
                 // Columns lo - 1 ..= hi + 1 of the padded row start at padded column lo.
                 let at = padded_row * pw + need.lo as usize;
-                row_pass(
-                    &ws.next[at..at + w + 2],
-                    &mut ring.max[..w],
-                    &mut ring.rank[..w],
-                );
+                row_pass(&ws.next[at..at + w + 2], &mut ring.max[..w]);
             }
             let j = q - 1;
             if j < first {
                 continue;
             }
-            let span = span_of(&ws.spans, rows, n, j);
+            let span = span_in(spans, j);
             let w = span.width();
             if w == 0 {
                 continue;
             }
             let r = (j + 1) as usize;
-            let [r0, r1, r2] = &ws.ring;
-            let rings = [r0, r1, r2];
             let take = |padded: usize| {
-                let ring = rings[padded % 3];
+                let ring = &ws.ring[padded % 3];
                 let off = (span.lo - ring.lo) as usize;
-                (&ring.max[off..off + w], &ring.rank[off..off + w])
+                &ring.max[off..off + w]
             };
             let out_at = r * pw + span.lo as usize + 1;
             column_pass(
@@ -807,42 +846,179 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
                 take(r + 1),
                 &ws.se[out_at..out_at + w],
                 &mut ws.cur[out_at..out_at + w],
-                &mut ws.codes[..w],
             );
-            let p = span.code_at as usize;
-            pack(&ws.codes[..w], &mut ws.policy[p..p + w.div_ceil(2)]);
         }
         for k in blocked_at_slot(ws, n) {
             ws.cur[ws.blocked[k] as usize] = f64::NEG_INFINITY;
+        }
+        if is_kept(n, slots, ws.stride) {
+            for (j, span) in spans.iter().enumerate() {
+                let (w, to) = (span.width(), span.kept_at as usize);
+                if w > 0 {
+                    let from = (j + 1) * pw + span.lo as usize + 1;
+                    ws.kept[to..to + w].copy_from_slice(&ws.cur[from..from + w]);
+                }
+            }
         }
         std::mem::swap(&mut ws.cur, &mut ws.next);
     }
     ws.next[ws.padded(start)]
 }
 
-/// Algorithm 1, lines 13-17: follows the stored codes from the start.
-fn forward_walk(ws: &Workspace, start: Cell, slots: usize) -> Vec<Cell> {
-    let rows = ws.ph - 2;
+/// The span of row `row` among one slot's spans, empty off the lattice.
+fn span_in(spans: &[Span], row: i64) -> Span {
+    usize::try_from(row)
+        .ok()
+        .and_then(|j| spans.get(j).copied())
+        .unwrap_or(Span::EMPTY)
+}
+
+/// One row of a window: V_n = SE + the max over the 3 x 3 block of the
+/// wider window's V_{n+1}, whose three rows hold columns lo - 1 ..= hi + 1.
+#[inline]
+fn window_row(from: [&[f64]; 3], se: &[f64], out: &mut [f64]) {
+    let w = out.len();
+    let [b, h, a] = from.map(|r| &r[..w + 2]);
+    let se = &se[..w];
+    for x in 0..w {
+        let below = max(max(b[x], b[x + 1]), b[x + 2]);
+        let here = max(max(h[x], h[x + 1]), h[x + 2]);
+        let above = max(max(a[x], a[x + 1]), a[x + 2]);
+        out[x] = se[x] + max(max(below, here), above);
+    }
+}
+
+/// One stretch's window of slot `n0 + m`: the cells within m moves of its
+/// first cell c0, a square of side 2m + 1 centred on c0, row-major.
+#[derive(Clone, Copy)]
+struct Window {
+    /// Where it starts in the walk's buffer.
+    at: usize,
+    /// Its radius m.
+    radius: i64,
+    /// c0.
+    i0: i64,
+    j0: i64,
+}
+
+impl Window {
+    fn side(self) -> usize {
+        2 * self.radius as usize + 1
+    }
+
+    /// The buffer index of lattice cell (i, j), which must be within the radius.
+    fn index(self, i: i64, j: i64) -> usize {
+        let (x, y) = (i - self.i0 + self.radius, j - self.j0 + self.radius);
+        self.at + y as usize * self.side() + x as usize
+    }
+
+    fn holds(self, i: i64, j: i64) -> bool {
+        (i - self.i0).abs() <= self.radius && (j - self.j0).abs() <= self.radius
+    }
+}
+
+/// Algorithm 1, lines 13-17: from the start, at every slot the best
+/// neighbour by V_{n+1}, recomputed stretch by stretch from the kept slots
+/// (see the module documentation).
+fn forward_walk(
+    ws: &mut Workspace,
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+    se_goal: f64,
+) -> Vec<Cell> {
+    let (pw, rows) = (ws.pw, ws.ph - 2);
     let mut cells = Vec::with_capacity(slots);
-    let mut c = start;
-    cells.push(c);
-    for n in 1..slots {
-        let span = ws.spans[(n - 1) * rows + c.j as usize];
-        let x = (c.i - span.lo) as usize;
-        let byte = ws.policy[span.code_at as usize + x / 2];
-        let code = if x.is_multiple_of(2) {
-            byte & 0x0f
+    cells.push(start);
+    let mut n0 = 1;
+    while n0 < slots {
+        // n0 is 1 or a kept slot, so the next kept slot (or N) is K on.
+        let top = (n0 + ws.stride).min(slots);
+        let reach = top - n0;
+        let c0 = cells[cells.len() - 1];
+        let (i0, j0) = (i64::from(c0.i), i64::from(c0.j));
+        // Windows of radius 1..=reach, the widest first in the buffer.
+        let mut windows = Vec::with_capacity(reach);
+        let mut at = 0;
+        for radius in (1..=reach as i64).rev() {
+            let w = Window { at, radius, i0, j0 };
+            at += w.side() * w.side();
+            windows.push(w);
+        }
+        windows.reverse();
+        ws.window.clear();
+        ws.window.resize(at, f64::NEG_INFINITY);
+
+        // The stretch's last slot, from the kept values (or the goal's SE).
+        let last = windows[reach - 1];
+        if top == slots {
+            let (gi, gj) = (i64::from(goal.i), i64::from(goal.j));
+            if last.holds(gi, gj) {
+                ws.window[last.index(gi, gj)] = se_goal;
+            }
         } else {
-            byte >> 4
-        };
-        let (di, dj) = (
-            RANK_TO_DELTA[usize::from(code % 3)],
-            RANK_TO_DELTA[usize::from(code / 3)],
-        );
-        // A cell with a finite value always points at a finite neighbour on
-        // the lattice, so these stay in range.
-        c = Cell::new(c.i.wrapping_add_signed(di), c.j.wrapping_add_signed(dj));
-        cells.push(c);
+            let spans = &ws.spans[(top - 1) * rows..top * rows];
+            for j in (j0 - last.radius).max(0)..=(j0 + last.radius).min(rows as i64 - 1) {
+                let span = spans[j as usize];
+                let lo = i64::from(span.lo).max(i0 - last.radius);
+                let hi = i64::from(span.hi).min(i0 + last.radius);
+                for i in lo..=hi {
+                    let kept = span.kept_at as usize + (i - i64::from(span.lo)) as usize;
+                    ws.window[last.index(i, j)] = ws.kept[kept];
+                }
+            }
+        }
+        // The slots between, backward, as the pass computed them.
+        for m in (1..reach).rev() {
+            let (w, from, n) = (windows[m - 1], windows[m], n0 + m);
+            let spans = &ws.spans[(n - 1) * rows..n * rows];
+            for j in (j0 - w.radius).max(0)..=(j0 + w.radius).min(rows as i64 - 1) {
+                let span = spans[j as usize];
+                let lo = i64::from(span.lo).max(i0 - w.radius);
+                let hi = i64::from(span.hi).min(i0 + w.radius);
+                if lo > hi {
+                    continue;
+                }
+                let width = (hi - lo + 1) as usize;
+                // The wider window `from` comes first in the buffer.
+                let (before, this) = ws.window.split_at_mut(w.at);
+                let rows_from = [-1, 0, 1].map(|dj| {
+                    let at = from.index(lo - 1, j + dj);
+                    &before[at..at + width + 2]
+                });
+                let se_at = (j as usize + 1) * pw + lo as usize + 1;
+                let out_at = w.index(lo, j) - w.at;
+                window_row(
+                    rows_from,
+                    &ws.se[se_at..se_at + width],
+                    &mut this[out_at..out_at + width],
+                );
+            }
+            for k in blocked_at_slot(ws, n) {
+                let b = ws.blocked[k] as usize;
+                let (i, j) = ((b % pw) as i64 - 1, (b / pw) as i64 - 1);
+                if w.holds(i, j) {
+                    ws.window[w.index(i, j)] = f64::NEG_INFINITY;
+                }
+            }
+        }
+        // The walk through the stretch.
+        for w in &windows {
+            let c = cells[cells.len() - 1];
+            let (ci, cj) = (i64::from(c.i), i64::from(c.j));
+            let mut best = (f64::NEG_INFINITY, c);
+            for (di, dj) in MOVES {
+                // Off the lattice the window holds -inf, which never wins.
+                let (i, j) = (ci + i64::from(di), cj + i64::from(dj));
+                let v = ws.window[w.index(i, j)];
+                // Strictly larger: the first of equal moves wins.
+                if v > best.0 {
+                    best = (v, Cell::new(i as u32, j as u32));
+                }
+            }
+            cells.push(best.1);
+        }
+        n0 = top;
     }
     cells
 }

@@ -1,5 +1,5 @@
 use astar_planner::{path_objective, radio_objective, shortest_path};
-use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count};
+use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count, with_kept_every};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{
     AgentId, Cell, DVec2, GlobalPlanner, GridGeometry, NoReservations, PlanError, PlanRequest,
@@ -159,6 +159,27 @@ proptest! {
         };
         let slots = path.cells.len() + extra;
         let plan = optimal_cells(&case.map, &case.se, case.start, case.goal, slots).unwrap();
+        let (cells, objective) = textbook_dp(&case, slots).unwrap();
+        prop_assert_eq!(plan.objective, objective);
+        prop_assert_eq!(plan.cells, cells);
+    }
+
+    /// However many slots the pass keeps (one in K), the walk recomputes the
+    /// same values and takes the same moves: cells and objective bit for bit
+    /// those of the textbook DP, with K from 1 (every slot kept) to more
+    /// than N (the whole walk recomputed from the goal).
+    #[test]
+    fn dp_is_the_same_whatever_it_keeps(case in cases(14), extra in 0usize..12, k in 1usize..40) {
+        let Ok(path) = shortest_path(&case.map, case.start, case.goal) else {
+            return Ok(());
+        };
+        let slots = path.cells.len() + extra;
+        let plan = with_kept_every(k, || {
+            optimal_cells(&case.map, &case.se, case.start, case.goal, slots)
+        })
+        .unwrap();
+        // One slot needs no pass.
+        prop_assert!(plan.kept_every == k || slots == 1);
         let (cells, objective) = textbook_dp(&case, slots).unwrap();
         prop_assert_eq!(plan.objective, objective);
         prop_assert_eq!(plan.cells, cells);

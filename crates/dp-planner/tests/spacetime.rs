@@ -190,6 +190,24 @@ proptest! {
         }
     }
 
+    /// Against holds too, the plan does not depend on how many slots the
+    /// pass keeps: the walk's recomputed values carry the same masks.
+    #[test]
+    fn dp_is_the_same_whatever_it_keeps(scene in scenes(9), extra in 0usize..12, k in 1usize..30) {
+        let slots = scene.start.chebyshev(scene.goal) as usize + 1 + extra;
+        let expected = textbook_dp(&scene, slots);
+        match dp_planner::with_kept_every(k, || dp(&scene, slots)) {
+            Ok(plan) => {
+                let (cells, objective) = expected.expect("the textbook DP has a plan too");
+                prop_assert_eq!(plan.objective, objective);
+                prop_assert_eq!(plan.cells, cells);
+            }
+            Err(e) => {
+                prop_assert_eq!(expected, None, "{}", e);
+            }
+        }
+    }
+
     /// Whenever the space-time A* has a plan, the planner has one with
     /// N = ceil(slack · P') slots, conflict-free and at least as good as the
     /// A* plan waiting at the goal; reserved, it keeps the footprint
