@@ -1,6 +1,7 @@
-//! A* on the paper scenario: corner to corner and a short task.
+//! A* on the paper scenario: corner to corner and a short task, searched
+//! and remembered.
 
-use astar_planner::AStar;
+use astar_planner::{AStar, without_path_memo};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nav_core::GlobalPlanner;
 use qosnav_fixtures::paper;
@@ -18,7 +19,16 @@ fn astar(c: &mut Criterion) {
             t.slots(),
             t.objective
         );
+        // The search itself, as on a map or pair planned for the first time.
         c.bench_function(&format!("astar/{name}"), |b| {
+            b.iter(|| {
+                without_path_memo(|| {
+                    planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations)
+                })
+            })
+        });
+        // A pair the thread planned before: the memo's lookup and the objective.
+        c.bench_function(&format!("astar/memo_warm/{name}"), |b| {
             b.iter(|| planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations))
         });
     }

@@ -1,7 +1,7 @@
 //! A* corner to corner on generated halls of 50 to 400 m side with shelf
 //! rows (`qosnav_fixtures::halls`), the benchmark beside the DP's.
 
-use astar_planner::AStar;
+use astar_planner::{AStar, without_path_memo};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nav_core::{GlobalPlanner, NoReservations};
 use qosnav_fixtures::halls::{Hall, SIDES_M};
@@ -15,7 +15,11 @@ fn big_halls(c: &mut Criterion) {
         let hall = Hall::new(side);
         let (radio, request) = (hall.radio(), hall.corner_to_corner());
         group.bench_function(format!("{side}m"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &hall, &radio, &NoReservations))
+            b.iter(|| {
+                without_path_memo(|| {
+                    planner.plan(black_box(&request), &hall, &radio, &NoReservations)
+                })
+            })
         });
     }
     group.finish();

@@ -44,7 +44,9 @@ mod search;
 mod spacetime;
 
 pub use length::PathLength;
-pub use search::{ShortestPath, check_on_lattice, shortest_path};
+pub use search::{
+    ShortestPath, check_on_lattice, memoised_shortest_path, shortest_path, without_path_memo,
+};
 pub use spacetime::{Horizon, MAX_STATES, SpaceTimePath, space_time_path};
 
 use nav_core::{
@@ -157,7 +159,8 @@ pub fn discretize_request(
 
 /// The benchmark's path for `request` from `start` to `goal`, and the
 /// conflicts it keeps clear of: A*'s shortest path when nobody else holds
-/// anything ([`Reservations::is_clear_for`]), else the [`space_time_path`]
+/// anything ([`Reservations::is_clear_for`]; remembered per thread,
+/// [`memoised_shortest_path`]), else the [`space_time_path`]
 /// against `reservations` with slots of `slot_s` seconds from `request.t0_s`
 /// (docs/model.md §3, "In space-time"). Its cell count is the P, or P', by
 /// which the DP planner counts its slots.
@@ -174,7 +177,7 @@ pub fn benchmark_path<'a>(
     horizon: Horizon,
 ) -> Result<(Vec<Cell>, Option<Conflicts<'a>>), PlanError> {
     if reservations.is_clear_for(request.agent) {
-        return Ok((shortest_path(map, start, goal)?.cells, None));
+        return Ok((memoised_shortest_path(map, start, goal)?.cells, None));
     }
     let conflicts = Conflicts::new(reservations, request.agent, request.t0_s, slot_s)?;
     let path = space_time_path(map, start, goal, &conflicts, horizon)?;

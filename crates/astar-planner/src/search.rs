@@ -1,9 +1,9 @@
 use crate::PathLength;
 use crate::length::{FIXED_EXACT_MOVES, FIXED_KEY_BITS, Keyed, fixed_key, float_shorter};
 use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
-use std::cell::RefCell;
+use std::cell::{Cell as FlagCell, RefCell};
 use std::cmp::{Ordering, Reverse};
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
 
 /// A shortest path: its cells from start to goal and its exact length.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -263,6 +263,96 @@ pub fn shortest_path(
         KEYED_HEAP.with_borrow_mut(|heap| search.run(heap))
     };
     found.ok_or(unreachable)
+}
+
+/// The shortest paths of a thread's latest (start, goal) pairs on one
+/// lattice and free mask. A path depends on nothing else, while a fleet
+/// plans between the same few transport points in trial after trial (the
+/// radio map changes, the free cells do not): the search was a seventh of a
+/// paper trial, for the DP planner's P and for the A* method alike. The
+/// memo is keyed by the lattice and the free mask itself (compared in full,
+/// a fraction of one search), so another map never sees this one's paths.
+#[derive(Default)]
+struct PathMemo {
+    lattice: (u32, u32),
+    free: Vec<bool>,
+    /// `None`: no path.
+    paths: HashMap<(u32, u32), Option<ShortestPath>>,
+    /// Cells of the paths held.
+    cells: usize,
+}
+
+/// The memo is emptied when its paths would hold more cells than this
+/// (16 MiB of cells).
+const MEMO_CELLS: usize = 2 << 20;
+
+thread_local! {
+    static PATH_MEMO: RefCell<PathMemo> = RefCell::new(PathMemo::default());
+    static MEMO_ON: FlagCell<bool> = const { FlagCell::new(true) };
+}
+
+/// [`shortest_path`], remembered per thread (see [`without_path_memo`]):
+/// the same result, searched once per lattice, free mask and pair of cells.
+///
+/// # Errors
+/// Those of [`shortest_path`].
+pub fn memoised_shortest_path(
+    map: &dyn PlanningMap,
+    start: Cell,
+    goal: Cell,
+) -> Result<ShortestPath, PlanError> {
+    let geometry = *map.geometry();
+    check_on_lattice(&geometry, start, true)?;
+    check_on_lattice(&geometry, goal, false)?;
+    if !MEMO_ON.get() {
+        return shortest_path(map, start, goal);
+    }
+    let (s, t) = (geometry.index(start) as u32, geometry.index(goal) as u32);
+    let unreachable = PlanError::Unreachable {
+        from: start,
+        to: goal,
+    };
+    PATH_MEMO.with_borrow_mut(|memo| {
+        let free = map.free_mask();
+        // Two lattices of one size but other shapes can share a mask.
+        let lattice = (geometry.nx(), geometry.ny());
+        if memo.lattice != lattice || memo.free.as_slice() != free {
+            memo.lattice = lattice;
+            memo.free.clear();
+            memo.free.extend_from_slice(free);
+            memo.paths.clear();
+            memo.cells = 0;
+        }
+        if let Some(known) = memo.paths.get(&(s, t)) {
+            return known.clone().ok_or(unreachable);
+        }
+        let found = match shortest_path(map, start, goal) {
+            Ok(path) => Some(path),
+            Err(PlanError::Unreachable { .. }) => None,
+            Err(e) => return Err(e),
+        };
+        let cells = found.as_ref().map_or(1, |p| p.cells.len());
+        if memo.cells + cells > MEMO_CELLS {
+            memo.paths.clear();
+            memo.cells = 0;
+        }
+        memo.cells += cells;
+        memo.paths.insert((s, t), found.clone());
+        found.ok_or(unreachable)
+    })
+}
+
+/// Runs `f` with [`memoised_shortest_path`] searching every time on this
+/// thread: for benchmarks of the search itself, and tests that compare.
+pub fn without_path_memo<T>(f: impl FnOnce() -> T) -> T {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            MEMO_ON.set(self.0);
+        }
+    }
+    let _restore = Restore(MEMO_ON.replace(false));
+    f()
 }
 
 /// One A* search, with the open-list key type chosen by the caller.

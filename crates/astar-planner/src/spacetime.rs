@@ -167,11 +167,12 @@ struct Scratch {
 /// plans to the same few transport points over and over, and an AGV that
 /// waits asks for the same goal at every sampling time; the breadth-first
 /// search over the whole lattice was a fifth of a coordinated trial. The
-/// memo is keyed by the goal and by the free mask itself (compared in full,
+/// memo is keyed by the goal, the lattice and the free mask itself (compared in full,
 /// which costs a fraction of one search), so a new map, or another map at
 /// the same address, never sees another map's distances.
 #[derive(Default)]
 struct GoalMemo {
+    lattice: (u32, u32),
     free: Vec<bool>,
     /// (goal index, cells connected to it, distances), oldest first.
     entries: Vec<(usize, usize, Vec<u32>)>,
@@ -192,7 +193,10 @@ impl GoalMemo {
         free: &[bool],
         goal: usize,
     ) -> (usize, Vec<u32>) {
-        if self.free.as_slice() != free {
+        // Two lattices of one size but other shapes can share a mask.
+        let lattice = (geometry.nx(), geometry.ny());
+        if self.lattice != lattice || self.free.as_slice() != free {
+            self.lattice = lattice;
             self.free.clear();
             self.free.extend_from_slice(free);
             self.entries.clear();

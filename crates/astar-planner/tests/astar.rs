@@ -1,5 +1,6 @@
 use astar_planner::{
-    AStar, AStarConfig, ConfigError, PathLength, path_objective, radio_objective, shortest_path,
+    AStar, AStarConfig, ConfigError, PathLength, memoised_shortest_path, path_objective,
+    radio_objective, shortest_path,
 };
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{
@@ -191,4 +192,46 @@ fn objective_is_summed_from_the_last_slot() {
     let values = [1e16, 1.0, 1.0];
     assert_eq!(path_objective(values.iter().copied()), 1e16 + 2.0);
     assert_eq!(path_objective(std::iter::empty()), 0.0);
+}
+
+proptest! {
+    /// The memo answers what the search answers: over a random sequence of
+    /// maps (several sizes, so that lattices of one length but other shapes
+    /// meet) and pairs, paths and errors alike, on a thread that planned
+    /// them all before.
+    #[test]
+    fn the_path_memo_answers_as_the_search(
+        cases in prop::collection::vec(cases(6), 1..6),
+        rounds in 1usize..3,
+    ) {
+        for _ in 0..rounds {
+            for case in &cases {
+                let searched = shortest_path(&case.map, case.start, case.goal);
+                let memoised = memoised_shortest_path(&case.map, case.start, case.goal);
+                prop_assert_eq!(memoised, searched);
+            }
+        }
+    }
+}
+
+/// Lattices of 3 x 2 and 2 x 3 free cells share one mask, and cell (2, 0)
+/// of the first has the flat index of (0, 1) of the second: the memo keys
+/// the lattice too, else the second would get the first one's path, which
+/// is not even on its lattice.
+#[test]
+fn the_path_memo_keys_the_lattice_shape() {
+    let map = |nx: u32, ny: u32| {
+        let g = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).expect("a lattice");
+        RasterPlanningMap::new(g, vec![false; g.len()], 0.0)
+    };
+    let (wide, tall) = (map(3, 2), map(2, 3));
+    let s = Cell::new(0, 0);
+    let on_wide = memoised_shortest_path(&wide, s, Cell::new(2, 0)).expect("a path");
+    assert_eq!(on_wide.cells.len(), 3);
+    let on_tall = memoised_shortest_path(&tall, s, Cell::new(0, 1)).expect("a path");
+    assert_eq!(
+        on_tall,
+        shortest_path(&tall, s, Cell::new(0, 1)).expect("a path")
+    );
+    assert_eq!(on_tall.cells, [s, Cell::new(0, 1)]);
 }

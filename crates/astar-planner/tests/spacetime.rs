@@ -326,3 +326,28 @@ fn kept_goal_distances_never_leak_between_maps() {
     assert!(detour.cells.len() > first.cells.len() + 5, "{detour:?}");
     assert_eq!(plan(&open), first);
 }
+
+/// Lattices of 3 x 2 and 2 x 3 free cells share one mask, and the goal
+/// (2, 0) of the first has the flat index of (0, 1) of the
+/// second: the kept distances are keyed by the lattice's shape too.
+#[test]
+fn kept_goal_distances_belong_to_one_lattice_shape() {
+    let map = |nx: u32, ny: u32| {
+        let g = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).expect("a lattice");
+        RasterPlanningMap::new(g, vec![false; g.len()], 0.0)
+    };
+    let plan = |map: &RasterPlanningMap, goal: Cell| {
+        let table = ReservationTable::new(*nav_core::PlanningMap::geometry(map), HoldRule::NONE);
+        let conflicts = Conflicts::new(&table, ME, 0.0, 1.0).expect("a usable time");
+        space_time_path(map, Cell::new(0, 0), goal, &conflicts, Horizon::DEFAULT)
+    };
+    let (wide, tall) = (map(3, 2), map(2, 3));
+    let _ = plan(&wide, Cell::new(2, 0)).expect("a plan");
+    let on_tall = plan(&tall, Cell::new(0, 1));
+    let fresh = std::thread::scope(|s| {
+        s.spawn(|| plan(&tall, Cell::new(0, 1)))
+            .join()
+            .expect("no panic")
+    });
+    assert_eq!(on_tall, fresh);
+}

@@ -2,6 +2,7 @@
 //! with shelf rows (`qosnav_fixtures::halls`): how a plan's cost grows with
 //! the hall, about as N x cells, the cube of the side.
 
+use astar_planner::without_path_memo;
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::DpPlanner;
 use nav_core::{GlobalPlanner, NoReservations};
@@ -28,7 +29,12 @@ fn big_halls(c: &mut Criterion) {
             plan.objective
         );
         group.bench_function(format!("{side}m"), |b| {
-            b.iter(|| planner.plan(black_box(&request), &hall, &radio, &NoReservations))
+            // The whole plan, A* for P searched as on a first plan.
+            b.iter(|| {
+                without_path_memo(|| {
+                    planner.plan(black_box(&request), &hall, &radio, &NoReservations)
+                })
+            })
         });
     }
     group.finish();

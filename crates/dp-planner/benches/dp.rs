@@ -1,7 +1,7 @@
 //! The DP planner on the paper scenario: corner to corner and a short task,
 //! as a whole plan (g(u), A* for P, DP) and as the DP alone.
 
-use astar_planner::{discretize_request, shortest_path};
+use astar_planner::{discretize_request, shortest_path, without_path_memo};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
 use nav_core::{GlobalPlanner, RadioMap};
@@ -36,7 +36,16 @@ fn dp(c: &mut Criterion) {
             plan.workspace_bytes,
             plan.objective,
         );
+        // The whole plan with A* for P searched, as for a pair planned first.
         c.bench_function(&format!("dp/plan/{name}"), |b| {
+            b.iter(|| {
+                without_path_memo(|| {
+                    planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations)
+                })
+            })
+        });
+        // A pair the thread planned before: P from the memo.
+        c.bench_function(&format!("dp/plan_memo_warm/{name}"), |b| {
             b.iter(|| planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations))
         });
         c.bench_function(&format!("dp/optimal_cells/{name}"), |b| {

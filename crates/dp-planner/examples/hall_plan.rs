@@ -5,7 +5,7 @@
 //! `cargo run --release -p dp-planner --example hall_plan -- 400 [repeats] [dp|astar]`
 //! (side 0 plans the paper's corner-to-corner task instead).
 
-use astar_planner::{AStar, discretize_request, shortest_path};
+use astar_planner::{AStar, discretize_request, shortest_path, without_path_memo};
 use dp_planner::{DpPlanner, optimal_cells, slot_count};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{GlobalPlanner, NoReservations, PlanRequest, PlanningMap, RadioMap};
@@ -56,7 +56,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         let t = Instant::now();
-        let plan = chosen.plan(&request, &*map, &radio, &NoReservations)?;
+        // A* searched every time, as for a pair planned first.
+        let plan = without_path_memo(|| chosen.plan(&request, &*map, &radio, &NoReservations))?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
         std::hint::black_box(plan);
     }
