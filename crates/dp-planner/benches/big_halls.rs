@@ -2,9 +2,8 @@
 //! with shelf rows (`qosnav_fixtures::halls`): how a plan's cost grows with
 //! the hall, about as N x cells, the cube of the side.
 
-use astar_planner::without_path_memo;
 use criterion::{Criterion, criterion_group, criterion_main};
-use dp_planner::DpPlanner;
+use dp_planner::{DpPlanner, without_memos};
 use nav_core::{GlobalPlanner, NoReservations};
 use qosnav_fixtures::halls::{Hall, SIDES_M};
 use std::hint::black_box;
@@ -31,9 +30,7 @@ fn big_halls(c: &mut Criterion) {
         group.bench_function(format!("{side}m"), |b| {
             // The whole plan, A* for P searched as on a first plan.
             b.iter(|| {
-                without_path_memo(|| {
-                    planner.plan(black_box(&request), &hall, &radio, &NoReservations)
-                })
+                without_memos(|| planner.plan(black_box(&request), &hall, &radio, &NoReservations))
             })
         });
     }

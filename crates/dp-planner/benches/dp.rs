@@ -1,9 +1,9 @@
 //! The DP planner on the paper scenario: corner to corner and a short task,
 //! as a whole plan (g(u), A* for P, DP) and as the DP alone.
 
-use astar_planner::{discretize_request, shortest_path, without_path_memo};
+use astar_planner::{discretize_request, shortest_path};
 use criterion::{Criterion, criterion_group, criterion_main};
-use dp_planner::{DpPlanner, optimal_cells, slot_count};
+use dp_planner::{DpPlanner, optimal_cells, slot_count, without_memos};
 use nav_core::{GlobalPlanner, RadioMap};
 use qosnav_fixtures::paper;
 use std::hint::black_box;
@@ -39,7 +39,7 @@ fn dp(c: &mut Criterion) {
         // The whole plan with A* for P searched, as for a pair planned first.
         c.bench_function(&format!("dp/plan/{name}"), |b| {
             b.iter(|| {
-                without_path_memo(|| {
+                without_memos(|| {
                     planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations)
                 })
             })
@@ -48,7 +48,17 @@ fn dp(c: &mut Criterion) {
         c.bench_function(&format!("dp/plan_memo_warm/{name}"), |b| {
             b.iter(|| planner.plan(black_box(&request), &map, &radio, &nav_core::NoReservations))
         });
+        // The DP alone, its searches for the spans included.
         c.bench_function(&format!("dp/optimal_cells/{name}"), |b| {
+            b.iter(|| {
+                without_memos(|| {
+                    optimal_cells(&map, radio.se_cells(), black_box(start), goal, slots)
+                })
+            })
+        });
+        // A task the thread planned before on another radio map: the spans
+        // from the memo, the passes anew.
+        c.bench_function(&format!("dp/optimal_cells_memo_warm/{name}"), |b| {
             b.iter(|| optimal_cells(&map, radio.se_cells(), black_box(start), goal, slots))
         });
     }

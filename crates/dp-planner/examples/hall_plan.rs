@@ -5,8 +5,8 @@
 //! `cargo run --release -p dp-planner --example hall_plan -- 400 [repeats] [dp|astar]`
 //! (side 0 plans the paper's corner-to-corner task instead).
 
-use astar_planner::{AStar, discretize_request, shortest_path, without_path_memo};
-use dp_planner::{DpPlanner, optimal_cells, slot_count};
+use astar_planner::{AStar, discretize_request, shortest_path};
+use dp_planner::{DpPlanner, optimal_cells, slot_count, without_memos};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{GlobalPlanner, NoReservations, PlanRequest, PlanningMap, RadioMap};
 use qosnav_fixtures::{halls::Hall, paper};
@@ -53,19 +53,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "astar" => Box::new(AStar::default()),
         _ => Box::new(DpPlanner::default()),
     };
-    let mut times = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let t = Instant::now();
-        // A* searched every time, as for a pair planned first.
-        let plan = without_path_memo(|| chosen.plan(&request, &*map, &radio, &NoReservations))?;
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-        std::hint::black_box(plan);
+    // Searched every time, as a first plan of its task; then with the
+    // memos warm, as a fleet's later plans of the same task.
+    for (label, warm) in [("first plans", false), ("memos warm", true)] {
+        let mut times = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let t = Instant::now();
+            let plan = if warm {
+                chosen.plan(&request, &*map, &radio, &NoReservations)
+            } else {
+                without_memos(|| chosen.plan(&request, &*map, &radio, &NoReservations))
+            }?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+            std::hint::black_box(plan);
+        }
+        times.sort_by(f64::total_cmp);
+        eprintln!(
+            "{planner} plan, {label}: median {:.3} ms, best {:.3} ms over {repeats}",
+            times[times.len() / 2],
+            times[0]
+        );
     }
-    times.sort_by(f64::total_cmp);
-    eprintln!(
-        "{planner} plan: median {:.3} ms, best {:.3} ms over {repeats}",
-        times[times.len() / 2],
-        times[0]
-    );
     Ok(())
 }

@@ -37,6 +37,14 @@
 //! per slot; after the pass computes V_n, the blocked cells of slot n are set
 //! to -inf. The spans stay those of the free cells alone: supersets still.
 //!
+//! # Remembered searches
+//!
+//! The searches and the spans depend on the lattice, the free cells, the two
+//! ends and N alone; a thread keeps those of its latest tasks
+//! ([`FrameMemo`]) and a later plan of the same task on another radio map
+//! (the next trial of a fleet) runs only the passes. [`without_memos`]
+//! turns that off for measurements.
+//!
 //! # Recovering the path: kept slots, not a policy
 //!
 //! The pass stores no move per slot-cell: computing and packing an argmax
@@ -175,6 +183,11 @@ struct Workspace {
     kept: Vec<f64>,
     /// The forward walk's recomputed values of one stretch.
     window: Vec<f64>,
+    /// The cells with ds + dg <= N - 1 (padded index, ds, dg): those the
+    /// masks are looked up for.
+    labelled: Vec<(u32, u32, u32)>,
+    /// The spans of the thread's latest plans, by their task.
+    frames: FrameMemo,
     /// Blocked slots (padded index, first, last) of the cells that need a
     /// mask, then the padded indices of each slot's blocked cells: those of
     /// slot n at `blocked[blocked_at[n - 1]..blocked_at[n]]`.
@@ -225,6 +238,7 @@ impl Workspace {
             + ring
             + held(&self.kept)
             + held(&self.window)
+            + held(&self.labelled)
             + held(&self.blocked_runs)
             + held(&self.blocked_at)
             + held(&self.blocked)
@@ -270,10 +284,106 @@ impl Workspace {
     }
 }
 
+/// What a plan's searches find, which depends on the lattice, the free
+/// cells, the two ends and N, never on SE or the holds: the spans of every
+/// slot and the cells the masks are looked up for. A fleet plans the same
+/// few tasks in trial after trial with a new radio map each time, and the
+/// two breadth-first searches and the spans were a third of its plans; the
+/// memo keeps them per thread, keyed by the lattice and the free mask
+/// itself (compared in full) and by (start, goal, N).
+#[derive(Default)]
+struct FrameMemo {
+    lattice: (u32, u32),
+    free: Vec<bool>,
+    /// Oldest first.
+    frames: Vec<Frame>,
+    bytes: usize,
+}
+
+/// One task's searches, with the buffers of [`Workspace`] they fill.
+#[derive(Default)]
+struct Frame {
+    /// (start, goal, N), start and goal as flat indices.
+    task: (usize, usize, usize),
+    /// Whether the goal is within N - 1 moves of the start.
+    feasible: bool,
+    spans: Vec<Span>,
+    slot_rows: Vec<(u32, u32)>,
+    labelled: Vec<(u32, u32, u32)>,
+}
+
+/// The memo keeps at most this many bytes of frames (and 64 frames).
+const FRAME_BYTES: usize = 32 << 20;
+const FRAMES: usize = 64;
+
+impl Frame {
+    fn bytes(&self) -> usize {
+        size_of_val(&self.spans[..])
+            + size_of_val(&self.slot_rows[..])
+            + size_of_val(&self.labelled[..])
+    }
+
+    /// Swaps the frame's buffers with the workspace's.
+    fn swap(&mut self, ws: &mut Workspace) {
+        std::mem::swap(&mut self.spans, &mut ws.spans);
+        std::mem::swap(&mut self.slot_rows, &mut ws.slot_rows);
+        std::mem::swap(&mut self.labelled, &mut ws.labelled);
+    }
+}
+
+impl FrameMemo {
+    /// Forgets every frame unless they belong to this lattice and mask.
+    fn sync(&mut self, geometry: &GridGeometry, free: &[bool]) {
+        // Two lattices of one size but other shapes can share a mask.
+        let lattice = (geometry.nx(), geometry.ny());
+        if self.lattice != lattice || self.free.as_slice() != free {
+            self.lattice = lattice;
+            self.free.clear();
+            self.free.extend_from_slice(free);
+            self.frames.clear();
+            self.bytes = 0;
+        }
+    }
+
+    fn take(&mut self, task: (usize, usize, usize)) -> Option<Frame> {
+        let at = self.frames.iter().position(|f| f.task == task)?;
+        let frame = self.frames.remove(at);
+        self.bytes -= frame.bytes();
+        Some(frame)
+    }
+
+    /// Keeps `frame` as the newest, forgetting the oldest beyond the limits.
+    fn give_back(&mut self, frame: Frame) {
+        self.bytes += frame.bytes();
+        self.frames.push(frame);
+        while self.frames.len() > 1 && (self.bytes > FRAME_BYTES || self.frames.len() > FRAMES) {
+            let oldest = self.frames.remove(0);
+            self.bytes -= oldest.bytes();
+        }
+    }
+}
+
 thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
     /// K chosen by the caller instead of [`stride`], if set.
     static KEPT_EVERY: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+    /// Whether plans may take their spans from [`FrameMemo`].
+    static FRAMES_ON: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+}
+
+/// Runs `f` with every plan of this thread searching anew: no spans from
+/// the plans before, no A* path for P from its memo
+/// ([`astar_planner::without_path_memo`]). The plans are the same; for
+/// benchmarks of a first plan, and tests that compare.
+pub fn without_memos<T>(f: impl FnOnce() -> T) -> T {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            FRAMES_ON.set(self.0);
+        }
+    }
+    let _restore = Restore(FRAMES_ON.replace(false));
+    astar_planner::without_path_memo(f)
 }
 
 /// Runs `f` with every plan of this thread keeping the values of one slot
@@ -469,7 +579,45 @@ pub(crate) fn solve(
             return Ok(None);
         };
         fill_se(ws, &geometry, free, se, reach)?;
-        let feasible = find_spans(ws, rows, start, goal, slots);
+        ws.frames.sync(&geometry, free);
+        let task = (s, g, slots);
+        let known = FRAMES_ON.get().then(|| ws.frames.take(task)).flatten();
+        let mut frame = match known {
+            Some(mut frame) => {
+                frame.swap(ws);
+                frame
+            }
+            None => Frame {
+                task,
+                feasible: find_spans(ws, rows, start, goal, slots),
+                ..Frame::default()
+            },
+        };
+        let planned = plan_in_frame(ws, frame.feasible, start, goal, slots, se[g], conflicts);
+        frame.swap(ws);
+        ws.frames.give_back(frame);
+        planned
+    })
+}
+
+/// The plan once the spans are known (`feasible`: whether the goal is in
+/// reach at all).
+fn plan_in_frame(
+    ws: &mut Workspace,
+    feasible: bool,
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+    se_goal: f64,
+    conflicts: Option<&Conflicts>,
+) -> Result<Option<DpPlan>, DpError> {
+    {
+        let rows = ws.ph - 2;
+        let table = slots.saturating_mul(rows);
+        let too_many = |slot_cells| DpError::TooManySlotCells {
+            slot_cells,
+            limit: MAX_SLOT_CELLS,
+        };
         if !feasible {
             return Ok(None);
         }
@@ -480,14 +628,12 @@ pub(crate) fn solve(
                 0
             }
         };
-        reset(&mut ws.from_start, &ws.queue_s);
-        reset(&mut ws.to_goal, &ws.queue_g);
         let slot_cells = lay_out_kept(ws, rows, slots);
         if slot_cells + table > MAX_SLOT_CELLS {
             clear_values(ws, rows, slots);
             return Err(too_many(slot_cells + table));
         }
-        let objective = backward_pass(ws, start, goal, slots, se[g]);
+        let objective = backward_pass(ws, start, goal, slots, se_goal);
         if objective == f64::NEG_INFINITY {
             // Every trajectory meets another agent's hold (without
             // reservations this cannot happen once the searches found the
@@ -495,7 +641,7 @@ pub(crate) fn solve(
             clear_values(ws, rows, slots);
             return Ok(None);
         }
-        let cells = forward_walk(ws, start, goal, slots, se[g]);
+        let cells = forward_walk(ws, start, goal, slots, se_goal);
         debug_assert_eq!(cells.last(), Some(&goal));
         clear_values(ws, rows, slots);
         let kept_bytes = size_of_val(&ws.kept[..]) + size_of_val(&ws.window[..]);
@@ -508,7 +654,7 @@ pub(crate) fn solve(
             workspace_bytes: ws.bytes(),
             masked_slot_cells,
         }))
-    })
+    }
 }
 
 /// The box of cells within N - 1 moves of both the start and the goal when
@@ -576,9 +722,9 @@ fn fill_se(
 }
 
 /// Breadth-first searches from the start and the goal, then the span of
-/// every (slot, row) (see the module documentation). Returns whether the goal
-/// is within N - 1 moves of the start; if so, the caller resets the
-/// distances once done with them.
+/// every (slot, row) (see the module documentation) and the cells with
+/// ds + dg <= N - 1 with their distances. Returns whether the goal is within
+/// N - 1 moves of the start; the distance buffers are left all [`FAR`].
 fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: usize) -> bool {
     let budget = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
     let (s, g, pw) = (ws.padded(start), ws.padded(goal), ws.pw);
@@ -672,17 +818,24 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
         ws.hull_s[least_s..=most_s].fill(Span::EMPTY);
         ws.hull_g[least_g..=most_g].fill(Span::EMPTY);
     }
+    ws.labelled.clear();
+    ws.labelled.extend(
+        ws.queue_s
+            .iter()
+            .map(|&k| (k, ws.from_start[k as usize], ws.to_goal[k as usize])),
+    );
+    reset(&mut ws.from_start, &ws.queue_s);
+    reset(&mut ws.to_goal, &ws.queue_g);
     true
 }
 
 /// The blocked slot-cells of the cells with ds + dg <= N - 1 (those the start
-/// search labelled), over each one's slots ds + 1 ..= N - dg, laid out per
+/// search labelled, [`Workspace::labelled`]), over each one's slots ds + 1 ..= N - dg, laid out per
 /// slot (see the module documentation); returns how many there are.
 fn find_conflicts(ws: &mut Workspace, conflicts: &Conflicts, slots: usize) -> usize {
     let pw = ws.pw;
     ws.blocked_runs.clear();
-    for &k in &ws.queue_s {
-        let (ds, dg) = (ws.from_start[k as usize], ws.to_goal[k as usize]);
+    for &(k, ds, dg) in &ws.labelled {
         let (lo, hi) = (ds as usize + 1, slots - dg as usize);
         let (j, i) = (k as usize / pw - 1, k as usize % pw - 1);
         let cell = Cell::new(i as u32, j as u32);

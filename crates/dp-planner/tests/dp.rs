@@ -1,5 +1,7 @@
 use astar_planner::{path_objective, radio_objective, shortest_path};
-use dp_planner::{DpConfig, DpError, DpPlanner, optimal_cells, slot_count, with_kept_every};
+use dp_planner::{
+    DpConfig, DpError, DpPlanner, optimal_cells, slot_count, with_kept_every, without_memos,
+};
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{
     AgentId, Cell, DVec2, GlobalPlanner, GridGeometry, NoReservations, PlanError, PlanRequest,
@@ -183,6 +185,34 @@ proptest! {
         let (cells, objective) = textbook_dp(&case, slots).unwrap();
         prop_assert_eq!(plan.objective, objective);
         prop_assert_eq!(plan.cells, cells);
+    }
+
+    /// The spans a thread remembers from a task serve its later plans on
+    /// other radio maps: over a sequence of tasks on a few maps (lattices of
+    /// one length but other shapes among them), each planned again with new
+    /// SE and again with one slot more, the plans equal those searched anew.
+    #[test]
+    fn remembered_spans_give_the_plans_of_fresh_ones(
+        cases in prop::collection::vec(cases(7), 1..5),
+        other_se in prop::collection::vec(0.0..10.0f64, 49),
+        extra in 0usize..6,
+    ) {
+        for round in 0..3 {
+            for case in &cases {
+                let se: Vec<f64> = if round == 0 {
+                    case.se.clone()
+                } else {
+                    other_se[..case.se.len()].to_vec()
+                };
+                let Ok(path) = shortest_path(&case.map, case.start, case.goal) else {
+                    continue;
+                };
+                let slots = path.cells.len() + extra + round / 2;
+                let plan = |se: &[f64]| optimal_cells(&case.map, se, case.start, case.goal, slots);
+                let fresh = without_memos(|| plan(&se));
+                prop_assert_eq!(plan(&se), fresh);
+            }
+        }
     }
 
     /// The DP is at least as good as the A* path with the spare slots spent
@@ -433,4 +463,36 @@ fn broken_map_pairs_are_errors_not_panics() {
         .plan(&request, &map, &nan, &NoReservations)
         .unwrap_err();
     assert!(matches!(e, PlanError::InvalidMaps(_)), "{e}");
+}
+
+/// The spans a thread remembers belong to one free mask: after a plan on a
+/// map with a wall across the way, the same task on the lattice without the
+/// wall gets its own spans (the plan a fresh thread finds), not the walled
+/// map's, which leave out the cells of the wall.
+#[test]
+fn remembered_spans_never_leak_between_maps() {
+    let g = GridGeometry::new(10.0, 10.0, 1.0).expect("a lattice");
+    let open = RasterPlanningMap::new(g, vec![false; g.len()], 0.0);
+    // A wall along column 5 from row 0 to row 8: the way round is by row 9.
+    let walled_cells = (0..g.len())
+        .map(|k| {
+            let c = g.cell(k);
+            c.i == 5 && c.j <= 8
+        })
+        .collect();
+    let walled = RasterPlanningMap::new(g, walled_cells, 0.0);
+    let se = vec![1.0; g.len()];
+    let (start, goal) = (Cell::new(0, 0), Cell::new(9, 0));
+    let slots = shortest_path(&walled, start, goal)
+        .expect("a way round")
+        .cells
+        .len();
+    let plan =
+        |map: &RasterPlanningMap| optimal_cells(map, &se, start, goal, slots).expect("a plan");
+    let round = plan(&walled);
+    let straight = plan(&open);
+    let fresh = std::thread::scope(|s| s.spawn(|| plan(&open)).join().expect("no panic"));
+    assert_eq!(straight, fresh);
+    assert!(straight.cells.contains(&Cell::new(5, 0)), "{straight:?}");
+    assert_eq!(plan(&walled), round);
 }
