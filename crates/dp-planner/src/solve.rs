@@ -64,6 +64,7 @@
 use crate::DpError;
 use nav_core::{Cell, Conflicts, GridGeometry, PlanningMap};
 use std::cell::RefCell;
+use std::collections::{HashMap, VecDeque};
 
 /// The most slot-cells (Σ over slots of the cells the pass visits, plus one
 /// per row and slot for the span table) a plan may need: 2³² - 1, so that
@@ -196,6 +197,10 @@ struct Workspace {
     blocked: Vec<u32>,
 }
 
+fn held<T>(v: &[T]) -> usize {
+    size_of_val(v)
+}
+
 impl Workspace {
     fn prepare(&mut self, geometry: &GridGeometry) {
         let (pw, ph) = (geometry.nx() as usize + 2, geometry.ny() as usize + 2);
@@ -219,29 +224,34 @@ impl Workspace {
 
     /// Bytes of the buffers in use (their lengths: capacities would depend
     /// on what the thread planned before).
-    fn bytes(&self) -> usize {
-        fn held<T>(v: &[T]) -> usize {
-            size_of_val(v)
-        }
+    /// The plan's bytes: the lattice-sized buffers, its spans and kept
+    /// values, `search_bytes` of its searches (as they were when the task
+    /// was searched, so that a remembered task counts alike) and its masks
+    /// when `masked`.
+    fn bytes(&self, search_bytes: usize, masked: bool) -> usize {
         let ring: usize = self.ring.iter().map(|r| held(&r.max)).sum();
+        let masks = held(&self.blocked_runs) + held(&self.blocked_at) + held(&self.blocked);
         held(&self.se)
             + held(&self.next)
             + held(&self.cur)
             + held(&self.from_start)
             + held(&self.to_goal)
-            + held(&self.queue_s)
-            + held(&self.queue_g)
-            + held(&self.hull_s)
-            + held(&self.hull_g)
             + held(&self.spans)
             + held(&self.slot_rows)
             + ring
             + held(&self.kept)
             + held(&self.window)
+            + search_bytes
+            + if masked { masks } else { 0 }
+    }
+
+    /// Bytes of the scratch of the searches just run.
+    fn search_bytes(&self) -> usize {
+        held(&self.queue_s)
+            + held(&self.queue_g)
+            + held(&self.hull_s)
+            + held(&self.hull_g)
             + held(&self.labelled)
-            + held(&self.blocked_runs)
-            + held(&self.blocked_at)
-            + held(&self.blocked)
     }
 
     fn padded(&self, c: Cell) -> usize {
@@ -286,48 +296,99 @@ impl Workspace {
 
 /// What a plan's searches find, which depends on the lattice, the free
 /// cells, the two ends and N, never on SE or the holds: the spans of every
-/// slot and the cells the masks are looked up for. A fleet plans the same
-/// few tasks in trial after trial with a new radio map each time, and the
+/// slot. A fleet plans the same few tasks in trial after trial with a new
+/// radio map each time (the paper's fleet about 600 tasks in all), and the
 /// two breadth-first searches and the spans were a third of its plans; the
 /// memo keeps them per thread, keyed by the lattice and the free mask
-/// itself (compared in full) and by (start, goal, N).
+/// itself (compared in full) and by (start, goal, N). Plans against holds
+/// search anew: they need every cell's distances for the masks, which
+/// would double a frame's size.
 #[derive(Default)]
 struct FrameMemo {
     lattice: (u32, u32),
     free: Vec<bool>,
-    /// Oldest first.
-    frames: Vec<Frame>,
+    frames: HashMap<(usize, usize, usize), Frame>,
+    /// Tasks in the order they were first kept, for forgetting the oldest.
+    order: VecDeque<(usize, usize, usize)>,
     bytes: usize,
 }
 
-/// One task's searches, with the buffers of [`Workspace`] they fill.
-#[derive(Default)]
+/// One task's spans, compactly: per slot its rows, and the columns of
+/// each of those rows' spans (lattices of up to 2^16 - 1 columns; wider
+/// ones are not kept).
 struct Frame {
-    /// (start, goal, N), start and goal as flat indices.
-    task: (usize, usize, usize),
     /// Whether the goal is within N - 1 moves of the start.
     feasible: bool,
-    spans: Vec<Span>,
+    /// [`Workspace::search_bytes`] when the task was searched.
+    search_bytes: usize,
     slot_rows: Vec<(u32, u32)>,
-    labelled: Vec<(u32, u32, u32)>,
+    /// (lo, hi) of rows first..=last of every slot, slot after slot.
+    columns: Vec<[u16; 2]>,
 }
 
-/// The memo keeps at most this many bytes of frames (and 64 frames).
+/// The memo keeps at most this many bytes of frames per thread.
 const FRAME_BYTES: usize = 32 << 20;
-const FRAMES: usize = 64;
 
 impl Frame {
     fn bytes(&self) -> usize {
-        size_of_val(&self.spans[..])
-            + size_of_val(&self.slot_rows[..])
-            + size_of_val(&self.labelled[..])
+        size_of_val(&self.slot_rows[..]) + size_of_val(&self.columns[..])
     }
 
-    /// Swaps the frame's buffers with the workspace's.
-    fn swap(&mut self, ws: &mut Workspace) {
-        std::mem::swap(&mut self.spans, &mut ws.spans);
-        std::mem::swap(&mut self.slot_rows, &mut ws.slot_rows);
-        std::mem::swap(&mut self.labelled, &mut ws.labelled);
+    /// The frame of the spans in `ws`, if the lattice is narrow enough.
+    fn of(ws: &Workspace, feasible: bool, rows: usize) -> Option<Frame> {
+        let narrow = |v: u32| u16::try_from(v).ok();
+        if ws.pw > usize::from(u16::MAX) {
+            return None;
+        }
+        let mut columns = Vec::new();
+        if feasible {
+            for (n, &(first, last)) in ws.slot_rows.iter().enumerate() {
+                for j in first..=last {
+                    let span = ws.spans[n * rows + j as usize];
+                    // Empty spans are (u32::MAX, 0): kept as (u16::MAX, 0).
+                    columns.push([narrow(span.lo).unwrap_or(u16::MAX), narrow(span.hi)?]);
+                }
+            }
+        }
+        Some(Frame {
+            feasible,
+            search_bytes: ws.search_bytes(),
+            slot_rows: if feasible {
+                ws.slot_rows.clone()
+            } else {
+                Vec::new()
+            },
+            columns,
+        })
+    }
+
+    /// Writes the frame's spans and rows, as [`find_spans`] would have.
+    fn restore(
+        &self,
+        spans: &mut Vec<Span>,
+        slot_rows: &mut Vec<(u32, u32)>,
+        rows: usize,
+        slots: usize,
+    ) {
+        spans.clear();
+        spans.resize(slots * rows, Span::EMPTY);
+        slot_rows.clear();
+        slot_rows.extend_from_slice(&self.slot_rows);
+        let mut columns = self.columns.iter();
+        for (n, &(first, last)) in self.slot_rows.iter().enumerate() {
+            for j in first..=last {
+                let Some(&[lo, hi]) = columns.next() else {
+                    return;
+                };
+                if lo != u16::MAX {
+                    spans[n * rows + j as usize] = Span {
+                        lo: u32::from(lo),
+                        hi: u32::from(hi),
+                        kept_at: 0,
+                    };
+                }
+            }
+        }
     }
 }
 
@@ -341,24 +402,26 @@ impl FrameMemo {
             self.free.clear();
             self.free.extend_from_slice(free);
             self.frames.clear();
+            self.order.clear();
             self.bytes = 0;
         }
     }
 
-    fn take(&mut self, task: (usize, usize, usize)) -> Option<Frame> {
-        let at = self.frames.iter().position(|f| f.task == task)?;
-        let frame = self.frames.remove(at);
-        self.bytes -= frame.bytes();
-        Some(frame)
-    }
-
-    /// Keeps `frame` as the newest, forgetting the oldest beyond the limits.
-    fn give_back(&mut self, frame: Frame) {
+    /// Keeps `frame`, forgetting the oldest beyond the limit.
+    fn keep(&mut self, task: (usize, usize, usize), frame: Frame) {
         self.bytes += frame.bytes();
-        self.frames.push(frame);
-        while self.frames.len() > 1 && (self.bytes > FRAME_BYTES || self.frames.len() > FRAMES) {
-            let oldest = self.frames.remove(0);
-            self.bytes -= oldest.bytes();
+        if let Some(old) = self.frames.insert(task, frame) {
+            self.bytes -= old.bytes();
+        } else {
+            self.order.push_back(task);
+        }
+        while self.bytes > FRAME_BYTES {
+            let Some(oldest) = self.order.pop_front() else {
+                break;
+            };
+            if let Some(gone) = self.frames.remove(&oldest) {
+                self.bytes -= gone.bytes();
+            }
         }
     }
 }
@@ -581,30 +644,44 @@ pub(crate) fn solve(
         fill_se(ws, &geometry, free, se, reach)?;
         ws.frames.sync(&geometry, free);
         let task = (s, g, slots);
-        let known = FRAMES_ON.get().then(|| ws.frames.take(task)).flatten();
-        let mut frame = match known {
-            Some(mut frame) => {
-                frame.swap(ws);
-                frame
+        let remembered = (FRAMES_ON.get() && conflicts.is_none())
+            .then(|| ws.frames.frames.get(&task))
+            .flatten();
+        let (feasible, search_bytes) = match remembered {
+            Some(frame) => {
+                frame.restore(&mut ws.spans, &mut ws.slot_rows, rows, slots);
+                (frame.feasible, frame.search_bytes)
             }
-            None => Frame {
-                task,
-                feasible: find_spans(ws, rows, start, goal, slots),
-                ..Frame::default()
-            },
+            None => {
+                let feasible = find_spans(ws, rows, start, goal, slots);
+                if let Some(frame) = Frame::of(ws, feasible, rows) {
+                    ws.frames.keep(task, frame);
+                }
+                (feasible, ws.search_bytes())
+            }
         };
-        let planned = plan_in_frame(ws, frame.feasible, start, goal, slots, se[g], conflicts);
-        frame.swap(ws);
-        ws.frames.give_back(frame);
-        planned
+        let found = Found {
+            feasible,
+            search_bytes,
+        };
+        plan_in_frame(ws, found, start, goal, slots, se[g], conflicts)
     })
 }
 
-/// The plan once the spans are known (`feasible`: whether the goal is in
-/// reach at all).
+/// What the searches of a plan found, or its remembered frame.
+struct Found {
+    /// Whether the goal is in reach at all.
+    feasible: bool,
+    search_bytes: usize,
+}
+
+/// The plan once the spans are known.
 fn plan_in_frame(
     ws: &mut Workspace,
-    feasible: bool,
+    Found {
+        feasible,
+        search_bytes,
+    }: Found,
     start: Cell,
     goal: Cell,
     slots: usize,
@@ -651,7 +728,7 @@ fn plan_in_frame(
             slot_cells,
             kept_bytes,
             kept_every: ws.stride,
-            workspace_bytes: ws.bytes(),
+            workspace_bytes: ws.bytes(search_bytes, conflicts.is_some()),
             masked_slot_cells,
         }))
     }
