@@ -24,7 +24,6 @@ mod merge;
 mod plot;
 mod reproduce;
 mod sample_map;
-mod shards;
 mod staging;
 mod sweep;
 
@@ -45,8 +44,8 @@ enum Task {
     Fleet(fleet::FleetArgs),
     /// Write the sample Nav2 map of scenarios/ros-hall.json (scenarios/maps/).
     SampleMap(sample_map::SampleMapArgs),
-    /// Merge the shards of a `reproduce` or `sweep` into the files the
-    /// one-machine command writes.
+    /// Merge the shards of a `reproduce`, `sweep` or `qosnav simulate` into
+    /// the files the one-machine command writes.
     Merge(merge::MergeArgs),
     /// Write the example imported radio map (scenarios/maps/paper-blockage.npy).
     ExampleMap(example_map::ExampleMapArgs),

@@ -4,12 +4,12 @@
 
 use crate::ReproduceArgs;
 use crate::reproduce::{self, Totals};
-use crate::shards::Study;
 use crate::staging::Staging;
-use clap::Parser;
 use qosnav::Scenario;
+use qosnav::cli::parse_again;
 use qosnav::experiment::refuse_all_failed;
 use qosnav::shard::ShardError;
+use qosnav::study::Study;
 use std::path::{Path, PathBuf};
 
 type Error = Box<dyn std::error::Error>;
@@ -20,41 +20,27 @@ pub struct MergeArgs {
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
     /// Where the merged outputs go: the files the one-machine command with
-    /// this `--out` writes.
+    /// this `--out` writes (a folder for `reproduce` and `sweep`, the JSON
+    /// file for `qosnav simulate`).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// A task's flags parsed again from a manifest, as clap parsed them the
-/// first time.
-pub fn parse_again<T: clap::Args>(task: &str, args: &[String]) -> Result<T, Error> {
-    #[derive(Parser)]
-    struct Again<T: clap::Args> {
-        #[command(flatten)]
-        args: T,
-    }
-    let argv = std::iter::once(task.to_string()).chain(args.iter().cloned());
-    Again::<T>::try_parse_from(argv)
-        .map(|a| a.args)
-        .map_err(|e| {
-            let text = e.render().to_string();
-            let line = text.lines().next().unwrap_or("bad flags").to_string();
-            ShardError::Merge(format!("the manifest's flags do not parse: {line}")).into()
-        })
 }
 
 pub fn run(root: &Path, args: &MergeArgs) -> Result<(), Error> {
     let study = Study::open(&args.dirs)?;
     let m = study.manifest.clone();
+    if m.task == qosnav::simulate::TASK {
+        // The library's merge, which `qosnav merge` runs too.
+        let failures = qosnav::simulate::merge(study, &args.out)?;
+        reproduce::warn(&failures);
+        return Ok(());
+    }
     // The scenario is the text the shards ran; the files it names (a Nav2
     // map, an imported radio map) are relative to where its file was, which
     // the shards' `--scenario` says (the workspace's paper.json without it).
     let scenario_path = m
-        .args
-        .iter()
-        .position(|a| a == "--scenario")
-        .and_then(|k| m.args.get(k + 1))
-        .map_or_else(|| root.join("scenarios/paper.json"), PathBuf::from);
+        .scenario_path()
+        .unwrap_or_else(|| root.join("scenarios/paper.json"));
     let scenario = Scenario::from_json_at(&m.scenario_text, &scenario_path)?;
     match m.task.as_str() {
         "reproduce" => {
@@ -71,7 +57,7 @@ pub fn run(root: &Path, args: &MergeArgs) -> Result<(), Error> {
             let mut totals = Totals::new(&one.methods);
             study.replay(|r| {
                 totals.add(&r.digests, &r.failures);
-                Ok(())
+                Ok::<_, ShardError>(())
             })?;
             refuse_all_failed(&totals.plan_failures)?;
             reproduce::warn(&totals.plan_failures);

@@ -128,7 +128,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
             format: MANIFEST_FORMAT,
             task: "reproduce".into(),
             args: canonical_args(args),
-            code_version: code_version(root),
+            code_version: qosnav::study::code_version(),
             scenario_fnv1a64: fnv1a64(text.as_bytes()),
             scenario_text: text,
             seed: study.options.seed,
@@ -139,7 +139,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
             shard_count: shard.count,
         };
         let s = &study;
-        return crate::shards::run_shard(&out_dir, &manifest, |write| {
+        let done = qosnav::study::run_shard(&out_dir, &manifest, |write| {
             let bar = progress::trials_bar(shard.trials_of(s.options.trials), "reproduce");
             let run = experiment::run_each(
                 &s.world,
@@ -152,7 +152,9 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
             bar.finish_and_clear();
             warn(&run?);
             Ok(())
-        });
+        })?;
+        output::stderr_line(done);
+        return Ok(());
     }
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
@@ -181,7 +183,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         &study,
         totals,
         staging,
-        &code_version(root),
+        &qosnav::study::code_version(),
         simulated,
     )
 }
@@ -327,24 +329,6 @@ fn command_line(args: &ReproduceArgs) -> String {
         c += &format!(" --out {}", o.display());
     }
     c
-}
-
-/// The commit the results come from, if git can tell; the crate version otherwise.
-pub fn code_version(root: &Path) -> String {
-    let git = std::process::Command::new("git")
-        .args(["describe", "--always", "--dirty", "--tags"])
-        .current_dir(root)
-        .output();
-    match git {
-        Ok(o) if o.status.success() => {
-            format!(
-                "{} ({})",
-                String::from_utf8_lossy(&o.stdout).trim(),
-                env!("CARGO_PKG_VERSION")
-            )
-        }
-        _ => env!("CARGO_PKG_VERSION").to_string(),
-    }
 }
 
 /// Trial 0's first task of every AGV, per method: where it went and how long it took.

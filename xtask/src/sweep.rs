@@ -8,13 +8,13 @@
 
 use crate::figures::{Gain, GainEstimate};
 use crate::merge::MergeArgs;
-use crate::shards::Study;
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialDigest};
 use qosnav::experiment::{
     self, MethodSummary, PlanFailures, RunArgs, RunOptions, refuse_all_failed,
 };
 use qosnav::shard::{MANIFEST_FORMAT, Manifest, ShardArgs, ShardError, fnv1a64};
+use qosnav::study::{self, Study};
 use qosnav::{Method, Scenario, World, output, progress};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -313,15 +313,7 @@ fn canonical_args(args: &SweepArgs) -> Vec<String> {
     if let Some(co) = args.coordination {
         c.extend(["--coordination".to_string(), co.name().to_string()]);
     }
-    if let Some(t) = args.run.trials {
-        c.extend(["--trials".to_string(), t.to_string()]);
-    }
-    if args.run.seed != 0 {
-        c.extend(["--seed".to_string(), args.run.seed.to_string()]);
-    }
-    if let Some(d) = args.run.duration_s {
-        c.extend(["--duration-s".to_string(), d.to_string()]);
-    }
+    c.extend(args.run.canonical_args());
     c
 }
 
@@ -347,7 +339,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
             format: MANIFEST_FORMAT,
             task: "sweep".into(),
             args: canonical_args(args),
-            code_version: crate::reproduce::code_version(root),
+            code_version: study::code_version(),
             scenario_fnv1a64: fnv1a64(text.as_bytes()),
             scenario_text: text,
             seed: first.options.seed,
@@ -364,7 +356,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         {
             return Err("--shard: every point of a sharded sweep must run the same trials".into());
         }
-        return crate::shards::run_shard(&out, &manifest, |write| {
+        let done = study::run_shard(&out, &manifest, |write| {
             for (i, p) in plan.points.iter().enumerate() {
                 let options = RunOptions {
                     shard,
@@ -385,7 +377,9 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
                 warn(&what, &run?);
             }
             Ok(())
-        });
+        })?;
+        output::stderr_line(done);
+        return Ok(());
     }
     // Staged before the trials, as `reproduce` does.
     let staging = Staging::new(&out, &OUTPUTS)?;
@@ -496,7 +490,7 @@ pub fn merge(
     let m = study.manifest.clone();
     let sweep_args = SweepArgs {
         out: Some(args.out.clone()),
-        ..crate::merge::parse_again::<SweepArgs>("sweep", &m.args)?
+        ..qosnav::cli::parse_again::<SweepArgs>("sweep", &m.args)?
     };
     let base = World::new(scenario)?;
     let plan = plan(&sweep_args, &base)?;

@@ -3,23 +3,12 @@
 //! Kubernetes' variables), merged, give the one-machine files byte for byte
 //! (docs/model.md §6, "Shards").
 
+use qosnav_fixtures::process::run_as_job;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn xtask(args: &[&str], env: &[(&str, String)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_xtask"));
-    c.args(args);
-    for k in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_MIN",
-        "SLURM_ARRAY_TASK_COUNT",
-        "SLURM_ARRAY_TASK_STEP",
-        "JOB_COMPLETION_INDEX",
-    ] {
-        c.env_remove(k);
-    }
-    c.envs(env.iter().map(|(k, v)| (k, v)));
-    c.output().unwrap()
+    run_as_job(env!("CARGO_BIN_EXE_xtask"), Path::new("."), args, env)
 }
 
 fn ok(o: &Output) {
@@ -228,4 +217,54 @@ fn bad_shard_flags_and_sets_are_one_line_and_exit_2() {
         assert!(stderr.contains(needle), "{needle:?} in {stderr:?}");
         assert!(!out.exists(), "no output on error: {args:?}");
     }
+}
+
+#[test]
+fn cargo_xtask_merge_takes_the_shards_of_qosnav_simulate() {
+    // The shards and the one-machine run are made by the library code that
+    // `qosnav simulate` runs (its own tests run them through its binary,
+    // which this package cannot name).
+    let dir = tempfile::tempdir().unwrap();
+    let (single, shards, merged) = (
+        dir.path().join("single.json"),
+        dir.path().join("shards"),
+        dir.path().join("merged.json"),
+    );
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.json");
+    let simulate = |more: &[&str]| {
+        let flags = [
+            "--scenario",
+            s(&scenario),
+            "--method",
+            "astar",
+            "--trials",
+            "4",
+            "--duration-s",
+            "60",
+            "--seed",
+            "2",
+        ];
+        let flags: Vec<String> = [&flags[..], more]
+            .concat()
+            .iter()
+            .map(|f| f.to_string())
+            .collect();
+        let args: qosnav::simulate::Args = qosnav::cli::parse_again("simulate", &flags).unwrap();
+        qosnav::simulate::run(&args).unwrap();
+    };
+    simulate(&["--out", s(&single)]);
+    for i in 0..3 {
+        simulate(&["--shard", &format!("{i}/3"), "--out", s(&shards)]);
+    }
+    ok(&xtask(&["merge", s(&shards), "--out", s(&merged)], &[]));
+    assert!(std::fs::read(&merged).unwrap() == std::fs::read(&single).unwrap());
+
+    std::fs::remove_file(shards.join("shard-1-of-3.records")).unwrap();
+    std::fs::remove_file(shards.join("shard-1-of-3.json")).unwrap();
+    let never = dir.path().join("never.json");
+    let o = xtask(&["merge", s(&shards), "--out", s(&never)], &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("shards 1 of 3 are missing"), "{err}");
+    assert!(!never.exists());
 }

@@ -1,4 +1,5 @@
-//! Flag parsing that the `qosnav` and `cargo xtask` binaries share.
+//! Flag parsing that the `qosnav` and `cargo xtask` binaries share, and the
+//! parse of a shard manifest's stored flags that their merges share.
 
 use clap::{Command, Parser};
 
@@ -18,4 +19,26 @@ fn negative_values(cmd: Command) -> Command {
         let takes_values = a.get_action().takes_values();
         a.allow_negative_numbers(takes_values)
     })
+}
+
+/// A task's flags parsed again from a shard's manifest (docs/model.md §6,
+/// "Shards"), as clap parsed them the first time: a merge runs the very
+/// code of the one-machine command on them.
+pub fn parse_again<T: clap::Args>(
+    task: &str,
+    args: &[String],
+) -> Result<T, crate::shard::ShardError> {
+    #[derive(Parser)]
+    struct Again<T: clap::Args> {
+        #[command(flatten)]
+        args: T,
+    }
+    let argv = std::iter::once(task.to_string()).chain(args.iter().cloned());
+    Again::<T>::try_parse_from(argv)
+        .map(|a| a.args)
+        .map_err(|e| {
+            let text = e.render().to_string();
+            let line = text.lines().next().unwrap_or("bad flags").to_string();
+            crate::shard::ShardError::Merge(format!("the manifest's flags do not parse: {line}"))
+        })
 }

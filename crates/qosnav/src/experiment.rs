@@ -54,6 +54,23 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
+    /// The flags that were given, as the command takes them, in a fixed
+    /// order: what a shard's manifest stores of the run, for a merge to
+    /// parse again (docs/model.md §6, "Shards").
+    pub fn canonical_args(&self) -> Vec<String> {
+        let mut c = Vec::new();
+        if let Some(t) = self.trials {
+            c.extend(["--trials".to_string(), t.to_string()]);
+        }
+        if self.seed != 0 {
+            c.extend(["--seed".to_string(), self.seed.to_string()]);
+        }
+        if let Some(d) = self.duration_s {
+            c.extend(["--duration-s".to_string(), d.to_string()]);
+        }
+        c
+    }
+
     /// The run these flags ask for in `world` with `methods` methods on every
     /// trial, or the flag that is wrong. The run is checked against every
     /// limit of docs/model.md §8 before anything of its size is allocated.
@@ -89,15 +106,18 @@ impl RunArgs {
             Error::Usage(format!("{}: {e}", if given { flag } else { field }))
         })?;
         if record_trace {
-            // A trace keeps a row per AGV per sampling time of every trial,
-            // on top of the SE samples the limits above count.
+            // A trace has a row per AGV per sampling time of every trial. It
+            // is written as the trials finish, but a batch of traced trials
+            // is held in flight and the file grows with every row, so the
+            // rows of the whole run are held to the budget of kept outcomes
+            // (docs/model.md §8).
             let rows = options.trials as f64
                 * options.agvs as f64
                 * (options.duration_s / size.sampling_time_s + 1.0);
             let bytes = rows * size_of::<fleet_sim::TraceRow>() as f64;
             if bytes > limits::KEPT_OUTCOME_BUDGET_BYTES as f64 {
                 return Err(Error::Usage(format!(
-                    "--trace: the trace of {} trials would keep {:.1} GiB, more than the budget of {} GiB: trace fewer trials",
+                    "--trace: the trace of {} trials is {:.1} GiB of rows, more than the budget of {} GiB: trace fewer trials",
                     options.trials,
                     bytes / f64::from(1u32 << 30),
                     limits::KEPT_OUTCOME_BUDGET_BYTES >> 30

@@ -14,6 +14,8 @@ pub mod progress;
 pub mod replay;
 pub mod scene;
 pub mod shard;
+pub mod simulate;
+pub mod study;
 mod world;
 
 pub use method::{Coordination, GlobalKind, LocalKind, Method};

@@ -37,6 +37,9 @@ enum Command {
     Simulate(cmd::simulate::Args),
     /// Write a replay page (one self-contained HTML file) of one trial.
     Replay(cmd::replay::Args),
+    /// Merge the shards of a `simulate --shard` study into the JSON summary
+    /// the one-machine run writes.
+    Merge(cmd::merge::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => cmd::plan::run(&args),
         Command::Simulate(args) => cmd::simulate::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),
+        Command::Merge(args) => cmd::merge::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

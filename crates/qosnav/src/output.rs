@@ -126,10 +126,24 @@ impl Staged {
         &self,
         fill: impl FnOnce(&mut io::BufWriter<File>) -> io::Result<()>,
     ) -> Result<(), OutputError> {
-        let err = |e| OutputError::new(&self.shown, e);
-        let mut w = io::BufWriter::new(File::create(&self.staged).map_err(err)?);
-        fill(&mut w).map_err(err)?;
-        w.flush().map_err(err)
+        let mut w = self.create()?;
+        fill(&mut w).map_err(|e| self.error(e))?;
+        w.flush().map_err(|e| self.error(e))
+    }
+
+    /// The staged file emptied and opened, for a writer that fills it piece
+    /// by piece while the computation goes on (a trace written trial by
+    /// trial, a shard's records); name its failures with [`Staged::error`]
+    /// and flush it before the commit.
+    pub fn create(&self) -> Result<io::BufWriter<File>, OutputError> {
+        File::create(&self.staged)
+            .map(io::BufWriter::new)
+            .map_err(|e| self.error(e))
+    }
+
+    /// An error of this output, named as the user named its target.
+    pub fn error(&self, err: impl Display) -> OutputError {
+        OutputError::new(&self.shown, err)
     }
 }
 

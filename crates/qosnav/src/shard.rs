@@ -244,6 +244,14 @@ impl Manifest {
         Shard::new(self.shard_index, self.shard_count)
     }
 
+    /// The `--scenario` of the stored flags: where the scenario's file was,
+    /// which the files it names (a Nav2 map, an imported radio map) are
+    /// relative to.
+    pub fn scenario_path(&self) -> Option<PathBuf> {
+        let k = self.args.iter().position(|a| a == "--scenario")?;
+        self.args.get(k + 1).map(PathBuf::from)
+    }
+
     /// The records a complete shard holds, in the order it holds them:
     /// point-major, then its trials in order.
     pub fn expected(&self) -> Result<impl Iterator<Item = (u64, u64)> + use<>, String> {

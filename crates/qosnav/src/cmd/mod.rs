@@ -1,13 +1,15 @@
 //! One module per subcommand; each parses nothing itself (clap does) and
 //! returns [`qosnav::Error`] for the binary to print.
 
+pub mod merge;
 pub mod plan;
 pub mod radio_map;
 pub mod replay;
 pub mod simulate;
 pub mod validate;
 
-use qosnav::{Error, Scenario, World};
+use qosnav::experiment::PlanFailures;
+use qosnav::{Error, Scenario, World, output};
 use radio::RadioGrid;
 use std::path::PathBuf;
 
@@ -35,5 +37,12 @@ impl MapArgs {
         let world = World::new(Scenario::load(&self.scenario)?)?;
         let map = world.radio_map(self.seed, self.trial, !self.no_shadowing)?;
         Ok((world, map))
+    }
+}
+
+/// One warning line per method some of whose plans failed.
+pub fn warn(failures: &[PlanFailures]) {
+    for warning in failures.iter().filter_map(PlanFailures::warning) {
+        output::stderr_line(format_args!("qosnav: warning: {warning}"));
     }
 }

@@ -11,7 +11,7 @@ pub struct Args {
     #[arg(long)]
     pub scenario: PathBuf,
     /// The method: proposed (DP + DWA) or astar (A* + DWA).
-    #[arg(long, value_parser = super::simulate::parse_method, default_value = "proposed")]
+    #[arg(long, value_parser = qosnav::simulate::parse_method, default_value = "proposed")]
     pub method: Method,
     /// How the fleet is coordinated: none (the paper) or reservations; the
     /// scenario's `fleet.coordination` by default.

@@ -1,16 +1,16 @@
-//! A task run as one shard of a study, and the shards read back in trial
-//! order for `cargo xtask merge` (docs/model.md §6, "Shards").
+//! A task run as one shard of a study, and a study's shards read back in
+//! trial order for a merge (docs/model.md §6, "Shards"): what `qosnav
+//! simulate --shard`, `qosnav merge` and the `cargo xtask` tasks share.
 
-use crate::staging::Staging;
-use qosnav::experiment::PlanFailures;
-use qosnav::output;
-use qosnav::shard::{Manifest, Record, RecordReader, RecordWriter, ShardError};
-use qosnav::{Error as QError, Method};
+use crate::experiment::PlanFailures;
+use crate::output::Outputs;
+use crate::shard::{Manifest, Record, RecordReader, RecordWriter, Shard, ShardError};
+use crate::{Error, Method};
+use fleet_sim::TrialDigest;
+use std::fmt;
 use std::fs::File;
-use std::io::{BufReader, BufWriter};
+use std::io::{BufReader, Write};
 use std::path::{Path, PathBuf};
-
-type Error = Box<dyn std::error::Error>;
 
 /// The methods a manifest names, as the names the records carry.
 fn method_names(m: &Manifest, path: &Path) -> Result<Vec<&'static str>, ShardError> {
@@ -25,14 +25,14 @@ fn method_names(m: &Manifest, path: &Path) -> Result<Vec<&'static str>, ShardErr
 }
 
 /// A shard's records, read in the order the manifest says they must come.
-pub struct ShardReader {
+struct ShardReader {
     path: PathBuf,
     reader: RecordReader<BufReader<File>>,
     expected: Box<dyn Iterator<Item = (u64, u64)>>,
 }
 
 impl ShardReader {
-    pub fn open(dir: &Path, manifest: &Manifest) -> Result<Self, ShardError> {
+    fn open(dir: &Path, manifest: &Manifest) -> Result<Self, ShardError> {
         let shard = manifest.shard().map_err(|e| ShardError::file(dir, e))?;
         let path = dir.join(shard.file_names().0);
         let file = File::open(&path).map_err(|e| ShardError::file(&path, e))?;
@@ -50,7 +50,7 @@ impl ShardReader {
 
     /// The next record, which must be (point, trial) = the next the manifest
     /// expects; `None` once the shard is over and its end mark checked.
-    pub fn next(&mut self) -> Result<Option<Record>, ShardError> {
+    fn next(&mut self) -> Result<Option<Record>, ShardError> {
         let err = |e: String| ShardError::file(&self.path, e);
         let got = self.reader.next_record().map_err(|e| err(e.to_string()))?;
         match (self.expected.next(), got) {
@@ -78,13 +78,13 @@ impl ShardReader {
 pub fn read_manifest(path: &Path) -> Result<Manifest, ShardError> {
     let text = std::fs::read_to_string(path).map_err(|e| ShardError::file(path, e))?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| ShardError::file(path, e))?;
-    if m.format != qosnav::shard::MANIFEST_FORMAT {
+    if m.format != crate::shard::MANIFEST_FORMAT {
         return Err(ShardError::file(
             path,
             format!(
                 "manifest format {} is not {}",
                 m.format,
-                qosnav::shard::MANIFEST_FORMAT
+                crate::shard::MANIFEST_FORMAT
             ),
         ));
     }
@@ -107,66 +107,104 @@ fn complete(dir: &Path, manifest: &Manifest) -> bool {
         .is_ok()
 }
 
+/// What [`run_shard`] did, as one line for stderr.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShardDone {
+    pub shard: Shard,
+    /// The trials of the study and how many of them the shard owns.
+    pub trials: u64,
+    pub owned: u64,
+    pub dir: PathBuf,
+    /// Its files were complete already and nothing ran.
+    pub skipped: bool,
+}
+
+impl fmt::Display for ShardDone {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (i, n, dir) = (self.shard.index, self.shard.count, self.dir.display());
+        if self.skipped {
+            write!(f, "shard {i}/{n}: already complete in {dir}, skipped")
+        } else {
+            write!(
+                f,
+                "shard {i}/{n}: {} of {} trials; files in {dir}",
+                self.owned, self.trials
+            )
+        }
+    }
+}
+
+/// Where a shard's body hands each record: point, trial, and each method's
+/// digest and failed plans, in run order.
+pub type RecordSink<'a> =
+    dyn FnMut(u64, u64, &[TrialDigest], &[PlanFailures]) -> Result<(), Error> + 'a;
+
 /// Runs one shard into `dir`: its records (what `body` writes) and its
-/// manifest, staged and committed together like every output. A shard whose
-/// files are already complete and valid is skipped.
+/// manifest, staged and committed together like every output (docs/model.md
+/// §7, Outputs). A shard whose files are already complete and valid is
+/// skipped (§6, "Resuming").
 pub fn run_shard(
     dir: &Path,
     manifest: &Manifest,
-    body: impl FnOnce(
-        &mut dyn FnMut(u64, u64, &[fleet_sim::TrialDigest], &[PlanFailures]) -> Result<(), QError>,
-    ) -> Result<(), Error>,
-) -> Result<(), Error> {
-    let shard = manifest.shard()?;
-    let (records, manifest_name) = shard.file_names();
+    body: impl FnOnce(&mut RecordSink<'_>) -> Result<(), Error>,
+) -> Result<ShardDone, Error> {
+    let shard = manifest.shard().map_err(|e| ShardError::file(dir, e))?;
+    let mut done = ShardDone {
+        shard,
+        trials: manifest.trials,
+        owned: shard.trials_of(manifest.trials),
+        dir: dir.to_path_buf(),
+        skipped: true,
+    };
     if complete(dir, manifest) {
-        output::stderr_line(format_args!(
-            "shard {}/{}: already complete in {}, skipped",
-            shard.index,
-            shard.count,
-            dir.display()
-        ));
-        return Ok(());
+        return Ok(done);
     }
-    let staging = Staging::new(dir, &[&records, &manifest_name])?;
-    let path = staging.path(&records)?.to_path_buf();
-    let file = File::create(&path).map_err(|e| ShardError::file(&dir.join(&records), e))?;
-    let mut writer = RecordWriter::new(BufWriter::new(file))?;
+    let (records, manifest_name) = shard.file_names();
+    let mut outputs = Outputs::new();
+    outputs.create_dir_all(dir)?;
+    let records = outputs.stage(&dir.join(records))?;
+    let manifest_file = outputs.stage(&dir.join(manifest_name))?;
+    let mut writer = RecordWriter::new(records.create()?).map_err(|e| records.error(e))?;
     body(&mut |point, trial, digests, failures| {
         writer
             .write(point, trial, digests, failures)
-            .map_err(|e| ShardError::file(&dir.join(&records), e).into())
+            .map_err(|e| records.error(e).into())
     })?;
     writer
-        .finish()?
-        .into_inner()
-        .map_err(|e| e.into_error())?
-        .sync_all()?;
-    staging.write(
-        &manifest_name,
-        &(serde_json::to_string_pretty(manifest)? + "\n"),
-    )?;
-    staging.commit()?;
-    output::stderr_line(format_args!(
-        "shard {}/{}: {} of {} trials; files in {}",
-        shard.index,
-        shard.count,
-        shard.trials_of(manifest.trials),
-        manifest.trials,
-        dir.display()
-    ));
-    Ok(())
+        .finish()
+        .and_then(|mut w| w.flush())
+        .map_err(|e| records.error(e))?;
+    let text = serde_json::to_string_pretty(manifest).map_err(|e| manifest_file.error(e))?;
+    manifest_file.write(|w| writeln!(w, "{text}"))?;
+    outputs.commit()?;
+    done.skipped = false;
+    Ok(done)
 }
 
 /// The shards of one study found in `dirs`, checked to agree and to be all
 /// there exactly once, with their readers in shard order.
+#[derive(Debug)]
 pub struct Study {
     pub manifest: Manifest,
     readers: Vec<ShardReader>,
 }
 
+impl fmt::Debug for ShardReader {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("ShardReader")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A count of a manifest as an index, which no manifest of a real study
+/// overflows (its shards are at most `MAX_SHARDS`).
+fn index(n: u64) -> Result<usize, ShardError> {
+    usize::try_from(n).map_err(|e| ShardError::Merge(format!("{n}: {e}")))
+}
+
 impl Study {
-    pub fn open(dirs: &[PathBuf]) -> Result<Self, Error> {
+    pub fn open(dirs: &[PathBuf]) -> Result<Self, ShardError> {
         let mut found: Vec<(PathBuf, Manifest)> = Vec::new();
         for dir in dirs {
             let entries = std::fs::read_dir(dir).map_err(|e| ShardError::file(dir, e))?;
@@ -188,12 +226,11 @@ impl Study {
         let Some((_, first)) = found.first() else {
             return Err(ShardError::Merge(
                 "no shard manifest (shard-*.json) in the folders given".into(),
-            )
-            .into());
+            ));
         };
         let first = first.clone();
         let count = first.shard_count;
-        let mut by_index: Vec<Option<PathBuf>> = vec![None; usize::try_from(count)?];
+        let mut by_index: Vec<Option<PathBuf>> = vec![None; index(count)?];
         for (dir, m) in &found {
             let same = Manifest {
                 shard_index: first.shard_index,
@@ -207,22 +244,18 @@ impl Study {
                     first.shard_index,
                     count,
                     disagreement(&first, m)
-                ))
-                .into());
+                )));
             }
-            let slot = by_index
-                .get_mut(usize::try_from(m.shard_index)?)
-                .ok_or_else(|| {
-                    ShardError::Merge(format!("shard {} of {count} does not exist", m.shard_index))
-                })?;
+            let slot = by_index.get_mut(index(m.shard_index)?).ok_or_else(|| {
+                ShardError::Merge(format!("shard {} of {count} does not exist", m.shard_index))
+            })?;
             if let Some(other) = slot {
                 return Err(ShardError::Merge(format!(
                     "shard {}/{count} is given twice, in {} and {}",
                     m.shard_index,
                     other.display(),
                     dir.display()
-                ))
-                .into());
+                )));
             }
             *slot = Some(dir.clone());
         }
@@ -236,12 +269,11 @@ impl Study {
             return Err(ShardError::Merge(format!(
                 "shards {} of {count} are missing (trials k with k mod {count} among them)",
                 missing.join(", ")
-            ))
-            .into());
+            )));
         }
         let mut readers = Vec::with_capacity(by_index.len());
         for (i, dir) in by_index.into_iter().enumerate() {
-            let dir = dir.ok_or("unreachable: a missing shard")?;
+            let dir = dir.ok_or_else(|| ShardError::Merge(format!("shard {i} is missing")))?;
             let m = Manifest {
                 shard_index: i as u64,
                 ..first.clone()
@@ -257,14 +289,14 @@ impl Study {
     /// Hands every record to `sink` in the order a one-machine run makes
     /// them (point-major, then trial k from shard k mod N), then checks that
     /// every shard is over.
-    pub fn replay(
+    pub fn replay<E: From<ShardError>>(
         mut self,
-        mut sink: impl FnMut(Record) -> Result<(), Error>,
-    ) -> Result<(), Error> {
+        mut sink: impl FnMut(Record) -> Result<(), E>,
+    ) -> Result<(), E> {
         let n = self.readers.len() as u64;
         for point in 0..self.manifest.points {
             for trial in 0..self.manifest.trials {
-                let reader = &mut self.readers[usize::try_from(trial % n)?];
+                let reader = &mut self.readers[index(trial % n)?];
                 let r = reader.next()?.ok_or_else(|| {
                     ShardError::file(
                         &reader.path,
@@ -299,5 +331,25 @@ fn disagreement(a: &Manifest, b: &Manifest) -> &'static str {
         "the shard count"
     } else {
         "the methods or format"
+    }
+}
+
+/// The commit the code comes from, if git can tell from the source tree it
+/// was built in; the crate version otherwise. A manifest records it, so
+/// that shards of different code are not merged (docs/model.md §6).
+pub fn code_version() -> String {
+    let git = std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty", "--tags"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output();
+    match git {
+        Ok(o) if o.status.success() => {
+            format!(
+                "{} ({})",
+                String::from_utf8_lossy(&o.stdout).trim(),
+                env!("CARGO_PKG_VERSION")
+            )
+        }
+        _ => env!("CARGO_PKG_VERSION").to_string(),
     }
 }
