@@ -1,11 +1,11 @@
-//! Build of the paper's map, one fast distance query, one g(u) of a blocked
-//! point.
+//! Build of the paper's map and of generated big halls, one fast distance
+//! query, one g(u) of a blocked point.
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use grid::{OccupancyGrid, Shape};
 use nav_core::{DVec2, PlanningMap};
-use qosnav_fixtures::paper;
+use qosnav_fixtures::{halls, paper};
 use std::hint::black_box;
 
 fn paper_shapes() -> Vec<Shape> {
@@ -26,6 +26,43 @@ fn per_query(
     group.bench_function(name, |b| {
         b.iter(|| points.iter().map(|&p| query(black_box(p))).sum::<f64>())
     });
+}
+
+/// The generated halls of `qosnav_fixtures::halls` as shapes: four walls
+/// half a metre thick and the shelves.
+fn hall_shapes(side: u32) -> (nav_core::GridGeometry, Vec<Shape>) {
+    let hall = halls::Hall::new(side);
+    let l = hall.side_m();
+    let walls = [
+        [0.0, 0.0, l, 0.5],
+        [0.0, l - 0.5, l, l],
+        [0.0, 0.0, 0.5, l],
+        [l - 0.5, 0.0, l, l],
+    ];
+    let shapes = walls
+        .into_iter()
+        .chain(hall.shelf_rectangles())
+        .map(|[x0, y0, x1, y1]| Shape::Rectangle {
+            min: DVec2::new(x0, y0),
+            max: DVec2::new(x1, y1),
+        })
+        .collect();
+    (*hall.geometry(), shapes)
+}
+
+fn big_halls(c: &mut Criterion) {
+    let mut group = c.benchmark_group("build_big_hall");
+    group.sample_size(10);
+    for side in [100, 200, 400] {
+        let (geometry, shapes) = hall_shapes(side);
+        group.bench_function(format!("{side}m"), |b| {
+            b.iter(|| {
+                OccupancyGrid::new(geometry, black_box(&shapes), paper::clearance_m())
+                    .expect("valid")
+            })
+        });
+    }
+    group.finish();
 }
 
 fn bench(c: &mut Criterion) {
@@ -63,5 +100,5 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, big_halls);
 criterion_main!(benches);

@@ -4,6 +4,9 @@
 use crate::shape::Obstacle;
 use nav_core::DVec2;
 
+/// Fine blocks per side of a coarse block of [`BlockIndex::build`].
+const COARSE: usize = 8;
+
 /// Square blocks of side `block_m` tiling `[0, nbx·block_m] x [0, nby·block_m]`,
 /// each with the obstacles that may be the nearest at some point of it.
 #[derive(Clone, Debug)]
@@ -20,6 +23,14 @@ pub(crate) struct BlockIndex {
 impl BlockIndex {
     /// `margin_m` must cover four times the rounding error of one distance
     /// query (see `build`); a larger one only costs speed.
+    ///
+    /// Each block's candidates are those within `2r + margin` of the
+    /// nearest obstacle's distance at its centre (r its half diagonal). A
+    /// block looks only at the candidates of the coarse block of
+    /// [`COARSE`]² blocks around it, built by the same rule with a wider
+    /// margin: every obstacle a block keeps is one its coarse block kept
+    /// (below), so the candidates are exactly those of a scan over every
+    /// obstacle, at a small fraction of its cost on a big hall.
     pub(crate) fn build(
         obstacles: &[Obstacle],
         nbx: usize,
@@ -27,17 +38,58 @@ impl BlockIndex {
         block_m: f64,
         margin_m: f64,
     ) -> Self {
+        let (cbx, cby) = (nbx.div_ceil(COARSE), nby.div_ceil(COARSE));
+        let all: Vec<u32> = (0..obstacles.len() as u32).collect();
+        // Coarse block C around fine block b: |c_b - c_C| <= R - r for R, r
+        // their half diagonals. An obstacle s that b keeps has
+        // d_s(c_b) <= D(c_b) + 2r + m, so d_s(c_C) <= d_s(c_b) + (R - r)
+        // and D(c_b) <= D(c_C) + (R - r) give d_s(c_C) <= D(c_C) + 2R + m,
+        // up to the rounding of two more distances: the coarse margin is
+        // twice the fine one, which covers four roundings by itself.
+        let coarse_m = block_m * COARSE as f64;
+        let coarse = if cbx * cby > 1 {
+            Some(Self::scan(
+                obstacles,
+                cbx,
+                cby,
+                coarse_m,
+                2.0 * margin_m,
+                |_, _| &all,
+            ))
+        } else {
+            None
+        };
+        let pool = |bx: usize, by: usize| match &coarse {
+            Some(c) => c.block(bx / COARSE, by / COARSE),
+            None => &all[..],
+        };
+        Self::scan(obstacles, nbx, nby, block_m, margin_m, pool)
+    }
+
+    /// The blocks of side `block_m`, each with the obstacles of `pool(bx,
+    /// by)` (ascending ids) that may be the nearest somewhere in it.
+    fn scan<'p>(
+        obstacles: &[Obstacle],
+        nbx: usize,
+        nby: usize,
+        block_m: f64,
+        margin_m: f64,
+        pool: impl Fn(usize, usize) -> &'p [u32],
+    ) -> Self {
         let half_diagonal = block_m * std::f64::consts::FRAC_1_SQRT_2;
         let mut offsets = Vec::with_capacity(nbx * nby + 1);
         let mut ids = Vec::new();
-        let mut d = vec![0.0f64; obstacles.len()];
+        let mut d = Vec::new();
         offsets.push(0);
         for by in 0..nby {
             for bx in 0..nbx {
                 let c = DVec2::new(bx as f64 + 0.5, by as f64 + 0.5) * block_m;
-                for (dk, o) in d.iter_mut().zip(obstacles) {
-                    *dk = f64::from(o.distance(c));
-                }
+                let pool = pool(bx, by);
+                d.clear();
+                d.extend(
+                    pool.iter()
+                        .map(|&k| f64::from(obstacles[k as usize].distance(c))),
+                );
                 let nearest = d.iter().copied().fold(f64::INFINITY, f64::min);
                 // For p in the block, |p - c| <= r. If shape s is nearest at p
                 // then d_s(c) <= d_s(p) + r = D(p) + r <= D(c) + 2r, with D the
@@ -46,9 +98,9 @@ impl BlockIndex {
                 let keep = nearest + 2.0 * half_diagonal + margin_m;
                 ids.extend(
                     d.iter()
-                        .enumerate()
-                        .filter(|&(_, &dk)| dk <= keep)
-                        .map(|(k, _)| k as u32),
+                        .zip(pool)
+                        .filter(|&(&dk, _)| dk <= keep)
+                        .map(|(_, &k)| k),
                 );
                 offsets.push(ids.len());
             }
@@ -91,5 +143,35 @@ impl BlockIndex {
     #[cfg(test)]
     pub(crate) fn mean_candidates(&self) -> f64 {
         self.ids.len() as f64 / (self.nbx * self.nby) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::shapes;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The coarse-to-fine build keeps, block by block, exactly the
+        /// obstacles a scan over all of them keeps, in the same order.
+        #[test]
+        fn the_coarse_pass_leaves_every_block_its_candidates(
+            shapes in shapes(60.0, 40),
+            nbx in 1usize..40,
+            nby in 1usize..40,
+            block_m in 0.2..3.0f64,
+        ) {
+            let obstacles: Vec<Obstacle> = shapes
+                .iter()
+                .filter_map(|s| Obstacle::new(s).ok())
+                .collect();
+            let all: Vec<u32> = (0..obstacles.len() as u32).collect();
+            let margin = 1e-4;
+            let built = BlockIndex::build(&obstacles, nbx, nby, block_m, margin);
+            let scanned = BlockIndex::scan(&obstacles, nbx, nby, block_m, margin, |_, _| &all);
+            prop_assert_eq!(built.offsets, scanned.offsets);
+            prop_assert_eq!(built.ids, scanned.ids);
+        }
     }
 }

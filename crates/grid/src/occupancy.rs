@@ -3,6 +3,7 @@ use crate::index::BlockIndex;
 use crate::pixels::PixelObstacles;
 use crate::shape::{Obstacle, Shape, ShapeError};
 use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap};
+use rayon::prelude::*;
 
 /// The distance field's step is the largest divisor of the grid step that is
 /// at most this, so that cell corners are raster nodes.
@@ -198,6 +199,7 @@ impl OccupancyGrid {
             grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, &values));
         }
         grid.free = (0..geometry.len())
+            .into_par_iter()
             .map(|k| {
                 let d = grid.exact_obstacle_distance(geometry.centre(geometry.cell(k)));
                 d >= clearance_m && d > 0.0
@@ -233,7 +235,9 @@ impl OccupancyGrid {
     }
 
     /// Exact distances at the raster nodes, row by row, block by block so
-    /// that each block's candidates are looked up once.
+    /// that each block's candidates are looked up once. Rows of blocks are
+    /// independent and run on rayon's threads: every node's value is the
+    /// same function of its position whatever the thread.
     fn node_distances(&self, nx: usize, ny: usize) -> Vec<f32> {
         let row = nx + 1;
         let mut values = vec![f32::INFINITY; row * (ny + 1)];
@@ -250,20 +254,26 @@ impl OccupancyGrid {
             }
         };
         let h = self.field_step_m;
-        for by in 0..nby {
+        let block_row = |by: usize, out: &mut [f32]| {
+            let first = by * NODES_PER_BLOCK;
             for bx in 0..nbx {
                 let ids = index.block(bx, by);
                 for b in span(by, nby, ny) {
                     for a in span(bx, nbx, nx) {
                         let p = DVec2::new(a as f64 * h, b as f64 * h);
-                        values[b * row + a] = ids
+                        out[(b - first) * row + a] = ids
                             .iter()
                             .map(|&k| self.obstacles[k as usize].distance(p))
                             .fold(f32::INFINITY, f32::min);
                     }
                 }
             }
-        }
+        };
+        let (head, last) = values.split_at_mut((nby - 1) * NODES_PER_BLOCK * row);
+        head.par_chunks_mut(NODES_PER_BLOCK * row)
+            .enumerate()
+            .for_each(|(by, out)| block_row(by, out));
+        block_row(nby - 1, last);
         values
     }
 

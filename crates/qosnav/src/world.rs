@@ -439,10 +439,12 @@ impl World {
                 }
             }
         }
-        Ok([
-            self.map_of(&fields[0], &los[0])?,
-            self.map_of(&fields[1], &los[1])?,
-        ])
+        // The two maps are independent: built at once.
+        let (first, second) = rayon::join(
+            || self.map_of(&fields[0], &los[0]),
+            || self.map_of(&fields[1], &los[1]),
+        );
+        Ok([first?, second?])
     }
 
     fn map_of(

@@ -8,6 +8,7 @@ use crate::{
     los_probability,
 };
 use nav_core::{Cell, DVec2, GridGeometry, RadioMap, raster, se_from_snr_db};
+use rayon::prelude::*;
 
 /// One station's part of a map: its path loss at the map's carrier, its
 /// budget, its shadowing draw and its LOS state.
@@ -269,20 +270,26 @@ impl RadioGrid {
         geometry: GridGeometry,
         stations: Vec<StationMap>,
     ) -> Result<Self, RadioError> {
-        let n = geometry.len();
-        let (mut serving, mut snr_db) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let mut each = [0.0; MAX_STATIONS];
-        for k in 0..n {
+        // Cells are independent: rayon's threads take bands of them, each
+        // cell computed as it would be alone.
+        let cell = |k: usize| {
             let p = geometry.centre(geometry.cell(k));
+            let mut each = [0.0; MAX_STATIONS];
             for (s, station) in each.iter_mut().zip(&stations) {
                 *s = station.cell_snr_without_shadowing_db(k, p) - station.shadowing_db[k];
             }
             let (b, snr) = network.combine(&each[..stations.len()]);
             // At most MAX_STATIONS, far below u32::MAX.
-            serving.push(b as u32);
-            snr_db.push(snr);
-        }
-        let se: Vec<f64> = snr_db.iter().map(|&s| se_from_snr_db(s)).collect();
+            (b as u32, snr, se_from_snr_db(snr))
+        };
+        let cells: Vec<(u32, f64, f64)> = (0..geometry.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(cell)
+            .collect();
+        let serving: Vec<u32> = cells.iter().map(|c| c.0).collect();
+        let snr_db: Vec<f64> = cells.iter().map(|c| c.1).collect();
+        let se: Vec<f64> = cells.iter().map(|c| c.2).collect();
         // A validated configuration keeps the budget finite, but the field is
         // data: a value of -1e308 dB is finite and still makes SE infinite.
         let bad = (snr_db.iter().zip(&se)).position(|(s, e)| !(s.is_finite() && e.is_finite()));

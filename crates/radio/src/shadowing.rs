@@ -16,6 +16,7 @@ use nav_core::seed::{Stream, mix64, stream_seed};
 use nav_core::{Cell, DVec2, GridGeometry, raster};
 use rand_core::SeedableRng;
 use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
 use rustfft::num_complex::Complex;
 // The scalar planner, not the SIMD one: the SIMD planner picks AVX, SSE or
 // NEON kernels at run time, whose round-off differs, so the same seed would
@@ -173,12 +174,12 @@ fn normalised_spectrum(
 ) -> Vec<f64> {
     let k = geometry.step_m() / decorrelation_m;
     let wrap = |i: usize, m: usize| i.min(m - i) as f64;
-    let mut c: Vec<Complex<f64>> = (0..my)
-        .flat_map(|j| {
-            (0..mx).map(move |i| {
-                let (dx, dy) = (wrap(i, mx), wrap(j, my));
-                Complex::new((-k * dx.hypot(dy)).exp(), 0.0)
-            })
+    let mut c: Vec<Complex<f64>> = (0..my * mx)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|at| {
+            let (dx, dy) = (wrap(at % mx, mx), wrap(at / mx, my));
+            Complex::new((-k * dx.hypot(dy)).exp(), 0.0)
         })
         .collect();
     fft_2d(planner, &mut c, mx, my);
@@ -190,22 +191,29 @@ fn normalised_spectrum(
 fn fft_2d(planner: &mut FftPlannerScalar<f64>, data: &mut [Complex<f64>], mx: usize, my: usize) {
     let fx = planner.plan_fft_forward(mx);
     let fy = planner.plan_fft_forward(my);
-    let mut scratch = vec![
-        Complex::default();
-        fx.get_inplace_scratch_len()
-            .max(fy.get_inplace_scratch_len())
-    ];
-    fx.process_with_scratch(data, &mut scratch);
-    let mut column = vec![Complex::default(); my];
-    for i in 0..mx {
-        for (j, z) in column.iter_mut().enumerate() {
-            *z = data[j * mx + i];
-        }
-        fy.process_with_scratch(&mut column, &mut scratch);
+    fft_rows(&*fx, data);
+    let mut columns: Vec<Complex<f64>> = (0..mx)
+        .flat_map(|i| data[i..].iter().step_by(mx).copied())
+        .collect();
+    fft_rows(&*fy, &mut columns);
+    for (i, column) in columns.chunks_exact(my).enumerate() {
         for (j, z) in column.iter().enumerate() {
             data[j * mx + i] = *z;
         }
     }
+}
+
+/// The DFT of every row of `data` (rows of `fft.len()` values), in place.
+/// Rows are independent: they are transformed in bands on rayon's threads,
+/// each row by the same plan and so to the same bits as in one pass.
+fn fft_rows(fft: &dyn Fft<f64>, data: &mut [Complex<f64>]) {
+    let len = fft.len().max(1);
+    // Bands of at least 64 K values: smaller ones would not pay for a task.
+    let band = len * (65_536 / len).max(1);
+    data.par_chunks_mut(band).for_each(|rows| {
+        let mut scratch = vec![Complex::default(); fft.get_inplace_scratch_len()];
+        fft.process_with_scratch(rows, &mut scratch);
+    });
 }
 
 /// The negative part of a normalised spectrum: Σ max(0, -μ).
@@ -384,18 +392,25 @@ impl ShadowingGenerator {
 
     /// The two fields of the noise drawn from `re` (real part) and `im`.
     fn pair_from_seeds(&self, re: u64, im: u64) -> [ShadowingField; 2] {
-        let mut rng_re = Pcg64Mcg::seed_from_u64(re);
-        let mut rng_im = Pcg64Mcg::seed_from_u64(im);
-        // Normal draws come two at a time; an odd torus drops the last half pair.
-        let mut noise: Vec<Complex<f64>> = Vec::with_capacity(self.amplitude.len());
-        for amp in self.amplitude.chunks(2) {
-            let (a0, a1) = normal_pair(&mut rng_re);
-            let (b0, b1) = normal_pair(&mut rng_im);
-            noise.push(Complex::new(a0, b0) * amp[0]);
-            if let Some(&amp1) = amp.get(1) {
-                noise.push(Complex::new(a1, b1) * amp1);
+        // Normal draws come two at a time; an odd torus drops the last half
+        // pair. The two streams are independent, so they are drawn at once.
+        let n = self.amplitude.len();
+        let draw = |seed: u64| {
+            let mut rng = Pcg64Mcg::seed_from_u64(seed);
+            let mut out = Vec::with_capacity(n + 1);
+            for _ in 0..n.div_ceil(2) {
+                let (a, b) = normal_pair(&mut rng);
+                out.extend([a, b]);
             }
-        }
+            out
+        };
+        let (res, ims) = rayon::join(|| draw(re), || draw(im));
+        let noise = self
+            .amplitude
+            .iter()
+            .zip(res.iter().zip(&ims))
+            .map(|(&amp, (&a, &b))| Complex::new(a, b) * amp)
+            .collect();
         self.transform(noise)
     }
 
@@ -404,19 +419,13 @@ impl ShadowingGenerator {
     fn transform(&self, mut noise: Vec<Complex<f64>>) -> [ShadowingField; 2] {
         let (mx, my) = self.torus;
         let (nx, ny) = (self.geometry.nx() as usize, self.geometry.ny() as usize);
-        let mut scratch = vec![
-            Complex::default();
-            self.fft_x
-                .get_inplace_scratch_len()
-                .max(self.fft_y.get_inplace_scratch_len())
-        ];
         // Rows first, then only the nx columns the lattice covers: the other
         // Mx - nx columns of the torus are never looked at.
-        self.fft_x.process_with_scratch(&mut noise, &mut scratch);
+        fft_rows(&*self.fft_x, &mut noise);
         let mut columns: Vec<Complex<f64>> = (0..nx)
             .flat_map(|i| noise[i..].iter().step_by(mx).copied())
             .collect();
-        self.fft_y.process_with_scratch(&mut columns, &mut scratch);
+        fft_rows(&*self.fft_y, &mut columns);
         let mut re = Vec::with_capacity(nx * ny);
         let mut im = Vec::with_capacity(nx * ny);
         for j in 0..ny {
