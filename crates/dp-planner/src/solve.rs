@@ -974,11 +974,11 @@ fn reset(dist: &mut [u32], reached: &[u32]) {
 
 /// K for a plan of `slot_cells` over `slots` slots. The walk recomputes
 /// about (4/3)·K² cells per slot and the pass keeps 1/K of its values, so
-/// K ~ sqrt(cells per slot / 16) keeps the first near a tenth of the pass
+/// K ~ sqrt(cells per slot / 64) keeps the first near a fiftieth of the pass
 /// and the second far below a byte per slot-cell on big halls.
 fn stride(slot_cells: usize, slots: usize) -> usize {
     let per_slot = slot_cells / slots.max(1);
-    (per_slot / 16).isqrt().clamp(1, 1 << 10)
+    (per_slot / 64).isqrt().clamp(1, 1 << 10)
 }
 
 /// Whether the pass keeps the values of slot `n`: slots 1 + K, 1 + 2K, ...

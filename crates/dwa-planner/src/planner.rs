@@ -364,7 +364,11 @@ impl<'a> Scene<'a> {
             let b = if ee > 0.0 && v_hi > v_lo {
                 let vertex = -scene.to_target.dot(step) / ee;
                 let f = (vertex - v_lo) / (v_hi - v_lo) * last as f64;
-                f.round().clamp(0.0, last as f64) as usize
+                // Rounded by truncating f + 1/2 (`round` is a library call
+                // on baseline x86-64, a twentieth of a decision): halves and
+                // rounding at the edges may land a sample off, which only
+                // changes the seed of the pruning, never the choice.
+                (((f + 0.5).max(0.0)) as usize).min(last)
             } else {
                 0
             };
