@@ -221,8 +221,13 @@ fn spacetime(c: &mut Criterion) {
         paint_per_slot(&table, &clock, slots, &mut paint),
     );
 
+    // Searched anew, as the plan against the table is.
     c.bench_function("spacetime/dp_plan/corner_to_corner_alone", |b| {
-        b.iter(|| planner.plan(black_box(&request), &map, &radio, &NoReservations))
+        b.iter(|| {
+            dp_planner::without_memos(|| {
+                planner.plan(black_box(&request), &map, &radio, &NoReservations)
+            })
+        })
     });
     c.bench_function("spacetime/dp_plan/corner_to_corner_against_99", |b| {
         b.iter(|| planner.plan(black_box(&request), &map, &radio, &table))
