@@ -17,6 +17,7 @@ use qosnav::output;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod bench_figure;
 mod example_map;
 mod figures;
 mod fleet;
@@ -49,6 +50,8 @@ enum Task {
     Merge(merge::MergeArgs),
     /// Write the example imported radio map (scenarios/maps/paper-blockage.npy).
     ExampleMap(example_map::ExampleMapArgs),
+    /// Draw the big-hall benchmarks' medians (docs/figures/big_halls.*) from criterion's estimates.
+    BenchFigure(bench_figure::BenchFigureArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -109,6 +112,7 @@ fn main() -> ExitCode {
         Task::SampleMap(args) => sample_map::run(&root, &args),
         Task::Merge(args) => merge::run(&root, &args),
         Task::ExampleMap(args) => example_map::run(&root, &args),
+        Task::BenchFigure(args) => bench_figure::run(&root, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -582,3 +582,69 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[crate::
     }
     Ok(())
 }
+
+pub fn big_halls(
+    to: &Staging,
+    points: &[crate::bench_figure::Point],
+) -> Result<(), Box<dyn std::error::Error>> {
+    Ok(render(
+        to,
+        "big_halls",
+        (760, 520),
+        |r| draw_big_halls(r, points),
+        |r| draw_big_halls(r, points),
+    )?)
+}
+
+/// Plan time against hall side, both axes logarithmic, one line per planner
+/// with its benches as dots.
+fn draw_big_halls<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    points: &[crate::bench_figure::Point],
+) -> R {
+    t!(root.fill(&WHITE));
+    let (lo, hi) = points.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(p.median_ms), b.max(p.median_ms))
+    });
+    let (lo, hi) = if lo.is_finite() && hi > 0.0 {
+        (lo / 2.0, hi * 2.0)
+    } else {
+        (0.01, 1000.0)
+    };
+    let mut chart = t!(ChartBuilder::on(root)
+        .caption("Corner-to-corner plan on generated halls", (FONT, 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((40.0f64..500.0).log_scale(), (lo..hi).log_scale()));
+    t!(chart
+        .configure_mesh()
+        .x_desc("hall side [m]")
+        .y_desc("plan time [ms] (criterion median)")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw());
+    for ((planner, _), colour) in crate::bench_figure::PLANNERS.iter().zip([PROPOSED, ASTAR]) {
+        let line: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| p.planner == *planner)
+            .map(|p| (f64::from(p.side_m), p.median_ms))
+            .collect();
+        t!(chart.draw_series(line.iter().map(|&at| Circle::new(at, 4, colour.filled()))));
+        t!(chart.draw_series(LineSeries::new(line, colour.stroke_width(2))))
+            .label(*planner)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+            });
+    }
+    t!(chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw());
+    Ok(())
+}

@@ -148,3 +148,51 @@ fn a_full_stdout_is_one_line_and_exit_2() {
         .unwrap();
     assert_refused(&o, "cannot write <stdout>");
 }
+
+/// The bench figure reads criterion's estimates: a folder without them is
+/// one line naming the missing file and the benches to run, and writes
+/// nothing; with them, the CSV holds every bench's median and the figure
+/// both formats.
+#[test]
+fn the_bench_figure_needs_the_benches_and_draws_what_they_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let (criterion, out) = (dir.path().join("criterion"), dir.path().join("figures"));
+    let o = xtask(&["bench-figure", "--criterion"])
+        .arg(&criterion)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_refused(&o, "estimates.json");
+    assert!(!out.exists());
+
+    for (group, scale) in [("dp_big_hall", 7.0), ("astar_big_hall", 1.0)] {
+        for side in [50, 100, 200, 400] {
+            let at = criterion.join(group).join(format!("{side}m/new"));
+            fs::create_dir_all(&at).unwrap();
+            let ns = scale * f64::from(side) * 1e3;
+            let estimate = format!(
+                r#"{{"median": {{"point_estimate": {ns}, "standard_error": 1.0,
+                "confidence_interval": {{"confidence_level": 0.95,
+                "lower_bound": {}, "upper_bound": {}}}}}}}"#,
+                ns - 1.0,
+                ns + 1.0
+            );
+            fs::write(at.join("estimates.json"), estimate).unwrap();
+        }
+    }
+    let o = xtask(&["bench-figure", "--criterion"])
+        .arg(&criterion)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = fs::read_to_string(out.join("big_halls.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 9, "{csv}");
+    assert!(csv.contains("400,DP,2.8,"), "{csv}");
+    assert!(csv.contains("50,A*,0.05,"), "{csv}");
+    for figure in ["big_halls.svg", "big_halls.png"] {
+        assert!(fs::metadata(out.join(figure)).unwrap().len() > 1000);
+    }
+}
