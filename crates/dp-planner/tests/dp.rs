@@ -471,16 +471,9 @@ fn broken_map_pairs_are_errors_not_panics() {
 /// map's, which leave out the cells of the wall.
 #[test]
 fn remembered_spans_never_leak_between_maps() {
-    let g = GridGeometry::new(10.0, 10.0, 1.0).expect("a lattice");
-    let open = RasterPlanningMap::new(g, vec![false; g.len()], 0.0);
-    // A wall along column 5 from row 0 to row 8: the way round is by row 9.
-    let walled_cells = (0..g.len())
-        .map(|k| {
-            let c = g.cell(k);
-            c.i == 5 && c.j <= 8
-        })
-        .collect();
-    let walled = RasterPlanningMap::new(g, walled_cells, 0.0);
+    // The walled map's way round is by row 9.
+    let (open, walled) = qosnav_fixtures::cases::open_and_walled();
+    let g = *open.geometry();
     let se = vec![1.0; g.len()];
     let (start, goal) = (Cell::new(0, 0), Cell::new(9, 0));
     let slots = shortest_path(&walled, start, goal)
