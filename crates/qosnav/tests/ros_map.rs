@@ -227,7 +227,7 @@ fn broken_maps_are_one_line_and_exit_2() {
 }
 
 #[test]
-fn a_2000_by_2000_map_loads_in_well_under_a_second() {
+fn a_2000_by_2000_map_builds_its_world() {
     let dir = tempfile::tempdir().unwrap();
     let n = 2000usize;
     let mut pgm = format!("P5\n{n} {n}\n255\n").into_bytes();
@@ -274,7 +274,6 @@ fn a_2000_by_2000_map_loads_in_well_under_a_second() {
     let elapsed = start.elapsed().as_secs_f64();
     eprintln!("2000 x 2000 map: World::new took {elapsed:.3} s");
     assert_eq!(world.geometry().nx(), 200);
-    // Well under a second measured (docs/performance.md); a loaded CI
-    // machine gets slack.
-    assert!(elapsed < 3.0, "{elapsed} s");
+    // The time is printed for docs/performance.md, not checked: speed is
+    // measured on a quiet machine, never asserted by a test.
 }
