@@ -216,6 +216,9 @@ impl Dwa {
             best = scene.candidate(a, b, &mut row, None).filter(&mut admit);
         }
         for a in 0..scene.n_omega {
+            if prune && best.as_ref().is_some_and(|c| scene.row_loses(a, c.score)) {
+                continue;
+            }
             for b in 0..scene.n_v {
                 if prune && (a, b) == scene.nearest {
                     continue;
@@ -419,6 +422,36 @@ impl<'a> Scene<'a> {
             row.filled = Some(a);
         }
         &row.steps[..horizon]
+    }
+
+    /// Whether no candidate of ω sample `a` can beat the score `beat`: G
+    /// with stob and dyob at their cap 1 and prog at the row's best, that
+    /// of the point of the row's segment of positions nearest the target,
+    /// loses by more than rounding. Each candidate of the row would then
+    /// lose the first test of [`Scene::assess`], so skipping the row skips
+    /// only what that test would have skipped (α, β, ε ≥ 0, validated).
+    fn row_loses(&self, a: usize, beat: f64) -> bool {
+        let c = self.config;
+        let step = self.first_step[a];
+        let (v0, v1) = (self.v_of[0], self.v_of[self.n_v - 1]);
+        let (v_lo, v_hi) = (v0.min(v1), v0.max(v1));
+        let ee = step.length_squared();
+        let v = if ee > 0.0 {
+            (-self.to_target.dot(step) / ee).clamp(v_lo, v_hi)
+        } else {
+            v_lo
+        };
+        let d = (self.to_target + v * step).length();
+        let prog = if self.d_max > 0.0 {
+            (-d / self.d_max).max(-1.0)
+        } else {
+            0.0
+        };
+        let bound = c.alpha * prog + c.beta + c.epsilon;
+        // Far above the rounding of d and prog at any scale of G; a NaN
+        // anywhere compares false and keeps the row.
+        let margin = 1e-9 * (c.alpha + c.beta + c.epsilon + 1.0);
+        bound + margin < beat
     }
 
     /// Candidate (ω sample `a`, v sample `b`), or None when it cannot beat
