@@ -288,6 +288,9 @@ struct Scene<'a> {
     omega_of: [f64; MAX_SAMPLES],
     /// Displacement per m/s after one sampling time, per ω sample.
     first_step: [DVec2; MAX_SAMPLES],
+    /// Per ω sample, the speed in the window whose position is nearest the
+    /// target (the row's vertex, clamped): where its best prog is.
+    nearest_v: [f64; MAX_SAMPLES],
     /// u_i(t) - u_j(t + kΔt) for the other AGVs j, k-major, so that the
     /// separation at step k is this plus v times the unit-speed step.
     relative: &'a [DVec2],
@@ -342,6 +345,7 @@ impl<'a> Scene<'a> {
             v_of: [0.0; MAX_SAMPLES],
             omega_of: [0.0; MAX_SAMPLES],
             first_step: [DVec2::ZERO; MAX_SAMPLES],
+            nearest_v: [0.0; MAX_SAMPLES],
             relative: &[],
             others: fleet.len() - 1,
             nearest: (0, 0),
@@ -364,8 +368,14 @@ impl<'a> Scene<'a> {
             let d2 = |b: usize| (scene.to_target + scene.v_of[b] * step).length_squared();
             d2_max = d2_max.max(d2(0)).max(d2(last));
             let ee = step.length_squared();
+            let vertex = if ee > 0.0 {
+                -scene.to_target.dot(step) / ee
+            } else {
+                v_lo
+            };
+            // max/min rather than clamp: no panic path, whatever the input.
+            scene.nearest_v[a] = vertex.max(v_lo).min(v_hi);
             let b = if ee > 0.0 && v_hi > v_lo {
-                let vertex = -scene.to_target.dot(step) / ee;
                 let f = (vertex - v_lo) / (v_hi - v_lo) * last as f64;
                 // Rounded by truncating f + 1/2 (`round` is a library call
                 // on baseline x86-64, a twentieth of a decision): halves and
@@ -432,16 +442,7 @@ impl<'a> Scene<'a> {
     /// only what that test would have skipped (α, β, ε ≥ 0, validated).
     fn row_loses(&self, a: usize, beat: f64) -> bool {
         let c = self.config;
-        let step = self.first_step[a];
-        let (v0, v1) = (self.v_of[0], self.v_of[self.n_v - 1]);
-        let (v_lo, v_hi) = (v0.min(v1), v0.max(v1));
-        let ee = step.length_squared();
-        let v = if ee > 0.0 {
-            (-self.to_target.dot(step) / ee).clamp(v_lo, v_hi)
-        } else {
-            v_lo
-        };
-        let d = (self.to_target + v * step).length();
+        let d = (self.to_target + self.nearest_v[a] * self.first_step[a]).length();
         let prog = if self.d_max > 0.0 {
             (-d / self.d_max).max(-1.0)
         } else {
