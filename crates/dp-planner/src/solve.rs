@@ -688,50 +688,48 @@ fn plan_in_frame(
     se_goal: f64,
     conflicts: Option<&Conflicts>,
 ) -> Result<Option<DpPlan>, DpError> {
-    {
-        let rows = ws.ph - 2;
-        let table = slots.saturating_mul(rows);
-        let too_many = |slot_cells| DpError::TooManySlotCells {
-            slot_cells,
-            limit: MAX_SLOT_CELLS,
-        };
-        if !feasible {
-            return Ok(None);
-        }
-        let masked_slot_cells = match conflicts {
-            Some(conflicts) => find_conflicts(ws, conflicts, slots),
-            None => {
-                ws.blocked_at.clear();
-                0
-            }
-        };
-        let slot_cells = lay_out_kept(ws, rows, slots);
-        if slot_cells + table > MAX_SLOT_CELLS {
-            clear_values(ws, rows, slots);
-            return Err(too_many(slot_cells + table));
-        }
-        let objective = backward_pass(ws, start, goal, slots, se_goal);
-        if objective == f64::NEG_INFINITY {
-            // Every trajectory meets another agent's hold (without
-            // reservations this cannot happen once the searches found the
-            // goal in time).
-            clear_values(ws, rows, slots);
-            return Ok(None);
-        }
-        let cells = forward_walk(ws, start, goal, slots, se_goal);
-        debug_assert_eq!(cells.last(), Some(&goal));
-        clear_values(ws, rows, slots);
-        let kept_bytes = size_of_val(&ws.kept[..]) + size_of_val(&ws.window[..]);
-        Ok(Some(DpPlan {
-            cells,
-            objective,
-            slot_cells,
-            kept_bytes,
-            kept_every: ws.stride,
-            workspace_bytes: ws.bytes(search_bytes, conflicts.is_some()),
-            masked_slot_cells,
-        }))
+    let rows = ws.ph - 2;
+    let table = slots.saturating_mul(rows);
+    let too_many = |slot_cells| DpError::TooManySlotCells {
+        slot_cells,
+        limit: MAX_SLOT_CELLS,
+    };
+    if !feasible {
+        return Ok(None);
     }
+    let masked_slot_cells = match conflicts {
+        Some(conflicts) => find_conflicts(ws, conflicts, slots),
+        None => {
+            ws.blocked_at.clear();
+            0
+        }
+    };
+    let slot_cells = lay_out_kept(ws, rows, slots);
+    if slot_cells + table > MAX_SLOT_CELLS {
+        clear_values(ws, rows, slots);
+        return Err(too_many(slot_cells + table));
+    }
+    let objective = backward_pass(ws, start, goal, slots, se_goal);
+    if objective == f64::NEG_INFINITY {
+        // Every trajectory meets another agent's hold (without
+        // reservations this cannot happen once the searches found the
+        // goal in time).
+        clear_values(ws, rows, slots);
+        return Ok(None);
+    }
+    let cells = forward_walk(ws, start, goal, slots, se_goal);
+    debug_assert_eq!(cells.last(), Some(&goal));
+    clear_values(ws, rows, slots);
+    let kept_bytes = size_of_val(&ws.kept[..]) + size_of_val(&ws.window[..]);
+    Ok(Some(DpPlan {
+        cells,
+        objective,
+        slot_cells,
+        kept_bytes,
+        kept_every: ws.stride,
+        workspace_bytes: ws.bytes(search_bytes, conflicts.is_some()),
+        masked_slot_cells,
+    }))
 }
 
 /// The box of cells within N - 1 moves of both the start and the goal when
