@@ -33,22 +33,39 @@ impl std::fmt::Debug for DistanceField {
 impl DistanceField {
     /// A raster of `nx` x `ny` intervals from its (nx + 1)·(ny + 1) node
     /// values, row by row.
+    #[cfg(test)]
     pub(crate) fn from_values(step_m: f64, nx: usize, ny: usize, values: &[f32]) -> Self {
         debug_assert_eq!(values.len(), (nx + 1) * (ny + 1));
-        let row = nx + 2;
-        let mut padded = Vec::with_capacity(row * (ny + 2));
-        for b in 0..=ny + 1 {
-            let src = &values[b.min(ny) * (nx + 1)..][..nx + 1];
-            padded.extend_from_slice(src);
-            padded.push(src[nx]);
+        let mut padded = vec![0.0; (nx + 2) * (ny + 2)];
+        for (b, src) in values.chunks_exact(nx + 1).enumerate() {
+            padded[b * (nx + 2)..][..nx + 1].copy_from_slice(src);
         }
+        Self::from_padded(step_m, nx, ny, padded)
+    }
+
+    /// The raster from node values already laid out as stored: rows of
+    /// [`DistanceField::stride`] values, b = 0..=ny, each with room for its
+    /// padding node, and room for the padding row; the padding is filled
+    /// here. A big hall's raster (tens of MB) is then never copied.
+    pub(crate) fn from_padded(step_m: f64, nx: usize, ny: usize, mut values: Vec<f32>) -> Self {
+        let row = Self::stride(nx);
+        debug_assert_eq!(values.len(), row * (ny + 2));
+        for b in 0..=ny {
+            values[b * row + nx + 1] = values[b * row + nx];
+        }
+        values.copy_within(ny * row..(ny + 1) * row, (ny + 1) * row);
         Self {
             step_m,
             inv_step: 1.0 / step_m,
             extent: DVec2::new(nx as f64, ny as f64),
             row,
-            values: padded,
+            values,
         }
+    }
+
+    /// Stored nodes per row of a raster of `nx` intervals.
+    pub(crate) fn stride(nx: usize) -> usize {
+        nx + 2
     }
 
     /// The bilinear interpolant at `p`, or `None` off the raster (or for NaN).

@@ -15,9 +15,48 @@ pub(crate) struct BlockIndex {
     nbx: usize,
     nby: usize,
     /// Candidates of block (bx, by) are `ids[offsets[k]..offsets[k + 1]]`
-    /// with k = by·nbx + bx.
+    /// with k = by·nbx + bx, nearest at the block's centre first.
     offsets: Vec<usize>,
     ids: Vec<u32>,
+    /// `floors[i]`: below every computed distance of obstacle `ids[i]` at
+    /// any point of its block (see [`Candidates::nearest`]).
+    floors: Vec<f64>,
+}
+
+/// One block's candidates, nearest at the block's centre first, each with a
+/// floor under its computed distance anywhere in the block.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Candidates<'a> {
+    ids: &'a [u32],
+    floors: &'a [f64],
+}
+
+impl<'a> Candidates<'a> {
+    pub(crate) fn ids(&self) -> &'a [u32] {
+        self.ids
+    }
+
+    /// The candidates with their floors, in ascending floors.
+    pub(crate) fn with_floors(&self) -> impl Iterator<Item = (u32, f64)> + 'a {
+        self.ids.iter().copied().zip(self.floors.iter().copied())
+    }
+
+    /// The least `distance(k)` over the candidates: the same value as the
+    /// fold over all of them, with most of them never asked. Candidates come
+    /// in ascending floors, and one whose floor is above the least distance
+    /// found so far cannot go below it (its computed distance is strictly
+    /// above its floor), nor can any after it: the minimum is unchanged.
+    #[inline]
+    pub(crate) fn nearest(&self, distance: impl Fn(u32) -> f32) -> f32 {
+        let mut best = f32::INFINITY;
+        for (&k, &floor) in self.ids.iter().zip(self.floors) {
+            if floor > f64::from(best) {
+                break;
+            }
+            best = best.min(distance(k));
+        }
+        best
+    }
 }
 
 impl BlockIndex {
@@ -60,14 +99,14 @@ impl BlockIndex {
             None
         };
         let pool = |bx: usize, by: usize| match &coarse {
-            Some(c) => c.block(bx / COARSE, by / COARSE),
+            Some(c) => c.block(bx / COARSE, by / COARSE).ids(),
             None => &all[..],
         };
         Self::scan(obstacles, nbx, nby, block_m, margin_m, pool)
     }
 
     /// The blocks of side `block_m`, each with the obstacles of `pool(bx,
-    /// by)` (ascending ids) that may be the nearest somewhere in it.
+    /// by)` that may be the nearest somewhere in it, nearest at the centre first.
     fn scan<'p>(
         obstacles: &[Obstacle],
         nbx: usize,
@@ -79,7 +118,9 @@ impl BlockIndex {
         let half_diagonal = block_m * std::f64::consts::FRAC_1_SQRT_2;
         let mut offsets = Vec::with_capacity(nbx * nby + 1);
         let mut ids = Vec::new();
+        let mut floors = Vec::new();
         let mut d = Vec::new();
+        let mut kept: Vec<(f64, u32)> = Vec::new();
         offsets.push(0);
         for by in 0..nby {
             for bx in 0..nbx {
@@ -96,12 +137,21 @@ impl BlockIndex {
                 // distance to the nearest shape; computed distances may be off
                 // by e each, four times along that chain, hence the margin.
                 let keep = nearest + 2.0 * half_diagonal + margin_m;
-                ids.extend(
+                kept.clear();
+                kept.extend(
                     d.iter()
                         .zip(pool)
                         .filter(|&(&dk, _)| dk <= keep)
-                        .map(|(_, &k)| k),
+                        .map(|(&dk, &k)| (dk, k)),
                 );
+                // Nearest first, ties by id: the order is a function of the
+                // set, whatever order the pool came in. The floor: a point p
+                // of the block has |p - c| <= r, so D_s(p) >= D_s(c) - r for
+                // exact distances, and computed ones are off by at most a
+                // quarter of the margin each.
+                kept.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                ids.extend(kept.iter().map(|&(_, k)| k));
+                floors.extend(kept.iter().map(|&(dk, _)| dk - half_diagonal - margin_m));
                 offsets.push(ids.len());
             }
         }
@@ -111,13 +161,14 @@ impl BlockIndex {
             nby,
             offsets,
             ids,
+            floors,
         }
     }
 
     /// The candidates of the block that contains `p`, or `None` when `p` is
     /// off the tiled square (or not a number).
     #[inline]
-    pub(crate) fn candidates(&self, p: DVec2) -> Option<&[u32]> {
+    pub(crate) fn candidates(&self, p: DVec2) -> Option<Candidates<'_>> {
         let fx = p.x / self.block_m;
         let fy = p.y / self.block_m;
         if !(fx >= 0.0 && fy >= 0.0 && fx <= self.nbx as f64 && fy <= self.nby as f64) {
@@ -134,9 +185,13 @@ impl BlockIndex {
     }
 
     /// The candidates of block (bx, by).
-    pub(crate) fn block(&self, bx: usize, by: usize) -> &[u32] {
+    pub(crate) fn block(&self, bx: usize, by: usize) -> Candidates<'_> {
         let k = by * self.nbx + bx;
-        &self.ids[self.offsets[k]..self.offsets[k + 1]]
+        let at = self.offsets[k]..self.offsets[k + 1];
+        Candidates {
+            ids: &self.ids[at.clone()],
+            floors: &self.floors[at],
+        }
     }
 
     /// Mean number of candidates per block.
@@ -172,6 +227,7 @@ mod tests {
             let scanned = BlockIndex::scan(&obstacles, nbx, nby, block_m, margin, |_, _| &all);
             prop_assert_eq!(built.offsets, scanned.offsets);
             prop_assert_eq!(built.ids, scanned.ids);
+            prop_assert_eq!(built.floors, scanned.floors);
         }
     }
 }

@@ -1,7 +1,7 @@
 use crate::field::DistanceField;
 use crate::index::BlockIndex;
 use crate::pixels::PixelObstacles;
-use crate::shape::{Obstacle, Shape, ShapeError};
+use crate::shape::{Obstacle, Shape, ShapeError, box_shift_squared};
 use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap};
 use rayon::prelude::*;
 
@@ -192,11 +192,14 @@ impl OccupancyGrid {
             let mut values = grid.node_distances(nx, ny);
             if let Some(pixels) = &grid.pixels {
                 let from_pixels = pixels.node_distances(field_step_m, nx, ny);
-                for (v, p) in values.iter_mut().zip(from_pixels) {
-                    *v = v.min(p);
+                let stored = values.chunks_exact_mut(DistanceField::stride(nx));
+                for (row, pixel_row) in stored.zip(from_pixels.chunks_exact(nx + 1)) {
+                    for (v, p) in row.iter_mut().zip(pixel_row) {
+                        *v = v.min(*p);
+                    }
                 }
             }
-            grid.field = Some(DistanceField::from_values(field_step_m, nx, ny, &values));
+            grid.field = Some(DistanceField::from_padded(field_step_m, nx, ny, values));
         }
         grid.free = (0..geometry.len())
             .into_par_iter()
@@ -238,9 +241,19 @@ impl OccupancyGrid {
     /// that each block's candidates are looked up once. Rows of blocks are
     /// independent and run on rayon's threads: every node's value is the
     /// same function of its position whatever the thread.
+    ///
+    /// A block takes its candidates nearest first and stops at the first
+    /// whose floor is above the largest value of the block so far: no node
+    /// of the block can then go lower (see [`crate::index::Candidates::nearest`]). A
+    /// rectangle's distances come from one shift per column and per row
+    /// ([`box_shift_squared`]), the same bits as a query per node in a loop
+    /// the compiler vectorises.
+    ///
+    /// The values come laid out as [`DistanceField::from_padded`] takes them:
+    /// node (a, b) at `b·stride + a`, the padding left for it to fill.
     fn node_distances(&self, nx: usize, ny: usize) -> Vec<f32> {
-        let row = nx + 1;
-        let mut values = vec![f32::INFINITY; row * (ny + 1)];
+        let row = DistanceField::stride(nx);
+        let mut values = vec![f32::INFINITY; row * (ny + 2)];
         let Some(index) = &self.index else {
             return values;
         };
@@ -256,20 +269,54 @@ impl OccupancyGrid {
         let h = self.field_step_m;
         let block_row = |by: usize, out: &mut [f32]| {
             let first = by * NODES_PER_BLOCK;
+            let (mut sx, mut sy) = (Vec::new(), Vec::new());
             for bx in 0..nbx {
-                let ids = index.block(bx, by);
-                for b in span(by, nby, ny) {
-                    for a in span(bx, nbx, nx) {
-                        let p = DVec2::new(a as f64 * h, b as f64 * h);
-                        out[(b - first) * row + a] = ids
-                            .iter()
-                            .map(|&k| self.obstacles[k as usize].distance(p))
-                            .fold(f32::INFINITY, f32::min);
+                let (xs, ys) = (span(bx, nbx, nx), span(by, nby, ny));
+                let rows = || {
+                    ys.clone().map(|b| {
+                        let at = (b - first) * row;
+                        (b, at + xs.start..at + xs.end)
+                    })
+                };
+                let mut largest = f32::INFINITY;
+                for (k, floor) in index.block(bx, by).with_floors() {
+                    if floor > f64::from(largest) {
+                        break;
                     }
+                    let o = &self.obstacles[k as usize];
+                    let c = o.centre();
+                    match o.box_half_extents() {
+                        Some(half) => {
+                            let shift = |n: usize, c: f64, h_: f32| {
+                                box_shift_squared((n as f64 * h - c) as f32, h_)
+                            };
+                            sx.clear();
+                            sx.extend(xs.clone().map(|a| shift(a, c.x, half.x)));
+                            sy.clear();
+                            sy.extend(ys.clone().map(|b| shift(b, c.y, half.y)));
+                            for ((_, at), &y) in rows().zip(&sy) {
+                                for (v, &x) in out[at].iter_mut().zip(&sx) {
+                                    *v = v.min((x + y).sqrt());
+                                }
+                            }
+                        }
+                        None => {
+                            for (b, at) in rows() {
+                                for (v, a) in out[at].iter_mut().zip(xs.clone()) {
+                                    let p = DVec2::new(a as f64 * h, b as f64 * h);
+                                    *v = v.min(o.distance(p));
+                                }
+                            }
+                        }
+                    }
+                    largest = rows()
+                        .flat_map(|(_, at)| out[at].iter().copied())
+                        .fold(0.0, f32::max);
                 }
             }
         };
         let (head, last) = values.split_at_mut((nby - 1) * NODES_PER_BLOCK * row);
+        let last = &mut last[..(ny + 1 - (nby - 1) * NODES_PER_BLOCK) * row];
         head.par_chunks_mut(NODES_PER_BLOCK * row)
             .enumerate()
             .for_each(|(by, out)| block_row(by, out));
@@ -282,10 +329,7 @@ impl OccupancyGrid {
     /// always a candidate.
     fn indexed_distance(&self, p: DVec2) -> f32 {
         match self.index.as_ref().and_then(|ix| ix.candidates(p)) {
-            Some(ids) => ids
-                .iter()
-                .map(|&k| self.obstacles[k as usize].distance(p))
-                .fold(f32::INFINITY, f32::min),
+            Some(ids) => ids.nearest(|k| self.obstacles[k as usize].distance(p)),
             None => self.brute_force_distance(p),
         }
     }

@@ -102,6 +102,19 @@ fn to_f32(v: DVec2) -> Vector {
     Vector::new(v.x as f32, v.y as f32)
 }
 
+/// The square of how far a box's local coordinate `q` lies beyond its half
+/// extent `h` along one axis. parry2d's box distance is the length of the
+/// vector of the two axes' shifts, `sqrt(sx² + sy²)` in f32, so
+/// `(box_shift_squared(qx, hx) + box_shift_squared(qy, hy)).sqrt()` is
+/// [`Obstacle::distance`] bit for bit, with `(qx, qy)` the point less the
+/// box's centre rounded to f32 coordinate by coordinate. A raster needs
+/// each term once per column and once per row.
+#[inline]
+pub(crate) fn box_shift_squared(q: f32, h: f32) -> f32 {
+    let shift = (-h - q).max(q - h).max(0.0);
+    shift * shift
+}
+
 fn to_f64(v: Vector) -> DVec2 {
     DVec2::new(f64::from(v.x), f64::from(v.y))
 }
@@ -210,6 +223,15 @@ impl Obstacle {
                         .fold(f32::INFINITY, f32::min)
                 }
             }
+        }
+    }
+
+    /// The half extents of a rectangle (an axis-aligned box), whose
+    /// distance splits by axis: see [`box_shift_squared`].
+    pub(crate) fn box_half_extents(&self) -> Option<Vector> {
+        match &self.primitive {
+            Primitive::Cuboid(c) => Some(c.half_extents),
+            _ => None,
         }
     }
 

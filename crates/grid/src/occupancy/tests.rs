@@ -204,6 +204,53 @@ proptest! {
         }
     }
 
+    /// The raster's block-by-block pass (candidates nearest first, stopped
+    /// at the first floor above the block's largest value, rectangles by
+    /// rows and columns) gives every node exactly the minimum over all
+    /// shapes of their own distance queries.
+    #[test]
+    fn raster_nodes_are_the_minimum_over_all_shapes(
+        shapes in shapes(SIDE, 12),
+        step in prop::sample::select(vec![0.1, 0.13, 0.25, 0.5]),
+    ) {
+        let map = OccupancyGrid::with_field_step(area(), &shapes, 1.0, step).unwrap();
+        let intervals = |len: f64| ((len / step) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let (nx, ny) = (intervals(SIDE), intervals(SIDE));
+        let values = map.node_distances(nx, ny);
+        let stride = DistanceField::stride(nx);
+        prop_assert_eq!(values.len(), stride * (ny + 2));
+        for b in 0..=ny {
+            for a in 0..=nx {
+                let p = DVec2::new(a as f64 * step, b as f64 * step);
+                let want = map.brute_force_distance(p);
+                prop_assert_eq!(values[b * stride + a].to_bits(), want.to_bits(), "node {} {}", a, b);
+            }
+        }
+    }
+
+    /// A rectangle's distance from its two per-axis shifts is parry2d's
+    /// query bit for bit, inside, on and off the box.
+    #[test]
+    fn box_distance_splits_by_axis(
+        (x0, y0) in (-5.0..5.0f64, -5.0..5.0f64),
+        (w, h) in (0.01..8.0f64, 0.01..8.0f64),
+        pts in prop::collection::vec((-12.0..12.0f64, -12.0..12.0f64), 64),
+    ) {
+        let shape = Shape::Rectangle { min: d(x0, y0), max: d(x0 + w, y0 + h) };
+        let o = Obstacle::new(&shape).unwrap();
+        let half = o.box_half_extents().unwrap();
+        let c = o.centre();
+        // Points on the box's edges and corners as well as around it.
+        let edges = [d(x0, y0), d(x0 + w, y0 + h), d(x0, y0 + 0.5 * h), d(x0 + 0.5 * w, y0 + h)];
+        for p in pts.into_iter().map(|(x, y)| d(x, y)).chain(edges) {
+            let q = p - c;
+            let split = (box_shift_squared(q.x as f32, half.x)
+                + box_shift_squared(q.y as f32, half.y))
+            .sqrt();
+            prop_assert_eq!(split.to_bits(), o.distance(p).to_bits(), "at {}", p);
+        }
+    }
+
     #[test]
     fn indexed_exact_distance_is_the_minimum_over_all_shapes(
         (shapes, pts) in layout_and_points(12, 200)
