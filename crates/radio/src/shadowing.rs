@@ -173,21 +173,91 @@ fn normalised_spectrum(
     (mx, my): (usize, usize),
 ) -> Vec<f64> {
     let k = geometry.step_m() / decorrelation_m;
-    let wrap = |i: usize, m: usize| i.min(m - i) as f64;
-    let mut c: Vec<Complex<f64>> = (0..my * mx)
+    let wrap = |i: usize, m: usize| i.min(m - i);
+    // c depends on the wrapped offsets only: each of its values is computed
+    // once, on a quarter of the torus, and read from there four times.
+    let qx = mx / 2 + 1;
+    let quarter: Vec<f64> = (0..(my / 2 + 1) * qx)
         .into_par_iter()
         .with_min_len(4096)
         .map(|at| {
-            let (dx, dy) = (wrap(at % mx, mx), wrap(at / mx, my));
-            Complex::new((-k * dx.hypot(dy)).exp(), 0.0)
+            let (dx, dy) = ((at % qx) as f64, (at / qx) as f64);
+            (-k * dx.hypot(dy)).exp()
         })
         .collect();
-    fft_2d(planner, &mut c, mx, my);
+    let fx = planner.plan_fft_forward(mx);
+    let fy = planner.plan_fft_forward(my);
+    let mut columns = rows_then_columns(&*fx, mx, my, mx, |j, row| {
+        let dy = wrap(j, my);
+        for (i, z) in row.iter_mut().enumerate() {
+            *z = Complex::new(quarter[dy * qx + wrap(i, mx)], 0.0);
+        }
+    });
+    fft_rows(&*fy, &mut columns);
     let n = (mx * my) as f64;
-    c.iter().map(|z| z.re / n).collect()
+    let mut spectrum = vec![0.0; mx * my];
+    spectrum
+        .par_chunks_mut(mx)
+        .enumerate()
+        .for_each(|(j, row)| {
+            for (i, m) in row.iter_mut().enumerate() {
+                *m = columns[i * my + j].re / n;
+            }
+        });
+    spectrum
 }
 
-/// In-place 2-D forward DFT of a y-outer array.
+/// The first half of a 2-D DFT and the turn between its halves: the rows
+/// j = 0..my of an `mx`-wide y-outer array, each filled by `row(j, out)`,
+/// transformed by `fx`, and the first `keep` columns of the result returned
+/// column by column (`my` values each) for the column pass. Rows go in bands
+/// on rayon's threads, each filled, transformed and turned while it is in
+/// cache, so the whole array (tens of MB on a big hall's torus) is never
+/// held; every row is transformed by the same plan, to the same bits as a
+/// transform of the whole array.
+fn rows_then_columns(
+    fx: &dyn Fft<f64>,
+    mx: usize,
+    my: usize,
+    keep: usize,
+    row: impl Fn(usize, &mut [Complex<f64>]) + Sync,
+) -> Vec<Complex<f64>> {
+    // Bands of at least 64 K values: smaller ones would not pay for a task.
+    let band = (65_536 / mx.max(1)).max(1);
+    let rows_of = |b: usize| band.min(my - b * band);
+    let blocks: Vec<Vec<Complex<f64>>> = (0..my.div_ceil(band))
+        .into_par_iter()
+        .map(|b| {
+            let rows = rows_of(b);
+            let mut buf = vec![Complex::default(); rows * mx];
+            for (r, out) in buf.chunks_exact_mut(mx).enumerate() {
+                row(b * band + r, out);
+            }
+            let mut scratch = vec![Complex::default(); fx.get_inplace_scratch_len()];
+            fx.process_with_scratch(&mut buf, &mut scratch);
+            let mut block = Vec::with_capacity(keep * rows);
+            for i in 0..keep {
+                block.extend((0..rows).map(|r| buf[r * mx + i]));
+            }
+            block
+        })
+        .collect();
+    let mut columns = vec![Complex::default(); keep * my];
+    columns
+        .par_chunks_mut(my.max(1))
+        .enumerate()
+        .for_each(|(i, column)| {
+            for (b, block) in blocks.iter().enumerate() {
+                let rows = rows_of(b);
+                column[b * band..][..rows].copy_from_slice(&block[i * rows..][..rows]);
+            }
+        });
+    columns
+}
+
+/// In-place 2-D forward DFT of a y-outer array: the reference the banded
+/// passes are checked against.
+#[cfg(test)]
 fn fft_2d(planner: &mut FftPlannerScalar<f64>, data: &mut [Complex<f64>], mx: usize, my: usize) {
     let fx = planner.plan_fft_forward(mx);
     let fy = planner.plan_fft_forward(my);
@@ -274,9 +344,10 @@ impl ShadowingGenerator {
                 torus.1 = smooth_at_least(torus.1 + 1);
             }
         };
+        // In place: the spectrum is not needed once scaled.
         let amplitude = spectrum
-            .iter()
-            .map(|&m| std_db * m.max(0.0).sqrt())
+            .into_iter()
+            .map(|m| std_db * m.max(0.0).sqrt())
             .collect();
         Ok(Self {
             geometry,
@@ -405,26 +476,26 @@ impl ShadowingGenerator {
             out
         };
         let (res, ims) = rayon::join(|| draw(re), || draw(im));
-        let noise = self
-            .amplitude
-            .iter()
-            .zip(res.iter().zip(&ims))
-            .map(|(&amp, (&a, &b))| Complex::new(a, b) * amp)
-            .collect();
-        self.transform(noise)
+        self.transform(&res, &ims)
     }
 
-    /// The lattice part of the 2-D DFT of the scaled noise, split into its
-    /// real and imaginary parts.
-    fn transform(&self, mut noise: Vec<Complex<f64>>) -> [ShadowingField; 2] {
+    /// The lattice part of the 2-D DFT of the scaled noise (real parts
+    /// `res`, imaginary parts `ims`), split into its real and imaginary parts.
+    fn transform(&self, res: &[f64], ims: &[f64]) -> [ShadowingField; 2] {
         let (mx, my) = self.torus;
         let (nx, ny) = (self.geometry.nx() as usize, self.geometry.ny() as usize);
         // Rows first, then only the nx columns the lattice covers: the other
         // Mx - nx columns of the torus are never looked at.
-        fft_rows(&*self.fft_x, &mut noise);
-        let mut columns: Vec<Complex<f64>> = (0..nx)
-            .flat_map(|i| noise[i..].iter().step_by(mx).copied())
-            .collect();
+        let mut columns = rows_then_columns(&*self.fft_x, mx, my, nx, |j, row| {
+            let at = j * mx;
+            let scaled = res[at..at + mx]
+                .iter()
+                .zip(&ims[at..at + mx])
+                .zip(&self.amplitude[at..at + mx]);
+            for (z, ((&a, &b), &amp)) in row.iter_mut().zip(scaled) {
+                *z = Complex::new(a, b) * amp;
+            }
+        });
         fft_rows(&*self.fft_y, &mut columns);
         let mut re = Vec::with_capacity(nx * ny);
         let mut im = Vec::with_capacity(nx * ny);
@@ -561,16 +632,52 @@ mod tests {
         }
     }
 
+    /// The banded row pass and turn, then the column pass, give the columns
+    /// of the whole-array 2-D DFT bit for bit: several bands, the last one
+    /// short, every column kept or only the first few.
+    #[test]
+    fn banded_passes_equal_the_whole_array_transform() {
+        let (mx, my) = (30, 4500);
+        let input = |i: usize, j: usize| {
+            let k = (j * mx + i) as f64;
+            Complex::new((k * 0.37).sin(), (k * 0.011).cos())
+        };
+        let mut planner = FftPlannerScalar::new();
+        let mut whole: Vec<Complex<f64>> = (0..mx * my).map(|k| input(k % mx, k / mx)).collect();
+        fft_2d(&mut planner, &mut whole, mx, my);
+        let (fx, fy) = (planner.plan_fft_forward(mx), planner.plan_fft_forward(my));
+        for keep in [mx, 7] {
+            let mut columns = rows_then_columns(&*fx, mx, my, keep, |j, row| {
+                for (i, z) in row.iter_mut().enumerate() {
+                    *z = input(i, j);
+                }
+            });
+            fft_rows(&*fy, &mut columns);
+            for i in 0..keep {
+                for j in 0..my {
+                    let (got, want) = (columns[i * my + j], whole[j * mx + i]);
+                    assert_eq!(
+                        (got.re.to_bits(), got.im.to_bits()),
+                        (want.re.to_bits(), want.im.to_bits()),
+                        "column {i}, row {j}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn transform_is_the_2d_dft_restricted_to_the_lattice() {
         let geo = GridGeometry::new(3.0, 4.0, 1.0).unwrap();
         let g = ShadowingGenerator::new(geo, 1.0, 1.5).unwrap();
         let (mx, my) = g.torus;
-        // Arbitrary but distinct complex inputs.
+        // Arbitrary but distinct complex inputs, scaled as the noise is.
+        let res: Vec<f64> = (0..mx * my).map(|k| (k as f64 * 0.37).sin()).collect();
+        let ims: Vec<f64> = (0..mx * my).map(|k| (k as f64 * 0.11).cos()).collect();
         let noise: Vec<Complex<f64>> = (0..mx * my)
-            .map(|k| Complex::new((k as f64 * 0.37).sin(), (k as f64 * 0.11).cos()))
+            .map(|k| Complex::new(res[k], ims[k]) * g.amplitude[k])
             .collect();
-        let [re, im] = g.transform(noise.clone());
+        let [re, im] = g.transform(&res, &ims);
         let tau = std::f64::consts::TAU;
         for j in 0..geo.ny() as usize {
             for i in 0..geo.nx() as usize {
