@@ -49,7 +49,7 @@ impl<'a> Candidates<'a> {
     #[inline]
     pub(crate) fn nearest(&self, distance: impl Fn(u32) -> f32) -> f32 {
         let mut best = f32::INFINITY;
-        for (&k, &floor) in self.ids.iter().zip(self.floors) {
+        for (k, floor) in self.with_floors() {
             if floor > f64::from(best) {
                 break;
             }

@@ -287,8 +287,8 @@ impl OccupancyGrid {
                     let c = o.centre();
                     match o.box_half_extents() {
                         Some(half) => {
-                            let shift = |n: usize, c: f64, h_: f32| {
-                                box_shift_squared((n as f64 * h - c) as f32, h_)
+                            let shift = |node: usize, centre: f64, half: f32| {
+                                box_shift_squared((node as f64 * h - centre) as f32, half)
                             };
                             sx.clear();
                             sx.extend(xs.clone().map(|a| shift(a, c.x, half.x)));
