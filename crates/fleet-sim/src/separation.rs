@@ -28,7 +28,16 @@ pub(crate) struct Monitor<'a> {
     /// sampling time: an AGV with v = 0 does not move over the interval, so
     /// its sub-steps repeat that answer without a query.
     hit_at_sampling: Vec<bool>,
+    /// Per AGV, the fast obstacle distance at the last sampling time: how far
+    /// it can move before a sub-step's check could count or lower anything.
+    fast_at_sampling: Vec<f64>,
 }
+
+/// What the skip rules of [`Monitor::interval`] keep in hand for rounding:
+/// far above the f64 rounding of positions and distances in any hall the
+/// scenarios allow (well under 1e-9 m at 1 km), and far below any distance
+/// that matters.
+const ROUNDING_M: f64 = 1e-6;
 
 impl<'a> Monitor<'a> {
     pub(crate) fn new(map: &'a dyn PlanningMap, hit_m: f64, substeps: u32, agvs: usize) -> Self {
@@ -42,6 +51,7 @@ impl<'a> Monitor<'a> {
             positions: vec![DVec2::ZERO; agvs],
             crowded: vec![false; agvs],
             hit_at_sampling: vec![false; agvs],
+            fast_at_sampling: vec![f64::NAN; agvs],
         }
     }
 
@@ -54,7 +64,10 @@ impl<'a> Monitor<'a> {
         }
         let mut obstacle = 0;
         for agv in 0..states.len() {
-            let hit = self.hits_obstacle(self.positions[agv]);
+            let p = self.positions[agv];
+            let fast = self.map.obstacle_distance(p);
+            self.fast_at_sampling[agv] = fast;
+            let hit = self.hits_obstacle_at(p, fast);
             self.hit_at_sampling[agv] = hit;
             obstacle += u64::from(hit);
         }
@@ -67,10 +80,24 @@ impl<'a> Monitor<'a> {
     /// The checks at sub-steps s = 1..S-1 of the interval from a sampling
     /// time, every AGV moving from its pose in `states` under its control in
     /// `controls` by the simulator's own [`nav_core::Pose::advance`].
+    ///
+    /// A check that cannot count a violation nor lower a minimum is skipped,
+    /// and so is the position nothing else needs, so that the counts and
+    /// minima are bit for bit those of checking every sub-step
+    /// (docs/model.md §5, "Separation checks"). An AGV has moved at most
+    /// |v|·t from where it was at the sampling time (a chord is no longer
+    /// than its arc), so its obstacle check is skipped while the fast
+    /// distance there, less that and the error bounds, still clears both
+    /// D_hit and the minimum so far ([`Monitor::stays_clear`]); the sweep is
+    /// skipped until the first sub-step at which some pair, closing at most
+    /// at the sum of its speeds, could come within D_hit or the minimum
+    /// ([`Monitor::first_sweep`]).
     pub(crate) fn interval(&mut self, states: &[AgvState], controls: &[Control], dt_s: f64) {
         let parts = f64::from(self.substeps);
+        let first_sweep = self.first_sweep(controls, dt_s);
         for s in 1..self.substeps {
             let t_s = f64::from(s) * dt_s / parts;
+            let sweep = s >= first_sweep;
             let mut obstacle = 0;
             for (agv, (state, control)) in states.iter().zip(controls).enumerate() {
                 let hit = if control.v == 0.0 {
@@ -78,15 +105,73 @@ impl<'a> Monitor<'a> {
                     self.positions[agv] = state.pose.position;
                     self.hit_at_sampling[agv]
                 } else {
+                    let clear = self.stays_clear(agv, control.v.abs() * t_s);
+                    if clear && !sweep {
+                        continue;
+                    }
                     let p = state.pose.advance(*control, t_s).position;
                     self.positions[agv] = p;
-                    self.hits_obstacle(p)
+                    !clear && self.hits_obstacle(p)
                 };
                 obstacle += u64::from(hit);
             }
-            self.seen.agv_violations_substep += self.sweep();
+            if sweep {
+                self.seen.agv_violations_substep += self.sweep();
+            }
             self.seen.obstacle_violations_substep += obstacle;
         }
+    }
+
+    /// Whether AGV `agv`, `travelled` m at most from where it was at the
+    /// sampling time, is sure to pass [`Monitor::hits_obstacle`] without a
+    /// count, an exact query or a new minimum. The exact distance is
+    /// 1-Lipschitz in position and each fast distance within the bound of
+    /// the exact one: three bounds link the fast distance there to the one
+    /// at the sampling time, and a fourth covers the rounding of the two
+    /// exact distances (a map's bound covers its own rounding). A NaN
+    /// anywhere answers false.
+    fn stays_clear(&self, agv: usize, travelled: f64) -> bool {
+        let low = self.fast_at_sampling[agv] - 4.0 * self.bound_m - travelled - ROUNDING_M;
+        low >= self.hit_m.max(self.seen.min_obstacle_distance_m)
+    }
+
+    /// The first sub-step of the interval at which the sweep could mark an
+    /// AGV or lower the minimum AGV distance, `self.substeps` when none can.
+    ///
+    /// `positions` and `order` are those of the sampling time's sweep. Two
+    /// AGVs at speeds v_a and v_b are, t into the interval, at least their
+    /// distance then less (|v_a| + |v_b|)·t apart; a pair is harmless at
+    /// sub-step s while that stays at least max(D_hit, minimum so far). The
+    /// minimum only falls through the sweeps that follow, which makes the
+    /// answer more cautious, never less.
+    fn first_sweep(&self, controls: &[Control], dt_s: f64) -> u32 {
+        let parts = f64::from(self.substeps);
+        let w = self.hit_m.max(self.seen.min_agv_distance_m);
+        let top = controls.iter().fold(0.0f64, |m, c| m.max(c.v.abs()));
+        // Pairs this far apart in x stay harmless the whole interval.
+        let cut = w + 2.0 * top * dt_s + ROUNDING_M;
+        let mut first = self.substeps;
+        for (rank, &a) in self.order.iter().enumerate() {
+            let p = self.positions[a];
+            for &b in &self.order[rank + 1..] {
+                let q = self.positions[b];
+                if q.x - p.x >= cut {
+                    break;
+                }
+                let slack = p.distance(q) - w - ROUNDING_M;
+                let closing = controls[a].v.abs() + controls[b].v.abs();
+                // Written so that a NaN makes the pair matter from s = 1.
+                let mut s = 1;
+                while s < first && closing * (f64::from(s) * dt_s / parts) <= slack {
+                    s += 1;
+                }
+                first = s;
+                if first == 1 {
+                    return 1;
+                }
+            }
+        }
+        first
     }
 
     pub(crate) fn finish(self) -> Separation {
@@ -100,6 +185,11 @@ impl<'a> Monitor<'a> {
     /// exact distances.
     fn hits_obstacle(&mut self, p: DVec2) -> bool {
         let fast = self.map.obstacle_distance(p);
+        self.hits_obstacle_at(p, fast)
+    }
+
+    /// [`Monitor::hits_obstacle`] with the fast distance at `p` known.
+    fn hits_obstacle_at(&mut self, p: DVec2, fast: f64) -> bool {
         let (low, high) = (fast - self.bound_m, fast + self.bound_m);
         let min = &mut self.seen.min_obstacle_distance_m;
         // Written so that a NaN distance or bound asks for the exact distance.
@@ -153,6 +243,8 @@ mod tests {
     use nav_core::raster::RasterPlanningMap;
     use nav_core::{Cell, GridGeometry, MapError};
     use proptest::prelude::*;
+    use qosnav_fixtures::doubles::FieldMap;
+    use qosnav_fixtures::pillar::PillarMap;
 
     /// Position (k, 0) has the fast distance `fast[k]` and the exact one
     /// `exact[k]`; the bound is whatever the test says it is.
@@ -183,6 +275,37 @@ mod tests {
         fn exact_obstacle_distance(&self, p: DVec2) -> f64 {
             self.exact[p.x as usize]
         }
+    }
+
+    /// The interval's checks at every sub-step, every AGV: what
+    /// [`Monitor::interval`] must equal bit for bit.
+    fn interval_unskipped(
+        monitor: &mut Monitor<'_>,
+        states: &[AgvState],
+        controls: &[Control],
+        dt_s: f64,
+    ) {
+        let parts = f64::from(monitor.substeps);
+        for s in 1..monitor.substeps {
+            let t_s = f64::from(s) * dt_s / parts;
+            let mut obstacle = 0;
+            for (agv, (state, control)) in states.iter().zip(controls).enumerate() {
+                let p = state.pose.advance(*control, t_s).position;
+                monitor.positions[agv] = p;
+                obstacle += u64::from(monitor.hits_obstacle(p));
+            }
+            monitor.seen.agv_violations_substep += monitor.sweep();
+            monitor.seen.obstacle_violations_substep += obstacle;
+        }
+    }
+
+    fn seen_bits(s: &Separation) -> [u64; 4] {
+        [
+            s.min_agv_distance_m.to_bits(),
+            s.min_obstacle_distance_m.to_bits(),
+            s.agv_violations_substep,
+            s.obstacle_violations_substep,
+        ]
     }
 
     fn open_map() -> RasterPlanningMap {
@@ -219,6 +342,44 @@ mod tests {
             }
             prop_assert_eq!(marked, monitor.crowded.iter().filter(|&&c| c).count() as u64);
             prop_assert_eq!(monitor.seen.min_agv_distance_m, min);
+        }
+
+        // AGVs crowded around a pillar, at speeds that bring pairs and
+        // pillar within D_hit and back out within a few intervals, on an
+        // exact map and on one whose fast distance has a coarse error bound.
+        #[test]
+        fn skipped_checks_change_nothing(
+            start in prop::collection::vec((0.0..7.0f64, 0.0..7.0f64, -3.2..3.2f64), 2..7),
+            controls in prop::collection::vec(
+                prop::collection::vec((prop_oneof![Just(0.0), -1.0..1.0f64], -0.7..0.7f64), 7),
+                1..6,
+            ),
+            interpolated in any::<bool>(),
+        ) {
+            let g = GridGeometry::new(7.0, 7.0, 0.5).unwrap();
+            let pillars = PillarMap::new(g, vec![(DVec2::new(3.5, 3.5), 0.6)]);
+            let field = FieldMap::new(PillarMap::new(g, vec![(DVec2::new(3.5, 3.5), 0.6)]));
+            let map: &dyn PlanningMap = if interpolated { &field } else { &pillars };
+            let mut states: Vec<AgvState> = start
+                .iter()
+                .map(|&(x, y, theta)| AgvState {
+                    pose: nav_core::Pose::new(x, y, theta),
+                    control: Control::default(),
+                })
+                .collect();
+            let n = states.len();
+            let (mut skipping, mut every) = (Monitor::new(map, 1.0, 10, n), Monitor::new(map, 1.0, 10, n));
+            for step in &controls {
+                let u: Vec<Control> = step[..n].iter().map(|&(v, omega)| Control { v, omega }).collect();
+                prop_assert_eq!(skipping.sampling_time(&states), every.sampling_time(&states));
+                skipping.interval(&states, &u, 1.0);
+                interval_unskipped(&mut every, &states, &u, 1.0);
+                prop_assert_eq!(seen_bits(&skipping.seen), seen_bits(&every.seen));
+                for (state, &control) in states.iter_mut().zip(&u) {
+                    state.pose = state.pose.advance(control, 1.0);
+                    state.control = control;
+                }
+            }
         }
 
         // Fast distances anywhere within the bound of the exact ones, in any
