@@ -258,9 +258,10 @@ impl Workspace {
         (c.j as usize + 1) * self.pw + c.i as usize + 1
     }
 
-    /// Sets the values of `spans` (one per row) in `buf` back to -inf.
-    fn clear(buf: &mut [f64], pw: usize, spans: &[Span]) {
-        for (j, span) in spans.iter().enumerate() {
+    /// Sets the values of `spans` (one per row, empty outside `rows`) in
+    /// `buf` back to -inf.
+    fn clear(buf: &mut [f64], pw: usize, spans: &[Span], rows: std::ops::Range<usize>) {
+        for (j, span) in spans.iter().enumerate().take(rows.end).skip(rows.start) {
             if !span.is_empty() {
                 let at = (j + 1) * pw + span.lo as usize + 1;
                 buf[at..at + span.width()].fill(f64::NEG_INFINITY);
@@ -271,9 +272,17 @@ impl Workspace {
     /// Sets the values of `old` (one span per row) in `buf` back to -inf
     /// where `new` does not cover them: the pass is about to write all of
     /// `new`, and spans move by a cell or so from slot to slot, so this
-    /// writes a few cells per row instead of every one.
-    fn clear_outside(buf: &mut [f64], pw: usize, old: &[Span], new: &[Span]) {
-        for (j, (old, new)) in old.iter().zip(new).enumerate() {
+    /// writes a few cells per row instead of every one. `old` is empty
+    /// outside `rows`.
+    fn clear_outside(
+        buf: &mut [f64],
+        pw: usize,
+        old: &[Span],
+        new: &[Span],
+        rows: std::ops::Range<usize>,
+    ) {
+        let pairs = old.iter().zip(new).enumerate();
+        for (j, (old, new)) in pairs.take(rows.end).skip(rows.start) {
             if old.is_empty() {
                 continue;
             }
@@ -370,9 +379,7 @@ impl Frame {
         rows: usize,
         slots: usize,
     ) {
-        spans.clear();
-        spans.resize(slots * rows, Span::EMPTY);
-        slot_rows.clear();
+        empty_spans(spans, slot_rows, rows, slots);
         slot_rows.extend_from_slice(&self.slot_rows);
         let mut columns = self.columns.iter();
         for (n, &(first, last)) in self.slot_rows.iter().enumerate() {
@@ -837,9 +844,7 @@ fn find_spans(ws: &mut Workspace, rows: usize, start: Cell, goal: Cell, slots: u
                 (i0.min(i), i1.max(i), j0.min(j), j1.max(j))
             });
 
-    ws.spans.clear();
-    ws.spans.resize(slots * rows, Span::EMPTY);
-    ws.slot_rows.clear();
+    empty_spans(&mut ws.spans, &mut ws.slot_rows, rows, slots);
     ws.slot_rows.resize(slots, (u32::MAX, 0));
     // All empty between rows: each row empties what it used.
     for hull in [&mut ws.hull_s, &mut ws.hull_g] {
@@ -963,6 +968,32 @@ fn blocked_at_slot(ws: &Workspace, n: usize) -> std::ops::Range<usize> {
     }
 }
 
+/// Leaves `spans` a table of `slots` x `rows` empty spans and `slot_rows`
+/// empty. Every span outside the rows `slot_rows` gives its slot is empty
+/// (the table's invariant between plans), so only those rows are reset:
+/// a plan's rows are often a few of the lattice's.
+fn empty_spans(spans: &mut Vec<Span>, slot_rows: &mut Vec<(u32, u32)>, rows: usize, slots: usize) {
+    for n in 1..=slot_rows.len() {
+        let used = rows_of(slot_rows, n);
+        let at = (n - 1) * rows;
+        spans[at + used.start..at + used.end].fill(Span::EMPTY);
+    }
+    slot_rows.clear();
+    // Its length, not only its content, is that of a fresh table: the plan
+    // reports the bytes in use.
+    spans.truncate(slots * rows);
+    spans.resize(slots * rows, Span::EMPTY);
+}
+
+/// The lattice rows of slot `n`'s spans, first..=last (empty for a slot
+/// without cells): the span table holds empty spans in every other row.
+fn rows_of(slot_rows: &[(u32, u32)], n: usize) -> std::ops::Range<usize> {
+    match slot_rows.get(n - 1) {
+        Some(&(first, last)) if first <= last => first as usize..last as usize + 1,
+        _ => 0..0,
+    }
+}
+
 /// Sets the distances of the cells a search reached back to [`FAR`].
 fn reset(dist: &mut [u32], reached: &[u32]) {
     for &k in reached {
@@ -988,11 +1019,18 @@ fn is_kept(n: usize, slots: usize, stride: usize) -> bool {
 /// Chooses K, gives every span of a kept slot its place in the kept values
 /// and sizes them; returns the slot-cells of the plan (all N slots).
 fn lay_out_kept(ws: &mut Workspace, rows: usize, slots: usize) -> usize {
-    let cells: usize = ws.spans.iter().map(Span::width).sum();
+    let cells: usize = (1..=slots)
+        .map(|n| {
+            let used = rows_of(&ws.slot_rows, n);
+            let slot = &ws.spans[(n - 1) * rows..n * rows];
+            slot[used].iter().map(Span::width).sum::<usize>()
+        })
+        .sum();
     ws.stride = KEPT_EVERY.get().unwrap_or_else(|| stride(cells, slots));
     let mut kept = 0usize;
     for n in (1 + ws.stride..slots).step_by(ws.stride) {
-        for span in &mut ws.spans[(n - 1) * rows..n * rows] {
+        let used = rows_of(&ws.slot_rows, n);
+        for span in &mut ws.spans[(n - 1) * rows..n * rows][used] {
             // Below the slot-cell limit, so it fits (the caller checks).
             span.kept_at = u32::try_from(kept).unwrap_or(u32::MAX);
             kept += span.width();
@@ -1009,8 +1047,9 @@ fn lay_out_kept(ws: &mut Workspace, rows: usize, slots: usize) -> usize {
 fn clear_values(ws: &mut Workspace, rows: usize, slots: usize) {
     for n in 1..=slots.min(2) {
         let spans = &ws.spans[(n - 1) * rows..n * rows];
-        Workspace::clear(&mut ws.next, ws.pw, spans);
-        Workspace::clear(&mut ws.cur, ws.pw, spans);
+        let used = rows_of(&ws.slot_rows, n);
+        Workspace::clear(&mut ws.next, ws.pw, spans, used.clone());
+        Workspace::clear(&mut ws.cur, ws.pw, spans, used);
     }
 }
 
@@ -1031,7 +1070,8 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
         // `cur` still holds V_{n+2}: reset what V_n will not overwrite.
         if n + 2 <= slots {
             let old = &ws.spans[(n + 1) * rows..(n + 2) * rows];
-            Workspace::clear_outside(&mut ws.cur, pw, old, spans);
+            let used = rows_of(&ws.slot_rows, n + 2);
+            Workspace::clear_outside(&mut ws.cur, pw, old, spans, used);
         }
         let (first, last) = ws.slot_rows[n - 1];
         let (first, last) = (i64::from(first), i64::from(last));
@@ -1080,7 +1120,8 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
             ws.cur[ws.blocked[k] as usize] = f64::NEG_INFINITY;
         }
         if is_kept(n, slots, ws.stride) {
-            for (j, span) in spans.iter().enumerate() {
+            let used = rows_of(&ws.slot_rows, n);
+            for (j, span) in spans.iter().enumerate().take(used.end).skip(used.start) {
                 let (w, to) = (span.width(), span.kept_at as usize);
                 if w > 0 {
                     let from = (j + 1) * pw + span.lo as usize + 1;
