@@ -44,7 +44,9 @@
 //! turned by ω·Δt. The other AGVs are predicted once per decision.
 //! [`Dwa::best`] skips dyob and the map query of every candidate that cannot
 //! win even with those terms at their cap 1, with a result identical to the
-//! maximum over [`Dwa::evaluate`]. In the measurements below that left about
+//! maximum over [`Dwa::evaluate`]; along a row (one ω) it starts at the
+//! speed nearest the target and stops each side at the first candidate
+//! that cannot win by more than rounding, since prog only falls beyond it. In the measurements below that left about
 //! 1.1 map queries per decision of 81 candidates at 9 x 9.
 //!
 //! # Default sample counts

@@ -213,30 +213,63 @@ impl Dwa {
         let mut row = Row::default();
         if prune {
             let (a, b) = scene.nearest;
-            best = scene.candidate(a, b, &mut row, None).filter(&mut admit);
+            best = scene
+                .candidate(a, b, &mut row, None)
+                .scored()
+                .filter(&mut admit);
         }
         for a in 0..scene.n_omega {
             if prune && best.as_ref().is_some_and(|c| scene.row_loses(a, c.score)) {
                 continue;
             }
-            for b in 0..scene.n_v {
+            // Whether the run of candidate `b` is done: it and the rest of
+            // its run lose, whatever is found later.
+            let mut take = |b: usize| {
                 if prune && (a, b) == scene.nearest {
-                    continue;
+                    return false;
                 }
                 let beat = if prune {
                     best.as_ref().map(|c| c.score)
                 } else {
                     None
                 };
-                if let Some(c) = scene.candidate(a, b, &mut row, beat) {
-                    visit(&c);
-                    if best
-                        .as_ref()
-                        .is_none_or(|b| c.preference(b) == Ordering::Greater)
-                        && admit(&c)
-                    {
-                        best = Some(c);
+                match scene.candidate(a, b, &mut row, beat) {
+                    Assessed::Scored(c) => {
+                        visit(&c);
+                        if best
+                            .as_ref()
+                            .is_none_or(|b| c.preference(b) == Ordering::Greater)
+                            && admit(&c)
+                        {
+                            best = Some(c);
+                        }
+                        false
                     }
+                    Assessed::Loses => false,
+                    Assessed::Hopeless => true,
+                }
+            };
+            if prune {
+                // Along a row the distance to the target is convex in v, least
+                // at `nearest_v`: going outwards from there on either side it
+                // only grows, so once a candidate is hopeless (its prog bound
+                // loses by more than rounding) so is the rest of its side.
+                let split = (0..scene.n_v)
+                    .find(|&b| scene.v_of[b] > scene.nearest_v[a])
+                    .unwrap_or(scene.n_v);
+                for b in (0..split).rev() {
+                    if take(b) {
+                        break;
+                    }
+                }
+                for b in split..scene.n_v {
+                    if take(b) {
+                        break;
+                    }
+                }
+            } else {
+                for b in 0..scene.n_v {
+                    take(b);
                 }
             }
         }
@@ -455,9 +488,9 @@ impl<'a> Scene<'a> {
         bound + margin < beat
     }
 
-    /// Candidate (ω sample `a`, v sample `b`), or None when it cannot beat
+    /// Candidate (ω sample `a`, v sample `b`) scored, or why it cannot beat
     /// the score `beat` (a tie still can, by the tie-break order).
-    fn candidate(&self, a: usize, b: usize, row: &mut Row, beat: Option<f64>) -> Option<Candidate> {
+    fn candidate(&self, a: usize, b: usize, row: &mut Row, beat: Option<f64>) -> Assessed {
         let control = Control {
             v: self.v_of[b],
             omega: self.omega_of[a],
@@ -478,13 +511,13 @@ impl<'a> Scene<'a> {
             &mut row.steps[..horizon],
         );
         match self.assess(self.brake, first, || &row.steps[..horizon], None) {
-            Some(c) => c,
-            None => unreachable!("a candidate with no score to beat is always scored"),
+            Assessed::Scored(c) => c,
+            _ => unreachable!("a candidate with no score to beat is always scored"),
         }
     }
 
     /// `control` (whose displacement per m/s after one sampling time is
-    /// `step`, and after 1..=K sampling times `steps()`), or None when it
+    /// `step`, and after 1..=K sampling times `steps()`) scored, or why it
     /// cannot beat the score `beat`.
     ///
     /// G is non-decreasing in stob and dyob (β, ε ≥ 0) and rounding is
@@ -496,7 +529,7 @@ impl<'a> Scene<'a> {
         step: DVec2,
         steps: impl FnOnce() -> &'r [DVec2],
         beat: Option<f64>,
-    ) -> Option<Candidate> {
+    ) -> Assessed {
         let c = self.config;
         let v = control.v;
         let d = (self.to_target + v * step).length();
@@ -509,8 +542,16 @@ impl<'a> Scene<'a> {
         };
         let g = |stob: f64, dyob: f64| c.alpha * prog + c.beta * stob + c.epsilon * dyob;
         let loses = |bound: f64| beat.is_some_and(|s| bound < s);
-        if loses(g(1.0, 1.0)) {
-            return None;
+        let bound = g(1.0, 1.0);
+        if loses(bound) {
+            // Far above the rounding of d and prog at any scale of G, as in
+            // `row_loses`; a NaN compares false and is only `Loses`.
+            let margin = 1e-9 * (c.alpha + c.beta + c.epsilon + 1.0);
+            return if loses(bound + margin) {
+                Assessed::Hopeless
+            } else {
+                Assessed::Loses
+            };
         }
         let dyob = if self.others == 0 {
             1.0
@@ -525,7 +566,7 @@ impl<'a> Scene<'a> {
             (m2.sqrt() / c.safe_distance_m).min(1.0)
         };
         if loses(g(1.0, dyob)) {
-            return None;
+            return Assessed::Loses;
         }
         let position = self.here + v * step;
         let clearance = self.map.obstacle_distance(position);
@@ -535,7 +576,7 @@ impl<'a> Scene<'a> {
         } else {
             (clearance / c.safe_distance_m).clamp(0.0, 1.0)
         };
-        Some(Candidate {
+        Assessed::Scored(Candidate {
             control,
             position,
             prog,
@@ -543,6 +584,27 @@ impl<'a> Scene<'a> {
             dyob,
             score: g(stob, dyob),
         })
+    }
+}
+
+/// What [`Scene::assess`] makes of a candidate.
+enum Assessed {
+    Scored(Candidate),
+    /// It cannot beat the score it was asked to.
+    Loses,
+    /// Even with stob and dyob at their cap, its G loses by more than
+    /// rounding: so does that of every candidate of its row farther from
+    /// the row's vertex on its side (prog only falls there), against this
+    /// score or any higher one found later.
+    Hopeless,
+}
+
+impl Assessed {
+    fn scored(self) -> Option<Candidate> {
+        match self {
+            Assessed::Scored(c) => Some(c),
+            _ => None,
+        }
     }
 }
 
