@@ -46,8 +46,9 @@
 //! win even with those terms at their cap 1, with a result identical to the
 //! maximum over [`Dwa::evaluate`]; along a row (one ω) it starts at the
 //! speed nearest the target and stops each side at the first candidate
-//! that cannot win by more than rounding, since prog only falls beyond it. In the measurements below that left about
-//! 1.1 map queries per decision of 81 candidates at 9 x 9.
+//! that cannot win by more than rounding, since prog only falls beyond it.
+//! In the measurements below that left about 1.1 map queries per decision
+//! of 81 candidates at 9 x 9.
 //!
 //! # Default sample counts
 //!

@@ -84,7 +84,7 @@ impl<'a> Monitor<'a> {
     /// A check that cannot count a violation nor lower a minimum is skipped,
     /// and so is the position nothing else needs, so that the counts and
     /// minima are bit for bit those of checking every sub-step
-    /// (docs/model.md §5, "Separation checks"). An AGV has moved at most
+    /// (docs/model.md §5, "Separation between sampling times"). An AGV has moved at most
     /// |v|·t from where it was at the sampling time (a chord is no longer
     /// than its arc), so its obstacle check is skipped while the fast
     /// distance there, less that and the error bounds, still clears both
