@@ -61,7 +61,7 @@
 mod hops;
 mod solve;
 
-pub use solve::{DpPlan, MAX_SLOT_CELLS, with_kept_every, without_memos};
+pub use solve::{DpPlan, MAX_SLOT_CELLS, with_kept_every, with_pieces, without_memos};
 
 use astar_planner::{
     ConfigError, DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice,

@@ -45,6 +45,15 @@
 //! (the next trial of a fleet) runs only the passes. [`without_memos`]
 //! turns that off for measurements.
 //!
+//! # Threads
+//!
+//! A slot's output rows depend only on the slot after it, so a big plan's
+//! slots are swept in pieces of rows on rayon's threads, each piece with its
+//! own row maxima and writing only its rows of V_n ([`split_for`]). Every
+//! value is computed by the same max and sum whichever piece holds it, so
+//! the cut changes no bit; only plans made outside a pool are cut (see
+//! [`split_for`] for why).
+//!
 //! # Recovering the path: kept slots, not a policy
 //!
 //! The pass stores no move per slot-cell: computing and packing an argmax
@@ -177,7 +186,11 @@ struct Workspace {
     spans: Vec<Span>,
     /// The first and last row with a non-empty span, per slot.
     slot_rows: Vec<(u32, u32)>,
-    ring: [RowMax; 3],
+    /// The horizontal 3-max rows of each piece of a slot's sweep: the
+    /// first [`Workspace::pieces`] are this plan's.
+    rings: Vec<[RowMax; 3]>,
+    /// The most pieces a slot of this plan was swept in.
+    pieces: usize,
     /// Every K-th slot is kept (see the module documentation).
     stride: usize,
     /// The values of the kept slots over their spans.
@@ -213,10 +226,6 @@ impl Workspace {
                 cur: vec![f64::NEG_INFINITY; pw * ph],
                 from_start: vec![FAR; pw * ph],
                 to_goal: vec![FAR; pw * ph],
-                ring: std::array::from_fn(|_| RowMax {
-                    lo: 0,
-                    max: vec![f64::NEG_INFINITY; pw],
-                }),
                 ..Workspace::default()
             };
         }
@@ -229,7 +238,11 @@ impl Workspace {
     /// was searched, so that a remembered task counts alike) and its masks
     /// when `masked`.
     fn bytes(&self, search_bytes: usize, masked: bool) -> usize {
-        let ring: usize = self.ring.iter().map(|r| held(&r.max)).sum();
+        let ring: usize = self.rings[..self.pieces]
+            .iter()
+            .flatten()
+            .map(|r| held(&r.max))
+            .sum();
         let masks = held(&self.blocked_runs) + held(&self.blocked_at) + held(&self.blocked);
         held(&self.se)
             + held(&self.next)
@@ -439,6 +452,8 @@ thread_local! {
     static KEPT_EVERY: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
     /// Whether plans may take their spans from [`FrameMemo`].
     static FRAMES_ON: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+    /// Pieces per slot chosen by the caller instead of [`split_for`], if set.
+    static PIECES: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
 }
 
 /// Runs `f` with every plan of this thread searching anew: no spans from
@@ -461,13 +476,30 @@ pub fn without_memos<T>(f: impl FnOnce() -> T) -> T {
 /// the same for every K, bit for bit (the module documentation says why);
 /// only time and memory change. For tests that pin this, and for measuring.
 pub fn with_kept_every<T>(k: usize, f: impl FnOnce() -> T) -> T {
-    struct Restore(Option<usize>);
+    with_setting(&KEPT_EVERY, k.max(1), f)
+}
+
+/// Runs `f` with every plan of this thread cutting each slot's rows into
+/// `pieces` (at least 1) pieces, however few cells they have, on rayon's
+/// threads, instead of the split the planner would choose (one piece for
+/// all but big plans). Plans are the same for every split, bit for bit;
+/// for the tests that pin this.
+pub fn with_pieces<T>(pieces: usize, f: impl FnOnce() -> T) -> T {
+    with_setting(&PIECES, pieces.max(1), f)
+}
+
+type Setting = std::thread::LocalKey<std::cell::Cell<Option<usize>>>;
+
+/// Runs `f` with this thread's `setting` at `value`, then puts back what it
+/// was, even if `f` panics.
+fn with_setting<T>(setting: &'static Setting, value: usize, f: impl FnOnce() -> T) -> T {
+    struct Restore(&'static Setting, Option<usize>);
     impl Drop for Restore {
         fn drop(&mut self) {
-            KEPT_EVERY.set(self.0);
+            self.0.set(self.1);
         }
     }
-    let _restore = Restore(KEPT_EVERY.replace(Some(k.max(1))));
+    let _restore = Restore(setting, setting.replace(Some(value)));
     f()
 }
 
@@ -716,7 +748,14 @@ fn plan_in_frame(
         clear_values(ws, rows, slots);
         return Err(too_many(slot_cells + table));
     }
-    let objective = backward_pass(ws, start, goal, slots, se_goal);
+    let split = split_for(slot_cells, slots);
+    ws.pieces = 0;
+    let objective = if split.pieces > 1 && rayon::current_thread_index().is_none() {
+        // Onto a pool thread, so that handing out pieces is cheap.
+        rayon::scope(|_| backward_pass(ws, start, goal, slots, se_goal, split))
+    } else {
+        backward_pass(ws, start, goal, slots, se_goal, split)
+    };
     if objective == f64::NEG_INFINITY {
         // Every trajectory meets another agent's hold (without
         // reservations this cannot happen once the searches found the
@@ -1053,9 +1092,56 @@ fn clear_values(ws: &mut Workspace, rows: usize, slots: usize) {
     }
 }
 
+/// The fewest cells a piece of a slot's sweep is given: below about ten
+/// microseconds of work, handing a piece to another thread costs more than
+/// it saves. The paper's slots (about 700 cells) are never split.
+const MIN_PIECE_CELLS: usize = 8192;
+
+/// How a plan's slots are cut for its passes: into at most `pieces`
+/// pieces of at least `min_cells` cells each.
+#[derive(Clone, Copy)]
+struct Split {
+    pieces: usize,
+    min_cells: usize,
+}
+
+/// The split of a plan over `slots` slots and `slot_cells` slot-cells: one
+/// piece (one thread) unless the plan is big and not itself running on a
+/// pool thread. A plan inside a pool (a fleet's trials run on rayon) stays
+/// on its thread: its workspace is that thread's, and a thread that waits
+/// for a piece may pick up another trial's plan meanwhile, which would need
+/// the same workspace. The split changes no value (docs/model.md §3,
+/// "Threads"), only where it is computed.
+fn split_for(slot_cells: usize, slots: usize) -> Split {
+    if let Some(pieces) = PIECES.get() {
+        return Split {
+            pieces,
+            min_cells: 1,
+        };
+    }
+    let big = slot_cells / slots.max(1) >= 2 * MIN_PIECE_CELLS;
+    let pieces = if big && rayon::current_thread_index().is_none() {
+        rayon::current_num_threads().max(1)
+    } else {
+        1
+    };
+    Split {
+        pieces,
+        min_cells: MIN_PIECE_CELLS,
+    }
+}
+
 /// Eq. (8) from slot N - 1 down to 1, keeping every K-th slot's values;
-/// returns V_1(start).
-fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_goal: f64) -> f64 {
+/// returns V_1(start). Each slot's rows are swept in up to `pieces` pieces
+/// of similar work, on rayon's threads when there are several.
+fn backward_pass(
+    ws: &mut Workspace,
+    start: Cell,
+    goal: Cell,
+    slots: usize,
+    se_goal: f64,
+    split: Split,
+) -> f64 {
     let pw = ws.pw;
     let rows = ws.ph - 2;
     let goal_at = ws.padded(goal);
@@ -1064,6 +1150,14 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
     for k in blocked_at_slot(ws, slots) {
         ws.next[ws.blocked[k] as usize] = f64::NEG_INFINITY;
     }
+    while ws.rings.len() < split.pieces {
+        ws.rings.push(std::array::from_fn(|_| RowMax {
+            lo: 0,
+            max: vec![f64::NEG_INFINITY; pw],
+        }));
+    }
+    ws.pieces = ws.pieces.max(1);
+    let mut bounds = Vec::new();
 
     for n in (1..slots).rev() {
         let spans = &ws.spans[(n - 1) * rows..n * rows];
@@ -1073,54 +1167,36 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
             let used = rows_of(&ws.slot_rows, n + 2);
             Workspace::clear_outside(&mut ws.cur, pw, old, spans, used);
         }
-        let (first, last) = ws.slot_rows[n - 1];
-        let (first, last) = (i64::from(first), i64::from(last));
-        // Sweep lattice rows q = first - 1 ..= last + 1: the horizontal max of
-        // row q (over the union of the spans of the output rows next to it)
-        // goes to ring slot (q + 1) % 3; once rows j - 1, j, j + 1 are in, the
-        // output row j = q - 1 is done.
-        for q in first - 1..=last + 1 {
-            let need = span_in(spans, q - 1)
-                .union(span_in(spans, q))
-                .union(span_in(spans, q + 1));
-            let padded_row = (q + 1) as usize;
-            let ring = &mut ws.ring[padded_row % 3];
-            ring.lo = need.lo;
-            let w = need.width();
-            if w > 0 {
-                // Columns lo - 1 ..= hi + 1 of the padded row start at padded column lo.
-                let at = padded_row * pw + need.lo as usize;
-                row_pass(&ws.next[at..at + w + 2], &mut ring.max[..w]);
-            }
-            let j = q - 1;
-            if j < first {
-                continue;
-            }
-            let span = span_in(spans, j);
-            let w = span.width();
-            if w == 0 {
-                continue;
-            }
-            let r = (j + 1) as usize;
-            let take = |padded: usize| {
-                let ring = &ws.ring[padded % 3];
-                let off = (span.lo - ring.lo) as usize;
-                &ring.max[off..off + w]
+        let used = rows_of(&ws.slot_rows, n);
+        if !used.is_empty() {
+            split_rows(spans, used.clone(), split, &mut bounds);
+            ws.pieces = ws.pieces.max(bounds.len() - 1);
+            let pass = Pass {
+                next: &ws.next,
+                se: &ws.se,
+                pw,
+                spans,
             };
-            let out_at = r * pw + span.lo as usize + 1;
-            column_pass(
-                take(r - 1),
-                take(r),
-                take(r + 1),
-                &ws.se[out_at..out_at + w],
-                &mut ws.cur[out_at..out_at + w],
-            );
+            // The output rows' padded rows first + 1 ..= last + 1, cut at the
+            // pieces' bounds.
+            let mut out = &mut ws.cur[(used.start + 1) * pw..(used.end + 1) * pw];
+            if let [_, _] = bounds[..] {
+                sweep(&pass, used.clone(), &mut ws.rings[0], out);
+            } else {
+                let mut work = Vec::with_capacity(bounds.len() - 1);
+                for (piece, ring) in bounds.windows(2).zip(ws.rings.iter_mut()) {
+                    let rows = piece[0]..piece[1];
+                    let (here, rest) = std::mem::take(&mut out).split_at_mut(rows.len() * pw);
+                    out = rest;
+                    work.push((rows, ring, here));
+                }
+                run_pieces(&pass, &mut work);
+            }
         }
         for k in blocked_at_slot(ws, n) {
             ws.cur[ws.blocked[k] as usize] = f64::NEG_INFINITY;
         }
         if is_kept(n, slots, ws.stride) {
-            let used = rows_of(&ws.slot_rows, n);
             for (j, span) in spans.iter().enumerate().take(used.end).skip(used.start) {
                 let (w, to) = (span.width(), span.kept_at as usize);
                 if w > 0 {
@@ -1132,6 +1208,110 @@ fn backward_pass(ws: &mut Workspace, start: Cell, goal: Cell, slots: usize, se_g
         std::mem::swap(&mut ws.cur, &mut ws.next);
     }
     ws.next[ws.padded(start)]
+}
+
+/// Cuts the rows `used` into at most `split.pieces` runs of about equal
+/// work (cells of their spans, plus one per row), each of at least
+/// `split.min_cells`: `bounds` gets their first rows and then `used.end`.
+fn split_rows(spans: &[Span], used: std::ops::Range<usize>, split: Split, bounds: &mut Vec<usize>) {
+    bounds.clear();
+    bounds.push(used.start);
+    if split.pieces > 1 {
+        let total: usize = spans[used.clone()].iter().map(|s| s.width() + 1).sum();
+        let pieces = split.pieces.min(total / split.min_cells).max(1);
+        let mut done = 0;
+        for j in used.clone() {
+            done += spans[j].width() + 1;
+            // Cut after row j once its share of the work is done.
+            let cut = bounds.len();
+            if cut < pieces && done * pieces >= total * cut {
+                bounds.push(j + 1);
+            }
+        }
+    }
+    if bounds.last() != Some(&used.end) {
+        bounds.push(used.end);
+    }
+}
+
+/// What every piece of one slot's sweep reads.
+struct Pass<'a> {
+    /// V_{n+1} on the padded lattice.
+    next: &'a [f64],
+    se: &'a [f64],
+    pw: usize,
+    /// Slot n's span of every lattice row.
+    spans: &'a [Span],
+}
+
+/// One piece: its output rows, its 3-max rows and its part of V_n (the
+/// padded rows of its output rows).
+type Piece<'a> = (std::ops::Range<usize>, &'a mut [RowMax; 3], &'a mut [f64]);
+
+/// Sweeps the pieces, halves on rayon's threads.
+fn run_pieces(pass: &Pass, pieces: &mut [Piece]) {
+    match pieces {
+        [] => {}
+        [(rows, ring, out)] => sweep(pass, rows.clone(), ring, out),
+        _ => {
+            let (a, b) = pieces.split_at_mut(pieces.len() / 2);
+            rayon::join(|| run_pieces(pass, a), || run_pieces(pass, b));
+        }
+    }
+}
+
+/// V_n over the output rows `out_rows` of one slot, written to `out`, which
+/// holds their padded rows. The sweep takes lattice rows q = first - 1 ..=
+/// last + 1: the horizontal max of row q (over the union of the spans of
+/// the output rows next to it) goes to ring slot (q + 1) % 3; once rows
+/// j - 1, j, j + 1 are in, the output row j = q - 1 is done. The values do
+/// not depend on how the rows are cut: each is the same max and sum.
+fn sweep(pass: &Pass, out_rows: std::ops::Range<usize>, ring: &mut [RowMax; 3], out: &mut [f64]) {
+    let Pass {
+        next,
+        se,
+        pw,
+        spans,
+    } = *pass;
+    let (first, last) = (out_rows.start as i64, out_rows.end as i64 - 1);
+    let base = (out_rows.start + 1) * pw;
+    for q in first - 1..=last + 1 {
+        let need = span_in(spans, q - 1)
+            .union(span_in(spans, q))
+            .union(span_in(spans, q + 1));
+        let padded_row = (q + 1) as usize;
+        let into = &mut ring[padded_row % 3];
+        into.lo = need.lo;
+        let w = need.width();
+        if w > 0 {
+            // Columns lo - 1 ..= hi + 1 of the padded row start at padded column lo.
+            let at = padded_row * pw + need.lo as usize;
+            row_pass(&next[at..at + w + 2], &mut into.max[..w]);
+        }
+        let j = q - 1;
+        if j < first {
+            continue;
+        }
+        let span = span_in(spans, j);
+        let w = span.width();
+        if w == 0 {
+            continue;
+        }
+        let r = (j + 1) as usize;
+        let take = |padded: usize| {
+            let from = &ring[padded % 3];
+            let off = (span.lo - from.lo) as usize;
+            &from.max[off..off + w]
+        };
+        let at = r * pw + span.lo as usize + 1;
+        column_pass(
+            take(r - 1),
+            take(r),
+            take(r + 1),
+            &se[at..at + w],
+            &mut out[at - base..at - base + w],
+        );
+    }
 }
 
 /// The span of row `row` among one slot's spans, empty off the lattice.

@@ -1,6 +1,7 @@
 use astar_planner::{path_objective, radio_objective, shortest_path};
 use dp_planner::{
-    DpConfig, DpError, DpPlanner, optimal_cells, slot_count, with_kept_every, without_memos,
+    DpConfig, DpError, DpPlanner, optimal_cells, slot_count, with_kept_every, with_pieces,
+    without_memos,
 };
 use nav_core::raster::{RasterPlanningMap, RasterRadioMap};
 use nav_core::{
@@ -169,15 +170,22 @@ proptest! {
     /// However many slots the pass keeps (one in K), the walk recomputes the
     /// same values and takes the same moves: cells and objective bit for bit
     /// those of the textbook DP, with K from 1 (every slot kept) to more
-    /// than N (the whole walk recomputed from the goal).
+    /// than N (the whole walk recomputed from the goal); and however each
+    /// slot's rows are cut into pieces swept on rayon's threads (1 to 8
+    /// pieces, more than the rows included).
     #[test]
-    fn dp_is_the_same_whatever_it_keeps(case in cases(14), extra in 0usize..12, k in 1usize..40) {
+    fn dp_is_the_same_whatever_it_keeps(
+        case in cases(14),
+        extra in 0usize..12,
+        k in 1usize..40,
+        pieces in 1usize..9,
+    ) {
         let Ok(path) = shortest_path(&case.map, case.start, case.goal) else {
             return Ok(());
         };
         let slots = path.cells.len() + extra;
         let plan = with_kept_every(k, || {
-            optimal_cells(&case.map, &case.se, case.start, case.goal, slots)
+            with_pieces(pieces, || optimal_cells(&case.map, &case.se, case.start, case.goal, slots))
         })
         .unwrap();
         // One slot needs no pass.
@@ -488,4 +496,30 @@ fn remembered_spans_never_leak_between_maps() {
     assert_eq!(straight, fresh);
     assert!(straight.cells.contains(&Cell::new(5, 0)), "{straight:?}");
     assert_eq!(plan(&walled), round);
+}
+
+/// A big plan made outside rayon's pool is cut into pieces on its threads
+/// (its buffers then hold one set of row maxima per piece) and is the plan
+/// of one piece, bit for bit: the 200 m hall corner to corner.
+#[test]
+fn a_big_hall_plans_alike_on_one_thread_and_on_several() {
+    let hall = qosnav_fixtures::halls::Hall::new(200);
+    let (radio, request) = (hall.radio(), hall.corner_to_corner());
+    let (start, goal) = astar_planner::discretize_request(&hall, &request).unwrap();
+    let p = shortest_path(&hall, start, goal).unwrap().cells.len();
+    let slots = slot_count(p, 1.3).unwrap();
+    let se = nav_core::RadioMap::se_cells(&radio);
+    let split = optimal_cells(&hall, se, start, goal, slots).unwrap();
+    let alone = with_pieces(1, || optimal_cells(&hall, se, start, goal, slots)).unwrap();
+    if rayon::current_num_threads() > 1 {
+        // Three rows of maxima per extra piece, as wide as the padded lattice.
+        let rings = |pieces: usize| pieces * 3 * (hall.geometry().nx() as usize + 2) * 8;
+        let extra = split.workspace_bytes - alone.workspace_bytes;
+        assert!(
+            extra >= rings(1),
+            "the plan was not cut: {extra} bytes more"
+        );
+    }
+    assert_eq!(split.objective, alone.objective);
+    assert_eq!(split.cells, alone.cells);
 }

@@ -191,12 +191,20 @@ proptest! {
     }
 
     /// Against holds too, the plan does not depend on how many slots the
-    /// pass keeps: the walk's recomputed values carry the same masks.
+    /// pass keeps (the walk's recomputed values carry the same masks), nor
+    /// on how its slots are cut into pieces (the masks apply once a slot's
+    /// pieces are done).
     #[test]
-    fn dp_is_the_same_whatever_it_keeps(scene in scenes(9), extra in 0usize..12, k in 1usize..30) {
+    fn dp_is_the_same_whatever_it_keeps(
+        scene in scenes(9),
+        extra in 0usize..12,
+        k in 1usize..30,
+        pieces in 1usize..9,
+    ) {
         let slots = scene.start.chebyshev(scene.goal) as usize + 1 + extra;
         let expected = textbook_dp(&scene, slots);
-        match dp_planner::with_kept_every(k, || dp(&scene, slots)) {
+        let plan = dp_planner::with_kept_every(k, || dp_planner::with_pieces(pieces, || dp(&scene, slots)));
+        match plan {
             Ok(plan) => {
                 let (cells, objective) = expected.expect("the textbook DP has a plan too");
                 prop_assert_eq!(plan.objective, objective);
