@@ -28,21 +28,7 @@ pub struct World {
     geometry: GridGeometry,
     /// Shared with the variants of [`World::with_slot_slack`].
     grid: Arc<OccupancyGrid>,
-    /// The first base station's link (every station shares its shadowing
-    /// parameters).
-    radio: RadioConfig,
-    /// Every base station, in the scenario's order.
-    network: Network,
-    /// `None` when the scenario has no shadowing; built eagerly, since the
-    /// torus search is where a lattice too fine for the decorrelation distance
-    /// is found.
-    shadowing: Option<Arc<ShadowingGenerator>>,
-    /// The unit-variance fields behind a probabilistic LOS state
-    /// (docs/model.md §1, "LOS probability"); `None` without one.
-    los: Option<Arc<ShadowingGenerator>>,
-    /// An imported map's SNR without shadowing per cell (docs/model.md §1,
-    /// "Imported maps"); `None` when path loss makes the map.
-    imported: Option<Arc<Vec<f64>>>,
+    radio: RadioModel,
     astar: AStar,
     dp: DpPlanner,
     dwa: Dwa,
@@ -158,6 +144,185 @@ fn shape_of(o: &Obstacle, origin: DVec2) -> Shape {
     }
 }
 
+/// What every trial's radio map is made from.
+#[derive(Debug)]
+struct RadioModel {
+    geometry: GridGeometry,
+    /// The first base station's link (every station shares its shadowing
+    /// parameters).
+    config: RadioConfig,
+    /// Every base station, in the scenario's order.
+    network: Network,
+    /// `None` when the scenario has no shadowing; built eagerly, since the
+    /// torus search is where a lattice too fine for the decorrelation distance
+    /// is found.
+    shadowing: Option<Arc<ShadowingGenerator>>,
+    /// The unit-variance fields behind a probabilistic LOS state
+    /// (docs/model.md §1, "LOS probability"); `None` without one.
+    los: Option<Arc<ShadowingGenerator>>,
+    /// An imported map's SNR without shadowing per cell (docs/model.md §1,
+    /// "Imported maps"); `None` when path loss makes the map.
+    imported: Option<Arc<Vec<f64>>>,
+}
+
+impl RadioModel {
+    /// The model of `scenario` on `geometry`, its generators taken from
+    /// `base` where they would be the same, and the result of building trial
+    /// 0's map (kept apart, so that the caller reports it after the
+    /// planners' settings, as a run would meet them).
+    fn build(
+        scenario: &Scenario,
+        geometry: GridGeometry,
+        base: Option<&RadioModel>,
+    ) -> Result<(RadioModel, Result<(), WorldError>), WorldError> {
+        let network = network(scenario)?;
+        let config = network.links()[0].config;
+        let imported = match &scenario.radio.import {
+            Some(im) => Some(Arc::new(import(scenario, im, &geometry, &config)?)),
+            None => None,
+        };
+        // An imported map has its own shadowing: the scenario's goes on top
+        // only when asked.
+        let shadowing_asked = scenario.radio.import.as_ref().is_none_or(|im| im.shadowing);
+        let shadowing =
+            if shadowing_asked && scenario.radio.shadowing.enabled && config.shadowing_std_db > 0.0
+            {
+                // The torus search fails only for a decorrelation distance long
+                // against the lattice, so that is the field to name.
+                let reusable = base.and_then(|b| {
+                    b.shadowing.as_ref().filter(|g| {
+                        *g.geometry() == geometry
+                            && g.std_db() == config.shadowing_std_db
+                            && g.decorrelation_m() == config.decorrelation_m
+                    })
+                });
+                Some(match reusable {
+                    Some(g) => Arc::clone(g),
+                    None => Arc::new(ShadowingGenerator::for_config(&config, geometry).map_err(
+                        |e| WorldError::parameter("radio.shadowing.decorrelation_m", e),
+                    )?),
+                })
+            } else {
+                None
+            };
+        let los = match config.los {
+            LosModel::Probabilistic(c) => {
+                let reusable = base.and_then(|b| {
+                    b.los.as_ref().filter(|g| {
+                        *g.geometry() == geometry && g.decorrelation_m() == c.correlation_m
+                    })
+                });
+                Some(match reusable {
+                    Some(g) => Arc::clone(g),
+                    None => Arc::new(
+                        ShadowingGenerator::new(geometry, 1.0, c.correlation_m).map_err(|e| {
+                            WorldError::parameter("radio.clutter.los_correlation_m", e)
+                        })?,
+                    ),
+                })
+            }
+            LosModel::Never | LosModel::Always => None,
+        };
+        let model = RadioModel {
+            geometry,
+            config,
+            network,
+            shadowing,
+            los,
+            imported,
+        };
+        let trial_0 = model.radio_map(scenario, 0, 0, true).map(drop);
+        Ok((model, trial_0))
+    }
+
+    /// See [`World::radio_map`].
+    fn radio_map(
+        &self,
+        scenario: &Scenario,
+        run_seed: u64,
+        trial: u64,
+        shadowing: bool,
+    ) -> Result<RadioGrid, WorldError> {
+        let stations = 0..self.station_count();
+        let fields: Vec<ShadowingField> = match (&self.shadowing, shadowing) {
+            (Some(generator), true) => stations
+                .clone()
+                .map(|b| generator.station_field(run_seed, trial, b))
+                .collect(),
+            _ => stations
+                .clone()
+                .map(|_| ShadowingField::zero(self.geometry))
+                .collect(),
+        };
+        // The LOS state is part of the path loss: drawn with or without
+        // shadowing.
+        let los: Vec<ShadowingField> = match &self.los {
+            Some(generator) => stations
+                .map(|b| generator.los_field(run_seed, trial, b))
+                .collect(),
+            None => Vec::new(),
+        };
+        self.map_of(scenario, &fields, &los)
+    }
+
+    /// The number of base stations (at most `radio::MAX_STATIONS`, checked
+    /// by the scenario).
+    fn station_count(&self) -> u32 {
+        self.network.links().len() as u32
+    }
+
+    /// See [`World::radio_map_pair`].
+    fn radio_map_pair(
+        &self,
+        scenario: &Scenario,
+        run_seed: u64,
+        pair: u64,
+    ) -> Result<[RadioGrid; 2], WorldError> {
+        if self.shadowing.is_none() && self.los.is_none() {
+            let map = self.radio_map(scenario, run_seed, 0, false)?;
+            return Ok([map.clone(), map]);
+        }
+        let mut fields = [Vec::new(), Vec::new()];
+        let mut los = [Vec::new(), Vec::new()];
+        for b in 0..self.station_count() {
+            let zero = || ShadowingField::zero(self.geometry);
+            let pair_fields = match &self.shadowing {
+                Some(g) => g.station_field_pair(run_seed, pair, b),
+                None => [zero(), zero()],
+            };
+            for (half, f) in fields.iter_mut().zip(pair_fields) {
+                half.push(f);
+            }
+            if let Some(g) = &self.los {
+                for (half, f) in los.iter_mut().zip(g.los_field_pair(run_seed, pair, b)) {
+                    half.push(f);
+                }
+            }
+        }
+        // The two maps are independent: built at once.
+        let (first, second) = rayon::join(
+            || self.map_of(scenario, &fields[0], &los[0]),
+            || self.map_of(scenario, &fields[1], &los[1]),
+        );
+        Ok([first?, second?])
+    }
+
+    fn map_of(
+        &self,
+        scenario: &Scenario,
+        fields: &[ShadowingField],
+        los: &[ShadowingField],
+    ) -> Result<RadioGrid, WorldError> {
+        match (&self.imported, fields) {
+            (Some(snr), [field]) => {
+                RadioGrid::imported(&self.config, self.geometry, snr.to_vec(), field)
+            }
+            _ => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
+        }
+        .map_err(|e| radio_error(scenario, e))
+    }
+}
+
 impl World {
     /// Builds and checks everything a run of `scenario` needs: the grid, free
     /// and mutually reachable transport points, the radio model (torus
@@ -222,77 +387,38 @@ impl World {
                 && b.scenario.planning.hit_distance_m + b.scenario.planning.safety_margin_m
                     == clearance
         };
-        let grid = match base.filter(same_grid) {
-            Some(b) => Arc::clone(&b.grid),
-            None => {
-                let shapes: Vec<Shape> = scenario
-                    .obstacles
-                    .iter()
-                    .map(|o| shape_of(o, origin))
-                    .collect();
-                Arc::new(
-                    match pixels {
-                        Some(pixels) => {
-                            OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
-                        }
-                        None => OccupancyGrid::new(geometry, &shapes, clearance),
+        // The grid and the radio model (with trial 0's map) need nothing of
+        // each other: built at once, each as it would be alone. Errors are
+        // reported in the order of before: the grid's first.
+        let scenario_ref = &scenario;
+        let (grid, radio) = rayon::join(
+            || -> Result<Arc<OccupancyGrid>, WorldError> {
+                let grid = match base.filter(same_grid) {
+                    Some(b) => Arc::clone(&b.grid),
+                    None => {
+                        let shapes: Vec<Shape> = scenario_ref
+                            .obstacles
+                            .iter()
+                            .map(|o| shape_of(o, origin))
+                            .collect();
+                        Arc::new(
+                            match pixels {
+                                Some(pixels) => {
+                                    OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
+                                }
+                                None => OccupancyGrid::new(geometry, &shapes, clearance),
+                            }
+                            .map_err(grid_error)?,
+                        )
                     }
-                    .map_err(grid_error)?,
-                )
-            }
-        };
-        check_transport_points(&scenario, &grid, clearance)?;
-
-        let network = network(&scenario)?;
-        let radio = network.links()[0].config;
-        let imported = match &scenario.radio.import {
-            Some(im) => Some(Arc::new(import(&scenario, im, &geometry, &radio)?)),
-            None => None,
-        };
-        // An imported map has its own shadowing: the scenario's goes on top
-        // only when asked.
-        let shadowing_asked = scenario.radio.import.as_ref().is_none_or(|im| im.shadowing);
-        let shadowing = if shadowing_asked
-            && scenario.radio.shadowing.enabled
-            && radio.shadowing_std_db > 0.0
-        {
-            // The torus search fails only for a decorrelation distance long
-            // against the lattice, so that is the field to name.
-            let reusable = base.and_then(|b| {
-                b.shadowing.as_ref().filter(|g| {
-                    *g.geometry() == geometry
-                        && g.std_db() == radio.shadowing_std_db
-                        && g.decorrelation_m() == radio.decorrelation_m
-                })
-            });
-            Some(match reusable {
-                Some(g) => Arc::clone(g),
-                None => Arc::new(
-                    ShadowingGenerator::for_config(&radio, geometry)
-                        .map_err(|e| WorldError::parameter("radio.shadowing.decorrelation_m", e))?,
-                ),
-            })
-        } else {
-            None
-        };
-        let los = match radio.los {
-            LosModel::Probabilistic(c) => {
-                let reusable = base.and_then(|b| {
-                    b.los.as_ref().filter(|g| {
-                        *g.geometry() == geometry && g.decorrelation_m() == c.correlation_m
-                    })
-                });
-                Some(match reusable {
-                    Some(g) => Arc::clone(g),
-                    None => Arc::new(
-                        ShadowingGenerator::new(geometry, 1.0, c.correlation_m).map_err(|e| {
-                            WorldError::parameter("radio.clutter.los_correlation_m", e)
-                        })?,
-                    ),
-                })
-            }
-            LosModel::Never | LosModel::Always => None,
-        };
+                };
+                check_transport_points(scenario_ref, &grid, clearance)?;
+                Ok(grid)
+            },
+            || RadioModel::build(scenario_ref, geometry, base.map(|b| &b.radio)),
+        );
+        let grid = grid?;
+        let (radio, trial_0) = radio?;
 
         let p = &scenario.planning;
         let astar = AStar::new(
@@ -312,24 +438,20 @@ impl World {
             scenario.planning.hit_distance_m + f.tracking_margin_m,
         )
         .map_err(|e| WorldError::parameter("fleet", e))?;
+        // Trial 0's map: a link budget that gives a non-finite SE anywhere is
+        // found here rather than in the middle of a run.
+        trial_0?;
         let world = World {
             scenario,
             geometry,
             grid,
             radio,
-            network,
-            shadowing,
-            los,
-            imported,
             astar,
             dp,
             dwa,
             dwa_coordinated,
             hold_rule,
         };
-        // Trial 0's map: a link budget that gives a non-finite SE anywhere is
-        // found here rather than in the middle of a run.
-        world.radio_map(0, 0, true)?;
         world
             .fleet_config(false)
             .check(world.planning_map().geometry(), world.dwa.sampling_time_s())
@@ -386,89 +508,25 @@ impl World {
         trial: u64,
         shadowing: bool,
     ) -> Result<RadioGrid, WorldError> {
-        let stations = 0..self.station_count();
-        let fields: Vec<ShadowingField> = match (&self.shadowing, shadowing) {
-            (Some(generator), true) => stations
-                .clone()
-                .map(|b| generator.station_field(run_seed, trial, b))
-                .collect(),
-            _ => stations
-                .clone()
-                .map(|_| ShadowingField::zero(self.geometry))
-                .collect(),
-        };
-        // The LOS state is part of the path loss: drawn with or without
-        // shadowing.
-        let los: Vec<ShadowingField> = match &self.los {
-            Some(generator) => stations
-                .map(|b| generator.los_field(run_seed, trial, b))
-                .collect(),
-            None => Vec::new(),
-        };
-        self.map_of(&fields, &los)
-    }
-
-    /// The number of base stations (at most `radio::MAX_STATIONS`, checked
-    /// by the scenario).
-    fn station_count(&self) -> u32 {
-        self.network.links().len() as u32
+        self.radio
+            .radio_map(&self.scenario, run_seed, trial, shadowing)
     }
 
     /// The radio maps of trials 2·pair and 2·pair + 1, from one complex FFT
     /// per station and field: what [`World::radio_map`] gives for each, at
     /// half the cost.
     pub fn radio_map_pair(&self, run_seed: u64, pair: u64) -> Result<[RadioGrid; 2], WorldError> {
-        if self.shadowing.is_none() && self.los.is_none() {
-            let map = self.radio_map(run_seed, 0, false)?;
-            return Ok([map.clone(), map]);
-        }
-        let mut fields = [Vec::new(), Vec::new()];
-        let mut los = [Vec::new(), Vec::new()];
-        for b in 0..self.station_count() {
-            let zero = || ShadowingField::zero(self.geometry);
-            let pair_fields = match &self.shadowing {
-                Some(g) => g.station_field_pair(run_seed, pair, b),
-                None => [zero(), zero()],
-            };
-            for (half, f) in fields.iter_mut().zip(pair_fields) {
-                half.push(f);
-            }
-            if let Some(g) = &self.los {
-                for (half, f) in los.iter_mut().zip(g.los_field_pair(run_seed, pair, b)) {
-                    half.push(f);
-                }
-            }
-        }
-        // The two maps are independent: built at once.
-        let (first, second) = rayon::join(
-            || self.map_of(&fields[0], &los[0]),
-            || self.map_of(&fields[1], &los[1]),
-        );
-        Ok([first?, second?])
-    }
-
-    fn map_of(
-        &self,
-        fields: &[ShadowingField],
-        los: &[ShadowingField],
-    ) -> Result<RadioGrid, WorldError> {
-        match (&self.imported, fields) {
-            (Some(snr), [field]) => {
-                RadioGrid::imported(&self.radio, self.geometry, snr.to_vec(), field)
-            }
-            _ => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
-        }
-        .map_err(|e| radio_error(&self.scenario, e))
+        self.radio.radio_map_pair(&self.scenario, run_seed, pair)
     }
 
     /// The first base station's link.
     pub fn radio_config(&self) -> &RadioConfig {
-        &self.radio
+        &self.radio.config
     }
 
     /// Every base station's link and their interference.
     pub fn network(&self) -> &Network {
-        &self.network
+        &self.radio.network
     }
 
     /// The global planner a method names.
@@ -927,7 +985,10 @@ mod tests {
             .variant("--slack", |s| s.planning.slot_slack = 1.1)
             .expect("slack 1.1 is valid");
         assert!(Arc::ptr_eq(&base.grid, &slack.grid));
-        let (a, b) = (base.shadowing.as_ref(), slack.shadowing.as_ref());
+        let (a, b) = (
+            base.radio.shadowing.as_ref(),
+            slack.radio.shadowing.as_ref(),
+        );
         assert!(Arc::ptr_eq(a.expect("shadowing"), b.expect("shadowing")));
         assert_eq!(slack.dp.config().slack(), 1.1);
         // The same maps, trial by trial.
@@ -945,8 +1006,8 @@ mod tests {
             .expect("10 m is valid");
         assert!(Arc::ptr_eq(&base.grid, &decorrelation.grid));
         assert!(!Arc::ptr_eq(
-            base.shadowing.as_ref().expect("shadowing"),
-            decorrelation.shadowing.as_ref().expect("shadowing")
+            base.radio.shadowing.as_ref().expect("shadowing"),
+            decorrelation.radio.shadowing.as_ref().expect("shadowing")
         ));
     }
 
@@ -1019,6 +1080,25 @@ mod tests {
                 assert!((distance - 2.75f64.hypot(0.75)).abs() < 1e-3, "{distance}");
             }
             other => panic!("expected the cell's refusal, got {other}"),
+        }
+    }
+
+    /// The grid and the radio model are built at once, but a scenario wrong
+    /// in both is refused for the grid, as before they were.
+    #[test]
+    fn the_grids_error_comes_before_the_radio_models() {
+        let text = include_str!("../../../scenarios/paper.json");
+        let mut doc: serde_json::Value = serde_json::from_str(text).expect("paper.json parses");
+        doc["radio"]["import"] = serde_json::json!({"format": "csv", "path": "no-such-map.csv"});
+        let radio_only = Scenario::from_json(&doc.to_string()).expect("the scenario parses");
+        let err = World::new(radio_only).expect_err("the map file is missing");
+        assert!(err.to_string().starts_with("radio.import"), "{err}");
+        doc["transport_points"][4]["x_m"] = 7.0.into();
+        doc["transport_points"][4]["y_m"] = 15.0.into();
+        let both = Scenario::from_json(&doc.to_string()).expect("the scenario parses");
+        match World::new(both).expect_err("two errors") {
+            WorldError::TransportPointNotFree { index, .. } => assert_eq!(index, 4),
+            other => panic!("expected the point's refusal, got {other}"),
         }
     }
 
