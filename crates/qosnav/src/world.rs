@@ -375,7 +375,6 @@ impl World {
                 .validate()
                 .map_err(|e| WorldError::parameter("", e))?;
         }
-        let origin = scenario.origin();
         let a = &scenario.area;
         let geometry = GridGeometry::new(a.width_m, a.height_m, a.grid_step_m)
             .map_err(|e| WorldError::parameter("area", e))?;
@@ -387,35 +386,13 @@ impl World {
                 && b.scenario.planning.hit_distance_m + b.scenario.planning.safety_margin_m
                     == clearance
         };
+        let grid_base = base.filter(same_grid).map(|b| Arc::clone(&b.grid));
         // The grid and the radio model (with trial 0's map) need nothing of
         // each other: built at once, each as it would be alone. Errors are
         // reported in the order of before: the grid's first.
-        let scenario_ref = &scenario;
         let (grid, radio) = rayon::join(
-            || -> Result<Arc<OccupancyGrid>, WorldError> {
-                let grid = match base.filter(same_grid) {
-                    Some(b) => Arc::clone(&b.grid),
-                    None => {
-                        let shapes: Vec<Shape> = scenario_ref
-                            .obstacles
-                            .iter()
-                            .map(|o| shape_of(o, origin))
-                            .collect();
-                        Arc::new(
-                            match pixels {
-                                Some(pixels) => {
-                                    OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
-                                }
-                                None => OccupancyGrid::new(geometry, &shapes, clearance),
-                            }
-                            .map_err(grid_error)?,
-                        )
-                    }
-                };
-                check_transport_points(scenario_ref, &grid, clearance)?;
-                Ok(grid)
-            },
-            || RadioModel::build(scenario_ref, geometry, base.map(|b| &b.radio)),
+            || grid_of(&scenario, geometry, clearance, pixels, grid_base),
+            || RadioModel::build(&scenario, geometry, base.map(|b| &b.radio)),
         );
         let grid = grid?;
         let (radio, trial_0) = radio?;
@@ -590,6 +567,39 @@ impl World {
 /// Every transport point must be free for global planning (eq. 5f), or no
 /// task could end there, and reachable from every other, or some task could
 /// never be planned (docs/model.md §2).
+/// The grid of `scenario` (or `shared`, a variant's base grid that is the
+/// same), with its transport points checked.
+fn grid_of(
+    scenario: &Scenario,
+    geometry: GridGeometry,
+    clearance: f64,
+    pixels: Option<PixelObstacles>,
+    shared: Option<Arc<OccupancyGrid>>,
+) -> Result<Arc<OccupancyGrid>, WorldError> {
+    let grid = match shared {
+        Some(grid) => grid,
+        None => {
+            let origin = scenario.origin();
+            let shapes: Vec<Shape> = scenario
+                .obstacles
+                .iter()
+                .map(|o| shape_of(o, origin))
+                .collect();
+            Arc::new(
+                match pixels {
+                    Some(pixels) => {
+                        OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
+                    }
+                    None => OccupancyGrid::new(geometry, &shapes, clearance),
+                }
+                .map_err(grid_error)?,
+            )
+        }
+    };
+    check_transport_points(scenario, &grid, clearance)?;
+    Ok(grid)
+}
+
 fn check_transport_points(
     scenario: &Scenario,
     grid: &OccupancyGrid,
