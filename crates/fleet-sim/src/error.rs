@@ -8,6 +8,13 @@ pub enum SimError {
     /// trajectory off the lattice or with broken timing.
     #[error("reservations: {0}")]
     Reservation(#[from] nav_core::ReserveError),
+    /// The coordinator refused a start, a goal or its roadmap.
+    #[error("priority coordination: {0}")]
+    Priority(#[from] lifelong::CausalError),
+    #[error(
+        "priority coordination needs more transport points than AGVs (a goal of its own for each and one to spare), got {points} for {agvs}"
+    )]
+    NoSparePoint { agvs: usize, points: usize },
     #[error("the fleet needs at least one AGV")]
     NoAgv,
     #[error("{agvs} AGVs do not fit the seed streams (at most {max})", max = u32::MAX)]

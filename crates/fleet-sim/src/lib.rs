@@ -112,6 +112,8 @@ mod gridlock;
 mod metrics;
 mod outcome;
 mod parallel;
+mod priority;
+mod roadmap;
 mod separation;
 mod sim;
 
@@ -122,8 +124,10 @@ pub use gridlock::{Gridlock, GridlockRule, gridlocks};
 pub use metrics::{MetricValue, TrialMetrics};
 pub use outcome::{PlanRecord, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::{current_threads, run_trials};
+pub use priority::PriorityConfig;
+pub use roadmap::{Conditions, DEFAULT_PITCH_M, Roadmap, RoadmapError};
 pub use separation::DEFAULT_SUBSTEPS;
-pub use sim::{run_coordinated_trial, run_trial};
+pub use sim::{run_coordinated_trial, run_priority_trial, run_trial};
 
 #[cfg(doc)]
 use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap, Pose, RadioMap, Trajectory};

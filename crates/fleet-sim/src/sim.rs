@@ -1,6 +1,10 @@
 use crate::draw::{Destinations, distinct_starts};
+use crate::priority::Coordinator;
 use crate::separation::Monitor;
-use crate::{FleetConfig, PlanRecord, SimError, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+use crate::{
+    FleetConfig, PlanRecord, PriorityConfig, Roadmap, SimError, TaskRecord, TaskStatus, TraceRow,
+    TrialOutcome,
+};
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
     AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
@@ -232,6 +236,8 @@ struct Fleet<'a> {
     replans: u64,
     /// Every plan taken up, only with `record_trace`.
     plan_log: Vec<PlanRecord>,
+    /// The coordinator of a fleet under priority coordination.
+    priority: Option<Coordinator<'a>>,
 }
 
 impl Fleet<'_> {
@@ -243,7 +249,9 @@ impl Fleet<'_> {
         previous: usize,
         t_s: f64,
     ) -> Result<Task, SimError> {
-        let destination = if self.plans.book.is_some() {
+        let destination = if let Some(coordinator) = &self.priority {
+            self.destinations[agv].next_free(previous, |d| !coordinator.taken(agv, d))
+        } else if self.plans.book.is_some() {
             self.free_destination(agv, previous, t_s)
         } else {
             self.destinations[agv].next(previous)
@@ -267,7 +275,11 @@ impl Fleet<'_> {
             promise: None,
             waiting_since_s: None,
         };
-        self.plan_task(agv, task, t_s)
+        let task = self.plan_task(agv, task, t_s)?;
+        if let Some(coordinator) = &mut self.priority {
+            coordinator.set_goal(agv, destination, task.plan.as_ref())?;
+        }
+        Ok(task)
     }
 
     /// A coordinated AGV's destination: uniform among the points other than
@@ -457,7 +469,39 @@ pub fn run_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(cfg, map, radio, global, local, None, run_seed, trial)
+    run(cfg, map, radio, global, local, None, None, run_seed, trial)
+}
+
+/// [`run_trial`] for a fleet under priority coordination (docs/model.md §5,
+/// "Priority coordination"): Causal-PIBT on `roadmap` (built for `cfg`'s
+/// transport points on `map`) decides which vertex each AGV may move to,
+/// each task's plan is its preferred route there, and every AGV's local
+/// planner steers at the vertex it holds. Needs more transport points than
+/// AGVs, so that every AGV has a goal of its own.
+#[allow(clippy::too_many_arguments)]
+pub fn run_priority_trial(
+    cfg: &FleetConfig,
+    map: &dyn PlanningMap,
+    radio: &dyn RadioMap,
+    global: &dyn GlobalPlanner,
+    local: &dyn LocalPlanner,
+    roadmap: &Roadmap,
+    priority: PriorityConfig,
+    run_seed: u64,
+    trial: u64,
+) -> Result<TrialOutcome, SimError> {
+    let coordination = Some((roadmap, priority));
+    run(
+        cfg,
+        map,
+        radio,
+        global,
+        local,
+        None,
+        coordination,
+        run_seed,
+        trial,
+    )
 }
 
 /// [`run_trial`] for a coordinated fleet (docs/model.md §5, "Coordinated
@@ -477,7 +521,17 @@ pub fn run_coordinated_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(cfg, map, radio, global, local, Some(book), run_seed, trial)
+    run(
+        cfg,
+        map,
+        radio,
+        global,
+        local,
+        Some(book),
+        None,
+        run_seed,
+        trial,
+    )
 }
 
 /// One lifetime for all: the book's trait object is invariant in its
@@ -490,6 +544,7 @@ fn run<'a>(
     global: &'a dyn GlobalPlanner,
     local: &'a dyn LocalPlanner,
     mut book: Option<&'a mut dyn ReservationBook>,
+    priority: Option<(&'a Roadmap, PriorityConfig)>,
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
@@ -515,6 +570,15 @@ fn run<'a>(
         }
     }
     let coordinated = book.is_some();
+    let priority = match priority {
+        Some((roadmap, priority)) => {
+            if points <= n {
+                return Err(SimError::NoSparePoint { agvs: n, points });
+            }
+            Some(Coordinator::new(roadmap, priority, &starts, dt)?)
+        }
+        None => None,
+    };
     let mut fleet = Fleet {
         cfg,
         plans: Plans::new(cfg, global, map, radio, book),
@@ -539,6 +603,7 @@ fn run<'a>(
         records: vec![Vec::new(); n],
         replans: 0,
         plan_log: Vec::new(),
+        priority,
     };
     for (agv, &start) in starts.iter().enumerate() {
         let task = fleet.assign(agv, 0, start, 0.0)?;
@@ -579,9 +644,20 @@ fn run<'a>(
         let (agv, obstacle) = monitor.sampling_time(states);
         agv_violations += agv;
         obstacle_violations += obstacle;
+        if let Some(coordinator) = &mut fleet.priority {
+            coordinator.activate(states)?;
+        }
+        let (states, coordinator) = (&fleet.states, fleet.priority.as_ref());
         for (agv, control) in controls.iter_mut().enumerate() {
             let task = &fleet.tasks[agv];
             *control = match &task.plan {
+                // Under priority coordination an AGV steers at its vertex,
+                // with or without a plan: the coordinator may push it on.
+                _ if coordinator.is_some() => {
+                    let position = states[agv].pose.position;
+                    let target = coordinator.map_or(position, |c| c.target(agv, position));
+                    local.decide(agv, states, target, map)
+                }
                 Some(trajectory) => {
                     let target = geometry.centre(trajectory.cell_due(t_s + dt));
                     local.decide(agv, states, target, map)

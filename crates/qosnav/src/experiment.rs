@@ -5,7 +5,7 @@
 pub use crate::failures::{PlanFailure, PlanFailures, refuse_all_failed};
 use crate::shard::Shard;
 use crate::{Coordination, Error, Method, World};
-use fleet_sim::{FleetConfig, MetricValue, RunSummary, TrialOutcome};
+use fleet_sim::{FleetConfig, MetricValue, PriorityConfig, RunSummary, TrialOutcome};
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
@@ -303,6 +303,12 @@ fn one_trial(
             let mut table = ReservationTable::new(world.geometry(), world.hold_rule());
             fleet_sim::run_coordinated_trial(
                 fleet, map, radio, global, local, &mut table, seed, trial,
+            )?
+        }
+        Coordination::Priority => {
+            let (roadmap, priority) = (world.roadmap()?, PriorityConfig::default());
+            fleet_sim::run_priority_trial(
+                fleet, map, radio, global, local, roadmap, priority, seed, trial,
             )?
         }
     })

@@ -100,16 +100,25 @@ pub enum Coordination {
     /// before it, and the DWA's safety filter is on unless the scenario says
     /// otherwise (docs/model.md §5, "Coordinated fleets").
     Reservations,
+    /// Causal-PIBT on the roadmap of the free cells, each plan the AGV's
+    /// preferred route, the safety filter on unless the scenario says
+    /// otherwise (docs/model.md §5, "Priority coordination").
+    Priority,
 }
 
 impl Coordination {
     /// Every mode, the paper's first.
-    pub const ALL: [Coordination; 2] = [Coordination::None, Coordination::Reservations];
+    pub const ALL: [Coordination; 3] = [
+        Coordination::None,
+        Coordination::Reservations,
+        Coordination::Priority,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Coordination::None => "none",
             Coordination::Reservations => "reservations",
+            Coordination::Priority => "priority",
         }
     }
 
@@ -133,6 +142,7 @@ impl From<scenario::Coordination> for Coordination {
         match c {
             scenario::Coordination::None => Coordination::None,
             scenario::Coordination::Reservations => Coordination::Reservations,
+            scenario::Coordination::Priority => Coordination::Priority,
         }
     }
 }

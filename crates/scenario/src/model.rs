@@ -583,6 +583,10 @@ pub enum Coordination {
     None,
     /// Space-time reservations: every plan avoids the others' holds.
     Reservations,
+    /// Causal-PIBT on a roadmap of the free cells: priority inheritance
+    /// with backtracking decides who moves (docs/model.md §5, "Priority
+    /// coordination").
+    Priority,
 }
 
 /// The fleet's coordination and the rule by which plans are held.
@@ -602,6 +606,9 @@ pub struct Fleet {
     pub plan_wait_limit_s: f64,
     /// An AGV further than this from where its plan has it plans again.
     pub replan_deviation_m: f64,
+    /// The least distance between two vertices of the roadmap of priority
+    /// coordination (transport points aside).
+    pub roadmap_pitch_m: f64,
 }
 
 impl Default for Fleet {
@@ -613,6 +620,7 @@ impl Default for Fleet {
             hold_after_s: 2.0,
             plan_wait_limit_s: 120.0,
             replan_deviation_m: 6.0,
+            roadmap_pitch_m: 2.0,
         }
     }
 }

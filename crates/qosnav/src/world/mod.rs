@@ -16,13 +16,13 @@ use crate::method::{Coordination, GlobalKind, LocalKind, Method};
 use ::radio::{Network, RadioConfig, RadioGrid};
 use engines::{Engines, fleet_config};
 use errors::fleet_error;
-use fleet_sim::FleetConfig;
+use fleet_sim::{FleetConfig, Roadmap};
 use grid::OccupancyGrid;
 use layout::{floor, grid_of, same_map};
 use nav_core::{DVec2, GlobalPlanner, GridGeometry, HoldRule, LocalPlanner, PlanningMap};
 use radio::RadioModel;
 use scenario::Scenario;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// A scenario made concrete: the occupancy grid, the radio model with its
 /// shadowing generator, and every engine a method can name.
@@ -38,6 +38,8 @@ pub struct World {
     grid: Arc<OccupancyGrid>,
     radio: RadioModel,
     engines: Engines,
+    /// The roadmap of priority coordination, built when first asked for.
+    roadmap: OnceLock<Roadmap>,
 }
 
 impl World {
@@ -107,6 +109,7 @@ impl World {
             grid,
             radio,
             engines,
+            roadmap: OnceLock::new(),
         };
         world
             .fleet_config(false)
@@ -201,8 +204,26 @@ impl World {
     pub fn local_planner(&self, method: Method) -> &dyn LocalPlanner {
         match (method.local, method.coordination) {
             (LocalKind::Dwa, Coordination::None) => &self.engines.dwa,
-            (LocalKind::Dwa, Coordination::Reservations) => &self.engines.dwa_coordinated,
+            (LocalKind::Dwa, Coordination::Reservations | Coordination::Priority) => {
+                &self.engines.dwa_coordinated
+            }
         }
+    }
+
+    /// The roadmap a fleet under priority coordination moves on, built on
+    /// first use (docs/model.md §5, "Priority coordination").
+    pub fn roadmap(&self) -> Result<&Roadmap, WorldError> {
+        if let Some(roadmap) = self.roadmap.get() {
+            return Ok(roadmap);
+        }
+        let roadmap = Roadmap::build(
+            self.planning_map(),
+            &self.transport_points(),
+            self.scenario.fleet.roadmap_pitch_m,
+        )
+        .map_err(|e| WorldError::parameter("fleet.roadmap_pitch_m", e))?;
+        // Two threads may both build it; the maps are the same either way.
+        Ok(self.roadmap.get_or_init(|| roadmap))
     }
 
     /// The rule by which a coordinated fleet's plans are held (the scenario's

@@ -1,0 +1,210 @@
+//! Priority coordination of a fleet (docs/model.md §5, "Priority
+//! coordination"): Causal-PIBT on a [`Roadmap`], every AGV's DWA steering at
+//! the vertex the coordinator lets it have.
+
+use crate::{Roadmap, SimError};
+use lifelong::{CausalPibt, Mode, Vertex, guidance::guidance_to};
+use nav_core::{AgvState, DVec2, Trajectory};
+
+/// How a fleet under priority coordination runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PriorityConfig {
+    /// An extended AGV (moving from its tail to its head) contracts at its
+    /// head, releasing its tail, once it is this near the head's position.
+    pub contract_radius_m: f64,
+    /// Rounds of activations per sampling time: each activates every AGV
+    /// once, in index order.
+    pub sweeps: u32,
+    /// A move off the AGV's preferred route (its global plan's vertices)
+    /// costs its length times this in the guidance (≥ 1; 1 ignores the plan).
+    pub off_route_factor: u32,
+    /// The deceleration the AGV's speed is kept within reach of: an AGV
+    /// moving to its head steers at a point as far ahead as it could travel
+    /// in one sampling time and still stop at the head (its A^v).
+    pub braking_mps2: f64,
+}
+
+impl Default for PriorityConfig {
+    /// 0.5 m (the paper's arrival radius), 3 rounds, off-route moves 3x
+    /// dearer, the paper's A^v = 0.2 m/s².
+    fn default() -> Self {
+        Self {
+            contract_radius_m: 0.5,
+            sweeps: 3,
+            off_route_factor: 3,
+            braking_mps2: 0.2,
+        }
+    }
+}
+
+impl PriorityConfig {
+    pub(crate) fn check(&self) -> Result<(), SimError> {
+        if !(self.contract_radius_m.is_finite() && self.contract_radius_m > 0.0) {
+            return Err(SimError::BadParameter {
+                name: "contract_radius_m",
+                expected: "positive and finite",
+                value: self.contract_radius_m,
+            });
+        }
+        if !(self.braking_mps2.is_finite() && self.braking_mps2 > 0.0) {
+            return Err(SimError::BadParameter {
+                name: "braking_mps2",
+                expected: "positive and finite",
+                value: self.braking_mps2,
+            });
+        }
+        if self.sweeps == 0 {
+            return Err(SimError::BadParameter {
+                name: "sweeps",
+                expected: "at least 1",
+                value: 0.0,
+            });
+        }
+        if self.off_route_factor == 0 {
+            return Err(SimError::BadParameter {
+                name: "off_route_factor",
+                expected: "at least 1",
+                value: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The coordinator's state in a trial.
+pub(crate) struct Coordinator<'a> {
+    pub(crate) roadmap: &'a Roadmap,
+    cfg: PriorityConfig,
+    pibt: CausalPibt<'a>,
+    /// Per vertex, whether the current task's route passes it (scratch).
+    on_route: Vec<bool>,
+    /// Δt, the local planner's sampling time.
+    dt_s: f64,
+}
+
+impl<'a> Coordinator<'a> {
+    /// Every AGV contracted at the vertex of its start point, bound for it.
+    pub(crate) fn new(
+        roadmap: &'a Roadmap,
+        cfg: PriorityConfig,
+        start_points: &[usize],
+        dt_s: f64,
+    ) -> Result<Self, SimError> {
+        cfg.check()?;
+        let starts: Vec<Vertex> = start_points
+            .iter()
+            .map(|&s| roadmap.point_vertex(s))
+            .collect();
+        let mut on_route = vec![false; roadmap.graph().len()];
+        let guidance = starts
+            .iter()
+            .map(|&v| route_guidance(roadmap, &mut on_route, cfg.off_route_factor, v, None))
+            .collect();
+        let pibt = CausalPibt::new(roadmap.graph(), &starts, &starts, guidance)?;
+        Ok(Self {
+            roadmap,
+            cfg,
+            pibt,
+            on_route,
+            dt_s,
+        })
+    }
+
+    /// Whether transport point `point` is the goal of an AGV other than `agv`.
+    pub(crate) fn taken(&self, agv: usize, point: usize) -> bool {
+        let v = self.roadmap.point_vertex(point);
+        (0..self.pibt.len()).any(|other| other != agv && self.pibt.goal(other) == v)
+    }
+
+    /// Sends `agv` to transport point `point`, preferring the vertices of its
+    /// plan (none when planning failed).
+    pub(crate) fn set_goal(
+        &mut self,
+        agv: usize,
+        point: usize,
+        plan: Option<&Trajectory>,
+    ) -> Result<(), SimError> {
+        let goal = self.roadmap.point_vertex(point);
+        let h = route_guidance(
+            self.roadmap,
+            &mut self.on_route,
+            self.cfg.off_route_factor,
+            goal,
+            plan,
+        );
+        self.pibt.set_goal(agv, goal, h)?;
+        Ok(())
+    }
+
+    /// The activations of one sampling time: `sweeps` rounds over the fleet
+    /// in index order; an extended AGV is activated (contracts) only once it
+    /// is within the contract radius of its head.
+    pub(crate) fn activate(&mut self, states: &[AgvState]) -> Result<(), SimError> {
+        for _ in 0..self.cfg.sweeps {
+            for (agv, state) in states.iter().enumerate() {
+                if self.pibt.mode(agv) == Mode::Extended {
+                    let head = self.pibt.head(agv).map(|v| self.roadmap.position(v));
+                    if head.is_some_and(|h| {
+                        state.pose.position.distance(h) > self.cfg.contract_radius_m
+                    }) {
+                        continue;
+                    }
+                }
+                self.pibt.activate(agv)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Where `agv`, at `position`, steers: its tail unless it moves to its
+    /// head; then the point of the segment from tail to head that lies as
+    /// far beyond its own projection as it could go in one Δt and still
+    /// stop at the head (docs/model.md §5, "Priority coordination").
+    pub(crate) fn target(&self, agv: usize, position: DVec2) -> DVec2 {
+        let tail = self.roadmap.position(self.pibt.tail(agv));
+        let head = match (self.pibt.mode(agv), self.pibt.head(agv)) {
+            (Mode::Extended, Some(head)) => self.roadmap.position(head),
+            _ => return tail,
+        };
+        let (edge, length) = (head - tail, tail.distance(head));
+        if length == 0.0 {
+            return head;
+        }
+        let along = ((position - tail).dot(edge) / length).clamp(0.0, length);
+        let left = length - along;
+        let (a, dt) = (self.cfg.braking_mps2, self.dt_s);
+        // The largest v with v·Δt + v²/(2a) ≤ left: one Δt at v, then braking.
+        let v = a * (-dt + (dt * dt + 2.0 * left / a).sqrt());
+        tail + edge * ((along + (v * dt).min(left)) / length)
+    }
+}
+
+/// Guidance to `goal` on the roadmap: each move costs its length in mm,
+/// times `factor` unless both ends lie on the plan's route (the vertices
+/// nearest to its cells, and the goal).
+fn route_guidance(
+    roadmap: &Roadmap,
+    on_route: &mut [bool],
+    factor: u32,
+    goal: Vertex,
+    plan: Option<&Trajectory>,
+) -> Vec<u64> {
+    on_route.fill(false);
+    on_route[goal as usize] = true;
+    for &cell in plan.map_or(&[][..], |t| &t.cells[..]) {
+        if let Some(v) = roadmap.nearest(cell) {
+            on_route[v as usize] = true;
+        }
+    }
+    let on_route = &*on_route;
+    guidance_to(roadmap.graph(), goal, |a, b| {
+        let c = roadmap.cost_mm(a, b);
+        if on_route[a as usize] && on_route[b as usize] {
+            c
+        } else {
+            c.saturating_mul(factor)
+        }
+    })
+    // The goal is a vertex of the roadmap, so no error is possible.
+    .unwrap_or_else(|_| vec![lifelong::UNREACHABLE; roadmap.graph().len()])
+}

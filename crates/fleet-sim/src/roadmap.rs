@@ -1,0 +1,401 @@
+//! The roadmap a fleet under priority coordination moves on (docs/model.md
+//! §5, "Priority coordination"): vertices in the planners' free cells, at
+//! least a pitch apart, every transport point one of them; edges along
+//! straight segments of free cells, thinned to a Gabriel graph so that no
+//! two edges cross and agents on vertex-disjoint edges stay apart.
+
+use lifelong::{Graph, GraphError, Vertex};
+use nav_core::{Cell, DVec2, GridGeometry, MapError, Num, PlanningMap};
+
+const NONE: u32 = u32::MAX;
+
+/// The roadmap's pitch by default: 2 m, twice D_hit of the paper, so that two
+/// AGVs on neighbouring vertices stand 2 m apart and agents on vertex-disjoint
+/// edges at least √3 m (docs/model.md §5, "Priority coordination").
+pub const DEFAULT_PITCH_M: f64 = 2.0;
+
+/// Why a roadmap cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RoadmapError {
+    #[error("roadmap pitch must be positive, finite and at least the grid step, got {} m", Num(*.0))]
+    BadPitch(f64),
+    #[error("transport point {index}: {error}")]
+    Point { index: usize, error: MapError },
+    #[error("roadmap graph: {0}")]
+    Graph(#[from] GraphError),
+}
+
+/// A graph in the free space of a [`PlanningMap`], with the position of every
+/// vertex. Vertex k < points is transport point k, at the point itself.
+#[derive(Clone, Debug)]
+pub struct Roadmap {
+    graph: Graph,
+    positions: Vec<DVec2>,
+    points: usize,
+    /// Per cell of the lattice, the vertex nearest through free cells (8
+    /// moves, ties to the lower vertex); NONE off the free cells the
+    /// vertices reach.
+    nearest: Vec<u32>,
+    geometry: GridGeometry,
+    pitch_m: f64,
+}
+
+/// What the guarantee of docs/model.md §5 asks of a roadmap, as found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Conditions {
+    pub vertices: usize,
+    pub edges: usize,
+    /// Whether every transport point lies in one connected piece.
+    pub points_connected: bool,
+    /// Cut vertices (whose removal splits the roadmap), in increasing order.
+    pub cut_vertices: Vec<Vertex>,
+}
+
+impl Conditions {
+    /// Whether Causal-PIBT's reachability holds for `agents` AGVs: one
+    /// connected, biconnected roadmap with more vertices than agents.
+    pub fn hold_for(&self, agents: usize) -> bool {
+        self.points_connected && self.cut_vertices.is_empty() && agents < self.vertices
+    }
+}
+
+impl Roadmap {
+    /// The roadmap of `map`'s free cells for the transport points `points`,
+    /// vertices `pitch_m` apart (docs/model.md §5, "Priority coordination"):
+    ///
+    /// 1. every transport point is a vertex, at the point itself;
+    /// 2. then, in row order, the free cells of the sub-lattice of every
+    ///    s-th cell (s = round(pitch / Δ), offset s/2), then every other
+    ///    free cell, each taken (at its centre) if no vertex so far is
+    ///    nearer than the pitch;
+    /// 3. an edge joins two vertices within 2·pitch + √2·Δ of each other
+    ///    when every point of the segment between them lies in a free cell
+    ///    (sampled at Δ/4), unless a third vertex joined so to both lies in
+    ///    or on the circle whose diameter the segment is (the Gabriel rule,
+    ///    which drops a square's diagonals and every crossing);
+    /// 4. pieces without a transport point are dropped, then, again and
+    ///    again, vertices other than transport points with at most one
+    ///    neighbour (dead ends nobody needs to enter).
+    pub fn build(
+        map: &dyn PlanningMap,
+        points: &[DVec2],
+        pitch_m: f64,
+    ) -> Result<Self, RoadmapError> {
+        let geometry = *map.geometry();
+        let step = geometry.step_m();
+        if !(pitch_m.is_finite() && pitch_m >= step) {
+            return Err(RoadmapError::BadPitch(pitch_m));
+        }
+        let mut cells = Vec::with_capacity(points.len());
+        for (index, &p) in points.iter().enumerate() {
+            cells.push(
+                map.discretize(p)
+                    .map_err(|error| RoadmapError::Point { index, error })?,
+            );
+        }
+        let mut positions: Vec<DVec2> = points.to_vec();
+        let mut buckets = Buckets::new(&geometry, pitch_m);
+        for (v, &p) in positions.iter().enumerate() {
+            buckets.insert(p, v as u32);
+        }
+        let free = map.free_mask();
+        let s = ((pitch_m / step).round() as u32).max(1);
+        let lattice = |c: Cell| c.i % s == s / 2 && c.j % s == s / 2;
+        // Spacing with a relative slack, so that lattice cells exactly a
+        // pitch apart are taken although the pitch is not exact in binary.
+        let spacing = pitch_m * (1.0 - 1e-9);
+        for pass in 0..2 {
+            for (index, &open) in free.iter().enumerate() {
+                let c = geometry.cell(index);
+                if !open || (pass == 0) != lattice(c) {
+                    continue;
+                }
+                let p = geometry.centre(c);
+                if buckets.any_within(&positions, p, spacing) {
+                    continue;
+                }
+                buckets.insert(p, positions.len() as u32);
+                positions.push(p);
+                cells.push(c);
+            }
+        }
+        let reach = 2.0 * pitch_m + std::f64::consts::SQRT_2 * step;
+        let clear = |a: DVec2, b: DVec2| segment_free(&geometry, free, a, b);
+        let n = positions.len();
+        // Candidate edges: within reach along free segments.
+        let mut candidates: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for u in 0..n {
+            let pu = positions[u];
+            buckets.visit_within(&positions, pu, reach, |v| {
+                if v as usize > u && clear(pu, positions[v as usize]) {
+                    candidates[u].push(v);
+                }
+            });
+        }
+        let forward: Vec<(u32, u32)> = candidates
+            .iter()
+            .enumerate()
+            .flat_map(|(u, list)| list.iter().map(move |&v| (u as u32, v)))
+            .collect();
+        for (u, v) in forward {
+            candidates[v as usize].push(u);
+        }
+        for list in &mut candidates {
+            list.sort_unstable();
+        }
+        // The Gabriel rule among vertices joined to both ends.
+        let mut adjacency: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for u in 0..n {
+            for &v in &candidates[u] {
+                if (v as usize) < u {
+                    continue;
+                }
+                let (pu, pv) = (positions[u], positions[v as usize]);
+                let (mid, radius) = ((pu + pv) * 0.5, pu.distance(pv) * 0.5);
+                let witnessed = candidates[u].iter().any(|&w| {
+                    w != v
+                        && candidates[v as usize].binary_search(&w).is_ok()
+                        && positions[w as usize].distance(mid) <= radius * (1.0 + 1e-9)
+                });
+                if !witnessed {
+                    adjacency[u].push(v);
+                    adjacency[v as usize].push(u as u32);
+                }
+            }
+        }
+        let keep = pruned(&adjacency, points.len());
+        let renumber = {
+            let mut next = 0u32;
+            keep.iter()
+                .map(|&k| {
+                    if k {
+                        next += 1;
+                        next - 1
+                    } else {
+                        NONE
+                    }
+                })
+                .collect::<Vec<u32>>()
+        };
+        let mut kept_positions = Vec::new();
+        let mut kept_cells = Vec::new();
+        let mut kept_adjacency = Vec::new();
+        for v in 0..n {
+            if keep[v] {
+                kept_positions.push(positions[v]);
+                kept_cells.push(cells[v]);
+                let mut list: Vec<u32> = adjacency[v]
+                    .iter()
+                    .map(|&u| renumber[u as usize])
+                    .filter(|&u| u != NONE)
+                    .collect();
+                list.sort_unstable();
+                kept_adjacency.push(list);
+            }
+        }
+        let graph = Graph::from_adjacency(&kept_adjacency)?;
+        let nearest = nearest_vertices(&geometry, free, &kept_cells);
+        Ok(Self {
+            graph,
+            positions: kept_positions,
+            points: points.len(),
+            nearest,
+            geometry,
+            pitch_m,
+        })
+    }
+
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// Where vertex `v` is: the transport point itself for v < points, a
+    /// free cell's centre otherwise.
+    pub fn position(&self, v: Vertex) -> DVec2 {
+        self.positions[v as usize]
+    }
+
+    /// The vertex of transport point `index`.
+    pub fn point_vertex(&self, index: usize) -> Vertex {
+        debug_assert!(index < self.points);
+        index as Vertex
+    }
+
+    pub fn pitch_m(&self) -> f64 {
+        self.pitch_m
+    }
+
+    /// The vertex nearest to cell `c` through free cells, if any.
+    pub fn nearest(&self, c: Cell) -> Option<Vertex> {
+        if c.i >= self.geometry.nx() || c.j >= self.geometry.ny() {
+            return None;
+        }
+        let v = self.nearest[self.geometry.index(c)];
+        (v != NONE).then_some(v)
+    }
+
+    /// The length of the edge (or segment) from `a` to `b` in millimetres,
+    /// at least 1: the integer move cost guidance is built from.
+    pub fn cost_mm(&self, a: Vertex, b: Vertex) -> u32 {
+        let d = self.position(a).distance(self.position(b));
+        ((d * 1000.0).round() as u32).max(1)
+    }
+
+    /// What the guarantee asks of the roadmap (docs/model.md §5).
+    pub fn conditions(&self) -> Conditions {
+        let components = self.graph.components();
+        let first = components.first().copied();
+        let points_connected = components[..self.points].iter().all(|&c| Some(c) == first);
+        let edges = (0..self.graph.len() as Vertex)
+            .map(|v| self.graph.neighbours(v).len())
+            .sum::<usize>()
+            / 2;
+        Conditions {
+            vertices: self.graph.len(),
+            edges,
+            points_connected,
+            cut_vertices: self.graph.cut_vertices(),
+        }
+    }
+}
+
+/// Which vertices stay: those in a piece with a transport point, less the
+/// dead ends (non-point vertices of degree at most one, again and again).
+fn pruned(adjacency: &[Vec<u32>], points: usize) -> Vec<bool> {
+    let n = adjacency.len();
+    let mut keep = vec![false; n];
+    let mut stack: Vec<u32> = (0..points as u32).collect();
+    for &p in &stack {
+        keep[p as usize] = true;
+    }
+    while let Some(v) = stack.pop() {
+        for &u in &adjacency[v as usize] {
+            if !keep[u as usize] {
+                keep[u as usize] = true;
+                stack.push(u);
+            }
+        }
+    }
+    let mut degree: Vec<usize> = adjacency.iter().map(Vec::len).collect();
+    let mut leaves: Vec<u32> = (points..n)
+        .filter(|&v| keep[v] && degree[v] <= 1)
+        .map(|v| v as u32)
+        .collect();
+    while let Some(v) = leaves.pop() {
+        if !keep[v as usize] {
+            continue;
+        }
+        keep[v as usize] = false;
+        for &u in &adjacency[v as usize] {
+            let u = u as usize;
+            if keep[u] {
+                degree[u] -= 1;
+                if u >= points && degree[u] <= 1 {
+                    leaves.push(u as u32);
+                }
+            }
+        }
+    }
+    keep
+}
+
+/// Whether every point of the segment from `a` to `b`, sampled every Δ/4 and
+/// at both ends, lies in a free cell.
+fn segment_free(geometry: &GridGeometry, free: &[bool], a: DVec2, b: DVec2) -> bool {
+    let samples = ((a.distance(b) / (geometry.step_m() / 4.0)).ceil() as usize).max(1);
+    (0..=samples).all(|k| {
+        let p = a.lerp(b, k as f64 / samples as f64);
+        geometry
+            .cell_containing(p)
+            .is_some_and(|c| free[geometry.index(c)])
+    })
+}
+
+/// Multi-source breadth-first labels over the free cells, 8 moves, sources
+/// in vertex order (so ties go to the lower vertex).
+fn nearest_vertices(geometry: &GridGeometry, free: &[bool], sources: &[Cell]) -> Vec<u32> {
+    let mut label = vec![NONE; geometry.len()];
+    let mut frontier = Vec::new();
+    for (v, &c) in sources.iter().enumerate() {
+        let index = geometry.index(c);
+        if label[index] == NONE {
+            label[index] = v as u32;
+            frontier.push(c);
+        }
+    }
+    let mut next = Vec::new();
+    while !frontier.is_empty() {
+        for &c in &frontier {
+            let v = label[geometry.index(c)];
+            for d in geometry.neighbours8(c) {
+                let index = geometry.index(d);
+                if free[index] && label[index] == NONE {
+                    label[index] = v;
+                    next.push(d);
+                }
+            }
+        }
+        std::mem::swap(&mut frontier, &mut next);
+        next.clear();
+    }
+    label
+}
+
+/// Vertices by square buckets of the pitch's side, for the spacing and edge
+/// queries.
+#[derive(Clone, Debug)]
+struct Buckets {
+    side_m: f64,
+    nx: usize,
+    ny: usize,
+    lists: Vec<Vec<u32>>,
+}
+
+impl Buckets {
+    fn new(geometry: &GridGeometry, side_m: f64) -> Self {
+        let nx = (geometry.width_m() / side_m).ceil() as usize + 1;
+        let ny = (geometry.height_m() / side_m).ceil() as usize + 1;
+        Self {
+            side_m,
+            nx,
+            ny,
+            lists: vec![Vec::new(); nx * ny],
+        }
+    }
+
+    fn at(&self, p: DVec2) -> (usize, usize) {
+        let i = ((p.x / self.side_m).floor().max(0.0) as usize).min(self.nx - 1);
+        let j = ((p.y / self.side_m).floor().max(0.0) as usize).min(self.ny - 1);
+        (i, j)
+    }
+
+    fn insert(&mut self, p: DVec2, v: u32) {
+        let (i, j) = self.at(p);
+        self.lists[j * self.nx + i].push(v);
+    }
+
+    /// Every vertex within `radius` of `p`, in increasing order of bucket
+    /// then insertion.
+    fn visit_within(&self, positions: &[DVec2], p: DVec2, radius: f64, mut f: impl FnMut(u32)) {
+        let reach = (radius / self.side_m).ceil() as usize;
+        let (ci, cj) = self.at(p);
+        for j in cj.saturating_sub(reach)..=(cj + reach).min(self.ny - 1) {
+            for i in ci.saturating_sub(reach)..=(ci + reach).min(self.nx - 1) {
+                for &v in &self.lists[j * self.nx + i] {
+                    if positions[v as usize].distance(p) <= radius {
+                        f(v);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether some vertex is nearer to `p` than `radius`.
+    fn any_within(&self, positions: &[DVec2], p: DVec2, radius: f64) -> bool {
+        let mut found = false;
+        self.visit_within(positions, p, radius, |v| {
+            found |= positions[v as usize].distance(p) < radius;
+        });
+        found
+    }
+}
