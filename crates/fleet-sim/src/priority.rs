@@ -22,17 +22,23 @@ pub struct PriorityConfig {
     /// moving to its head steers at a point as far ahead as it could travel
     /// in one sampling time and still stop at the head (its A^v).
     pub braking_mps2: f64,
+    /// An extended AGV further than this from its edge (pushed off by the
+    /// safety filter) gives its head up and steers back to its tail.
+    pub lost_m: f64,
 }
 
 impl Default for PriorityConfig {
-    /// 0.5 m (the paper's arrival radius), 3 rounds, off-route moves 3x
-    /// dearer, the paper's A^v = 0.2 m/s².
+    /// Contraction 1.5 m from the head, 3 rounds, off-route moves 3x
+    /// dearer, the paper's A^v = 0.2 m/s², lost 1 m off the edge: chosen on
+    /// the warehouse at 1 and 30 AGVs (docs/model.md §5, "Priority
+    /// coordination", where the measurements are).
     fn default() -> Self {
         Self {
-            contract_radius_m: 0.5,
+            contract_radius_m: 1.5,
             sweeps: 3,
             off_route_factor: 3,
             braking_mps2: 0.2,
+            lost_m: 1.0,
         }
     }
 }
@@ -44,6 +50,13 @@ impl PriorityConfig {
                 name: "contract_radius_m",
                 expected: "positive and finite",
                 value: self.contract_radius_m,
+            });
+        }
+        if !(self.lost_m.is_finite() && self.lost_m > 0.0) {
+            return Err(SimError::BadParameter {
+                name: "lost_m",
+                expected: "positive and finite",
+                value: self.lost_m,
             });
         }
         if !(self.braking_mps2.is_finite() && self.braking_mps2 > 0.0) {
@@ -80,6 +93,8 @@ pub(crate) struct Coordinator<'a> {
     on_route: Vec<bool>,
     /// Δt, the local planner's sampling time.
     dt_s: f64,
+    /// Heads given up by AGVs pushed off their edges.
+    pub(crate) retractions: u64,
 }
 
 impl<'a> Coordinator<'a> {
@@ -100,13 +115,18 @@ impl<'a> Coordinator<'a> {
             .iter()
             .map(|&v| route_guidance(roadmap, &mut on_route, cfg.off_route_factor, v, None))
             .collect();
-        let pibt = CausalPibt::new(roadmap.graph(), &starts, &starts, guidance)?;
+        let positions = (0..roadmap.graph().len() as Vertex)
+            .map(|v| roadmap.position(v).to_array())
+            .collect();
+        let pibt = CausalPibt::new(roadmap.graph(), &starts, &starts, guidance)?
+            .with_positions(positions)?;
         Ok(Self {
             roadmap,
             cfg,
             pibt,
             on_route,
             dt_s,
+            retractions: 0,
         })
     }
 
@@ -142,6 +162,13 @@ impl<'a> Coordinator<'a> {
     pub(crate) fn activate(&mut self, states: &[AgvState]) -> Result<(), SimError> {
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
+                if self.pibt.mode(agv) == Mode::Extended
+                    && self.off_edge_m(agv, state.pose.position) > self.cfg.lost_m
+                {
+                    self.pibt.retract(agv)?;
+                    self.retractions += 1;
+                    continue;
+                }
                 if self.pibt.mode(agv) == Mode::Extended {
                     let head = self.pibt.head(agv).map(|v| self.roadmap.position(v));
                     if head.is_some_and(|h| {
@@ -154,6 +181,24 @@ impl<'a> Coordinator<'a> {
             }
         }
         Ok(())
+    }
+
+    /// How far `position` is from the segment from `agv`'s tail to its head
+    /// (its tail when it has none).
+    fn off_edge_m(&self, agv: usize, position: DVec2) -> f64 {
+        let tail = self.roadmap.position(self.pibt.tail(agv));
+        let head = self
+            .pibt
+            .head(agv)
+            .map_or(tail, |h| self.roadmap.position(h));
+        let edge = head - tail;
+        let length2 = edge.length_squared();
+        let s = if length2 > 0.0 {
+            ((position - tail).dot(edge) / length2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        position.distance(tail + edge * s)
     }
 
     /// Where `agv`, at `position`, steers: its tail unless it moves to its
@@ -191,9 +236,15 @@ fn route_guidance(
 ) -> Vec<u64> {
     on_route.fill(false);
     on_route[goal as usize] = true;
+    let graph = roadmap.graph();
     for &cell in plan.map_or(&[][..], |t| &t.cells[..]) {
         if let Some(v) = roadmap.nearest(cell) {
+            // The vertex and its neighbours: a lane one vertex wide along a
+            // diagonal plan would be a staircase, a turn every pitch.
             on_route[v as usize] = true;
+            for &u in graph.neighbours(v) {
+                on_route[u as usize] = true;
+            }
         }
     }
     let on_route = &*on_route;

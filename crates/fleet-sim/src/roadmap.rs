@@ -99,26 +99,47 @@ impl Roadmap {
             buckets.insert(p, v as u32);
         }
         let free = map.free_mask();
-        let s = ((pitch_m / step).round() as u32).max(1);
-        let lattice = |c: Cell| c.i % s == s / 2 && c.j % s == s / 2;
-        // Spacing with a relative slack, so that lattice cells exactly a
-        // pitch apart are taken although the pitch is not exact in binary.
+        // Spacing with a relative slack, so that lattice points exactly a
+        // pitch apart are taken although their distance is rounded.
         let spacing = pitch_m * (1.0 - 1e-9);
-        for pass in 0..2 {
-            for (index, &open) in free.iter().enumerate() {
-                let c = geometry.cell(index);
-                if !open || (pass == 0) != lattice(c) {
-                    continue;
-                }
-                let p = geometry.centre(c);
-                if buckets.any_within(&positions, p, spacing) {
-                    continue;
-                }
+        let mut take = |p: DVec2, c: Cell, positions: &mut Vec<DVec2>| {
+            if !buckets.any_within(positions, p, spacing) {
                 buckets.insert(p, positions.len() as u32);
                 positions.push(p);
                 cells.push(c);
             }
+        };
+        // The triangular lattice: rows √3/2 pitch apart, every other row
+        // shifted by half a pitch.
+        let row_m = pitch_m * 3f64.sqrt() / 2.0;
+        for row in 0.. {
+            let y = pitch_m / 2.0 + f64::from(row) * row_m;
+            if y > geometry.height_m() {
+                break;
+            }
+            let shift = if row % 2 == 1 { pitch_m / 2.0 } else { 0.0 };
+            for column in 0.. {
+                let x = pitch_m / 2.0 + shift + f64::from(column) * pitch_m;
+                if x > geometry.width_m() {
+                    break;
+                }
+                let p = DVec2::new(x, y);
+                if let Some(c) = geometry.cell_containing(p)
+                    && free[geometry.index(c)]
+                {
+                    take(p, c, &mut positions);
+                }
+            }
         }
+        // Then every free cell the lattice left further than a pitch from
+        // any vertex: narrow lanes off the lattice.
+        for (index, &open) in free.iter().enumerate() {
+            if open {
+                let c = geometry.cell(index);
+                take(geometry.centre(c), c, &mut positions);
+            }
+        }
+        let cells = cells;
         let reach = 2.0 * pitch_m + std::f64::consts::SQRT_2 * step;
         let clear = |a: DVec2, b: DVec2| segment_free(&geometry, free, a, b);
         let n = positions.len();

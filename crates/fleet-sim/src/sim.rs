@@ -713,7 +713,9 @@ fn run<'a>(
         distance_m,
         separation: monitor.finish(),
         plan_waits,
-        replans: fleet.replans,
+        // Under priority coordination, the heads given up (the AGV had left
+        // its edge) count as replans.
+        replans: fleet.replans + fleet.priority.as_ref().map_or(0, |c| c.retractions),
         trace,
         plans: fleet.plan_log,
     })

@@ -78,6 +78,8 @@ pub enum CausalError {
         len: usize,
         vertices: usize,
     },
+    #[error("{len} positions for {vertices} vertices: one each")]
+    BadPositions { len: usize, vertices: usize },
     #[error("there is no agent {agent}; the fleet has {agents}")]
     NoSuchAgent { agent: usize, agents: usize },
 }
@@ -139,6 +141,8 @@ struct Agent {
     used: Vec<Vertex>,
     /// C: the candidates left.
     candidates: Vec<Vertex>,
+    /// The tail before the last move, NONE before the first.
+    previous: Vertex,
 }
 
 /// The state of a fleet under Causal-PIBT: every agent's mode, tail, head,
@@ -151,6 +155,9 @@ pub struct CausalPibt<'g> {
     /// Per vertex, the agent whose tail it is or whose extended head it is.
     occupant: Vec<u32>,
     rules: Rules,
+    /// Where each vertex lies, when the graph is drawn in the plane: ties of
+    /// guidance then go to the move that turns least.
+    positions: Option<Vec<[f64; 2]>>,
 }
 
 impl<'g> CausalPibt<'g> {
@@ -225,6 +232,7 @@ impl<'g> CausalPibt<'g> {
                     children: Vec::new(),
                     used: Vec::new(),
                     candidates: Vec::new(),
+                    previous: NONE,
                 }
             })
             .collect();
@@ -233,11 +241,30 @@ impl<'g> CausalPibt<'g> {
             agents,
             occupant,
             rules: ALL_RULES,
+            positions: None,
         };
         for a in 0..n {
             fleet.reset(a);
         }
         Ok(fleet)
+    }
+
+    /// The same fleet on a graph drawn in the plane, vertex v at
+    /// `positions[v]`: among candidates of equal guidance an agent takes the
+    /// one that turns least from its last move, before the other ties
+    /// (docs/model.md §5, "Priority coordination"). A unicycle that goes
+    /// straight on keeps its speed; on a lattice, equal guidance is the rule
+    /// (every staircase is a shortest path). Refused unless there is one
+    /// position per vertex.
+    pub fn with_positions(mut self, positions: Vec<[f64; 2]>) -> Result<Self, CausalError> {
+        if positions.len() != self.graph.len() {
+            return Err(CausalError::BadPositions {
+                len: positions.len(),
+                vertices: self.graph.len(),
+            });
+        }
+        self.positions = Some(positions);
+        Ok(self)
     }
 
     /// The number of agents.
@@ -332,6 +359,29 @@ impl<'g> CausalPibt<'g> {
         Ok(())
     }
 
+    /// Takes an extended agent back to contracted at its tail, releasing its
+    /// head; returns whether it was extended. Not a rule of Causal-PIBT: for
+    /// a caller whose agent cannot get to its head (a robot pushed off its
+    /// edge), so that the agents waiting for that head need not wait for
+    /// ever. Safety holds as for every rule (the head is released, the tail
+    /// kept); reachability is not proven with retractions.
+    pub fn retract(&mut self, agent: usize) -> Result<bool, CausalError> {
+        self.check_agent(agent)?;
+        let me = &mut self.agents[agent];
+        if me.mode != Mode::Extended {
+            return Ok(false);
+        }
+        // An extended agent is a root without children (it became one on
+        // extending), so no inheritance tree changes.
+        if self.occupant[me.head as usize] == agent as u32 {
+            self.occupant[me.head as usize] = NONE;
+        }
+        me.head = NONE;
+        me.mode = Mode::Contracted;
+        self.reset(agent);
+        Ok(true)
+    }
+
     fn check_agent(&self, agent: usize) -> Result<(), CausalError> {
         if agent < self.len() {
             Ok(())
@@ -423,6 +473,7 @@ impl<'g> CausalPibt<'g> {
         if self.occupant[me.tail as usize] == a as u32 {
             self.occupant[me.tail as usize] = NONE;
         }
+        me.previous = me.tail;
         me.tail = me.head;
         me.head = NONE;
         me.mode = Mode::Contracted;
@@ -507,10 +558,31 @@ impl<'g> CausalPibt<'g> {
         me.acting = me.own;
     }
 
+    /// How much the move from `tail` to `to` turns from the move from
+    /// `previous` to `tail`: 1000·(1 − cos) rounded, 0 straight on, for a
+    /// stay, without positions or before a first move.
+    fn turn(&self, previous: Vertex, tail: Vertex, to: Vertex) -> u32 {
+        let Some(p) = &self.positions else {
+            return 0;
+        };
+        if previous == NONE || to == tail {
+            return 0;
+        }
+        let [a, b, c] = [previous, tail, to].map(|v| p[v as usize]);
+        let (d1, d2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        let norms = (d1[0].hypot(d1[1])) * (d2[0].hypot(d2[1]));
+        if norms == 0.0 {
+            return 0;
+        }
+        let cos = ((d1[0] * d2[0] + d1[1] * d2[1]) / norms).clamp(-1.0, 1.0);
+        (1000.0 * (1.0 - cos)).round() as u32
+    }
+
     /// The candidate to request: the tail if it is a candidate and the goal;
-    /// otherwise the lowest guidance, then a free vertex before an occupied
-    /// one, then the larger degree, then the lower vertex (where the
-    /// reference draws at random). Called with candidates left.
+    /// otherwise the lowest guidance, then (on a graph with positions) the
+    /// least turn, then a free vertex before an occupied one, then the larger
+    /// degree, then the lower vertex (where the reference draws at random).
+    /// Called with candidates left.
     fn next_vertex(&self, a: usize) -> Vertex {
         let me = &self.agents[a];
         if me.tail == me.goal && me.candidates.contains(&me.tail) {
@@ -522,6 +594,7 @@ impl<'g> CausalPibt<'g> {
             .min_by_key(|&v| {
                 (
                     me.guidance[v as usize],
+                    self.turn(me.previous, me.tail, v),
                     self.occupant[v as usize] != NONE,
                     Reverse(self.graph.neighbours(v).len()),
                     v,
