@@ -131,11 +131,57 @@ fn reservations_keep_the_fleet_apart_on_generated_halls() {
     let apart = |r: &(Kind, u64, u64, u64, u64, u64, f64, f64)| {
         r.2 == 0 && r.3 == 0 && r.4 == 0 && r.5 == 0
     };
-    let coordinated = separation_on_generated_halls(Coordination::Reservations);
-    assert!(
-        coordinated.iter().all(apart),
-        "violations (kind, seed, 4g, 4f, 4g sub-step, 4f sub-step, min AGV, min obstacle): {coordinated:?}"
-    );
+    for mode in [Coordination::Reservations, Coordination::Priority] {
+        let coordinated = separation_on_generated_halls(mode);
+        assert!(
+            coordinated.iter().all(apart),
+            "{mode:?}: violations (kind, seed, 4g, 4f, 4g sub-step, 4f sub-step, min AGV, min obstacle): {coordinated:?}"
+        );
+    }
     let paper = separation_on_generated_halls(Coordination::None);
     assert!(!paper.iter().all(apart), "{paper:?}");
+}
+
+/// A run under priority coordination is the same, to the byte, on one
+/// thread and on two: the coordinator of a trial is the trial's own, and
+/// its activations follow the AGVs' order (docs/model.md §5, "Priority
+/// coordination").
+#[test]
+fn priority_runs_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = Layout::new(Kind::Ring)
+        .transport_points(16)
+        .agvs(6)
+        .generate(3);
+    let file = dir.path().join("ring.json");
+    std::fs::write(&file, layouts::to_json(&scenario)).unwrap();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("out-{threads}.json"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_qosnav"))
+            .args([
+                "simulate",
+                "--method",
+                "proposed",
+                "--coordination",
+                "priority",
+            ])
+            .args(["--trials", "3", "--duration-s", "300", "--seed", "11"])
+            .arg("--scenario")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::read(&out).unwrap()
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert!(!one.is_empty());
+    assert_eq!(one, two);
 }
