@@ -763,6 +763,56 @@ mod tests {
     }
 
     #[test]
+    fn a_retracted_agent_is_back_at_its_tail_and_its_head_is_free() {
+        let g = ring();
+        let mut f = fleet(&g, &[0], &[1]);
+        assert_eq!(f.retract(0), Ok(false));
+        f.activate(0).unwrap();
+        f.activate(0).unwrap();
+        assert_eq!(f.mode(0), Mode::Extended);
+        assert_eq!(f.retract(0), Ok(true));
+        assert_eq!(
+            (f.mode(0), f.tail(0), f.head(0)),
+            (Mode::Contracted, 0, None)
+        );
+        assert_eq!((f.occupied(0), f.occupied(1)), (Some(0), None));
+        // It goes on as before.
+        assert!(settle(&g, &mut f, &[1], 10));
+    }
+
+    #[test]
+    fn ties_of_guidance_go_to_the_least_turn() {
+        // A 3 x 3 lattice, 4-connected; agent 0 comes from (0,0) to (1,0)
+        // bound for (2,2): (2,0) straight on and (1,1) turning have equal
+        // guidance.
+        let (g, cells) = Graph::grid4(3, 3, |_, _| true);
+        let at = |i, j| cells.iter().position(|&c| c == (i, j)).unwrap() as Vertex;
+        let positions = cells
+            .iter()
+            .map(|&(i, j)| [f64::from(i), f64::from(j)])
+            .collect();
+        let h = vec![distances_to(&g, at(2, 2)).unwrap()];
+        let mut f = CausalPibt::new(&g, &[at(0, 0)], &[at(2, 2)], h)
+            .unwrap()
+            .with_positions(positions)
+            .unwrap();
+        for _ in 0..3 {
+            f.activate(0).unwrap();
+        }
+        // Without a last move, the lower vertex wins the tie: (1,0).
+        assert_eq!(f.tail(0), at(1, 0));
+        f.activate(0).unwrap();
+        assert_eq!(f.head(0), Some(at(2, 0)));
+        assert!(matches!(
+            fleet(&g, &[0], &[1]).with_positions(vec![[0.0, 0.0]]),
+            Err(CausalError::BadPositions {
+                len: 1,
+                vertices: 9
+            })
+        ));
+    }
+
+    #[test]
     fn bad_input_is_refused() {
         let g = ring();
         let h = |v| distances_to(&g, v).unwrap();

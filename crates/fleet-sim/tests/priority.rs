@@ -1,0 +1,155 @@
+//! The fleet under priority coordination (docs/model.md §5, "The fleet
+//! under priority coordination"): its roadmap, its refusals and what a trial
+//! keeps.
+
+use astar_planner::AStar;
+use dwa_planner::{Dwa, DwaConfig};
+use fleet_sim::{FleetConfig, PriorityConfig, Roadmap, SimError, run_priority_trial};
+use nav_core::{GlobalPlanner, PlanningMap};
+use qosnav_fixtures::paper;
+
+fn dwa() -> Dwa {
+    Dwa::new(DwaConfig {
+        safety_filter: true,
+        ..DwaConfig::default()
+    })
+    .expect("a valid DWA")
+}
+
+#[test]
+fn the_paper_hall_s_roadmap_keeps_its_points_and_its_spacing() {
+    let map = paper::raster();
+    let points = paper::transport_points();
+    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let g = map.geometry();
+    for (k, &p) in points.iter().enumerate() {
+        assert_eq!(roadmap.position(roadmap.point_vertex(k)), p);
+    }
+    let n = roadmap.graph().len() as u32;
+    for v in points.len() as u32..n {
+        let p = roadmap.position(v);
+        let cell = g.cell_containing(p).unwrap();
+        assert!(map.is_free(cell), "vertex {v} at {p} is not free");
+        for u in 0..n {
+            if u != v {
+                assert!(roadmap.position(u).distance(p) >= 2.0 * (1.0 - 1e-9));
+            }
+        }
+    }
+    let c = roadmap.conditions();
+    assert!(
+        c.points_connected && c.vertices == n as usize && c.edges > 0,
+        "{c:?}"
+    );
+}
+
+#[test]
+fn bad_configurations_are_refused() {
+    let map = paper::raster();
+    let radio = paper::radio();
+    let points = paper::transport_points();
+    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let astar = AStar::default();
+    let global: &dyn GlobalPlanner = &astar;
+    let dwa = dwa();
+    let run = |cfg: &FleetConfig, priority: PriorityConfig| {
+        run_priority_trial(cfg, &map, &radio, global, &dwa, &roadmap, priority, 0, 0)
+    };
+    // As many AGVs as points leaves none a goal of its own.
+    let full = FleetConfig {
+        agv_count: points.len(),
+        duration_s: 10.0,
+        ..FleetConfig::paper(points.clone())
+    };
+    assert!(matches!(
+        run(&full, PriorityConfig::default()),
+        Err(SimError::NoSparePoint { agvs: 8, points: 8 })
+    ));
+    let cfg = FleetConfig {
+        duration_s: 10.0,
+        ..FleetConfig::paper(points.clone())
+    };
+    for (name, priority) in [
+        (
+            "contract_radius_m",
+            PriorityConfig {
+                contract_radius_m: f64::NAN,
+                ..Default::default()
+            },
+        ),
+        (
+            "sweeps",
+            PriorityConfig {
+                sweeps: 0,
+                ..Default::default()
+            },
+        ),
+        (
+            "off_route_factor",
+            PriorityConfig {
+                off_route_factor: 0,
+                ..Default::default()
+            },
+        ),
+        (
+            "braking_mps2",
+            PriorityConfig {
+                braking_mps2: -1.0,
+                ..Default::default()
+            },
+        ),
+        (
+            "lost_m",
+            PriorityConfig {
+                lost_m: 0.0,
+                ..Default::default()
+            },
+        ),
+    ] {
+        match run(&cfg, priority) {
+            Err(SimError::BadParameter { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    assert!(matches!(
+        Roadmap::build(&map, &points, 0.1),
+        Err(fleet_sim::RoadmapError::BadPitch(_))
+    ));
+}
+
+/// Three AGVs on the paper hall for 20 minutes: tasks end, nobody comes
+/// within D_hit of anybody or anything at any sub-step, and the trial is a
+/// function of its seed.
+#[test]
+fn a_priority_trial_finishes_tasks_and_keeps_the_fleet_apart() {
+    let map = paper::raster();
+    let radio = paper::radio();
+    let points = paper::transport_points();
+    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let astar = AStar::default();
+    let dwa = dwa();
+    let cfg = FleetConfig {
+        duration_s: 1200.0,
+        ..FleetConfig::paper(points)
+    };
+    let run = || {
+        run_priority_trial(
+            &cfg,
+            &map,
+            &radio,
+            &astar,
+            &dwa,
+            &roadmap,
+            PriorityConfig::default(),
+            3,
+            0,
+        )
+        .unwrap()
+    };
+    let out = run();
+    assert!(out.tasks_finished() >= 10, "{}", out.tasks_finished());
+    assert_eq!(out.agv_violations + out.obstacle_violations, 0);
+    assert_eq!(out.separation.agv_violations_substep, 0);
+    assert_eq!(out.separation.obstacle_violations_substep, 0);
+    assert_eq!(format!("{:?}", run()), format!("{out:?}"));
+}
