@@ -17,18 +17,21 @@ pub struct PriorityConfig {
     pub sweeps: u32,
     /// A move off the AGV's preferred route (its global plan's vertices)
     /// costs its length times this in the guidance (≥ 1; 1 ignores the plan).
-    pub off_route_factor: u32,
+    pub off_route_factor: f64,
     /// The deceleration the AGV's speed is kept within reach of: an AGV
     /// moving to its head steers at a point as far ahead as it could travel
     /// in one sampling time and still stop at the head (its A^v).
     pub braking_mps2: f64,
-    /// An extended AGV further than this from its edge (pushed off by the
-    /// safety filter) gives its head up and steers back to its tail.
+    /// An AGV further than this from its edge (from its tail, beyond the
+    /// contract radius, when it is not moving to a head) is *lost*: the
+    /// safety filter pushed it off. It gives its head up and is moved to
+    /// the free vertex nearest to it (docs/model.md §5, "The fleet under
+    /// priority coordination").
     pub lost_m: f64,
 }
 
 impl Default for PriorityConfig {
-    /// Contraction 1.5 m from the head, 3 rounds, off-route moves 3x
+    /// Contraction 1.5 m from the head, 3 rounds, off-route moves 1.25x
     /// dearer, the paper's A^v = 0.2 m/s², lost 1 m off the edge: chosen on
     /// the warehouse at 1 and 30 AGVs (docs/model.md §5, "Priority
     /// coordination", where the measurements are).
@@ -36,7 +39,7 @@ impl Default for PriorityConfig {
         Self {
             contract_radius_m: 1.5,
             sweeps: 3,
-            off_route_factor: 3,
+            off_route_factor: 1.25,
             braking_mps2: 0.2,
             lost_m: 1.0,
         }
@@ -73,11 +76,11 @@ impl PriorityConfig {
                 value: 0.0,
             });
         }
-        if self.off_route_factor == 0 {
+        if !(self.off_route_factor >= 1.0 && self.off_route_factor <= 1e3) {
             return Err(SimError::BadParameter {
                 name: "off_route_factor",
-                expected: "at least 1",
-                value: 0.0,
+                expected: "at least 1 and at most 1000",
+                value: self.off_route_factor,
             });
         }
         Ok(())
@@ -157,17 +160,28 @@ impl<'a> Coordinator<'a> {
     }
 
     /// The activations of one sampling time: `sweeps` rounds over the fleet
-    /// in index order; an extended AGV is activated (contracts) only once it
-    /// is within the contract radius of its head.
+    /// in index order; a lost AGV first gives its head up and is moved to a
+    /// free vertex near it (the agents queued for its vertices would wait
+    /// for it for ever otherwise); an extended AGV is activated (contracts)
+    /// only once it is within the contract radius of its head.
     pub(crate) fn activate(&mut self, states: &[AgvState]) -> Result<(), SimError> {
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
-                if self.pibt.mode(agv) == Mode::Extended
-                    && self.off_edge_m(agv, state.pose.position) > self.cfg.lost_m
-                {
+                let position = state.pose.position;
+                // A contracted AGV may still be the contract radius short
+                // of its tail.
+                let extended = self.pibt.mode(agv) == Mode::Extended;
+                let slack = if extended {
+                    0.0
+                } else {
+                    self.cfg.contract_radius_m
+                };
+                if self.off_edge_m(agv, position) > self.cfg.lost_m + slack {
                     self.pibt.retract(agv)?;
+                    if let Some(v) = self.free_vertex_near(position) {
+                        self.pibt.relocate(agv, v)?;
+                    }
                     self.retractions += 1;
-                    continue;
                 }
                 if self.pibt.mode(agv) == Mode::Extended {
                     let head = self.pibt.head(agv).map(|v| self.roadmap.position(v));
@@ -181,6 +195,34 @@ impl<'a> Coordinator<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The free vertex nearest to `position` among the vertex nearest to
+    /// it through free cells and those up to four edges from that one (ties
+    /// to the lower vertex); `None` when all are taken.
+    fn free_vertex_near(&self, position: DVec2) -> Option<Vertex> {
+        let cell = self.roadmap.cell_of(position)?;
+        let v = self.roadmap.nearest(cell)?;
+        let graph = self.roadmap.graph();
+        let mut seen = vec![v];
+        let mut frontier = vec![v];
+        for _ in 0..4 {
+            let mut next = Vec::new();
+            for &u in &frontier {
+                for &w in graph.neighbours(u) {
+                    if !seen.contains(&w) {
+                        seen.push(w);
+                        next.push(w);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        seen.into_iter()
+            .filter(|&u| self.pibt.occupied(u).is_none())
+            .map(|u| (self.roadmap.position(u).distance(position), u))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+            .map(|(_, u)| u)
     }
 
     /// How far `position` is from the segment from `agv`'s tail to its head
@@ -230,7 +272,7 @@ impl<'a> Coordinator<'a> {
 fn route_guidance(
     roadmap: &Roadmap,
     on_route: &mut [bool],
-    factor: u32,
+    factor: f64,
     goal: Vertex,
     plan: Option<&Trajectory>,
 ) -> Vec<u64> {
@@ -253,7 +295,8 @@ fn route_guidance(
         if on_route[a as usize] && on_route[b as usize] {
             c
         } else {
-            c.saturating_mul(factor)
+            // At most 1000 x a few metres in millimetres: well within u32.
+            (f64::from(c) * factor).round() as u32
         }
     })
     // The goal is a vertex of the roadmap, so no error is possible.

@@ -246,6 +246,11 @@ impl Roadmap {
         self.pitch_m
     }
 
+    /// The cell of the lattice containing `p`, if `p` is in the area.
+    pub fn cell_of(&self, p: DVec2) -> Option<Cell> {
+        self.geometry.cell_containing(p)
+    }
+
     /// The vertex nearest to cell `c` through free cells, if any.
     pub fn nearest(&self, c: Cell) -> Option<Vertex> {
         if c.i >= self.geometry.nx() || c.j >= self.geometry.ny() {

@@ -382,6 +382,41 @@ impl<'g> CausalPibt<'g> {
         Ok(true)
     }
 
+    /// Moves a contracted or requesting agent to the free vertex `vertex`
+    /// (no agent's tail, no extended head), contracted, with its own
+    /// priority: for a caller whose robot is no longer at its tail. It leaves
+    /// its inheritance tree (its children act with their own priorities
+    /// again, its parent loses a child) and frees its old tail. Returns
+    /// whether it moved: not when it is extended or the vertex is occupied.
+    /// Safety holds; reachability is not proven with relocations.
+    pub fn relocate(&mut self, agent: usize, vertex: Vertex) -> Result<bool, CausalError> {
+        self.check_agent(agent)?;
+        if vertex as usize >= self.graph.len() {
+            return Err(CausalError::NoSuchVertex { agent, vertex });
+        }
+        if self.agents[agent].mode == Mode::Extended || self.occupant[vertex as usize] != NONE {
+            return Ok(false);
+        }
+        self.release_children(agent);
+        let parent = self.agents[agent].parent;
+        if parent != agent {
+            self.agents[parent].children.retain(|&c| c != agent);
+        }
+        let me = &mut self.agents[agent];
+        if self.occupant[me.tail as usize] == agent as u32 {
+            self.occupant[me.tail as usize] = NONE;
+        }
+        self.occupant[vertex as usize] = agent as u32;
+        me.parent = agent;
+        me.tail = vertex;
+        me.head = NONE;
+        me.previous = NONE;
+        me.mode = Mode::Contracted;
+        me.own.has_goal = me.tail != me.goal;
+        self.reset(agent);
+        Ok(true)
+    }
+
     fn check_agent(&self, agent: usize) -> Result<(), CausalError> {
         if agent < self.len() {
             Ok(())
@@ -778,6 +813,30 @@ mod tests {
         assert_eq!((f.occupied(0), f.occupied(1)), (Some(0), None));
         // It goes on as before.
         assert!(settle(&g, &mut f, &[1], 10));
+    }
+
+    #[test]
+    fn a_relocated_agent_leaves_its_tail_and_its_tree() {
+        let g = ring();
+        // Agent 1 requests 0, where agent 0 stands: 0 inherits from it.
+        let mut f = fleet(&g, &[0, 1], &[2, 0]);
+        f.activate(1).unwrap();
+        assert_eq!(f.head(1), Some(0));
+        f.activate(0).unwrap();
+        assert_eq!(f.relocate(0, 1), Ok(false), "occupied");
+        assert_eq!(f.relocate(0, 3), Ok(true));
+        assert_eq!(
+            (f.tail(0), f.mode(0), f.occupied(0), f.occupied(3)),
+            (3, Mode::Contracted, None, Some(0))
+        );
+        // The parent can now take the freed vertex.
+        f.activate(1).unwrap();
+        assert_eq!(f.mode(1), Mode::Extended);
+        assert!(matches!(
+            f.relocate(0, 9),
+            Err(CausalError::NoSuchVertex { .. })
+        ));
+        assert!(settle(&g, &mut f, &[2, 0], 50));
     }
 
     #[test]
