@@ -33,8 +33,9 @@ pub struct Roadmap {
     positions: Vec<DVec2>,
     points: usize,
     /// Per cell of the lattice, the vertex nearest through free cells (8
-    /// moves, ties to the lower vertex); NONE off the free cells the
-    /// vertices reach.
+    /// moves, ties to the lower vertex), and for a cell that is not free
+    /// the label of the free cell nearest to it; NONE only where no vertex
+    /// reaches.
     nearest: Vec<u32>,
     geometry: GridGeometry,
     pitch_m: f64,
@@ -337,8 +338,10 @@ fn segment_free(geometry: &GridGeometry, free: &[bool], a: DVec2, b: DVec2) -> b
     })
 }
 
-/// Multi-source breadth-first labels over the free cells, 8 moves, sources
-/// in vertex order (so ties go to the lower vertex).
+/// Multi-source breadth-first labels, 8 moves, sources in vertex order (so
+/// ties go to the lower vertex): first over the free cells from the
+/// vertices' cells, then over every other cell from the free cells so
+/// labelled, so that an AGV pushed off the free cells still has a vertex.
 fn nearest_vertices(geometry: &GridGeometry, free: &[bool], sources: &[Cell]) -> Vec<u32> {
     let mut label = vec![NONE; geometry.len()];
     let mut frontier = Vec::new();
@@ -349,13 +352,30 @@ fn nearest_vertices(geometry: &GridGeometry, free: &[bool], sources: &[Cell]) ->
             frontier.push(c);
         }
     }
+    spread(geometry, &mut label, frontier.clone(), |index| free[index]);
+    let labelled = (0..geometry.len())
+        .filter(|&index| label[index] != NONE)
+        .map(|index| geometry.cell(index))
+        .collect();
+    spread(geometry, &mut label, labelled, |_| true);
+    label
+}
+
+/// Breadth-first from `frontier`, each cell taking its first labelled
+/// neighbour's label, through the cells `open` admits.
+fn spread(
+    geometry: &GridGeometry,
+    label: &mut [u32],
+    mut frontier: Vec<Cell>,
+    open: impl Fn(usize) -> bool,
+) {
     let mut next = Vec::new();
     while !frontier.is_empty() {
         for &c in &frontier {
             let v = label[geometry.index(c)];
             for d in geometry.neighbours8(c) {
                 let index = geometry.index(d);
-                if free[index] && label[index] == NONE {
+                if open(index) && label[index] == NONE {
                     label[index] = v;
                     next.push(d);
                 }
@@ -364,7 +384,6 @@ fn nearest_vertices(geometry: &GridGeometry, free: &[bool], sources: &[Cell]) ->
         std::mem::swap(&mut frontier, &mut next);
         next.clear();
     }
-    label
 }
 
 /// Vertices by square buckets of the pitch's side, for the spacing and edge
