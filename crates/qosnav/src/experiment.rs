@@ -4,7 +4,7 @@
 
 pub use crate::failures::{PlanFailure, PlanFailures, refuse_all_failed};
 use crate::shard::Shard;
-use crate::{Coordination, Error, Method, World};
+use crate::{Coordination, Error, Method, World, guarantee};
 use fleet_sim::{FleetConfig, MetricValue, PriorityConfig, RunSummary, TrialOutcome};
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
@@ -203,6 +203,8 @@ pub fn run_each<T: Send>(
             .last_step(dt)
             .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
     }
+    // Said once, before the first trial, never per trial.
+    guarantee::warn_if_not_guaranteed(world, methods)?;
     let shard = options.shard;
     let owned = |trial: u64| trial < options.trials && shard.owns(trial);
     // A pair's finished trials: number, digests, failed plans.
@@ -276,6 +278,7 @@ pub fn run_one(
     fleet
         .last_step(world.local_planner(method).sampling_time_s())
         .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    guarantee::warn_if_not_guaranteed(world, &[method])?;
     let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
     let radio = if trial.is_multiple_of(2) { even } else { odd };
     let outcome = one_trial(world, &fleet, method, &radio, options.seed, trial)?;

@@ -9,6 +9,7 @@ pub mod cli;
 mod error;
 pub mod experiment;
 mod failures;
+pub mod guarantee;
 pub mod mcap_log;
 mod method;
 pub mod output;

@@ -6,13 +6,7 @@ use serde_json::json;
 
 #[test]
 fn paper_scenario_validates() {
-    let out = qosnav(&["validate", "--scenario", "scenarios/paper.json"]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = qosnav_ok(&["validate", "--scenario", "scenarios/paper.json"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("100 x 100 cells of 0.5 m"), "{stdout}");
     assert!(
@@ -137,4 +131,196 @@ fn help_is_not_an_error() {
     let out = qosnav(&["--help"]);
     assert_eq!(out.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&out.stdout).contains("validate"));
+}
+
+/// The numbers of validate's roadmap line: vertices, edges and its verdict.
+fn roadmap_line(stdout: &str) -> (usize, usize, &str) {
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("roadmap (priority coordination): "))
+        .unwrap_or_else(|| panic!("no roadmap line in {stdout}"));
+    let mut words = line.split_whitespace();
+    let vertices = words.next().unwrap().parse().unwrap();
+    assert_eq!(words.next(), Some("vertices,"), "{line}");
+    let edges = words.next().unwrap().parse().unwrap();
+    (vertices, edges, line)
+}
+
+/// Validate reports the roadmap priority coordination would move on
+/// (docs/model.md §5, "Priority coordination"; §7), the one the library
+/// builds, and the warehouse's 30 AGVs have their guarantee.
+#[test]
+fn validate_reports_the_warehouse_roadmap() {
+    let out = qosnav_ok(&["validate", "--scenario", "scenarios/warehouse.json"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let (vertices, edges, line) = roadmap_line(&stdout);
+    let path = workspace_root().join("scenarios/warehouse.json");
+    let world = qosnav::World::new(qosnav::Scenario::load(&path).unwrap()).unwrap();
+    let conditions = world.roadmap().unwrap().conditions();
+    assert_eq!((vertices, edges), (conditions.vertices, conditions.edges));
+    assert!(conditions.hold_for(30) && vertices > 30);
+    assert!(
+        line.ends_with(&format!(
+            "edges; biconnected: yes; 30 AGVs < {vertices} vertices: the guarantee holds"
+        )),
+        "{line}"
+    );
+    // The lines before it are kept.
+    let transport = stdout.find("transport points: 126").unwrap();
+    assert!(transport < stdout.find("roadmap (").unwrap(), "{stdout}");
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The open hall with a block beside its middle into which a single-lane
+/// dead end runs from the west, with transport point 4 at its end: every
+/// roadmap vertex along the lane is a cut vertex.
+fn dead_end(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(workspace_root().join("scenarios/open-hall.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let rectangle = |name: &str, [x0, y0, x1, y1]: [f64; 4]| json!({"kind": "rectangle", "name": name, "min_x_m": x0, "min_y_m": y0, "max_x_m": x1, "max_y_m": y1});
+    // Free cells have their centres at least 3 m from both sides, 22.05
+    // and 28.45 m: only the row of y = 25 to 25.5 m, up to x = 25 m before
+    // the end wall.
+    let obstacles = v["obstacles"].as_array_mut().unwrap();
+    obstacles.push(rectangle("lane-south", [20.0, 17.0, 32.0, 22.05]));
+    obstacles.push(rectangle("lane-north", [20.0, 28.45, 32.0, 33.0]));
+    obstacles.push(rectangle("lane-end", [28.0, 22.05, 32.0, 28.45]));
+    v["transport_points"][4] = json!({"name": "lane-end", "x_m": 24.75, "y_m": 25.25});
+    write(dir, "dead-end.json", &v.to_string())
+}
+
+#[test]
+fn a_single_lane_dead_end_breaks_the_guarantee() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dead_end(dir.path());
+    let out = qosnav_ok(&["validate", "--scenario", path.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let (_, _, line) = roadmap_line(&stdout);
+    assert!(line.ends_with("the guarantee does not hold"), "{line}");
+    assert!(line.contains("biconnected: no, "), "{line}");
+    // The cut vertices named are on the lane, where the dead end is.
+    let near = line.split("(near ").nth(1).unwrap();
+    let named: Vec<(f64, f64)> = near
+        .split(" m")
+        .filter_map(|p| p.trim_start_matches([',', ' ']).strip_prefix('('))
+        .map(|p| {
+            let (x, y) = p.trim_end_matches(')').split_once(", ").unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect();
+    assert!(!named.is_empty() && named.len() <= 3, "{line}");
+    for (x, y) in named {
+        assert!(
+            (y - 25.25f64).abs() <= 0.25 && x <= 25.0,
+            "({x}, {y}) in {line}"
+        );
+    }
+    // The points are all on the roadmap: no warning.
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A priority run on a layout without the guarantee says so once on stderr
+/// and runs; one with it, or another coordination, says nothing.
+#[test]
+fn a_priority_run_warns_once_where_the_guarantee_does_not_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let dead_end = dead_end(dir.path());
+    let run = |scenario: &str, coordination: &str, mcap: bool| {
+        let out = dir.path().join("out.json");
+        let mut args = vec![
+            "simulate",
+            "--scenario",
+            scenario,
+            "--method",
+            "astar",
+            "--coordination",
+            coordination,
+            "--trials",
+            "2",
+            "--duration-s",
+            "30",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let log = dir.path().join("one.mcap");
+        if mcap {
+            args.extend(["--mcap", log.to_str().unwrap()]);
+        }
+        let o = qosnav_ok(&args);
+        assert!(out.exists());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let warned = run(dead_end.to_str().unwrap(), "priority", true);
+    let lines: Vec<&str> = warned.lines().collect();
+    assert_eq!(lines.len(), 1, "{warned}");
+    assert!(
+        lines[0].starts_with(
+            "qosnav: warning: priority coordination's guarantee does not hold on this layout: "
+        ) && lines[0].contains(" cut vert")
+            && lines[0].ends_with("; running anyway"),
+        "{warned}"
+    );
+    assert_eq!(run(dead_end.to_str().unwrap(), "reservations", false), "");
+    assert_eq!(run("scenarios/open-hall.json", "priority", true), "");
+}
+
+/// A generated single-lane hall whose transport points the roadmap does not
+/// all connect (most of them at the default pitch: a point beside a lane
+/// keeps the lane's vertices a pitch away, and the straight segments from
+/// the point miss the lane's corners) gets a warning naming the points cut
+/// off, besides the roadmap line.
+#[test]
+fn a_roadmap_that_does_not_connect_the_points_is_warned_of() {
+    let (seed, world) = (0..20)
+        .map(|seed| {
+            let scenario = layouts::generate(layouts::Kind::SingleLane, seed);
+            (seed, qosnav::World::new(scenario).unwrap())
+        })
+        .find(|(_, w)| !w.roadmap().unwrap().conditions().points_connected)
+        .expect("a single-lane hall of seeds 0..20 whose roadmap does not connect its points");
+    let roadmap = world.roadmap().unwrap();
+    let pieces = roadmap.graph().components();
+    let points = &world.scenario().transport_points;
+    let cut_off: Vec<&str> = (0..points.len())
+        .filter(|&k| pieces[k] != pieces[0])
+        .map(|k| points[k].name.as_str())
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "hall.json", &layouts::to_json(world.scenario()));
+    let out = qosnav_ok(&["validate", "--scenario", path.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let (_, _, line) = roadmap_line(&stdout);
+    assert!(
+        line.contains("; transport points not connected; ")
+            && line.ends_with("the guarantee does not hold"),
+        "seed {seed}: {line}"
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let named = cut_off
+        .iter()
+        .take(3)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
+    let expected = format!(
+        "qosnav: warning: the roadmap of priority coordination does not connect transport point{} {named}",
+        if cut_off.len() == 1 { "" } else { "s" }
+    );
+    assert_eq!(stderr.lines().count(), 1, "seed {seed}: {stderr}");
+    assert!(
+        stderr.starts_with(&expected)
+            && stderr.trim_end().ends_with(&format!(
+                " with {} (fleet.roadmap_pitch_m 2): priority coordination cannot serve them",
+                points[0].name
+            )),
+        "seed {seed}: {stderr}\nexpected {expected}"
+    );
 }

@@ -1,3 +1,4 @@
+use qosnav::guarantee::RoadmapReport;
 use qosnav::{Error, Scenario, World, output};
 use scenario::Obstacle;
 use std::path::PathBuf;
@@ -20,6 +21,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .iter()
         .filter(|f| **f)
         .count();
+    // Every scenario, whatever its coordination: the roadmap is what
+    // `--coordination priority` would move on (docs/model.md §5, §7).
+    let roadmap = RoadmapReport::of(&world)?;
     output::stdout(|w| {
         writeln!(
             w,
@@ -77,6 +81,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             "transport points: {} (all free and reachable from one another)",
             s.transport_points.len()
         )?;
+        writeln!(w, "{}", roadmap.line())?;
         let stations = s.stations();
         if let Some(im) = &s.radio.import {
             writeln!(w, "radio map: imported from {}", im.path)?;
@@ -100,5 +105,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
             )
         }
     })?;
+    if let Some(warning) = roadmap.disconnected_warning() {
+        output::stderr_line(format_args!("qosnav: warning: {warning}"));
+    }
     Ok(())
 }

@@ -20,6 +20,19 @@ pub fn qosnav(args: &[&str]) -> Output {
         .expect("the qosnav binary runs")
 }
 
+/// Runs the binary as [`qosnav`] does and asserts that it succeeded, with
+/// its stderr in the message if not.
+pub fn qosnav_ok(args: &[&str]) -> Output {
+    let out = qosnav(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "qosnav {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Asserts the contract for bad input: exit code 2, nothing on stdout, one
 /// line on stderr that contains `needle`, and no panic. Returns the line.
 pub fn assert_refused(out: &Output, needle: &str) -> String {
