@@ -1,0 +1,581 @@
+#![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+//! The roadmap of priority coordination (docs/model.md §5, "Priority
+//! coordination") on generated halls (docs/model.md §2, "Generated
+//! layouts"): every invariant its construction (`fleet_sim::Roadmap::build`)
+//! states, checked from the outside against the planners' free cells.
+
+use layouts::Kind;
+use nav_core::{Cell, DVec2, GridGeometry};
+use proptest::prelude::*;
+use qosnav::World;
+
+/// Pitches the halls are built with: the default, the grid step itself, and
+/// pitches that are not a whole number of cells.
+const PITCHES_M: [f64; 5] = [2.0, 0.5, 1.25, 1.7, 3.0];
+
+/// A generated hall as a world with the roadmap pitch `pitch_m`. Shadowing
+/// is off: the roadmap does not read the radio map, and the FFT would only
+/// slow the test.
+fn world(kind: Kind, seed: u64, pitch_m: f64) -> World {
+    let mut scenario = layouts::generate(kind, seed);
+    scenario.radio.shadowing.enabled = false;
+    scenario.fleet.roadmap_pitch_m = pitch_m;
+    World::new(scenario).unwrap()
+}
+
+/// The roadmap of `world` with what the checks need of the lattice.
+struct Checked<'a> {
+    geometry: GridGeometry,
+    free: &'a [bool],
+    positions: Vec<DVec2>,
+    edges: Vec<(u32, u32)>,
+    points: usize,
+    pitch_m: f64,
+}
+
+impl Checked<'_> {
+    /// Whether `p` lies in a free cell of the lattice.
+    fn free_at(&self, p: DVec2) -> bool {
+        self.geometry
+            .cell_containing(p)
+            .is_some_and(|c| self.free[self.geometry.index(c)])
+    }
+
+    /// The build's rule for a segment: every point sampled every Δ/4, both
+    /// ends included, in a free cell.
+    fn clear(&self, a: DVec2, b: DVec2) -> bool {
+        let samples = ((a.distance(b) / (self.geometry.step_m() / 4.0)).ceil() as usize).max(1);
+        (0..=samples).all(|s| self.free_at(a.lerp(b, s as f64 / samples as f64)))
+    }
+
+    /// The longest piece of the segment from `a` to `b` inside the open
+    /// square of one blocked cell (or off the lattice), in metres: 0 when the
+    /// segment lies in the union of the closed free cells, whatever a
+    /// sampling would see.
+    fn blocked_chord_m(&self, a: DVec2, b: DVec2) -> f64 {
+        let g = self.geometry;
+        let step = g.step_m();
+        let (lo, hi) = (a.min(b), a.max(b));
+        let first = |v: f64| ((v / step).floor() as i64 - 1).max(0);
+        let length = a.distance(b);
+        let mut longest = 0.0f64;
+        for j in first(lo.y)..=((hi.y / step).floor() as i64 + 1) {
+            for i in first(lo.x)..=((hi.x / step).floor() as i64 + 1) {
+                let (i, j) = (i as u32, j as u32);
+                let open = i < g.nx() && j < g.ny() && self.free[g.index(Cell { i, j })];
+                if open {
+                    continue;
+                }
+                let corner = DVec2::new(f64::from(i) * step, f64::from(j) * step);
+                // The parameters t in [0, 1] of the segment inside the
+                // open square, axis by axis.
+                let (mut t0, mut t1) = (0.0f64, 1.0f64);
+                for (p, d, c) in [(a.x, b.x - a.x, corner.x), (a.y, b.y - a.y, corner.y)] {
+                    if d == 0.0 {
+                        if !(p > c && p < c + step) {
+                            t1 = -1.0;
+                        }
+                    } else {
+                        let (u, v) = ((c - p) / d, (c + step - p) / d);
+                        t0 = t0.max(u.min(v));
+                        t1 = t1.min(u.max(v));
+                    }
+                }
+                longest = longest.max((t1 - t0) * length);
+            }
+        }
+        longest
+    }
+
+    /// Whether the build joins `u` and `v` before the Gabriel rule: within
+    /// reach, 2·pitch + √2·Δ, along a segment of free cells sampled at Δ/4.
+    fn joined(&self, u: u32, v: u32) -> bool {
+        let (a, b) = (self.positions[u as usize], self.positions[v as usize]);
+        a.distance(b) <= self.reach_m() && self.clear(a, b)
+    }
+
+    /// Whether `p` is a point of the triangular lattice of docs/model.md §5:
+    /// rows pitch·√3/2 apart, every other row shifted by pitch/2, the first
+    /// row and column pitch/2 from the corner.
+    fn on_lattice(&self, p: DVec2) -> bool {
+        let (pitch, row_m) = (self.pitch_m, self.pitch_m * 3f64.sqrt() / 2.0);
+        let row = ((p.y - pitch / 2.0) / row_m).round();
+        let shift = if row.rem_euclid(2.0) == 1.0 {
+            pitch / 2.0
+        } else {
+            0.0
+        };
+        let column = ((p.x - pitch / 2.0 - shift) / pitch).round();
+        let at = DVec2::new(
+            pitch / 2.0 + shift + column * pitch,
+            pitch / 2.0 + row * row_m,
+        );
+        row >= 0.0 && column >= 0.0 && p.distance(at) <= 1e-9
+    }
+
+    /// The longest edge the build considers: 2·pitch + √2·Δ.
+    fn reach_m(&self) -> f64 {
+        2.0 * self.pitch_m + std::f64::consts::SQRT_2 * self.geometry.step_m()
+    }
+}
+
+/// Points by square buckets, for the pairs within a distance without
+/// comparing every pair.
+struct Buckets {
+    side_m: f64,
+    lists: std::collections::BTreeMap<(i64, i64), Vec<usize>>,
+}
+
+impl Buckets {
+    fn new(points: &[DVec2], side_m: f64) -> Self {
+        let mut lists = std::collections::BTreeMap::<(i64, i64), Vec<usize>>::new();
+        for (k, &p) in points.iter().enumerate() {
+            lists.entry(Self::key(p, side_m)).or_default().push(k);
+        }
+        Self { side_m, lists }
+    }
+
+    fn key(p: DVec2, side_m: f64) -> (i64, i64) {
+        ((p.x / side_m).floor() as i64, (p.y / side_m).floor() as i64)
+    }
+
+    /// Every point of the buckets around `p`: a superset of those within
+    /// the side of a bucket.
+    fn around(&self, p: DVec2) -> impl Iterator<Item = usize> + '_ {
+        let (i, j) = Self::key(p, self.side_m);
+        (j - 1..=j + 1)
+            .flat_map(move |j| (i - 1..=i + 1).map(move |i| (i, j)))
+            .filter_map(|k| self.lists.get(&k))
+            .flatten()
+            .copied()
+    }
+}
+
+fn cross(o: DVec2, a: DVec2, b: DVec2) -> f64 {
+    (a - o).perp_dot(b - o)
+}
+
+/// Whether the open segments ab and cd cross at one point inside both: a
+/// proper intersection, each segment's ends strictly on either side of the
+/// other's line.
+fn properly_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Whether segments ab and cd meet: a proper crossing, or an end of one
+/// within 1e-9 m of the other (collinear overlaps included; lattice points
+/// are irrational, so "on" cannot be exact).
+fn meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    properly_cross(a, b, c, d)
+        || [(c, a, b), (d, a, b), (a, c, d), (b, c, d)]
+            .iter()
+            .any(|&(p, q, r)| to_segment(p, q, r).0 <= 1e-9)
+}
+
+/// The distance from `p` to the segment ab, and whether `p` projects onto
+/// its inside.
+fn to_segment(p: DVec2, a: DVec2, b: DVec2) -> (f64, bool) {
+    let ab = b - a;
+    let t = (p - a).dot(ab) / ab.length_squared();
+    let inside = t > 0.0 && t < 1.0;
+    (p.distance(a.lerp(b, t.clamp(0.0, 1.0))), inside)
+}
+
+/// What one hall measured besides the invariants it passed.
+#[derive(Clone, Debug)]
+struct Measured {
+    /// The smallest distance between two vertex-disjoint edges that do not
+    /// meet, over the pitch (infinite when none are nearer than the pitch).
+    disjoint_over_pitch: f64,
+    /// The same among edges none of whose four ends is a transport point.
+    disjoint_inner_over_pitch: f64,
+    /// Pairs of edges that meet other than at a shared end, and the first.
+    crossings: usize,
+    first_crossing: Option<String>,
+    /// The longest piece of an edge inside one blocked cell, metres.
+    blocked_chord_m: f64,
+    /// The conditions of the guarantee, as `Roadmap::conditions` finds them.
+    #[expect(
+        dead_code,
+        reason = "printed through Debug with QOSNAV_ROADMAP_MEASURE"
+    )]
+    points_connected: bool,
+    #[expect(
+        dead_code,
+        reason = "printed through Debug with QOSNAV_ROADMAP_MEASURE"
+    )]
+    cut_vertices: usize,
+}
+
+/// Every invariant of the roadmap of `world` but one, and what it measured;
+/// an error names what broke. Edges that meet other than at a shared end
+/// are counted, not refused (see `edges_meet_only_at_shared_ends`).
+fn check(world: &World) -> Result<Measured, String> {
+    let roadmap = world.roadmap().map_err(|e| e.to_string())?;
+    let graph = roadmap.graph();
+    let map = world.planning_map();
+    let n = graph.len();
+    let points = world.transport_points();
+    let mut edges = Vec::new();
+    for u in 0..n as u32 {
+        let list = graph.neighbours(u);
+        if !list.windows(2).all(|w| w[0] < w[1]) || list.contains(&u) {
+            return Err(format!(
+                "vertex {u}: neighbours {list:?} are not a sorted simple list"
+            ));
+        }
+        for &v in list {
+            if !graph.neighbours(v).contains(&u) {
+                return Err(format!("edge {u}-{v} is not symmetric"));
+            }
+            if u < v {
+                edges.push((u, v));
+            }
+        }
+    }
+    let c = Checked {
+        geometry: *map.geometry(),
+        free: map.free_mask(),
+        positions: (0..n as u32).map(|v| roadmap.position(v)).collect(),
+        edges,
+        points: points.len(),
+        pitch_m: roadmap.pitch_m(),
+    };
+    let conditions = roadmap.conditions();
+    if conditions.vertices != n || conditions.edges != c.edges.len() {
+        return Err(format!(
+            "conditions {conditions:?} for a graph of {n} vertices and {} edges",
+            c.edges.len()
+        ));
+    }
+
+    if n < c.points {
+        return Err(format!("{n} vertices for {} transport points", c.points));
+    }
+    // Transport point 0's piece, and every transport point's.
+    let reached = |sources: &[u32]| {
+        let mut seen = vec![false; n];
+        let mut stack = sources.to_vec();
+        for &v in sources {
+            seen[v as usize] = true;
+        }
+        while let Some(v) = stack.pop() {
+            for &u in graph.neighbours(v) {
+                if !std::mem::replace(&mut seen[u as usize], true) {
+                    stack.push(u);
+                }
+            }
+        }
+        seen
+    };
+    let first = reached(&[0]);
+    if conditions.points_connected != first[..c.points].iter().all(|&s| s) {
+        return Err(format!(
+            "points_connected is {}",
+            conditions.points_connected
+        ));
+    }
+    // The build's pruning: no piece without a transport point, no vertex
+    // but a transport point with fewer than two neighbours.
+    let all: Vec<u32> = (0..c.points as u32).collect();
+    if let Some(v) = reached(&all).iter().position(|&s| !s) {
+        return Err(format!(
+            "vertex {v} is in a piece without a transport point"
+        ));
+    }
+    if let Some(v) = (c.points..n).find(|&v| graph.neighbours(v as u32).len() < 2) {
+        return Err(format!("vertex {v} is a dead end but no transport point"));
+    }
+
+    // Transport point k is vertex k, at the point itself.
+    for (k, &p) in points.iter().enumerate() {
+        if roadmap.point_vertex(k) != k as u32 || c.positions[k] != p {
+            return Err(format!(
+                "transport point {k} at {p} is vertex {} at {}",
+                roadmap.point_vertex(k),
+                c.positions[k]
+            ));
+        }
+    }
+    // Every other vertex a point of the triangular lattice or a cell's
+    // centre, in a free cell, at least the pitch from every vertex (less the
+    // build's relative slack of 1e-9).
+    let spacing = c.pitch_m * (1.0 - 1e-9);
+    let reach = c.reach_m();
+    let by_vertex = Buckets::new(&c.positions, reach);
+    for v in c.points..n {
+        let p = c.positions[v];
+        let Some(cell) = c
+            .geometry
+            .cell_containing(p)
+            .filter(|&cell| c.free[c.geometry.index(cell)])
+        else {
+            return Err(format!("vertex {v} at {p} is not in a free cell"));
+        };
+        if c.geometry.centre(cell) != p && !c.on_lattice(p) {
+            return Err(format!(
+                "vertex {v} at {p} is neither a lattice point nor a cell's centre"
+            ));
+        }
+        for u in by_vertex.around(p) {
+            if u != v && c.positions[u].distance(p) < spacing {
+                return Err(format!(
+                    "vertices {u} and {v} are {} m apart, less than the pitch",
+                    c.positions[u].distance(p)
+                ));
+            }
+        }
+    }
+    let mut measured = Measured {
+        disjoint_over_pitch: f64::INFINITY,
+        disjoint_inner_over_pitch: f64::INFINITY,
+        crossings: 0,
+        first_crossing: None,
+        blocked_chord_m: 0.0,
+        points_connected: conditions.points_connected,
+        cut_vertices: conditions.cut_vertices.len(),
+    };
+    for &(u, v) in &c.edges {
+        let (a, b) = (c.positions[u as usize], c.positions[v as usize]);
+        // In free cells at the build's samples (at most Δ/4 apart), and so
+        // between them too but for corners cut by at most one sample's
+        // spacing: a longer piece inside a blocked cell would hold a sample.
+        if !c.clear(a, b) {
+            return Err(format!(
+                "edge {u}-{v} from {a} to {b} has a sample outside the free cells"
+            ));
+        }
+        let chord = c.blocked_chord_m(a, b);
+        measured.blocked_chord_m = measured.blocked_chord_m.max(chord);
+        if chord > c.geometry.step_m() / 4.0 * (1.0 + 1e-9) {
+            return Err(format!(
+                "edge {u}-{v} from {a} to {b} runs {chord} m through a blocked cell"
+            ));
+        }
+        if !c.joined(u, v) {
+            return Err(format!("edge {u}-{v} is no candidate of the build"));
+        }
+        // The Gabriel rule as the build states it: no third vertex joined
+        // to both ends lies in or on the circle with the edge as diameter.
+        let (mid, radius) = ((a + b) * 0.5, a.distance(b) * 0.5);
+        for w in by_vertex.around(mid).map(|w| w as u32) {
+            if w != u
+                && w != v
+                && c.positions[w as usize].distance(mid) <= radius
+                && c.joined(u, w)
+                && c.joined(v, w)
+            {
+                return Err(format!(
+                    "vertex {w} lies in the circle on edge {u}-{v} and is joined to both ends"
+                ));
+            }
+        }
+    }
+    // Edges are at most `reach` long, so two edges nearer than the pitch
+    // have midpoints within reach + pitch: one bucket side.
+    let midpoints: Vec<DVec2> = (c.edges.iter())
+        .map(|&(u, v)| (c.positions[u as usize] + c.positions[v as usize]) * 0.5)
+        .collect();
+    let by_edge = Buckets::new(&midpoints, reach + c.pitch_m);
+    for (x, &(u, v)) in c.edges.iter().enumerate() {
+        for y in by_edge.around(midpoints[x]).filter(|&y| y > x) {
+            let (s, t) = c.edges[y];
+            let [a, b, p, q] = [u, v, s, t].map(|e| c.positions[e as usize]);
+            let shared = u == s || u == t || v == s || v == t;
+            let met = if shared {
+                // Edges of one vertex meet there only: neither far end lies
+                // on the other edge.
+                let far_x = [(u, a), (v, b)].into_iter().find(|e| e.0 != s && e.0 != t);
+                let far_y = [(s, p), (t, q)].into_iter().find(|e| e.0 != u && e.0 != v);
+                far_x.is_some_and(|f| to_segment(f.1, p, q).0 <= 1e-9)
+                    || far_y.is_some_and(|f| to_segment(f.1, a, b).0 <= 1e-9)
+            } else {
+                meet(a, b, p, q)
+            };
+            if met {
+                measured.crossings += 1;
+                measured.first_crossing.get_or_insert_with(|| {
+                    format!("edges {u}-{v} ({a} to {b}) and {s}-{t} ({p} to {q}) meet")
+                });
+            }
+            if met || shared {
+                continue;
+            }
+            let distance = c.disjoint_gap((u, v), (s, t))?;
+            if distance <= c.pitch_m {
+                measured.disjoint_over_pitch =
+                    measured.disjoint_over_pitch.min(distance / c.pitch_m);
+                if [u, v, s, t].iter().all(|&e| e as usize >= c.points) {
+                    measured.disjoint_inner_over_pitch =
+                        measured.disjoint_inner_over_pitch.min(distance / c.pitch_m);
+                }
+            }
+        }
+    }
+    check_nearest(world, roadmap, &c)?;
+    Ok(measured)
+}
+
+impl Checked<'_> {
+    /// The distance between vertex-disjoint edges that do not meet, or the
+    /// bound of the construction they break. Segments that do not meet are
+    /// nearest at an end of one, so the distance is the least of the four
+    /// ends' distances to the other edge.
+    ///
+    /// The one bound the construction gives (docs/model.md §5): an end w
+    /// over the inside of an edge ab, joined to both a and b and at least the
+    /// pitch from each, lies outside the circle on ab (the Gabriel rule) and
+    /// outside the circles of radius pitch around a and b, so more than
+    /// pitch/√2 from ab: the least height over ab of a point outside all
+    /// three, reached as |ab| tends to √2·pitch. An end not joined to both,
+    /// or transport points nearer each other than the pitch, get no bound.
+    fn disjoint_gap(&self, (u, v): (u32, u32), (s, t): (u32, u32)) -> Result<f64, String> {
+        let floor = self.pitch_m / std::f64::consts::SQRT_2;
+        let mut distance = f64::INFINITY;
+        for (w, (a, b)) in [(s, (u, v)), (t, (u, v)), (u, (s, t)), (v, (s, t))] {
+            let [pw, pa, pb] = [w, a, b].map(|e| self.positions[e as usize]);
+            let (gap, inside) = to_segment(pw, pa, pb);
+            distance = distance.min(gap);
+            let spaced = w as usize >= self.points
+                || (a as usize >= self.points && b as usize >= self.points);
+            if inside
+                && spaced
+                && gap <= floor * (1.0 - 1e-9)
+                && self.joined(w, a)
+                && self.joined(w, b)
+            {
+                return Err(format!(
+                    "vertex {w} is {gap} m from edge {a}-{b}, not more than pitch/√2 = {floor} m"
+                ));
+            }
+        }
+        Ok(distance)
+    }
+}
+
+/// `nearest(cell)`: for a free cell some vertex reaches through free cells
+/// (8 moves), the lowest of the vertices it takes fewest moves to reach;
+/// `None` for every other cell and off the lattice.
+fn check_nearest(world: &World, roadmap: &fleet_sim::Roadmap, c: &Checked) -> Result<(), String> {
+    const UNREACHED: u32 = u32::MAX;
+    let g = c.geometry;
+    let map = world.planning_map();
+    // Breadth-first from every vertex's cell; `lowest` is the lowest vertex
+    // among those at the fewest moves, taken over every predecessor.
+    let mut moves = vec![UNREACHED; g.len()];
+    let mut lowest = vec![UNREACHED; g.len()];
+    let mut frontier = Vec::new();
+    for (v, p) in c.positions.iter().enumerate() {
+        let cell = map.discretize(*p).map_err(|e| e.to_string())?;
+        let index = g.index(cell);
+        if moves[index] == UNREACHED {
+            moves[index] = 0;
+            lowest[index] = v as u32;
+            frontier.push(cell);
+        }
+    }
+    while !frontier.is_empty() {
+        let mut next = Vec::new();
+        for &cell in &frontier {
+            let (d, from) = (moves[g.index(cell)], lowest[g.index(cell)]);
+            for m in g.neighbours8(cell) {
+                let index = g.index(m);
+                if c.free[index] && moves[index] == UNREACHED {
+                    (moves[index], lowest[index]) = (d + 1, from);
+                    next.push(m);
+                } else if moves[index] == d + 1 {
+                    lowest[index] = lowest[index].min(from);
+                }
+            }
+        }
+        frontier = next;
+    }
+    for index in 0..g.len() {
+        let cell = g.cell(index);
+        let expected = (moves[index] != UNREACHED).then_some(lowest[index]);
+        let found = roadmap.nearest(cell);
+        if found != expected {
+            return Err(format!(
+                "cell {cell:?}: nearest vertex {found:?}, expected {expected:?} at {} moves",
+                moves[index]
+            ));
+        }
+    }
+    for off in [Cell { i: g.nx(), j: 0 }, Cell { i: 0, j: g.ny() }] {
+        if roadmap.nearest(off).is_some() {
+            return Err(format!(
+                "{off:?} is off the lattice but has a nearest vertex"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The hall of a case, with what [`check`] found.
+fn checked(kind: usize, seed: u64, pitch: usize) -> Result<Measured, TestCaseError> {
+    let (kind, pitch_m) = (Kind::ALL[kind], PITCHES_M[pitch]);
+    let measured = check(&world(kind, seed, pitch_m))
+        .map_err(|e| TestCaseError::fail(format!("{kind} seed {seed} pitch {pitch_m} m: {e}")))?;
+    if std::env::var_os("QOSNAV_ROADMAP_MEASURE").is_some() {
+        eprintln!("measured {kind} {seed} {pitch_m}: {measured:?}");
+    }
+    Ok(measured)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_roadmap_keeps_its_invariants_on_generated_halls(
+        kind in 0..Kind::ALL.len(),
+        seed in any::<u64>(),
+        pitch in 0..PITCHES_M.len(),
+    ) {
+        checked(kind, seed, pitch)?;
+    }
+
+    /// The Gabriel rule drops a crossing only when a witness is joined to
+    /// both ends of the edge, and beside obstacles' corners and in
+    /// single-lane aisles it often is not: about one generated hall in four
+    /// has vertex-disjoint edges that cross, as does scenarios/paper.json at
+    /// the default pitch ((43, 42.57)-(43, 46.03) m across (45, 42.57)-(42,
+    /// 44.30) m: the lattice point (42, 44.30) m lies in the first edge's
+    /// circle but is not joined to (43, 42.57) m), and an edge can run
+    /// through a third vertex whose own segment to the far end has a sample
+    /// in a blocked cell (shelf-rows seed 15101884375376681032, pitch 0.5 m:
+    /// (30, 19.74)-(30.5, 20.60) m through (30.25, 20.17) m). To run once
+    /// `Roadmap::build` keeps no such pair.
+    #[test]
+    #[ignore = "Roadmap::build keeps edges that cross where no witness is joined to both ends"]
+    fn edges_meet_only_at_shared_ends(
+        kind in 0..Kind::ALL.len(),
+        seed in any::<u64>(),
+        pitch in 0..PITCHES_M.len(),
+    ) {
+        let measured = checked(kind, seed, pitch)?;
+        prop_assert_eq!(measured.crossings, 0, "{:?}", measured.first_crossing);
+    }
+}
+
+/// The shipped scenarios' roadmaps (a Nav2 map's and an imported radio
+/// map's included) keep the same invariants.
+#[test]
+fn the_shipped_scenarios_roadmaps_keep_their_invariants() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let world = World::new(qosnav::Scenario::load(&path).unwrap()).unwrap();
+        let measured = check(&world).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        if std::env::var_os("QOSNAV_ROADMAP_MEASURE").is_some() {
+            eprintln!("measured {}: {measured:?}", path.display());
+        }
+        seen += 1;
+    }
+    assert!(seen >= 8, "{seen} scenarios in {}", root.display());
+}
