@@ -149,7 +149,17 @@ impl Roadmap {
         for u in 0..n {
             let pu = positions[u];
             buckets.visit_within(&positions, pu, reach, |v| {
-                if v as usize > u && clear(pu, positions[v as usize]) {
+                let pv = positions[v as usize];
+                if v as usize > u
+                    && (clear(pu, pv)
+                        || free_path(
+                            &geometry,
+                            free,
+                            cells[u],
+                            cells[v as usize],
+                            pu.distance(pv),
+                        ))
+                {
                     candidates[u].push(v);
                 }
             });
@@ -166,7 +176,7 @@ impl Roadmap {
             list.sort_unstable();
         }
         // The Gabriel rule among vertices joined to both ends.
-        let mut adjacency: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut gabriel = Vec::new();
         for u in 0..n {
             for &v in &candidates[u] {
                 if (v as usize) < u {
@@ -180,10 +190,14 @@ impl Roadmap {
                         && positions[w as usize].distance(mid) <= radius * (1.0 + 1e-9)
                 });
                 if !witnessed {
-                    adjacency[u].push(v);
-                    adjacency[v as usize].push(u as u32);
+                    gabriel.push((u as u32, v));
                 }
             }
+        }
+        let mut adjacency: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (u, v) in planar(&positions, gabriel, &geometry, pitch_m) {
+            adjacency[u as usize].push(v);
+            adjacency[v as usize].push(u);
         }
         let keep = pruned(&adjacency, points.len());
         let renumber = {
@@ -286,6 +300,85 @@ impl Roadmap {
     }
 }
 
+/// The edges that meet no other but at a shared end and pass through no
+/// third vertex, taken shortest first (ties by their ends): where two
+/// cross, the longer goes. The Gabriel rule alone keeps crossings where an
+/// obstacle stands between a witness and an end.
+fn planar(
+    positions: &[DVec2],
+    mut edges: Vec<(u32, u32)>,
+    geometry: &GridGeometry,
+    side_m: f64,
+) -> Vec<(u32, u32)> {
+    let length = |&(u, v): &(u32, u32)| positions[u as usize].distance(positions[v as usize]);
+    edges.sort_by(|a, b| length(a).total_cmp(&length(b)).then(a.cmp(b)));
+    let mut vertices = Buckets::new(geometry, side_m);
+    for (v, &p) in positions.iter().enumerate() {
+        vertices.insert(p, v as u32);
+    }
+    // Taken edges by every bucket their bounding box touches.
+    let mut taken: Vec<(u32, u32)> = Vec::new();
+    let mut by_bucket: Vec<Vec<u32>> = vec![Vec::new(); vertices.lists.len()];
+    let mut kept = Vec::new();
+    for (u, v) in edges {
+        let (a, b) = (positions[u as usize], positions[v as usize]);
+        let buckets = vertices.covering(a, b);
+        let meets = buckets.iter().any(|&k| {
+            by_bucket[k].iter().any(|&e| {
+                let (s, t) = taken[e as usize];
+                let shared = s == u || s == v || t == u || t == v;
+                !shared && segments_meet(a, b, positions[s as usize], positions[t as usize])
+            })
+        });
+        // A third vertex on the segment (closer than a millimetre).
+        let through = || {
+            let mut found = false;
+            vertices.visit_within(positions, (a + b) * 0.5, a.distance(b) * 0.5, |w| {
+                found |= w != u && w != v && point_segment_m(positions[w as usize], a, b) < 1e-3;
+            });
+            found
+        };
+        if meets || through() {
+            continue;
+        }
+        let index = taken.len() as u32;
+        taken.push((u, v));
+        for k in buckets {
+            by_bucket[k].push(index);
+        }
+        kept.push((u, v));
+    }
+    kept
+}
+
+/// Whether the closed segments ab and cd share a point.
+fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let cross = |o: DVec2, p: DVec2, q: DVec2| (p - o).perp_dot(q - o);
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    // Touching or collinear: an end on the other segment.
+    point_segment_m(a, c, d) < 1e-9
+        || point_segment_m(b, c, d) < 1e-9
+        || point_segment_m(c, a, b) < 1e-9
+        || point_segment_m(d, a, b) < 1e-9
+}
+
+/// The distance from `p` to the segment ab.
+fn point_segment_m(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + ab * t)
+}
+
 /// Which vertices stay: those in a piece with a transport point, less the
 /// dead ends (non-point vertices of degree at most one, again and again).
 fn pruned(adjacency: &[Vec<u32>], points: usize) -> Vec<bool> {
@@ -326,6 +419,52 @@ fn pruned(adjacency: &[Vec<u32>], points: usize) -> Vec<bool> {
     keep
 }
 
+/// Whether free cells join cell `a` to cell `b` in at most 1.5·`length_m`/Δ
+/// moves (8-connected), inside their bounding box grown by two cells: a lane
+/// that turns a corner, where the straight segment between two vertices
+/// cuts through cells that are not free (but, at the clearance of free
+/// cells, far from any obstacle).
+fn free_path(geometry: &GridGeometry, free: &[bool], a: Cell, b: Cell, length_m: f64) -> bool {
+    if a == b {
+        return true;
+    }
+    let limit = (1.5 * length_m / geometry.step_m()).ceil() as u32;
+    let (i0, i1) = (
+        a.i.min(b.i).saturating_sub(2),
+        (a.i.max(b.i) + 2).min(geometry.nx() - 1),
+    );
+    let (j0, j1) = (
+        a.j.min(b.j).saturating_sub(2),
+        (a.j.max(b.j) + 2).min(geometry.ny() - 1),
+    );
+    let width = (i1 - i0 + 1) as usize;
+    let local = |c: Cell| (c.j - j0) as usize * width + (c.i - i0) as usize;
+    let mut seen = vec![false; width * (j1 - j0 + 1) as usize];
+    seen[local(a)] = true;
+    let mut frontier = vec![a];
+    for _ in 0..limit {
+        let mut next = Vec::new();
+        for &c in &frontier {
+            for d in geometry.neighbours8(c) {
+                if d.i < i0 || d.i > i1 || d.j < j0 || d.j > j1 || !free[geometry.index(d)] {
+                    continue;
+                }
+                if d == b {
+                    return true;
+                }
+                if !std::mem::replace(&mut seen[local(d)], true) {
+                    next.push(d);
+                }
+            }
+        }
+        if next.is_empty() {
+            return false;
+        }
+        frontier = next;
+    }
+    false
+}
+
 /// Whether every point of the segment from `a` to `b`, sampled every Δ/4 and
 /// at both ends, lies in a free cell.
 fn segment_free(geometry: &GridGeometry, free: &[bool], a: DVec2, b: DVec2) -> bool {
@@ -361,23 +500,37 @@ fn nearest_vertices(geometry: &GridGeometry, free: &[bool], sources: &[Cell]) ->
     label
 }
 
-/// Breadth-first from `frontier`, each cell taking its first labelled
-/// neighbour's label, through the cells `open` admits.
+/// Breadth-first from `frontier` through the cells `open` admits, level by
+/// level, each cell reached taking the lowest label of the cells of the
+/// level before next to it: the lowest source label at the fewest moves.
 fn spread(
     geometry: &GridGeometry,
     label: &mut [u32],
     mut frontier: Vec<Cell>,
     open: impl Fn(usize) -> bool,
 ) {
-    let mut next = Vec::new();
+    // The level each cell was labelled at; the sources are level 0.
+    let mut level = vec![u32::MAX; geometry.len()];
+    for &c in &frontier {
+        level[geometry.index(c)] = 0;
+    }
+    let mut next: Vec<Cell> = Vec::new();
+    let mut depth = 0;
     while !frontier.is_empty() {
+        depth += 1;
         for &c in &frontier {
             let v = label[geometry.index(c)];
             for d in geometry.neighbours8(c) {
                 let index = geometry.index(d);
-                if open(index) && label[index] == NONE {
+                if !open(index) {
+                    continue;
+                }
+                if label[index] == NONE {
                     label[index] = v;
+                    level[index] = depth;
                     next.push(d);
+                } else if level[index] == depth && v < label[index] {
+                    label[index] = v;
                 }
             }
         }
@@ -433,6 +586,15 @@ impl Buckets {
                 }
             }
         }
+    }
+
+    /// The buckets the bounding box of the segment ab touches.
+    fn covering(&self, a: DVec2, b: DVec2) -> Vec<usize> {
+        let (i0, j0) = self.at(a.min(b));
+        let (i1, j1) = self.at(a.max(b));
+        (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| j * self.nx + i))
+            .collect()
     }
 
     /// Whether some vertex is nearer to `p` than `radius`.

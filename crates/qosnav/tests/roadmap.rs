@@ -88,10 +88,47 @@ impl Checked<'_> {
     }
 
     /// Whether the build joins `u` and `v` before the Gabriel rule: within
-    /// reach, 2·pitch + √2·Δ, along a segment of free cells sampled at Δ/4.
+    /// reach, 2·pitch + √2·Δ, along a segment of free cells sampled at Δ/4,
+    /// or along a path of free cells (`around_a_corner`).
     fn joined(&self, u: u32, v: u32) -> bool {
         let (a, b) = (self.positions[u as usize], self.positions[v as usize]);
-        a.distance(b) <= self.reach_m() && self.clear(a, b)
+        a.distance(b) <= self.reach_m() && (self.clear(a, b) || self.around_a_corner(a, b))
+    }
+
+    /// The build's second rule: the cells of `a` and `b` joined by free
+    /// cells in at most ceil(1.5·|ab|/Δ) 8-connected moves inside their
+    /// bounding box grown by two cells (a plain search over that box).
+    fn around_a_corner(&self, a: DVec2, b: DVec2) -> bool {
+        let g = self.geometry;
+        let cell = |p: DVec2| g.cell_containing(p).filter(|c| self.free[g.index(*c)]);
+        let (Some(ca), Some(cb)) = (cell(a), cell(b)) else {
+            return false;
+        };
+        let limit = (1.5 * a.distance(b) / g.step_m()).ceil() as usize;
+        let lo = (
+            ca.i.min(cb.i).saturating_sub(2),
+            ca.j.min(cb.j).saturating_sub(2),
+        );
+        let hi = (
+            (ca.i.max(cb.i) + 2).min(g.nx() - 1),
+            (ca.j.max(cb.j) + 2).min(g.ny() - 1),
+        );
+        let inside = |c: Cell| c.i >= lo.0 && c.i <= hi.0 && c.j >= lo.1 && c.j <= hi.1;
+        let mut depth = std::collections::HashMap::from([(ca, 0usize)]);
+        let mut queue = std::collections::VecDeque::from([ca]);
+        while let Some(c) = queue.pop_front() {
+            let d = depth[&c];
+            if c == cb {
+                return d <= limit;
+            }
+            for m in g.neighbours8(c) {
+                if inside(m) && self.free[g.index(m)] && !depth.contains_key(&m) {
+                    depth.insert(m, d + 1);
+                    queue.push_back(m);
+                }
+            }
+        }
+        false
     }
 
     /// Whether `p` is a point of the triangular lattice of docs/model.md §5:
@@ -194,8 +231,10 @@ struct Measured {
     /// Pairs of edges that meet other than at a shared end, and the first.
     crossings: usize,
     first_crossing: Option<String>,
-    /// The longest piece of an edge inside one blocked cell, metres.
+    /// The longest piece of a straight edge inside one blocked cell, metres.
     blocked_chord_m: f64,
+    /// Edges joined around a corner (free cells, not a free segment).
+    around_corners: usize,
     /// The conditions of the guarantee, as `Roadmap::conditions` finds them.
     #[expect(
         dead_code,
@@ -334,6 +373,7 @@ fn check(world: &World) -> Result<Measured, String> {
         crossings: 0,
         first_crossing: None,
         blocked_chord_m: 0.0,
+        around_corners: 0,
         points_connected: conditions.points_connected,
         cut_vertices: conditions.cut_vertices.len(),
     };
@@ -342,16 +382,20 @@ fn check(world: &World) -> Result<Measured, String> {
         // In free cells at the build's samples (at most Δ/4 apart), and so
         // between them too but for corners cut by at most one sample's
         // spacing: a longer piece inside a blocked cell would hold a sample.
-        if !c.clear(a, b) {
+        // Or else around a corner, along free cells.
+        if c.clear(a, b) {
+            let chord = c.blocked_chord_m(a, b);
+            measured.blocked_chord_m = measured.blocked_chord_m.max(chord);
+            if chord > c.geometry.step_m() / 4.0 * (1.0 + 1e-9) {
+                return Err(format!(
+                    "edge {u}-{v} from {a} to {b} runs {chord} m through a blocked cell"
+                ));
+            }
+        } else if c.around_a_corner(a, b) {
+            measured.around_corners += 1;
+        } else {
             return Err(format!(
-                "edge {u}-{v} from {a} to {b} has a sample outside the free cells"
-            ));
-        }
-        let chord = c.blocked_chord_m(a, b);
-        measured.blocked_chord_m = measured.blocked_chord_m.max(chord);
-        if chord > c.geometry.step_m() / 4.0 * (1.0 + 1e-9) {
-            return Err(format!(
-                "edge {u}-{v} from {a} to {b} runs {chord} m through a blocked cell"
+                "edge {u}-{v} from {a} to {b} has a sample outside the free cells and no path of free cells"
             ));
         }
         if !c.joined(u, v) {
@@ -492,9 +536,35 @@ fn check_nearest(world: &World, roadmap: &fleet_sim::Roadmap, c: &Checked) -> Re
         }
         frontier = next;
     }
+    // Then every other cell: the lowest label among the labelled cells at
+    // the fewest moves through any cells.
+    let mut frontier: Vec<Cell> = (0..g.len())
+        .filter(|&index| moves[index] != UNREACHED)
+        .map(|index| g.cell(index))
+        .collect();
+    let mut steps = vec![UNREACHED; g.len()];
+    for &cell in &frontier {
+        steps[g.index(cell)] = 0;
+    }
+    while !frontier.is_empty() {
+        let mut next = Vec::new();
+        for &cell in &frontier {
+            let (d, from) = (steps[g.index(cell)], lowest[g.index(cell)]);
+            for m in g.neighbours8(cell) {
+                let index = g.index(m);
+                if steps[index] == UNREACHED {
+                    (steps[index], lowest[index]) = (d + 1, from);
+                    next.push(m);
+                } else if steps[index] == d + 1 {
+                    lowest[index] = lowest[index].min(from);
+                }
+            }
+        }
+        frontier = next;
+    }
     for index in 0..g.len() {
         let cell = g.cell(index);
-        let expected = (moves[index] != UNREACHED).then_some(lowest[index]);
+        let expected = (steps[index] != UNREACHED).then_some(lowest[index]);
         let found = roadmap.nearest(cell);
         if found != expected {
             return Err(format!(
@@ -548,7 +618,6 @@ proptest! {
     /// (30, 19.74)-(30.5, 20.60) m through (30.25, 20.17) m). To run once
     /// `Roadmap::build` keeps no such pair.
     #[test]
-    #[ignore = "Roadmap::build keeps edges that cross where no witness is joined to both ends"]
     fn edges_meet_only_at_shared_ends(
         kind in 0..Kind::ALL.len(),
         seed in any::<u64>(),
