@@ -18,6 +18,12 @@ pub struct PriorityConfig {
     /// A move off the AGV's preferred route (its global plan's vertices)
     /// costs its length times this in the guidance (≥ 1; 1 ignores the plan).
     pub off_route_factor: f64,
+    /// A move against its lane's direction costs this much more (≥ 1; 1
+    /// makes every lane two-way): soft one-way lanes, rows of the roadmap
+    /// alternately east- and westbound, columns alternately north- and
+    /// southbound (docs/model.md §5, "The fleet under priority
+    /// coordination").
+    pub against_lane_factor: f64,
     /// The deceleration the AGV's speed is kept within reach of: an AGV
     /// moving to its head steers at a point as far ahead as it could travel
     /// in one sampling time and still stop at the head (its A^v).
@@ -32,7 +38,8 @@ pub struct PriorityConfig {
 
 impl Default for PriorityConfig {
     /// Contraction 1.5 m from the head, 3 rounds, off-route moves 1.25x
-    /// dearer, the paper's A^v = 0.2 m/s², lost 1 m off the edge: chosen on
+    /// dearer and moves against the lane 1.5x, the paper's A^v = 0.2 m/s²,
+    /// lost 1 m off the edge: chosen on
     /// the warehouse at 1 and 30 AGVs (docs/model.md §5, "Priority
     /// coordination", where the measurements are).
     fn default() -> Self {
@@ -40,6 +47,7 @@ impl Default for PriorityConfig {
             contract_radius_m: 1.5,
             sweeps: 3,
             off_route_factor: 1.25,
+            against_lane_factor: 1.5,
             braking_mps2: 0.2,
             lost_m: 1.0,
         }
@@ -76,12 +84,17 @@ impl PriorityConfig {
                 value: 0.0,
             });
         }
-        if !(self.off_route_factor >= 1.0 && self.off_route_factor <= 1e3) {
-            return Err(SimError::BadParameter {
-                name: "off_route_factor",
-                expected: "at least 1 and at most 1000",
-                value: self.off_route_factor,
-            });
+        for (name, value) in [
+            ("off_route_factor", self.off_route_factor),
+            ("against_lane_factor", self.against_lane_factor),
+        ] {
+            if !(1.0..=1e3).contains(&value) {
+                return Err(SimError::BadParameter {
+                    name,
+                    expected: "at least 1 and at most 1000",
+                    value,
+                });
+            }
         }
         Ok(())
     }
@@ -116,7 +129,7 @@ impl<'a> Coordinator<'a> {
         let mut on_route = vec![false; roadmap.graph().len()];
         let guidance = starts
             .iter()
-            .map(|&v| route_guidance(roadmap, &mut on_route, cfg.off_route_factor, v, None))
+            .map(|&v| route_guidance(roadmap, &mut on_route, &cfg, v, None))
             .collect();
         let positions = (0..roadmap.graph().len() as Vertex)
             .map(|v| roadmap.position(v).to_array())
@@ -148,13 +161,7 @@ impl<'a> Coordinator<'a> {
         plan: Option<&Trajectory>,
     ) -> Result<(), SimError> {
         let goal = self.roadmap.point_vertex(point);
-        let h = route_guidance(
-            self.roadmap,
-            &mut self.on_route,
-            self.cfg.off_route_factor,
-            goal,
-            plan,
-        );
+        let h = route_guidance(self.roadmap, &mut self.on_route, &self.cfg, goal, plan);
         self.pibt.set_goal(agv, goal, h)?;
         Ok(())
     }
@@ -266,13 +273,29 @@ impl<'a> Coordinator<'a> {
     }
 }
 
+/// Whether the move from `a` to `b` goes against its lane: a move more along
+/// x than along y belongs to the row floor(y/(p·√3/2)) of its midpoint
+/// (the triangular lattice's rows), eastbound when the row is even; any
+/// other to the column floor(x/p), northbound when even.
+fn against_lane(roadmap: &Roadmap, a: Vertex, b: Vertex) -> bool {
+    let (pa, pb) = (roadmap.position(a), roadmap.position(b));
+    let (d, mid, p) = (pb - pa, (pa + pb) * 0.5, roadmap.pitch_m());
+    let (lane, forward) = if d.x.abs() >= d.y.abs() {
+        ((mid.y / (p * 3f64.sqrt() / 2.0)).floor(), d.x > 0.0)
+    } else {
+        ((mid.x / p).floor(), d.y > 0.0)
+    };
+    (lane.rem_euclid(2.0) == 0.0) != forward
+}
+
 /// Guidance to `goal` on the roadmap: each move costs its length in mm,
-/// times `factor` unless both ends lie on the plan's route (the vertices
-/// nearest to its cells, and the goal).
+/// times the off-route factor unless both ends lie on the plan's route (the
+/// vertices nearest to its cells, their neighbours and the goal), times the
+/// against-lane factor against its lane.
 fn route_guidance(
     roadmap: &Roadmap,
     on_route: &mut [bool],
-    factor: f64,
+    cfg: &PriorityConfig,
     goal: Vertex,
     plan: Option<&Trajectory>,
 ) -> Vec<u64> {
@@ -291,13 +314,15 @@ fn route_guidance(
     }
     let on_route = &*on_route;
     guidance_to(roadmap.graph(), goal, |a, b| {
-        let c = roadmap.cost_mm(a, b);
-        if on_route[a as usize] && on_route[b as usize] {
-            c
-        } else {
-            // At most 1000 x a few metres in millimetres: well within u32.
-            (f64::from(c) * factor).round() as u32
+        let mut factor = 1.0;
+        if !(on_route[a as usize] && on_route[b as usize]) {
+            factor *= cfg.off_route_factor;
         }
+        if against_lane(roadmap, a, b) {
+            factor *= cfg.against_lane_factor;
+        }
+        // At most 10^6 x a few metres in millimetres: within u32.
+        (f64::from(roadmap.cost_mm(a, b)) * factor).round() as u32
     })
     // The goal is a vertex of the roadmap, so no error is possible.
     .unwrap_or_else(|_| vec![lifelong::UNREACHABLE; roadmap.graph().len()])

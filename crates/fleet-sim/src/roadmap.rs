@@ -1,8 +1,8 @@
 //! The roadmap a fleet under priority coordination moves on (docs/model.md
-//! §5, "Priority coordination"): vertices in the planners' free cells, at
-//! least a pitch apart, every transport point one of them; edges along
-//! straight segments of free cells, thinned to a Gabriel graph so that no
-//! two edges cross and agents on vertex-disjoint edges stay apart.
+//! §5, "The fleet under priority coordination"): vertices in the planners'
+//! free cells, a triangular lattice at least a pitch apart, every transport
+//! point one of them; edges along free segments or round corners of free
+//! cells, thinned to a Gabriel graph without crossings.
 
 use lifelong::{Graph, GraphError, Vertex};
 use nav_core::{Cell, DVec2, GridGeometry, MapError, Num, PlanningMap};
@@ -10,8 +10,9 @@ use nav_core::{Cell, DVec2, GridGeometry, MapError, Num, PlanningMap};
 const NONE: u32 = u32::MAX;
 
 /// The roadmap's pitch by default: 2 m, twice D_hit of the paper, so that two
-/// AGVs on neighbouring vertices stand 2 m apart and agents on vertex-disjoint
-/// edges at least √3 m (docs/model.md §5, "Priority coordination").
+/// AGVs on neighbouring vertices stand 2 m apart, and on the open lattice
+/// agents on vertex-disjoint edges √3 m (near obstacles less: docs/model.md
+/// §5, "The fleet under priority coordination").
 pub const DEFAULT_PITCH_M: f64 = 2.0;
 
 /// Why a roadmap cannot be built.
@@ -65,15 +66,17 @@ impl Roadmap {
     /// vertices `pitch_m` apart (docs/model.md §5, "Priority coordination"):
     ///
     /// 1. every transport point is a vertex, at the point itself;
-    /// 2. then, in row order, the free cells of the sub-lattice of every
-    ///    s-th cell (s = round(pitch / Δ), offset s/2), then every other
-    ///    free cell, each taken (at its centre) if no vertex so far is
-    ///    nearer than the pitch;
-    /// 3. an edge joins two vertices within 2·pitch + √2·Δ of each other
-    ///    when every point of the segment between them lies in a free cell
-    ///    (sampled at Δ/4), unless a third vertex joined so to both lies in
-    ///    or on the circle whose diameter the segment is (the Gabriel rule,
-    ///    which drops a square's diagonals and every crossing);
+    /// 2. then the points of a triangular lattice that lie in free cells,
+    ///    then, in row order, the centre of every other free cell, each
+    ///    taken if no vertex so far is nearer than the pitch;
+    /// 3. two vertices within 2·pitch + √2·Δ of each other are joined when
+    ///    every point of the segment between them lies in a free cell
+    ///    (sampled at Δ/4), or when free cells link their cells round a
+    ///    corner ([`free_path`]); the joined pair stays unless a third
+    ///    vertex joined to both lies in or on the circle whose diameter the
+    ///    segment is (the Gabriel rule), and of those, shortest first, an
+    ///    edge is kept unless it meets one kept already or runs through a
+    ///    third vertex ([`planar`]);
     /// 4. pieces without a transport point are dropped, then, again and
     ///    again, vertices other than transport points with at most one
     ///    neighbour (dead ends nobody needs to enter).

@@ -87,7 +87,7 @@ fn bad_configurations_are_refused() {
         (
             "off_route_factor",
             PriorityConfig {
-                off_route_factor: 0,
+                off_route_factor: 0.5,
                 ..Default::default()
             },
         ),
@@ -102,6 +102,13 @@ fn bad_configurations_are_refused() {
             "lost_m",
             PriorityConfig {
                 lost_m: 0.0,
+                ..Default::default()
+            },
+        ),
+        (
+            "against_lane_factor",
+            PriorityConfig {
+                against_lane_factor: 0.9,
                 ..Default::default()
             },
         ),
