@@ -185,3 +185,81 @@ fn priority_runs_do_not_depend_on_the_thread_count() {
     assert!(!one.is_empty());
     assert_eq!(one, two);
 }
+
+/// Where the guarantee's conditions hold (a connected, biconnected roadmap
+/// with more vertices than AGVs, docs/model.md §5), the fleet under priority
+/// coordination keeps finishing tasks: on generated halls whose roadmaps
+/// pass `validate`, 8 AGVs for 1200 s with abandonment off, every task ends
+/// within 20·τ_t0 of its start, or is still open at the end having started
+/// less than that before. (Not within the paper's 5·τ_t0: in single-lane
+/// meshes an AGV pushed round a loop takes up to about 10·τ_t0, which is
+/// what docs/results.md reports.) Reservations on the same halls, with
+/// abandonment off too, leave tasks waiting past the bound (so the check
+/// can fail).
+#[test]
+fn priority_ends_every_task_where_the_conditions_hold() {
+    const BOUND: f64 = 20.0;
+    // τ_t0, or for a task that never got a plan (a reservation wait) the
+    // straight distance at 1 m/s.
+    let late = |world: &World, o: &fleet_sim::TrialOutcome, end_s: f64| {
+        let points = world.transport_points();
+        o.tasks
+            .iter()
+            .filter(|t| {
+                let until = if t.status == fleet_sim::TaskStatus::Unfinished {
+                    end_s
+                } else {
+                    t.end_s
+                };
+                let tau = t
+                    .planned_travel_s
+                    .max(t.start.distance(points[t.destination]));
+                until - t.t0_s > BOUND * tau
+            })
+            .count()
+    };
+    let mut checked = Vec::new();
+    let mut reservations_late = 0;
+    for kind in [Kind::ShelfRows, Kind::SingleLane] {
+        for seed in 0..4 {
+            let mut scenario = Layout::new(kind)
+                .transport_points(20)
+                .agvs(8)
+                .generate(seed);
+            scenario.simulation.abandon_after_planned_times = 1e6;
+            scenario.fleet.plan_wait_limit_s = 1e9;
+            let world = World::new(scenario).unwrap();
+            if !world.roadmap().unwrap().conditions().hold_for(8) {
+                continue;
+            }
+            let options = RunOptions {
+                seed: 0,
+                trials: 1,
+                duration_s: 1200.0,
+                agvs: 8,
+                record_trace: false,
+                shard: Shard::WHOLE,
+            };
+            let run = |coordination| {
+                let method = Method::PROPOSED.with_coordination(coordination);
+                run_one(&world, method, &options, 0).unwrap()
+            };
+            let priority = run(Coordination::Priority);
+            checked.push((
+                kind,
+                seed,
+                priority.tasks_finished(),
+                late(&world, &priority, 1200.0),
+            ));
+            reservations_late += late(&world, &run(Coordination::Reservations), 1200.0);
+        }
+    }
+    assert!(checked.len() >= 4, "{checked:?}");
+    assert!(
+        checked
+            .iter()
+            .all(|&(_, _, finished, late)| finished > 0 && late == 0),
+        "(kind, seed, finished, late): {checked:?}"
+    );
+    assert!(reservations_late > 0, "{checked:?}");
+}
