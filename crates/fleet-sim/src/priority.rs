@@ -175,15 +175,7 @@ impl<'a> Coordinator<'a> {
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
                 let position = state.pose.position;
-                // A contracted AGV may still be the contract radius short
-                // of its tail.
-                let extended = self.pibt.mode(agv) == Mode::Extended;
-                let slack = if extended {
-                    0.0
-                } else {
-                    self.cfg.contract_radius_m
-                };
-                if self.off_edge_m(agv, position) > self.cfg.lost_m + slack {
+                if self.lost(agv, position) {
                     self.pibt.retract(agv)?;
                     if let Some(v) = self.free_vertex_near(position) {
                         self.pibt.relocate(agv, v)?;
@@ -230,6 +222,17 @@ impl<'a> Coordinator<'a> {
             .map(|u| (self.roadmap.position(u).distance(position), u))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
             .map(|(_, u)| u)
+    }
+
+    /// Whether `agv` at `position` is lost: further than the contract radius
+    /// plus `lost_m` from its tail (it contracted that far short of it, and
+    /// may still be getting there), and, when extended, further than
+    /// `lost_m` from its edge as well.
+    fn lost(&self, agv: usize, position: DVec2) -> bool {
+        let tail = self.roadmap.position(self.pibt.tail(agv));
+        let far = position.distance(tail) > self.cfg.contract_radius_m + self.cfg.lost_m;
+        far && (self.pibt.mode(agv) != Mode::Extended
+            || self.off_edge_m(agv, position) > self.cfg.lost_m)
     }
 
     /// How far `position` is from the segment from `agv`'s tail to its head
