@@ -20,6 +20,10 @@ pub(super) struct Engines {
     /// The DWA of coordinated methods: the safety filter on unless the
     /// scenario turns it off (docs/model.md §4, "Safety filter").
     pub(super) dwa_coordinated: Dwa,
+    /// The DWA of priority coordination: the coordinated one with dyob
+    /// weighed `fleet.priority_dyob_weight` (docs/model.md §5, "The fleet
+    /// under priority coordination").
+    pub(super) dwa_priority: Dwa,
     pub(super) hold_rule: HoldRule,
 }
 
@@ -39,6 +43,11 @@ impl Engines {
         );
         let dwa = Dwa::new(dwa_config(scenario, false)).map_err(dwa_error)?;
         let dwa_coordinated = Dwa::new(dwa_config(scenario, true)).map_err(dwa_error)?;
+        let dwa_priority = Dwa::new(DwaConfig {
+            epsilon: scenario.fleet.priority_dyob_weight,
+            ..dwa_config(scenario, true)
+        })
+        .map_err(dwa_error)?;
         let f = &scenario.fleet;
         let hold_rule = HoldRule::new(
             f.hold_before_s,
@@ -51,6 +60,7 @@ impl Engines {
             dp,
             dwa,
             dwa_coordinated,
+            dwa_priority,
             hold_rule,
         })
     }

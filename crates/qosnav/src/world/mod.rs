@@ -204,9 +204,8 @@ impl World {
     pub fn local_planner(&self, method: Method) -> &dyn LocalPlanner {
         match (method.local, method.coordination) {
             (LocalKind::Dwa, Coordination::None) => &self.engines.dwa,
-            (LocalKind::Dwa, Coordination::Reservations | Coordination::Priority) => {
-                &self.engines.dwa_coordinated
-            }
+            (LocalKind::Dwa, Coordination::Reservations) => &self.engines.dwa_coordinated,
+            (LocalKind::Dwa, Coordination::Priority) => &self.engines.dwa_priority,
         }
     }
 
