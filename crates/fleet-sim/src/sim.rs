@@ -469,7 +469,7 @@ pub fn run_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(cfg, map, radio, global, local, None, None, run_seed, trial)
+    run(cfg, map, radio, global, local, Mode::Alone, run_seed, trial)
 }
 
 /// [`run_trial`] for a fleet under priority coordination (docs/model.md §5,
@@ -490,15 +490,13 @@ pub fn run_priority_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    let coordination = Some((roadmap, priority));
     run(
         cfg,
         map,
         radio,
         global,
         local,
-        None,
-        coordination,
+        Mode::Priority(roadmap, priority),
         run_seed,
         trial,
     )
@@ -527,11 +525,20 @@ pub fn run_coordinated_trial(
         radio,
         global,
         local,
-        Some(book),
-        None,
+        Mode::Book(book),
         run_seed,
         trial,
     )
+}
+
+/// How the AGVs of a trial take each other into account.
+enum Mode<'a> {
+    /// The paper's: each plans alone.
+    Alone,
+    /// Space-time reservations in the book.
+    Book(&'a mut dyn ReservationBook),
+    /// Causal-PIBT on the roadmap.
+    Priority(&'a Roadmap, PriorityConfig),
 }
 
 /// One lifetime for all: the book's trait object is invariant in its
@@ -543,11 +550,15 @@ fn run<'a>(
     radio: &'a dyn RadioMap,
     global: &'a dyn GlobalPlanner,
     local: &'a dyn LocalPlanner,
-    mut book: Option<&'a mut dyn ReservationBook>,
-    priority: Option<(&'a Roadmap, PriorityConfig)>,
+    mode: Mode<'a>,
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
+    let (mut book, priority) = match mode {
+        Mode::Alone => (None, None),
+        Mode::Book(book) => (Some(book), None),
+        Mode::Priority(roadmap, priority) => (None, Some((roadmap, priority))),
+    };
     let dt = local.sampling_time_s();
     if map.geometry() != radio.geometry() {
         return Err(SimError::GeometryMismatch);
