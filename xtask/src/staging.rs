@@ -12,14 +12,20 @@ pub struct Staging {
 }
 
 impl Staging {
-    /// Creates `dir` if needed and stages `names` in it.
+    /// Creates `dir` if needed and stages `names` in it. A name may hold a
+    /// folder (`warehouse/fleet.csv`): it is made too, and removed again
+    /// while empty if nothing is committed.
     pub fn new(dir: &Path, names: &[impl AsRef<str>]) -> Result<Self, OutputError> {
         let mut outputs = Outputs::new();
         outputs.create_dir_all(dir)?;
         let mut files = Vec::with_capacity(names.len());
         for name in names {
             let name = name.as_ref();
-            files.push((name.to_string(), outputs.stage(&dir.join(name))?));
+            let target = dir.join(name);
+            if let Some(folder) = target.parent().filter(|&p| p != dir) {
+                outputs.create_dir_all(folder)?;
+            }
+            files.push((name.to_string(), outputs.stage(&target)?));
         }
         Ok(Self { outputs, files })
     }

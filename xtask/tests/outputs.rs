@@ -1,5 +1,5 @@
 #![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
-//! The output folders of `reproduce` and `sweep` are all or nothing
+//! The output folders of `reproduce`, `sweep` and `fleet` are all or nothing
 //! (docs/model.md §7, Outputs): signals, links in the folder, a folder that
 //! cannot be made, negative flag values and a failed stdout.
 
@@ -49,21 +49,28 @@ fn sigterm_during_reproduce_leaves_no_folder_behind() {
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 
+/// Stops `args`, run into a folder that holds an old `name`, with `signal`:
+/// the exit code is `code` and the old file is all the folder holds.
+fn only_the_old_file_is_left(args: &[&str], name: &str, signal: &str, code: i32) {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join(name), "old").unwrap();
+    assert_eq!(interrupted(args, dir.path(), signal), Some(code));
+    assert_eq!(entries(dir.path()), [name]);
+    assert_eq!(fs::read_to_string(dir.path().join(name)).unwrap(), "old");
+}
+
+/// The layout study stages a folder per layout: a signal removes them with
+/// the rest, and the old summary stays.
+#[test]
+fn sigterm_during_the_layout_study_leaves_no_new_folder() {
+    let args = ["fleet", "--sizes", "3", "--trials", "20000"];
+    only_the_old_file_is_left(&args, "summary.csv", "TERM", 143);
+}
+
 #[test]
 fn sigint_during_sweep_leaves_the_old_files() {
-    let dir = tempfile::tempdir().unwrap();
-    fs::write(dir.path().join("sweep.csv"), "old").unwrap();
-    let code = interrupted(
-        &["sweep", "--slacks", "1.0", "--trials", "20000"],
-        dir.path(),
-        "INT",
-    );
-    assert_eq!(code, Some(130));
-    assert_eq!(entries(dir.path()), ["sweep.csv"]);
-    assert_eq!(
-        fs::read_to_string(dir.path().join("sweep.csv")).unwrap(),
-        "old"
-    );
+    let args = ["sweep", "--slacks", "1.0", "--trials", "20000"];
+    only_the_old_file_is_left(&args, "sweep.csv", "INT", 130);
 }
 
 #[cfg(unix)]

@@ -8,10 +8,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use qosnav::Method;
 
-pub fn fleet(to: &Staging, rows: &[Row]) -> Result<(), Box<dyn std::error::Error>> {
+/// Draws `rows` as the staged `{name}.svg` and `{name}.png`.
+pub fn fleet(to: &Staging, name: &str, rows: &[Row]) -> Result<(), Box<dyn std::error::Error>> {
     Ok(render(
         to,
-        "fleet",
+        name,
         (1100, 820),
         |r| draw_fleet(r, rows),
         |r| draw_fleet(r, rows),
@@ -32,14 +33,10 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -
         ("AGV-pair violations (4g) per AGV-hour", |r| {
             r.summary.agv_violations_per_agv_hour
         }),
+        // No task ended: drawn at 0, as nothing was abandoned.
         ("abandoned tasks [% of tasks ended]", |r| {
-            let s = &r.summary;
-            let ended = s.tasks_finished + s.tasks_abandoned;
-            if ended == 0 {
-                0.0
-            } else {
-                100.0 * s.tasks_abandoned as f64 / ended as f64
-            }
+            let share = r.abandoned_share();
+            if share.is_nan() { 0.0 } else { 100.0 * share }
         }),
     ];
     let (plots, strip) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(60));

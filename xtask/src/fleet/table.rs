@@ -1,5 +1,6 @@
 //! What the fleet study finds, one row per fleet size and method, and its
-//! CSV: what `fleet` writes and its figure draws.
+//! CSVs: each layout's `fleet.csv`, which its figure draws, and the
+//! multi-layout `summary.csv`.
 
 use crate::figures::GainEstimate;
 use qosnav::experiment::MethodSummary;
@@ -12,51 +13,170 @@ pub struct Row {
     /// SE gain over the benchmark under the same coordination, on the same
     /// trials; `None` for the benchmark itself.
     pub gain: Option<GainEstimate>,
+    /// The method's trials at this size took this long on the wall, over
+    /// their number (trials run on the pool's threads, a pair per thread).
+    pub wall_s_per_trial: f64,
+    /// What the layout's roadmap offers priority coordination at this size
+    /// (docs/model.md §5, "Priority coordination").
+    pub roadmap: Roadmap,
 }
 
-/// The study's table: one row per fleet size and method.
-pub fn csv(rows: &[Row]) -> String {
-    let mut s = String::from(
-        "agvs,method,coordination,trials,duration_s,mean_se_bps_hz,se_gain_percent,se_gain_ci95_low,\
-         se_gain_ci95_high,tasks_finished_per_agv_hour,tasks_finished,tasks_abandoned,\
-         abandoned_fraction,plan_failures,obstacle_violations_per_agv_hour,agv_violations_per_agv_hour,\
-         obstacle_violations_substep,agv_violations_substep,min_agv_distance_m,min_obstacle_distance_m\n",
-    );
-    for r in rows {
-        let m = &r.summary;
-        let tasks = m.tasks_finished + m.tasks_abandoned;
-        let abandoned_fraction = if tasks == 0 {
+/// The roadmap of a layout as the guarantee of priority coordination sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct Roadmap {
+    pub vertices: usize,
+    /// `Conditions::hold_for` this many AGVs: one connected, biconnected
+    /// roadmap with more vertices than AGVs.
+    pub guarantee: bool,
+}
+
+impl Row {
+    /// Abandoned tasks as a share of the tasks that ended (finished or
+    /// abandoned); NaN when none ended.
+    pub fn abandoned_share(&self) -> f64 {
+        let m = &self.summary;
+        let ended = m.tasks_finished + m.tasks_abandoned;
+        if ended == 0 {
             f64::NAN
         } else {
-            m.tasks_abandoned as f64 / tasks as f64
-        };
-        let (g, lo, hi) = r.gain.as_ref().map_or((f64::NAN, f64::NAN, f64::NAN), |g| {
-            (g.estimate, g.ci95_low, g.ci95_high)
-        });
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.agvs,
-            m.method,
-            m.coordination,
-            m.trials,
-            m.duration_s,
-            m.mean_se_bps_hz,
-            g,
-            lo,
-            hi,
-            m.tasks_finished_per_agv_hour,
-            m.tasks_finished,
-            m.tasks_abandoned,
-            abandoned_fraction,
-            m.plan_failures,
-            m.obstacle_violations_per_agv_hour,
-            m.agv_violations_per_agv_hour,
-            m.obstacle_violations_substep,
-            m.agv_violations_substep,
-            m.min_agv_distance_m,
-            m.min_obstacle_distance_m
-        );
+            m.tasks_abandoned as f64 / ended as f64
+        }
+    }
+
+    /// The gain and its interval, NaN for the benchmark.
+    fn gain_columns(&self) -> [f64; 3] {
+        self.gain
+            .as_ref()
+            .map_or([f64::NAN; 3], |g| [g.estimate, g.ci95_low, g.ci95_high])
+    }
+}
+
+/// One column of a table: its header and its value in a row of a layout.
+type Column = (&'static str, fn(&str, &Row) -> String);
+
+// Each column once; the two tables list the ones they hold.
+const LAYOUT: Column = ("layout", |layout, _| layout.to_string());
+const AGVS: Column = ("agvs", |_, r| r.agvs.to_string());
+const METHOD: Column = ("method", |_, r| r.summary.method.to_string());
+const COORDINATION: Column = ("coordination", |_, r| r.summary.coordination.to_string());
+const TRIALS: Column = ("trials", |_, r| r.summary.trials.to_string());
+const DURATION: Column = ("duration_s", |_, r| r.summary.duration_s.to_string());
+const SE: Column = ("mean_se_bps_hz", |_, r| {
+    r.summary.mean_se_bps_hz.to_string()
+});
+const GAIN: Column = ("se_gain_percent", |_, r| r.gain_columns()[0].to_string());
+const GAIN_LOW: Column = ("se_gain_ci95_low", |_, r| r.gain_columns()[1].to_string());
+const GAIN_HIGH: Column = ("se_gain_ci95_high", |_, r| r.gain_columns()[2].to_string());
+const THROUGHPUT: Column = ("tasks_finished_per_agv_hour", |_, r| {
+    r.summary.tasks_finished_per_agv_hour.to_string()
+});
+const FINISHED: Column = ("tasks_finished", |_, r| {
+    r.summary.tasks_finished.to_string()
+});
+const ABANDONED: Column = ("tasks_abandoned", |_, r| {
+    r.summary.tasks_abandoned.to_string()
+});
+const ABANDONED_SHARE: Column = ("abandoned_fraction", |_, r| r.abandoned_share().to_string());
+const PLAN_FAILURES: Column = ("plan_failures", |_, r| r.summary.plan_failures.to_string());
+const OBSTACLE_RATE: Column = ("obstacle_violations_per_agv_hour", |_, r| {
+    r.summary.obstacle_violations_per_agv_hour.to_string()
+});
+const AGV_RATE: Column = ("agv_violations_per_agv_hour", |_, r| {
+    r.summary.agv_violations_per_agv_hour.to_string()
+});
+const OBSTACLE: Column = ("obstacle_violations", |_, r| {
+    r.summary.obstacle_violations.to_string()
+});
+const AGV: Column = ("agv_violations", |_, r| {
+    r.summary.agv_violations.to_string()
+});
+const OBSTACLE_SUBSTEP: Column = ("obstacle_violations_substep", |_, r| {
+    r.summary.obstacle_violations_substep.to_string()
+});
+const AGV_SUBSTEP: Column = ("agv_violations_substep", |_, r| {
+    r.summary.agv_violations_substep.to_string()
+});
+const MIN_AGV: Column = ("min_agv_distance_m", |_, r| {
+    r.summary.min_agv_distance_m.to_string()
+});
+const MIN_OBSTACLE: Column = ("min_obstacle_distance_m", |_, r| {
+    r.summary.min_obstacle_distance_m.to_string()
+});
+const WALL: Column = ("wall_s_per_trial", |_, r| {
+    format!("{:.3}", r.wall_s_per_trial)
+});
+const VERTICES: Column = ("roadmap_vertices", |_, r| r.roadmap.vertices.to_string());
+const GUARANTEE: Column = ("priority_guarantee", |_, r| r.roadmap.guarantee.to_string());
+
+/// A layout's `fleet.csv`.
+const FLEET: [Column; 20] = [
+    AGVS,
+    METHOD,
+    COORDINATION,
+    TRIALS,
+    DURATION,
+    SE,
+    GAIN,
+    GAIN_LOW,
+    GAIN_HIGH,
+    THROUGHPUT,
+    FINISHED,
+    ABANDONED,
+    ABANDONED_SHARE,
+    PLAN_FAILURES,
+    OBSTACLE_RATE,
+    AGV_RATE,
+    OBSTACLE_SUBSTEP,
+    AGV_SUBSTEP,
+    MIN_AGV,
+    MIN_OBSTACLE,
+];
+
+/// The multi-layout `summary.csv`.
+const SUMMARY: [Column; 19] = [
+    LAYOUT,
+    AGVS,
+    METHOD,
+    COORDINATION,
+    TRIALS,
+    DURATION,
+    THROUGHPUT,
+    ABANDONED_SHARE,
+    AGV,
+    OBSTACLE,
+    AGV_SUBSTEP,
+    OBSTACLE_SUBSTEP,
+    SE,
+    GAIN,
+    GAIN_LOW,
+    GAIN_HIGH,
+    WALL,
+    VERTICES,
+    GUARANTEE,
+];
+
+/// `columns` of each (layout, row), in order, under a header line.
+fn table<'a>(columns: &[Column], lines: impl IntoIterator<Item = (&'a str, &'a Row)>) -> String {
+    let header: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
+    let mut s = header.join(",");
+    s.push('\n');
+    for (layout, r) in lines {
+        let cells: Vec<String> = columns.iter().map(|(_, cell)| cell(layout, r)).collect();
+        let _ = writeln!(s, "{}", cells.join(","));
     }
     s
+}
+
+/// A layout's table: one row per fleet size and method.
+pub fn csv(rows: &[Row]) -> String {
+    table(&FLEET, rows.iter().map(|r| ("", r)))
+}
+
+/// The study over several layouts: one row per layout, fleet size and
+/// method, layouts in the order given.
+pub fn summary_csv(layouts: &[(String, Vec<Row>)]) -> String {
+    let lines = layouts
+        .iter()
+        .flat_map(|(layout, rows)| rows.iter().map(move |r| (layout.as_str(), r)));
+    table(&SUMMARY, lines)
 }

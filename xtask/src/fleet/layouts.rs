@@ -1,0 +1,84 @@
+//! The layouts of the multi-layout fleet study (docs/results.md, "Fleets:
+//! several layouts"): each a scenario file of the workspace and the fleet
+//! sizes it is run at by default.
+
+/// One layout of the study.
+#[derive(Debug, PartialEq, Eq)]
+pub struct StudyLayout {
+    /// Its name on the command line and its folder of outputs.
+    pub name: &'static str,
+    /// The scenario file, relative to the workspace root.
+    pub file: &'static str,
+    /// The fleet sizes it runs at unless `--sizes` says otherwise. Priority
+    /// coordination needs more transport points than AGVs (docs/model.md §5,
+    /// "Priority coordination"), so each list stops below the file's points.
+    pub sizes: &'static [usize],
+}
+
+/// Every layout, in the order of the study and of its summary.
+pub const LAYOUTS: [StudyLayout; 4] = [
+    // 126 transport points: 125 AGVs is the most priority coordination holds.
+    StudyLayout {
+        name: "warehouse",
+        file: "scenarios/warehouse.json",
+        sizes: &[3, 10, 30, 60, 100, 125],
+    },
+    StudyLayout {
+        name: "paper-aisles",
+        file: "scenarios/paper-aisles.json",
+        sizes: &[3, 10, 30],
+    },
+    StudyLayout {
+        name: "ros-hall",
+        file: "scenarios/ros-hall-fleet.json",
+        sizes: &[3, 5, 10],
+    },
+    StudyLayout {
+        name: "single-lane-loop",
+        file: "scenarios/single-lane-loop.json",
+        sizes: &[3, 5, 8],
+    },
+];
+
+/// `--layouts`' parser: a name of [`LAYOUTS`]; any other is clap's one-line
+/// error, naming the flag and the names there are.
+pub fn parse(name: &str) -> Result<&'static StudyLayout, String> {
+    LAYOUTS.iter().find(|l| l.name == name).ok_or_else(|| {
+        let names: Vec<&str> = LAYOUTS.iter().map(|l| l.name).collect();
+        format!("no layout `{name}` (one of {})", names.join(", "))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// Every layout's file is a scenario of the workspace whose transport
+    /// points outnumber its largest default fleet, as priority coordination
+    /// needs.
+    #[test]
+    fn every_layout_holds_its_sizes() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut names: Vec<&str> = LAYOUTS.iter().map(|l| l.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), LAYOUTS.len(), "names are distinct");
+        for layout in &LAYOUTS {
+            let scenario = qosnav::Scenario::load(&root.join(layout.file))
+                .unwrap_or_else(|e| panic!("{}: {e}", layout.name));
+            let largest = layout.sizes.iter().max().copied().unwrap_or(0);
+            assert!(
+                scenario.transport_points.len() > largest,
+                "{}: {} points for {largest} AGVs",
+                layout.name,
+                scenario.transport_points.len()
+            );
+            assert!(
+                layout.sizes.windows(2).all(|w| w[0] < w[1]),
+                "{}",
+                layout.name
+            );
+        }
+    }
+}
