@@ -272,20 +272,24 @@ fn a_priority_run_warns_once_where_the_guarantee_does_not_hold() {
     assert_eq!(run("scenarios/open-hall.json", "priority", true), "");
 }
 
-/// A generated single-lane hall whose transport points the roadmap does not
-/// all connect (most of them at the default pitch: a point beside a lane
-/// keeps the lane's vertices a pitch away, and the straight segments from
-/// the point miss the lane's corners) gets a warning naming the points cut
-/// off, besides the roadmap line.
+/// A generated hall whose transport points the roadmap does not all connect
+/// gets a warning naming the points cut off, besides the roadmap line. Since
+/// edges follow lanes round corners every generated hall at the default
+/// pitch is connected; a room hall at a 4 m pitch is not (rooms seed 1 was
+/// the one case a search over every kind, seeds 0-29 and pitches 3-6 m
+/// found).
 #[test]
 fn a_roadmap_that_does_not_connect_the_points_is_warned_of() {
-    let (seed, world) = (0..20)
+    let (seed, world) = (0..30)
         .map(|seed| {
-            let scenario = layouts::generate(layouts::Kind::SingleLane, seed);
+            let mut scenario = layouts::generate(layouts::Kind::Rooms, seed);
+            scenario.fleet.roadmap_pitch_m = 4.0;
             (seed, qosnav::World::new(scenario).unwrap())
         })
         .find(|(_, w)| !w.roadmap().unwrap().conditions().points_connected)
-        .expect("a single-lane hall of seeds 0..20 whose roadmap does not connect its points");
+        .expect(
+            "a room hall of seeds 0..30 whose roadmap at a 4 m pitch does not connect its points",
+        );
     let roadmap = world.roadmap().unwrap();
     let pieces = roadmap.graph().components();
     let points = &world.scenario().transport_points;
@@ -318,7 +322,7 @@ fn a_roadmap_that_does_not_connect_the_points_is_warned_of() {
     assert!(
         stderr.starts_with(&expected)
             && stderr.trim_end().ends_with(&format!(
-                " with {} (fleet.roadmap_pitch_m 2): priority coordination cannot serve them",
+                " with {} (fleet.roadmap_pitch_m 4): priority coordination cannot serve them",
                 points[0].name
             )),
         "seed {seed}: {stderr}\nexpected {expected}"
