@@ -69,7 +69,7 @@ fn a_decorrelation_too_long_for_the_hall_is_refused() {
     );
     let line = assert_refused(
         &validate(&path),
-        "radio.shadowing.decorrelation_m: must be at most 25, got 26",
+        "radio.shadowing.decorrelation_m: must be at most 25 m, half the area's longer side (beyond it the field is nearly constant over the hall), got 26",
     );
     assert_eq!(
         line,
@@ -134,7 +134,7 @@ fn a_decorrelation_of_too_many_cells_is_refused() {
     let path = paper_with(dir.path(), "fine.json", "/area/grid_step_m", json!(0.1));
     let line = assert_refused(
         &validate(&path),
-        "radio.shadowing.decorrelation_m: must be at most 10, got 20",
+        "radio.shadowing.decorrelation_m: must be at most 10 m, 100 cells of 0.1 m (the exact shadowing embedding's torus grows with the distance in cells; a coarser area.grid_step_m allows more), got 20",
     );
     assert_eq!(line, assert_refused(&simulate(&path), "radio.shadowing"));
 }

@@ -72,6 +72,32 @@ fn validate_and_simulate_the_sample_hall() {
     assert!(text.contains("free cells: 1176 of 5440"), "{text}");
 }
 
+/// Beside a Nav2 map a scenario needs no `obstacles`: the map is the layout
+/// (docs/model.md §7). The sample hall without its extra column validates,
+/// with more free cells than with it.
+#[test]
+fn a_map_scenario_needs_no_obstacles() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(ros_hall()).unwrap()).unwrap();
+    json.as_object_mut().unwrap().remove("obstacles");
+    let maps = workspace_root().join("scenarios/maps/hall.yaml");
+    json["layout"]["ros_map"] = serde_json::json!(maps.to_str().unwrap());
+    let path = dir.path().join("bare.json");
+    std::fs::write(&path, json.to_string()).unwrap();
+    let out = qosnav_ok(&["validate", "--scenario", path.to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let free = |t: &str| -> u64 {
+        let at = t.find("free cells: ").unwrap() + "free cells: ".len();
+        t[at..].split(' ').next().unwrap().parse().unwrap()
+    };
+    let with = qosnav_ok(&["validate", "--scenario", ros_hall().to_str().unwrap()]);
+    assert!(
+        free(&text) > free(&String::from_utf8(with.stdout).unwrap()),
+        "{text}"
+    );
+}
+
 /// A 4 x 2 pixel map of 1 m pixels at `origin`, one occupied pixel, and a
 /// scenario on it; `yaml_extra` replaces or adds YAML lines.
 fn tiny(dir: &Path, origin: &str, yaml: Option<&str>) -> PathBuf {

@@ -31,7 +31,9 @@ pub struct Scenario {
     /// obstacles below come on top of it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layout: Option<Layout>,
-    /// Walls, shelves, pillars: walls are obstacles like any other.
+    /// Walls, shelves, pillars: walls are obstacles like any other. None by
+    /// default: beside a Nav2 map the map is the layout.
+    #[serde(default)]
     pub obstacles: Vec<Obstacle>,
     pub transport_points: Vec<Point>,
     /// The folder that relative paths of the file (`layout.ros_map`,

@@ -542,12 +542,25 @@ impl Scenario {
             return Ok(());
         }
         let longest = self.area.width_m.max(self.area.height_m);
-        Check::at_most(
-            path,
-            d,
-            (limits::MAX_DECORRELATION_PER_SIDE * longest)
-                .min(limits::MAX_DECORRELATION_CELLS * self.area.grid_step_m),
-        )
+        let (by_side, by_cells) = (
+            limits::MAX_DECORRELATION_PER_SIDE * longest,
+            limits::MAX_DECORRELATION_CELLS * self.area.grid_step_m,
+        );
+        // The message says which bound binds and why (docs/model.md §8).
+        let why = if by_cells < by_side {
+            format!(
+                "be at most {} m, {} cells of {} m (the exact shadowing embedding's torus grows with the distance in cells; a coarser area.grid_step_m allows more)",
+                Num(by_cells),
+                Num(limits::MAX_DECORRELATION_CELLS),
+                Num(self.area.grid_step_m)
+            )
+        } else {
+            format!(
+                "be at most {} m, half the area's longer side (beyond it the field is nearly constant over the hall)",
+                Num(by_side)
+            )
+        };
+        Check::rule(path, d, d <= by_side.min(by_cells), why)
     }
 
     fn validate_clutter(&self, has_area: bool) -> Result<(), ScenarioError> {
