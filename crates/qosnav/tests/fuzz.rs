@@ -665,9 +665,10 @@ fn a_long_decorrelation_is_refused_within_the_limit() {
 #[test]
 fn a_missing_top_level_field_is_named_by_its_path() {
     let mut doc: Value = serde_json::from_str(&paper_text()).unwrap();
-    doc.as_object_mut().unwrap().remove("obstacles");
+    // (`obstacles` may be left out: none by default.)
+    doc.as_object_mut().unwrap().remove("transport_points");
     let m = refused(doc.to_string().as_bytes());
-    assert!(m.starts_with("obstacles: "), "{m}");
+    assert!(m.starts_with("transport_points: "), "{m}");
 }
 
 #[test]

@@ -371,7 +371,7 @@ fn the_los_state_and_its_clutter() {
                 json!({"model": "inf-sh-nlos", "los": "probabilistic"}),
                 Some(json!({"size_m": 400})),
             ),
-            "radio.clutter.los_correlation_m: must be at most 25, got 200",
+            "radio.clutter.los_correlation_m: must be at most 25 m, half the area's longer side (beyond it the field is nearly constant over the hall), got 200",
         ),
     ];
     for (text, expect) in cases {
