@@ -230,15 +230,11 @@ fn broken_maps_are_one_line_and_exit_2() {
         &qosnav(&["validate", "--scenario", s.to_str().unwrap()]),
         "a yaw of 0.5 rad",
     );
-    // A map whose extent is not whole cells, and an area size beside a map.
+    // An area size beside a map.
     let s = tiny(
         dir.path(),
         "0.0, 0.0",
         Some(&good.replace("resolution: 1.0", "resolution: 0.3")),
-    );
-    assert_refused(
-        &qosnav(&["validate", "--scenario", s.to_str().unwrap()]),
-        "area.grid_step_m: the map is 2.4 m x 1.2 m",
     );
     let text = std::fs::read_to_string(&s).unwrap();
     write(
@@ -249,6 +245,49 @@ fn broken_maps_are_one_line_and_exit_2() {
     assert_refused(
         &qosnav(&["validate", "--scenario", s.to_str().unwrap()]),
         "area.width_m: not allowed with layout.ros_map",
+    );
+}
+
+/// A map whose extent is not a whole number of cells: the grid covers it
+/// rounded up, and the strip beyond the image is unknown, an obstacle unless
+/// unknown pixels are free (docs/model.md §2, "Maps from Nav2").
+#[test]
+fn a_map_of_any_size_is_covered_to_whole_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    // 8 x 4 pixels of 1.1 m at (10, -5): 8.8 m x 4.4 m under 9 x 5 cells.
+    let yaml = "image: tiny.pgm\nresolution: 1.1\norigin: [10.0, -5.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    let s = tiny(dir.path(), "10.0, -5.0", Some(yaml));
+    let out = qosnav_ok(&["validate", "--scenario", s.to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("area: 9 m x 5 m, 9 x 5 cells of 1 m"),
+        "{text}"
+    );
+    assert!(
+        text.contains("grid over the map: 0.200 m beyond the image in x and 0.600 m in y, to whole cells, count as unknown pixels (obstacles)"),
+        "{text}"
+    );
+    // A point in the strip beyond the image is in an obstacle ...
+    let json = std::fs::read_to_string(&s).unwrap();
+    let beyond = json.replace("{\"x_m\":13.5,\"y_m\":-3.5}", "{\"x_m\":18.9,\"y_m\":-4.5}");
+    assert_ne!(beyond, json);
+    write(dir.path(), "s.json", &beyond);
+    assert_refused(
+        &qosnav(&["validate", "--scenario", s.to_str().unwrap()]),
+        "transport_points[1]",
+    );
+    // ... and free where unknown pixels are.
+    let free = beyond.replace(
+        "\"ros_map\":\"m/tiny.yaml\"",
+        "\"ros_map\":\"m/tiny.yaml\",\"unknown\":\"free\"",
+    );
+    assert_ne!(free, beyond);
+    write(dir.path(), "s.json", &free);
+    let out = qosnav_ok(&["validate", "--scenario", s.to_str().unwrap()]);
+    assert!(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("count as unknown pixels (free)")
     );
 }
 

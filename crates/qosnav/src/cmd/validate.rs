@@ -61,6 +61,22 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 o.x,
                 o.y
             )?;
+            if let Some(p) = pixels {
+                let image = p.extent_m();
+                let beyond = (g.width_m() - image.x, g.height_m() - image.y);
+                if beyond.0 > 0.0 || beyond.1 > 0.0 {
+                    writeln!(
+                        w,
+                        "grid over the map: {:.3} m beyond the image in x and {:.3} m in y, to whole cells, count as unknown pixels ({})",
+                        beyond.0.max(0.0),
+                        beyond.1.max(0.0),
+                        match layout.unknown {
+                            scenario::UnknownPixels::Obstacle => "obstacles",
+                            scenario::UnknownPixels::Free => "free",
+                        }
+                    )?;
+                }
+            }
         }
         writeln!(
             w,

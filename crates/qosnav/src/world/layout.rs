@@ -56,13 +56,21 @@ pub(super) fn grid_of(
         Some(grid) => grid,
         None => {
             let origin = scenario.origin();
-            let shapes: Vec<Shape> = scenario
+            let mut shapes: Vec<Shape> = scenario
                 .obstacles
                 .iter()
                 // The engines' frame has the area's corner at (0, 0)
                 // (docs/model.md §2).
                 .map(|o| o.shape().relative_to(origin))
                 .collect();
+            // Beyond a map's image the floor is unknown.
+            let blocks = scenario
+                .layout
+                .as_ref()
+                .is_some_and(|l| l.unknown == UnknownPixels::Obstacle);
+            if let (Some(p), true) = (&pixels, blocks) {
+                shapes.extend(beyond_the_image(&geometry, p.extent_m()));
+            }
             Arc::new(
                 match pixels {
                     Some(pixels) => {
@@ -168,6 +176,39 @@ fn free_component(map: &dyn PlanningMap, from: Cell) -> Vec<bool> {
     seen
 }
 
+/// `length` rounded up to whole cells of `step`: a length that is a whole
+/// number of cells up to a relative 1e-9 (as `GridGeometry` accepts) stays
+/// as it is, bit for bit.
+fn covering(length: f64, step: f64) -> f64 {
+    let cells = length / step;
+    let whole = cells.round();
+    if (whole * step - length).abs() <= 1e-9 * length.max(1.0) {
+        length
+    } else {
+        cells.ceil() * step
+    }
+}
+
+/// The strip of the area beyond a map's image, in the engines' frame, as
+/// rectangles (none when the image covers the area).
+pub(super) fn beyond_the_image(geometry: &GridGeometry, image_m: DVec2) -> Vec<Shape> {
+    let (w, h) = (geometry.width_m(), geometry.height_m());
+    let mut strips = Vec::new();
+    if image_m.x < w {
+        strips.push(Shape::Rectangle {
+            min: DVec2::new(image_m.x, 0.0),
+            max: DVec2::new(w, h),
+        });
+    }
+    if image_m.y < h {
+        strips.push(Shape::Rectangle {
+            min: DVec2::new(0.0, image_m.y),
+            max: DVec2::new(image_m.x.min(w), h),
+        });
+    }
+    strips
+}
+
 /// Reads the Nav2 map of `layout` (docs/model.md §2, "Maps from Nav2"),
 /// sets the scenario's area to its extent and origin, and gives its
 /// obstacle pixels: occupied ones, and unknown ones unless `layout.unknown`
@@ -182,13 +223,17 @@ fn read_map(
         .map_err(|e| WorldError::parameter("layout.ros_map", e))?;
     let [w, h] = map.extent_m();
     let step = scenario.area.grid_step_m;
+    // The grid covers the map's extent rounded up to whole cells (docs/model.md
+    // §2, "Maps from Nav2"); the strip beyond the image is unknown, and
+    // `grid_of` blocks it unless unknown pixels are free.
+    let (w, h) = (covering(w, step), covering(h, step));
     if GridGeometry::new(w, h, step).is_err() {
         return Err(WorldError::parameter(
             "area.grid_step_m",
             format!(
-                "the map is {} m x {} m ({} x {} pixels of {} m), not a whole number of {} m cells",
-                Num(w),
-                Num(h),
+                "the map is {} m x {} m ({} x {} pixels of {} m): {} m cells over it are too many or too few",
+                Num(map.width as f64 * map.resolution_m),
+                Num(map.height as f64 * map.resolution_m),
                 map.width,
                 map.height,
                 Num(map.resolution_m),
