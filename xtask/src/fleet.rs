@@ -46,7 +46,7 @@ pub struct FleetArgs {
     #[arg(long, conflicts_with = "layouts")]
     pub scenario: Option<PathBuf>,
     /// Layouts, comma-separated [default: all: warehouse, paper-aisles,
-    /// ros-hall, single-lane-loop].
+    /// ros-hall, single-lane-loop, nav2-warehouse, nav2-depot].
     #[arg(long, value_delimiter = ',', value_parser = layouts::parse)]
     pub layouts: Option<Vec<&'static StudyLayout>>,
     /// Fleet sizes, comma-separated [default: each layout's own; 3,10,30,60,100

@@ -5,7 +5,14 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const LAYOUTS: [&str; 4] = ["warehouse", "paper-aisles", "ros-hall", "single-lane-loop"];
+const LAYOUTS: [&str; 6] = [
+    "warehouse",
+    "paper-aisles",
+    "ros-hall",
+    "single-lane-loop",
+    "nav2-warehouse",
+    "nav2-depot",
+];
 const MODES: [&str; 3] = ["none", "reservations", "priority"];
 
 fn xtask(args: &[&str], out: &Path) -> Output {
@@ -139,7 +146,7 @@ fn a_bad_layout_or_size_is_one_line_and_exit_2() {
         (
             vec!["fleet", "--layouts", "warehouse,nope"],
             "invalid value 'nope' for '--layouts <LAYOUTS>': no layout `nope` (one of warehouse, \
-             paper-aisles, ros-hall, single-lane-loop)",
+             paper-aisles, ros-hall, single-lane-loop, nav2-warehouse, nav2-depot)",
         ),
         (
             vec!["fleet", "--layouts", "ros-hall", "--scenario", "x.json"],

@@ -248,6 +248,59 @@ fn broken_maps_are_one_line_and_exit_2() {
     );
 }
 
+/// Nav2's own warehouse and depot maps, as nav2_bringup ships them, validate
+/// and run with no `obstacles` and no area size: 30.18 m x 50.22 m and
+/// 30.2 m x 15.35 m, covered by 0.5 m cells rounded up.
+#[test]
+fn nav2_s_shipped_maps_validate_and_run() {
+    for (file, area, free) in [
+        (
+            "nav2-warehouse",
+            "area: 30.5 m x 50.5 m, 61 x 101 cells of 0.5 m",
+            "free cells: 3562 of 6161",
+        ),
+        (
+            "nav2-depot",
+            "area: 30.5 m x 15.5 m, 61 x 31 cells of 0.5 m",
+            "free cells: 969 of 1891",
+        ),
+    ] {
+        let path = workspace_root().join(format!("scenarios/{file}.json"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            !text.contains("\"obstacles\"") && !text.contains("width_m"),
+            "{file}"
+        );
+        let out = qosnav_ok(&["validate", "--scenario", path.to_str().unwrap()]);
+        let summary = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            summary.contains(area) && summary.contains(free),
+            "{file}: {summary}"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let json = dir.path().join("s.json");
+        qosnav_ok(&[
+            "simulate",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--method",
+            "astar",
+            "--trials",
+            "1",
+            "--duration-s",
+            "120",
+            "--out",
+            json.to_str().unwrap(),
+        ]);
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert!(
+            s["summary"]["tasks_finished"].as_u64().unwrap() > 0,
+            "{file}: {s}"
+        );
+    }
+}
+
 /// A map whose extent is not a whole number of cells: the grid covers it
 /// rounded up, and the strip beyond the image is unknown, an obstacle unless
 /// unknown pixels are free (docs/model.md §2, "Maps from Nav2").

@@ -16,7 +16,7 @@ pub struct StudyLayout {
 }
 
 /// Every layout, in the order of the study and of its summary.
-pub const LAYOUTS: [StudyLayout; 4] = [
+pub const LAYOUTS: [StudyLayout; 6] = [
     // 126 transport points: 125 AGVs is the most priority coordination holds.
     StudyLayout {
         name: "warehouse",
@@ -36,6 +36,17 @@ pub const LAYOUTS: [StudyLayout; 4] = [
     StudyLayout {
         name: "single-lane-loop",
         file: "scenarios/single-lane-loop.json",
+        sizes: &[3, 5, 8],
+    },
+    // Nav2's own maps as nav2_bringup ships them (scenarios/maps/README.md).
+    StudyLayout {
+        name: "nav2-warehouse",
+        file: "scenarios/nav2-warehouse.json",
+        sizes: &[3, 8, 15],
+    },
+    StudyLayout {
+        name: "nav2-depot",
+        file: "scenarios/nav2-depot.json",
         sizes: &[3, 5, 8],
     },
 ];
