@@ -53,7 +53,7 @@ pub use spacetime::{Horizon, MAX_STATES, SpaceTimePath, space_time_path};
 
 use nav_core::{
     Cell, Conflicts, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Reservations,
-    Trajectory,
+    Trajectory, retime,
 };
 
 /// Δdp of docs/model.md §3: 1/√2 s, so that a slot at V = 1 m/s covers one diagonal
@@ -234,6 +234,24 @@ pub fn radio_objective(radio: &dyn RadioMap, cells: &[Cell]) -> f64 {
     path_objective(cells.iter().map(|&c| radio.se_cell(c)))
 }
 
+/// Speed zones retime a plan after it is found (docs/model.md §3, "Speed
+/// zones"), so a plan against other agents' holds, which are met slot by
+/// slot at full speed, cannot have them.
+///
+/// # Errors
+/// [`PlanError::SpeedZonesAgainstHolds`] if the map has zones and someone
+/// else holds anything.
+pub fn check_zones(
+    map: &dyn PlanningMap,
+    request: &PlanRequest,
+    reservations: &dyn Reservations,
+) -> Result<(), PlanError> {
+    if map.has_speed_zones() && !reservations.is_clear_for(request.agent) {
+        return Err(PlanError::SpeedZonesAgainstHolds);
+    }
+    Ok(())
+}
+
 /// Checks that the two maps of a plan share one lattice, the precondition of
 /// [`GlobalPlanner::plan`] for the planners of this workspace.
 ///
@@ -278,6 +296,7 @@ impl GlobalPlanner for AStar {
         reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError> {
         check_same_lattice(map, radio)?;
+        check_zones(map, request, reservations)?;
         let ends = discretize_request(map, request)?;
         let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
         let (cells, _) = benchmark_path(
@@ -289,6 +308,9 @@ impl GlobalPlanner for AStar {
             horizon,
             self.tuning,
         )?;
+        // A*'s path is the shortest whatever the zones; they set its pace
+        // (docs/model.md §3, "Speed zones").
+        let cells = retime(&cells, map);
         Ok(Trajectory {
             objective: radio_objective(radio, &cells),
             cells,

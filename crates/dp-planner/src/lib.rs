@@ -69,12 +69,12 @@ pub use solve::{DpPlan, MAX_SLOT_CELLS};
 pub use tuning::DpTuning;
 
 use astar_planner::{
-    DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice,
-    discretize_request, validate_slot_s,
+    DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice, check_zones,
+    discretize_request, radio_objective, validate_slot_s,
 };
 use nav_core::{
     Cell, Conflicts, GlobalPlanner, PlanError, PlanRequest, PlanningMap, RadioMap, Reservations,
-    Trajectory,
+    Trajectory, retime,
 };
 
 /// The paper's slack: N = ceil(1.3 · P).
@@ -327,6 +327,7 @@ impl GlobalPlanner for DpPlanner {
         reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError> {
         check_same_lattice(map, radio)?;
+        check_zones(map, request, reservations)?;
         let (start, goal) = discretize_request(map, request)?;
         let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
         let astar = self.tuning.astar();
@@ -360,11 +361,21 @@ impl GlobalPlanner for DpPlanner {
             }
             Err(e) => return Err(PlanError::InvalidMaps(e.to_string())),
         };
+        // The DP chooses among plans at full speed; speed zones then set
+        // the pace, and the objective is the retimed plan's
+        // (docs/model.md §3, "Speed zones").
+        let (cells, objective) = if map.has_speed_zones() {
+            let cells = retime(&plan.cells, map);
+            let objective = radio_objective(radio, &cells);
+            (cells, objective)
+        } else {
+            (plan.cells, plan.objective)
+        };
         Ok(Trajectory {
-            cells: plan.cells,
+            cells,
             t0_s: request.t0_s,
             slot_s: self.config.slot_s,
-            objective: plan.objective,
+            objective,
         })
     }
 }

@@ -1,6 +1,6 @@
 use std::cmp::Ordering;
 
-use nav_core::{AgvState, Control, DVec2, LocalPlanner, PlanningMap, Pose};
+use nav_core::{AgvState, Control, DVec2, LocalPlanner, MotionLimits, PlanningMap, Pose};
 
 use crate::config::{DwaConfig, DwaError};
 use crate::limits::{MAX_HORIZON_STEPS, MAX_SAMPLES};
@@ -78,6 +78,30 @@ impl Dwa {
             c.v_samples,
             c.omega_samples,
         )
+    }
+
+    /// The window of an AGV in `state` on `map`: [`Dwa::window`], within
+    /// the limits of the speed zone it is in or will reach braking
+    /// (docs/model.md §4, "Speed zones").
+    pub fn window_on(&self, state: &AgvState, map: &dyn PlanningMap) -> Window {
+        let c = &self.config;
+        let factor = if map.has_speed_zones() {
+            zone_factor(state, &c.limits, c.sampling_time_s, map)
+        } else {
+            1.0
+        };
+        if factor < 1.0 {
+            Window::capped(
+                &c.limits,
+                c.sampling_time_s,
+                state.control,
+                factor,
+                c.v_samples,
+                c.omega_samples,
+            )
+        } else {
+            self.window(state.control)
+        }
     }
 
     /// Every candidate of AGV `me`'s window, scored, in the order of
@@ -281,6 +305,28 @@ impl Dwa {
     }
 }
 
+/// Spacing of the probes of [`zone_factor`] along the heading, m: finer
+/// than any zone a costmap draws at Nav2's usual 0.05 m resolution matters
+/// for.
+const ZONE_PROBE_M: f64 = 0.05;
+
+/// The smallest speed factor at the AGV's position and along its heading
+/// up to the distance it covers holding its speed for a sampling time and
+/// then braking fully: Nav2's speed filter with its path lookahead, the
+/// heading standing for the path (docs/model.md §4, "Speed zones").
+fn zone_factor(state: &AgvState, limits: &MotionLimits, dt_s: f64, map: &dyn PlanningMap) -> f64 {
+    let p = state.pose.position;
+    let v = state.control.v;
+    let reach = v.abs() * dt_s + v * v / (2.0 * limits.max_accel_mps2);
+    let ahead = DVec2::from_angle(state.pose.theta) * v.signum();
+    // A probe per ZONE_PROBE_M, at most 256 (12.8 m, beyond any braking
+    // distance of a scenario's limits).
+    let probes = ((reach / ZONE_PROBE_M).ceil() as usize).min(256);
+    (1..=probes)
+        .map(|k| map.speed_factor(p + ahead * (reach * k as f64 / probes as f64)))
+        .fold(map.speed_factor(p), f64::min)
+}
+
 /// The checks every query passes before a decision: `me` in the fleet, every
 /// state and the target finite.
 fn check_query(me: usize, fleet: &[AgvState], target: DVec2) -> Result<(), DwaError> {
@@ -362,7 +408,7 @@ impl<'a> Scene<'a> {
     ) -> Self {
         let config = &dwa.config;
         let state = fleet[me];
-        let window = dwa.window(state.control);
+        let window = dwa.window_on(&state, map);
         let here = state.pose.position;
         let mut scene = Scene {
             config,

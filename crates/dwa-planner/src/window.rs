@@ -38,6 +38,20 @@ fn range(x: f64, reach: f64, limit: f64) -> (f64, f64) {
     ((x - reach).max(-limit), (x + reach).min(limit))
 }
 
+/// [`range`] within `[-cap, cap]`, `cap <= limit`; where `x` is beyond the
+/// cap by more than `reach`, the one value `reach` nearer.
+fn capped_range(x: f64, reach: f64, limit: f64, cap: f64) -> (f64, f64) {
+    let (lo, hi) = range(x, reach, limit);
+    if lo > cap {
+        // Faster than the cap even braking fully: brake fully.
+        (lo, lo)
+    } else if hi < -cap {
+        (hi, hi)
+    } else {
+        (lo.max(-cap), hi.min(cap))
+    }
+}
+
 impl Window {
     /// The window reachable from `current` within one sampling time `dt_s`.
     ///
@@ -54,15 +68,35 @@ impl Window {
         v_samples: usize,
         omega_samples: usize,
     ) -> Self {
-        let (v_min, v_max) = range(
+        // A cap at the limits caps nothing: `capped_range` is `range` then.
+        Self::capped(limits, dt_s, current, 1.0, v_samples, omega_samples)
+    }
+
+    /// [`Window::new`] in a speed zone of factor `factor` in (0, 1]
+    /// (docs/model.md §4, "Speed zones"): v and ω within `factor` times V and
+    /// Ω, as far as one sampling time of full braking gets there. A control
+    /// beyond the zone's limits is brought towards them at the full
+    /// acceleration limits, never at once: the window is then that one
+    /// control.
+    pub(crate) fn capped(
+        limits: &MotionLimits,
+        dt_s: f64,
+        current: Control,
+        factor: f64,
+        v_samples: usize,
+        omega_samples: usize,
+    ) -> Self {
+        let (v_min, v_max) = capped_range(
             current.v,
             limits.max_accel_mps2 * dt_s,
             limits.max_speed_mps,
+            factor * limits.max_speed_mps,
         );
-        let (omega_min, omega_max) = range(
+        let (omega_min, omega_max) = capped_range(
             current.omega,
             limits.max_yaw_accel_radps2 * dt_s,
             limits.max_yaw_rate_radps,
+            factor * limits.max_yaw_rate_radps,
         );
         Self {
             v_min,

@@ -82,6 +82,7 @@ mod pixels;
 mod shape;
 #[cfg(test)]
 mod testing;
+mod zones;
 
 pub use nav_core::PlanningMap;
 pub use occupancy::{
@@ -89,3 +90,4 @@ pub use occupancy::{
 };
 pub use pixels::{PixelError, PixelObstacles};
 pub use shape::{MAX_COORDINATE_M, Shape, ShapeError, validate_shape};
+pub use zones::{SpeedZones, ZoneError};

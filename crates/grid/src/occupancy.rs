@@ -2,6 +2,7 @@ use crate::field::DistanceField;
 use crate::index::BlockIndex;
 use crate::pixels::PixelObstacles;
 use crate::shape::{Obstacle, Shape, ShapeError, box_shift_squared};
+use crate::zones::SpeedZones;
 use nav_core::{Cell, DVec2, GridGeometry, MapError, PlanningMap};
 use rayon::prelude::*;
 
@@ -32,6 +33,8 @@ pub enum GridError {
         "distance-field step {step_m} m needs {nodes} raster nodes, more than the {MAX_FIELD_NODES} allowed"
     )]
     FieldTooLarge { step_m: f64, nodes: u64 },
+    #[error("speed zones of {width_m} m x {height_m} m do not fit the area")]
+    ZonesTooLarge { width_m: f64, height_m: f64 },
 }
 
 /// The planning map built from obstacle shapes (docs/model.md §2).
@@ -57,6 +60,9 @@ pub struct OccupancyGrid {
     roundoff_m: f64,
     free: Vec<bool>,
     free_count: usize,
+    /// Speed zones (docs/model.md §2, "Speed zones") and their factor per
+    /// cell, or none.
+    zones: Option<(SpeedZones, Vec<f64>)>,
 }
 
 impl std::fmt::Debug for OccupancyGrid {
@@ -177,6 +183,7 @@ impl OccupancyGrid {
             index: None,
             free: Vec::new(),
             free_count: 0,
+            zones: None,
         };
         if !grid.obstacles.is_empty() {
             let (nbx, nby) = (nx.div_ceil(NODES_PER_BLOCK), ny.div_ceil(NODES_PER_BLOCK));
@@ -210,6 +217,31 @@ impl OccupancyGrid {
             .collect();
         grid.free_count = grid.free.iter().filter(|f| **f).count();
         Ok(grid)
+    }
+
+    /// The map with speed zones (docs/model.md §2, "Speed zones"), their
+    /// raster anchored at the area's corner (0, 0) like the pixel obstacles;
+    /// a raster without a factor below 1 leaves the map without zones.
+    pub fn with_speed_zones(mut self, zones: SpeedZones) -> Result<Self, GridError> {
+        let extent = zones.extent_m();
+        let g = &self.geometry;
+        let fits = |len: f64, area: f64| len <= area * (1.0 + 1e-12);
+        if !(fits(extent.x, g.width_m()) && fits(extent.y, g.height_m())) {
+            return Err(GridError::ZonesTooLarge {
+                width_m: extent.x,
+                height_m: extent.y,
+            });
+        }
+        self.zones = (zones.limited_pixels() > 0).then(|| {
+            let per_cell = zones.per_cell(g);
+            (zones, per_cell)
+        });
+        Ok(self)
+    }
+
+    /// The speed zones, if any pixel limits the speed.
+    pub fn speed_zones(&self) -> Option<&SpeedZones> {
+        self.zones.as_ref().map(|(z, _)| z)
     }
 
     /// The obstacles as given.
@@ -453,6 +485,20 @@ impl PlanningMap for OccupancyGrid {
                 .unwrap_or_else(|| self.exact_obstacle_distance(p)),
             None => f64::INFINITY,
         }
+    }
+
+    fn has_speed_zones(&self) -> bool {
+        self.zones.is_some()
+    }
+
+    fn speed_factor(&self, p: DVec2) -> f64 {
+        self.zones.as_ref().map_or(1.0, |(z, _)| z.at(p))
+    }
+
+    fn cell_speed_factor(&self, c: Cell) -> f64 {
+        self.zones
+            .as_ref()
+            .map_or(1.0, |(_, per_cell)| per_cell[self.geometry.index(c)])
     }
 
     /// h/√2 + 3ε for raster step h and f32 rounding ε of one parry2d query;

@@ -72,24 +72,36 @@ pub enum PixelError {
     TooLarge { nx: usize, ny: usize },
 }
 
+/// The pixel count of an `nx` x `ny` raster of side `size_m` given `got`
+/// values, or why it cannot be used.
+pub(crate) fn check_raster(
+    nx: usize,
+    ny: usize,
+    size_m: f64,
+    got: usize,
+) -> Result<usize, PixelError> {
+    if !(size_m.is_finite() && size_m > 0.0) {
+        return Err(PixelError::BadSize(size_m));
+    }
+    if nx >= NONE as usize || ny >= NONE as usize {
+        return Err(PixelError::TooLarge { nx, ny });
+    }
+    let expected = nx.checked_mul(ny).ok_or(PixelError::TooLarge { nx, ny })?;
+    if got != expected {
+        return Err(PixelError::BadLength {
+            nx,
+            ny,
+            expected,
+            got,
+        });
+    }
+    Ok(expected)
+}
+
 impl PixelObstacles {
     /// `blocked[b·nx + a]` tells whether pixel (a, b) is an obstacle.
     pub fn new(nx: usize, ny: usize, size_m: f64, blocked: &[bool]) -> Result<Self, PixelError> {
-        if !(size_m.is_finite() && size_m > 0.0) {
-            return Err(PixelError::BadSize(size_m));
-        }
-        if nx >= NONE as usize || ny >= NONE as usize {
-            return Err(PixelError::TooLarge { nx, ny });
-        }
-        let expected = nx.checked_mul(ny).ok_or(PixelError::TooLarge { nx, ny })?;
-        if blocked.len() != expected {
-            return Err(PixelError::BadLength {
-                nx,
-                ny,
-                expected,
-                got: blocked.len(),
-            });
-        }
+        let expected = check_raster(nx, ny, size_m, blocked.len())?;
         let mut left = vec![NONE; expected];
         let mut right = vec![NONE; expected];
         for b in 0..ny {

@@ -84,6 +84,29 @@ pub trait PlanningMap: Send + Sync {
 
     /// The exact distance from `p` to the nearest obstacle, 0 inside one.
     fn exact_obstacle_distance(&self, p: DVec2) -> f64;
+
+    /// Whether the map has speed zones at all (docs/model.md §2, "Speed
+    /// zones"); without them every factor is 1 and the planners and the DWA
+    /// skip the zone work.
+    fn has_speed_zones(&self) -> bool {
+        false
+    }
+
+    /// The fraction f in (0, 1] of the AGVs' speed and yaw-rate limits that
+    /// a speed zone allows at `p`, 1 outside every zone (docs/model.md §2,
+    /// "Speed zones"). The DWA's window obeys it.
+    fn speed_factor(&self, p: DVec2) -> f64 {
+        let _ = p;
+        1.0
+    }
+
+    /// The smallest [`PlanningMap::speed_factor`] over cell `c`'s square:
+    /// what the planners' time model counts for a step into or out of `c`
+    /// (docs/model.md §3, "Speed zones").
+    fn cell_speed_factor(&self, c: Cell) -> f64 {
+        let _ = c;
+        1.0
+    }
 }
 
 #[cfg(test)]

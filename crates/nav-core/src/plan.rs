@@ -95,6 +95,55 @@ pub enum PlanError {
         "t0 = {t0_s} s with slots of {slot_s} s cannot be planned against reservations: both must be finite, the slot positive, and |t0| below 2^49 slots"
     )]
     UnusableTime { t0_s: f64, slot_s: f64 },
+    /// Speed zones change a plan's timing after it is found, which holds
+    /// planned at full speed would no longer cover (docs/model.md §3,
+    /// "Speed zones").
+    #[error("a map with speed zones cannot be planned against other agents' holds")]
+    SpeedZonesAgainstHolds,
+}
+
+/// The slots a step takes where the speed factor is `f` (docs/model.md §3,
+/// "Speed zones"): a slot covers a step at full speed, so at f it takes
+/// ceil(1/f) of them, a relative 1e-9 short of a whole number counting as
+/// that number (f = 0.5 takes 2).
+pub fn zone_slots(f: f64) -> usize {
+    if !(f > 0.0 && f < 1.0) {
+        return 1;
+    }
+    let slots = 1.0 / f;
+    let whole = slots.round();
+    let k = if (slots - whole).abs() <= 1e-9 * whole {
+        whole
+    } else {
+        slots.ceil()
+    };
+    // A factor so small that the count overflows is clamped; no zone of a
+    // scenario gets near it (docs/model.md §8).
+    k.min(u32::MAX as f64) as usize
+}
+
+/// `cells` in the time model of `map`'s speed zones (docs/model.md §3,
+/// "Speed zones"): each run of a cell entered by a move is held for at
+/// least [`zone_slots`] of the smaller factor of the two cells the step
+/// joins, stays the plan already has there counting towards it. Without
+/// zones the cells come back as they are.
+pub fn retime(cells: &[Cell], map: &dyn PlanningMap) -> Vec<Cell> {
+    if !map.has_speed_zones() {
+        return cells.to_vec();
+    }
+    let mut out = Vec::with_capacity(cells.len());
+    let mut n = 0;
+    while n < cells.len() {
+        let c = cells[n];
+        let run = cells[n..].iter().take_while(|&&d| d == c).count();
+        let need = match n.checked_sub(1).map(|m| cells[m]) {
+            Some(from) => zone_slots(map.cell_speed_factor(from).min(map.cell_speed_factor(c))),
+            None => 1,
+        };
+        out.extend(std::iter::repeat_n(c, run.max(need)));
+        n += run;
+    }
+    out
 }
 
 impl PlanError {
@@ -151,5 +200,38 @@ mod tests {
         assert_eq!(t.slot_due(10.0 + 4.0 * std::f64::consts::FRAC_1_SQRT_2), 5);
         assert_eq!(t.slot_due(1e6), 10);
         assert!((t.travel_time_s() - 10.0 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zone_slots_count_whole_steps() {
+        assert_eq!(zone_slots(1.0), 1);
+        assert_eq!(zone_slots(0.5), 2);
+        assert_eq!(zone_slots(0.8), 2);
+        assert_eq!(zone_slots(0.25), 4);
+        assert_eq!(zone_slots(1.0 / 3.0), 3);
+        assert_eq!(zone_slots(0.3), 4);
+        // Not a factor at all: one slot, as without zones.
+        assert_eq!(zone_slots(f64::NAN), 1);
+        assert_eq!(zone_slots(0.0), 1);
+    }
+
+    #[test]
+    fn retiming_holds_entered_cells_as_long_as_their_zone_needs() {
+        use crate::raster::RasterPlanningMap;
+        let g = GridGeometry::new(5.0, 1.0, 1.0).unwrap();
+        let plain = RasterPlanningMap::new(g, vec![false; 5], 0.0);
+        // Cell 2 is a 50 % zone, cell 3 a 25 % one.
+        let zoned = plain
+            .clone()
+            .with_speed_factors(vec![1.0, 1.0, 0.5, 0.25, 1.0]);
+        let c = |i: u32| Cell::new(i, 0);
+        let cells = [c(0), c(1), c(2), c(3), c(3), c(4)];
+        assert_eq!(retime(&cells, &plain), cells.to_vec());
+        // Into cell 2: 2 slots; into 3: 4 (the plan's own stay counts); out of
+        // 3 into 4: the smaller factor of the two, 4 slots.
+        let want = [0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4].map(c);
+        assert_eq!(retime(&cells, &zoned), want.to_vec());
+        // The start is not entered by a move: it keeps its slots.
+        assert_eq!(retime(&[c(3), c(3)], &zoned), vec![c(3), c(3)]);
     }
 }

@@ -15,6 +15,9 @@ pub struct RasterPlanningMap {
     geometry: GridGeometry,
     blocked: Vec<bool>,
     free: Vec<bool>,
+    /// Speed factors per cell (docs/model.md §2, "Speed zones"), empty for
+    /// none.
+    speed: Vec<f64>,
 }
 
 impl RasterPlanningMap {
@@ -28,6 +31,7 @@ impl RasterPlanningMap {
             geometry,
             free: vec![false; blocked.len()],
             blocked,
+            speed: Vec::new(),
         };
         map.free = (0..map.geometry.len())
             .map(|k| {
@@ -41,6 +45,21 @@ impl RasterPlanningMap {
 
     pub fn blocked(&self) -> &[bool] {
         &self.blocked
+    }
+
+    /// The map with speed zones given cell by cell: `factors[k]` in (0, 1]
+    /// for the cell of index k, constant over its square.
+    ///
+    /// # Panics
+    /// If `factors` does not have one entry per cell, or one is not in (0, 1].
+    pub fn with_speed_factors(mut self, factors: Vec<f64>) -> Self {
+        assert_eq!(factors.len(), self.geometry.len(), "one entry per cell");
+        assert!(
+            factors.iter().all(|f| *f > 0.0 && *f <= 1.0),
+            "factors in (0, 1]"
+        );
+        self.speed = factors;
+        self
     }
 }
 
@@ -63,6 +82,24 @@ impl PlanningMap for RasterPlanningMap {
 
     fn distance_error_bound_m(&self) -> f64 {
         0.0
+    }
+
+    fn has_speed_zones(&self) -> bool {
+        !self.speed.is_empty()
+    }
+
+    fn speed_factor(&self, p: DVec2) -> f64 {
+        match self.geometry.cell_containing(p) {
+            Some(c) if !self.speed.is_empty() => self.speed[self.geometry.index(c)],
+            _ => 1.0,
+        }
+    }
+
+    fn cell_speed_factor(&self, c: Cell) -> f64 {
+        self.speed
+            .get(self.geometry.index(c))
+            .copied()
+            .unwrap_or(1.0)
     }
 
     fn exact_obstacle_distance(&self, p: DVec2) -> f64 {

@@ -203,6 +203,7 @@ pub fn run_each<T: Send>(
             .last_step(dt)
             .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
     }
+    refuse_zones_with_reservations(world, methods)?;
     // Said once, before the first trial, never per trial.
     guarantee::warn_if_not_guaranteed(world, methods)?;
     let shard = options.shard;
@@ -278,6 +279,7 @@ pub fn run_one(
     fleet
         .last_step(world.local_planner(method).sampling_time_s())
         .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    refuse_zones_with_reservations(world, &[method])?;
     guarantee::warn_if_not_guaranteed(world, &[method])?;
     let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
     let radio = if trial.is_multiple_of(2) { even } else { odd };
@@ -286,6 +288,22 @@ pub fn run_one(
     tally.add(&outcome);
     refuse_all_failed(&[tally])?;
     Ok(outcome)
+}
+
+/// Speed zones retime plans once they are found, and reservations hold
+/// them at full speed (docs/model.md §3, "Speed zones"): a method
+/// coordinated by reservations on a map with zones is refused before any
+/// work (the scenario's own `fleet.coordination` is refused when read).
+fn refuse_zones_with_reservations(world: &World, methods: &[Method]) -> Result<(), Error> {
+    let booked = methods
+        .iter()
+        .any(|m| m.coordination == Coordination::Reservations);
+    if booked && world.planning_map().has_speed_zones() {
+        return Err(Error::Usage(
+            "--coordination: reservations cannot plan around the speed zones of layout.speed; use none or priority".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// One trial of one method on its radio map.

@@ -52,6 +52,59 @@ pub struct Layout {
     /// What the map's unknown pixels are.
     #[serde(default)]
     pub unknown: UnknownPixels,
+    /// A Nav2 keepout mask (its YAML, relative to the scenario file): its
+    /// occupied pixels are obstacles for planning and the DWA, not for the
+    /// radio (docs/model.md §2, "Keepout and speed zones").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keepout: Option<String>,
+    /// A Nav2 speed mask (its YAML, relative to the scenario file), read
+    /// with `speed_filter` as Nav2's speed filter reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<String>,
+    /// What a speed mask's values mean: the parameters of Nav2's
+    /// costmap_filter_info_server for it.
+    #[serde(default, skip_serializing_if = "SpeedFilter::is_default")]
+    pub speed_filter: SpeedFilter,
+}
+
+/// How a speed mask's values become limits, as Nav2's speed filter reads
+/// them: a value v in 1..=100 gives `base + multiplier · v`, in percent of
+/// the AGVs' limits or in m/s (docs/model.md §2, "Keepout and speed zones").
+/// The defaults are those of nav2_bringup's `nav2_params.yaml`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpeedFilter {
+    /// `percent` (Nav2's filter type 1) or `absolute` (type 2, m/s).
+    #[serde(rename = "type")]
+    pub kind: SpeedLimitKind,
+    pub base: f64,
+    pub multiplier: f64,
+}
+
+impl SpeedFilter {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+impl Default for SpeedFilter {
+    fn default() -> Self {
+        Self {
+            kind: SpeedLimitKind::Percent,
+            base: 100.0,
+            multiplier: -1.0,
+        }
+    }
+}
+
+/// The unit of a speed mask's limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpeedLimitKind {
+    /// Percent of the AGVs' speed and yaw-rate limits.
+    Percent,
+    /// m/s; the yaw-rate limit shrinks in the same proportion.
+    Absolute,
 }
 
 /// What the unknown pixels of a map are for planning.

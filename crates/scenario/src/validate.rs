@@ -1,5 +1,5 @@
 use crate::limits::{self, LimitError, RunParameter, RunSize};
-use crate::{Obstacle, Scenario};
+use crate::{Coordination, Obstacle, Scenario};
 use nav_core::{DVec2, GeometryError, GridGeometry, Num, Shape};
 use std::fmt;
 use std::ops::RangeInclusive;
@@ -298,14 +298,7 @@ impl Scenario {
         } else {
             Some(self.validate_area()?)
         };
-        if let Some(layout) = &self.layout
-            && layout.ros_map.is_empty()
-        {
-            return Err(ScenarioError::invalid(
-                "layout.ros_map",
-                "must name a map's YAML file",
-            ));
-        }
+        self.validate_layout()?;
         self.validate_base_stations(geometry.as_ref())?;
         self.validate_agvs()?;
         self.validate_radio(geometry.is_some())?;
@@ -323,6 +316,34 @@ impl Scenario {
             validate_obstacle(&format!("obstacles[{k}]"), o)?;
         }
         self.validate_transport_points(geometry.as_ref())
+    }
+
+    fn validate_layout(&self) -> Result<(), ScenarioError> {
+        let Some(layout) = &self.layout else {
+            return Ok(());
+        };
+        let files = [
+            ("layout.ros_map", Some(&layout.ros_map)),
+            ("layout.keepout", layout.keepout.as_ref()),
+            ("layout.speed", layout.speed.as_ref()),
+        ];
+        for (field, file) in files {
+            if file.is_some_and(|f| f.is_empty()) {
+                return Err(ScenarioError::invalid(field, "must name a map's YAML file"));
+            }
+        }
+        let f = &layout.speed_filter;
+        Check::finite("layout.speed_filter.base", f.base)?;
+        Check::finite("layout.speed_filter.multiplier", f.multiplier)?;
+        if layout.speed.is_some() && self.fleet.coordination == Coordination::Reservations {
+            // Speed zones retime a plan once it is found; holds are met at
+            // full speed (docs/model.md §3, "Speed zones").
+            return Err(ScenarioError::invalid(
+                "layout.speed",
+                "speed zones cannot be planned against reservations: use fleet.coordination \"none\" or \"priority\"",
+            ));
+        }
+        Ok(())
     }
 
     /// Whether the layout is a Nav2 map not read yet, so that the area is

@@ -1,3 +1,4 @@
+use nav_core::Num;
 use qosnav::guarantee::RoadmapReport;
 use qosnav::{Error, Scenario, World, output};
 use scenario::Obstacle;
@@ -24,6 +25,12 @@ pub fn run(args: &Args) -> Result<(), Error> {
     // Every scenario, whatever its coordination: the roadmap is what
     // `--coordination priority` would move on (docs/model.md §5, §7).
     let roadmap = RoadmapReport::of(&world)?;
+    let keepout = s
+        .layout
+        .as_ref()
+        .and_then(|l| l.keepout.as_ref())
+        .map(|k| keepout_line(&world, k))
+        .transpose()?;
     output::stdout(|w| {
         writeln!(
             w,
@@ -77,6 +84,31 @@ pub fn run(args: &Args) -> Result<(), Error> {
                     )?;
                 }
             }
+            if let Some(line) = &keepout {
+                writeln!(w, "{line}")?;
+            }
+            if let Some(speed) = &layout.speed {
+                let f = &layout.speed_filter;
+                let kind = match f.kind {
+                    scenario::SpeedLimitKind::Percent => "percent",
+                    scenario::SpeedLimitKind::Absolute => "absolute",
+                };
+                let zones = world.planning_map_grid().speed_zones();
+                writeln!(
+                    w,
+                    "speed zones: {speed} (type {kind}, base {}, multiplier {}): {}",
+                    Num(f.base),
+                    Num(f.multiplier),
+                    match zones {
+                        Some(z) => format!(
+                            "{} pixels limited, the slowest to {} % of the AGVs' speed and yaw-rate limits",
+                            z.limited_pixels(),
+                            Num(100.0 * z.smallest())
+                        ),
+                        None => "no pixel limits the speed".into(),
+                    }
+                )?;
+            }
         }
         writeln!(
             w,
@@ -125,4 +157,20 @@ pub fn run(args: &Args) -> Result<(), Error> {
         output::stderr_line(format_args!("qosnav: warning: {warning}"));
     }
     Ok(())
+}
+
+/// What a keepout mask adds to the map: its occupied pixels, read again
+/// here (the world keeps only their union with the map's).
+fn keepout_line(world: &World, keepout: &str) -> Result<String, Error> {
+    let folder = world.scenario().base_dir.clone().unwrap_or_default();
+    let mask = ros_map::load(&folder.join(keepout), scenario::limits::MAX_MAP_PIXELS)
+        .map_err(|e| Error::Usage(format!("layout.keepout: {e}")))?;
+    let kept_out = mask
+        .values
+        .iter()
+        .filter(|&&v| v == ros_map::OCCUPIED)
+        .count();
+    Ok(format!(
+        "keepout: {keepout} ({kept_out} occupied pixels, obstacles for planning and the DWA)"
+    ))
 }

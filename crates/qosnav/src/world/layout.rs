@@ -5,42 +5,62 @@
 
 use super::WorldError;
 use super::errors::grid_error;
-use grid::{OccupancyGrid, PixelObstacles, Shape};
+use grid::{OccupancyGrid, PixelObstacles, Shape, SpeedZones};
 use nav_core::{Cell, DVec2, GridGeometry, Num, PlanningMap};
-use scenario::{Scenario, UnknownPixels, limits};
+use scenario::{Scenario, SpeedLimitKind, UnknownPixels, limits};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
 /// Whether two scenarios name the same Nav2 map (or both none): then the
 /// floor, and with the same obstacles and clearance the grid, is shared.
 pub(super) fn same_map(a: &Scenario, b: &Scenario) -> bool {
-    a.layout == b.layout && a.base_dir == b.base_dir
+    // Absolute speed limits are factors of the AGVs' own limit.
+    let absolute = a
+        .layout
+        .as_ref()
+        .is_some_and(|l| l.speed.is_some() && l.speed_filter.kind == SpeedLimitKind::Absolute);
+    a.layout == b.layout
+        && a.base_dir == b.base_dir
+        && (!absolute || a.agvs.max_speed_mps == b.agvs.max_speed_mps)
 }
 
-/// The obstacle pixels of `scenario`'s Nav2 map, if it has one, with the
-/// scenario's area set to the map's extent and origin; the origin is (0, 0)
-/// without a map (docs/model.md §2). The map is read once: a variant's
-/// `base` (its scenario and grid) of the same map lends its floor.
+/// What a Nav2 map lays on the floor: its obstacle pixels (the keepout
+/// mask's included) and its speed zones.
+pub(super) struct Floor {
+    pub(super) pixels: Option<PixelObstacles>,
+    pub(super) zones: Option<SpeedZones>,
+}
+
+/// The floor of `scenario`'s Nav2 map, if it has one, with the scenario's
+/// area set to the map's extent and origin; the origin is (0, 0) without a
+/// map (docs/model.md §2). The map is read once: a variant's `base` (its
+/// scenario and grid) of the same map lends its floor.
 pub(super) fn floor(
     scenario: &mut Scenario,
     base: Option<(&Scenario, &OccupancyGrid)>,
-) -> Result<Option<PixelObstacles>, WorldError> {
+) -> Result<Floor, WorldError> {
     let map_base = base.filter(|(b, _)| same_map(b, scenario));
     let layout = scenario.layout.clone();
-    let pixels = match (layout, map_base) {
-        (None, _) => None,
+    let floor = match (layout, map_base) {
+        (None, _) => Floor {
+            pixels: None,
+            zones: None,
+        },
         (Some(_), Some((b, grid))) => {
             let a = &b.area;
             (scenario.area.width_m, scenario.area.height_m) = (a.width_m, a.height_m);
             scenario.area.origin_m = a.origin_m;
-            grid.pixels().cloned()
+            Floor {
+                pixels: grid.pixels().cloned(),
+                zones: grid.speed_zones().cloned(),
+            }
         }
         (Some(layout), None) => read_map(scenario, layout)?,
     };
     if scenario.area.origin_m.is_none() {
         scenario.area.origin_m = Some([0.0, 0.0]);
     }
-    Ok(pixels)
+    Ok(floor)
 }
 
 /// The grid of `scenario` (or `shared`, a variant's base grid that is the
@@ -49,9 +69,10 @@ pub(super) fn grid_of(
     scenario: &Scenario,
     geometry: GridGeometry,
     clearance: f64,
-    pixels: Option<PixelObstacles>,
+    floor: Floor,
     shared: Option<Arc<OccupancyGrid>>,
 ) -> Result<Arc<OccupancyGrid>, WorldError> {
+    let Floor { pixels, zones } = floor;
     let grid = match shared {
         Some(grid) => grid,
         None => {
@@ -71,15 +92,17 @@ pub(super) fn grid_of(
             if let (Some(p), true) = (&pixels, blocks) {
                 shapes.extend(beyond_the_image(&geometry, p.extent_m()));
             }
-            Arc::new(
-                match pixels {
-                    Some(pixels) => {
-                        OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance)
-                    }
-                    None => OccupancyGrid::new(geometry, &shapes, clearance),
-                }
-                .map_err(grid_error)?,
-            )
+            let mut grid = match pixels {
+                Some(pixels) => OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance),
+                None => OccupancyGrid::new(geometry, &shapes, clearance),
+            }
+            .map_err(grid_error)?;
+            if let Some(zones) = zones {
+                grid = grid
+                    .with_speed_zones(zones)
+                    .map_err(|e| WorldError::parameter("layout.speed", e))?;
+            }
+            Arc::new(grid)
         }
     };
     check_transport_points(scenario, &grid, clearance)?;
@@ -209,14 +232,12 @@ pub(super) fn beyond_the_image(geometry: &GridGeometry, image_m: DVec2) -> Vec<S
     strips
 }
 
-/// Reads the Nav2 map of `layout` (docs/model.md §2, "Maps from Nav2"),
-/// sets the scenario's area to its extent and origin, and gives its
-/// obstacle pixels: occupied ones, and unknown ones unless `layout.unknown`
-/// is `free`.
-fn read_map(
-    scenario: &mut Scenario,
-    layout: scenario::Layout,
-) -> Result<Option<PixelObstacles>, WorldError> {
+/// Reads the Nav2 map of `layout` and its masks (docs/model.md §2, "Maps
+/// from Nav2", "Keepout and speed zones"), sets the scenario's area to the
+/// map's extent and origin, and gives its floor: obstacle pixels (occupied
+/// ones, unknown ones unless `layout.unknown` is `free`, and the keepout
+/// mask's occupied ones) and speed zones.
+fn read_map(scenario: &mut Scenario, layout: scenario::Layout) -> Result<Floor, WorldError> {
     let folder = scenario.base_dir.clone().unwrap_or_default();
     let path = folder.join(&layout.ros_map);
     let map = ros_map::load(&path, limits::MAX_MAP_PIXELS)
@@ -242,11 +263,41 @@ fn read_map(
         ));
     }
     let unknown_blocks = layout.unknown == UnknownPixels::Obstacle;
-    let blocked: Vec<bool> = map
+    let mut blocked: Vec<bool> = map
         .values
         .iter()
         .map(|&v| v == ros_map::OCCUPIED || (v == ros_map::UNKNOWN && unknown_blocks))
         .collect();
+    if let Some(keepout) = &layout.keepout {
+        let mask = read_mask(&folder, keepout, "layout.keepout", &map)?;
+        // Nav2's keepout filter turns a mask value v into the cost
+        // round(v · 254 / 100); only v = 100 reaches the lethal costs
+        // (253, 254) a planner never enters. Lower values are costs, and
+        // unknown pixels leave the map as it is.
+        for (b, &v) in blocked.iter_mut().zip(&mask.values) {
+            *b |= v == ros_map::OCCUPIED;
+        }
+    }
+    let zones = match &layout.speed {
+        Some(speed) => {
+            let mask = read_mask(&folder, speed, "layout.speed", &map)?;
+            let (filter, v_max) = (layout.speed_filter, scenario.agvs.max_speed_mps);
+            let factors = mask
+                .values
+                .iter()
+                .map(|&v| speed_factor(v, &filter, v_max))
+                .collect();
+            let zones = SpeedZones::new(
+                map.width as usize,
+                map.height as usize,
+                map.resolution_m,
+                factors,
+            )
+            .map_err(|e| WorldError::parameter("layout.speed", e))?;
+            Some(zones)
+        }
+        None => None,
+    };
     let pixels = PixelObstacles::new(
         map.width as usize,
         map.height as usize,
@@ -257,5 +308,66 @@ fn read_map(
     scenario.area.width_m = w;
     scenario.area.height_m = h;
     scenario.area.origin_m = Some(map.origin_m);
-    Ok(Some(pixels))
+    Ok(Floor {
+        pixels: Some(pixels),
+        zones,
+    })
+}
+
+/// A filter mask of `map` (docs/model.md §2, "Keepout and speed zones"):
+/// read like the map, and laid on it pixel for pixel, so it must have the
+/// map's size, resolution and origin, as a mask drawn over a copy of the
+/// map's image has.
+fn read_mask(
+    folder: &std::path::Path,
+    file: &str,
+    field: &'static str,
+    map: &ros_map::RosMap,
+) -> Result<ros_map::RosMap, WorldError> {
+    let mask = ros_map::load(&folder.join(file), limits::MAX_MAP_PIXELS)
+        .map_err(|e| WorldError::parameter(field, e))?;
+    let frame = |m: &ros_map::RosMap| {
+        format!(
+            "{} x {} pixels of {} m at ({}, {})",
+            m.width,
+            m.height,
+            Num(m.resolution_m),
+            Num(m.origin_m[0]),
+            Num(m.origin_m[1])
+        )
+    };
+    let same = mask.width == map.width
+        && mask.height == map.height
+        && mask.resolution_m == map.resolution_m
+        && mask.origin_m == map.origin_m;
+    if !same {
+        return Err(WorldError::parameter(
+            field,
+            format!(
+                "the mask is {}, the map {}: a mask must lie on the map pixel for pixel",
+                frame(&mask),
+                frame(map)
+            ),
+        ));
+    }
+    Ok(mask)
+}
+
+/// The speed factor of a speed-mask value `v` under `filter`, the AGVs'
+/// speed limit being `v_max` (docs/model.md §2, "Keepout and speed zones"),
+/// as Nav2's speed filter and controllers read it: 0 and unknown are no
+/// limit; else the limit `base + multiplier · v` in percent (no limit
+/// outside [0, 100]) or m/s (no limit below 0, none either at or above the
+/// AGVs' own), and a limit of exactly 0 is Nav2's code for no limit.
+pub(super) fn speed_factor(v: i8, filter: &scenario::SpeedFilter, v_max: f64) -> f64 {
+    if v == ros_map::FREE || v == ros_map::UNKNOWN {
+        return 1.0;
+    }
+    let limit = filter.base + filter.multiplier * f64::from(v);
+    let factor = match filter.kind {
+        SpeedLimitKind::Percent if (0.0..=100.0).contains(&limit) => limit / 100.0,
+        SpeedLimitKind::Absolute if limit >= 0.0 => (limit / v_max).min(1.0),
+        _ => 1.0,
+    };
+    if factor > 0.0 { factor } else { 1.0 }
 }

@@ -69,7 +69,7 @@ impl World {
         scenario
             .validate()
             .map_err(|e| WorldError::parameter("", e))?;
-        let pixels = floor(&mut scenario, base.map(|b| (&b.scenario, b.grid.as_ref())))?;
+        let floor = floor(&mut scenario, base.map(|b| (&b.scenario, b.grid.as_ref())))?;
         if scenario.layout.is_some() {
             // Now with the map's extent: the points inside it, the
             // decorrelation distance against its size.
@@ -93,7 +93,7 @@ impl World {
         // each other: built at once, each as it would be alone. Errors are
         // reported in the order of before: the grid's first.
         let (grid, radio) = rayon::join(
-            || grid_of(&scenario, geometry, clearance, pixels, grid_base),
+            || grid_of(&scenario, geometry, clearance, floor, grid_base),
             || RadioModel::build(&scenario, geometry, base.map(|b| &b.radio)),
         );
         let grid = grid?;
