@@ -358,3 +358,31 @@ fn bad_masks_are_one_line_and_exit_2() {
     );
     assert!(!line.contains("panicked"));
 }
+
+/// What the layout picture and the MCAP scene draw of a map's obstacle
+/// pixels, the keepout mask's among them, is in the map frame: on a map
+/// whose origin is (10, -5), the keepout's column 4 (rows 0 to 2 from the
+/// top) is the square [14, 15] x [-4, -1].
+#[test]
+fn drawn_pixel_obstacles_are_in_the_map_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let none = image(&[], 254);
+    let wall = image(&[(4, 0), (4, 1), (4, 2)], 254);
+    let s = tiny(dir.path(), &wall, &none, serde_json::json!({}));
+    let world = World::new(Scenario::load(&s).unwrap()).unwrap();
+    let runs: Vec<_> = qosnav::scene::pixel_runs(&world)
+        .iter()
+        .map(|o| match o.shape() {
+            nav_core::Shape::Rectangle { min, max } => (min.x, min.y, max.x, max.y),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(
+        runs,
+        vec![
+            (14.0, -4.0, 15.0, -3.0),
+            (14.0, -3.0, 15.0, -2.0),
+            (14.0, -2.0, 15.0, -1.0)
+        ]
+    );
+}

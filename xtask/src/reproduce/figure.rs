@@ -175,6 +175,33 @@ fn draw_layout<DB: DrawingBackend>(
         };
         Rectangle::new([(x0, y0), (x0 + step, y0 + step)], colour.filled())
     })));
+    // Speed zones (docs/model.md §2, "Keepout and speed zones"): the free
+    // cells the planners slow down in, outlined.
+    const ZONE: RGBColor = RGBColor(255, 140, 0);
+    let map = world.planning_map();
+    if map.has_speed_zones() {
+        let zoned: Vec<_> = (0..g.len())
+            .filter(|&k| free[k])
+            .map(|k| g.cell(k))
+            .filter(|&c| map.cell_speed_factor(c) < 1.0)
+            .map(|c| {
+                let at = world.to_map(DVec2::new(f64::from(c.i) * step, f64::from(c.j) * step));
+                let inset = 0.15 * step;
+                Rectangle::new(
+                    [
+                        (at.x + inset, at.y + inset),
+                        (at.x + step - inset, at.y + step - inset),
+                    ],
+                    ZONE.stroke_width(1),
+                )
+            })
+            .collect();
+        t!(chart.draw_series(zoned))
+            .label("speed zone")
+            .legend(|(x, y)| {
+                Rectangle::new([(x + 6, y - 5), (x + 16, y + 5)], ZONE.stroke_width(1))
+            });
+    }
     let px_per_m = f64::from(chart.plotting_area().dim_in_pixel().0) / w;
     let pixels = qosnav::scene::pixel_runs(world);
     for o in world.scenario().obstacles.iter().chain(&pixels) {
