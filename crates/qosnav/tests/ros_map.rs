@@ -257,7 +257,7 @@ fn nav2_s_shipped_maps_validate_and_run() {
         (
             "nav2-warehouse",
             "area: 30.5 m x 50.5 m, 61 x 101 cells of 0.5 m",
-            "free cells: 3562 of 6161",
+            "free cells: 3507 of 6161",
         ),
         (
             "nav2-depot",

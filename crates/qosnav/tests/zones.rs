@@ -33,8 +33,8 @@ fn nav2_s_masks_validate() {
         ),
         (
             "nav2-warehouse",
-            "free cells: 3562 of 6161",
-            "free cells: 3448 of 6161",
+            "free cells: 3507 of 6161",
+            "free cells: 3393 of 6161",
             "speed zones: maps/nav2/warehouse_speed.yaml (type percent, base 100, multiplier -1): 299780 pixels limited, the slowest to 80 % of the AGVs' speed and yaw-rate limits",
         ),
     ] {

@@ -91,6 +91,7 @@ pub(super) fn grid_of(
                 .is_some_and(|l| l.unknown == UnknownPixels::Obstacle);
             if let (Some(p), true) = (&pixels, blocks) {
                 shapes.extend(beyond_the_image(&geometry, p.extent_m()));
+                shapes.extend(around_the_area(&geometry));
             }
             let mut grid = match pixels {
                 Some(pixels) => OccupancyGrid::with_pixels(geometry, &shapes, pixels, clearance),
@@ -210,6 +211,25 @@ fn covering(length: f64, step: f64) -> f64 {
     } else {
         cells.ceil() * step
     }
+}
+
+/// Everything around the area, where a map's image does not reach either:
+/// unknown, so an obstacle when unknown pixels are (docs/model.md §2, "Maps
+/// from Nav2"). Without it an opening at the image's edge (a door) would
+/// lead the AGVs off the area. Four rectangles as wide as the area is, in
+/// the engines' frame.
+pub(super) fn around_the_area(geometry: &GridGeometry) -> Vec<Shape> {
+    let (w, h) = (geometry.width_m(), geometry.height_m());
+    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| Shape::Rectangle {
+        min: DVec2::new(x0, y0),
+        max: DVec2::new(x1, y1),
+    };
+    vec![
+        rect(-w, -h, 0.0, 2.0 * h),
+        rect(w, -h, 2.0 * w, 2.0 * h),
+        rect(0.0, -h, w, 0.0),
+        rect(0.0, h, w, 2.0 * h),
+    ]
 }
 
 /// The strip of the area beyond a map's image, in the engines' frame, as
