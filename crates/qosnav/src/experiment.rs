@@ -228,7 +228,7 @@ pub fn run_each<T: Send>(
             for &method in methods {
                 let outcome = one_trial(world, &fleet, method, radio, options.seed, trial)?;
                 let mut tally = PlanFailures::new(method.name);
-                tally.add(&outcome);
+                tally.add(&outcome, world.origin());
                 failures.push(tally);
                 per_method.push(digest(method, outcome));
             }
@@ -285,7 +285,7 @@ pub fn run_one(
     let radio = if trial.is_multiple_of(2) { even } else { odd };
     let outcome = one_trial(world, &fleet, method, &radio, options.seed, trial)?;
     let mut tally = PlanFailures::new(method.name);
-    tally.add(&outcome);
+    tally.add(&outcome, world.origin());
     refuse_all_failed(&[tally])?;
     Ok(outcome)
 }

@@ -4,6 +4,7 @@
 //! them, so they sit apart from each.
 
 use fleet_sim::{TaskStatus, TrialOutcome};
+use nav_core::{DVec2, PlanError};
 use serde::{Deserialize, Serialize};
 
 /// The first plan a method's planner refused in a run: in trial order, then
@@ -50,15 +51,17 @@ impl PlanFailures {
         }
     }
 
-    /// Adds the plans of the next trial.
-    pub(crate) fn add(&mut self, outcome: &TrialOutcome) {
+    /// Adds the plans of the next trial, whose positions are in the engines'
+    /// frame with the map frame's `origin` at the area's corner: messages
+    /// give them in the map frame (docs/model.md §2).
+    pub(crate) fn add(&mut self, outcome: &TrialOutcome, origin: DVec2) {
         self.plans += outcome.tasks.len() as u64;
         let failures = outcome.tasks.iter().filter_map(|t| match &t.status {
             TaskStatus::PlanFailed(error) => Some(PlanFailure {
                 trial: outcome.trial,
                 t0_s: t.t0_s,
                 agv: t.agv,
-                error: error.to_string(),
+                error: in_map_frame(error, origin).to_string(),
             }),
             _ => None,
         });
@@ -95,6 +98,16 @@ impl PlanFailures {
             "{}: {} of {} plans failed (the first: {first})",
             self.method, self.failed, self.plans
         ))
+    }
+}
+
+/// `error` with its positions moved by `origin` into the map frame (a
+/// cell is a cell in either frame).
+fn in_map_frame(error: &PlanError, origin: DVec2) -> PlanError {
+    match error {
+        PlanError::StartOutside(p) => PlanError::StartOutside(*p + origin),
+        PlanError::GoalOutside(p) => PlanError::GoalOutside(*p + origin),
+        other => other.clone(),
     }
 }
 
@@ -167,13 +180,16 @@ mod tests {
     #[test]
     fn the_first_failure_is_by_trial_then_time_then_agv() {
         let mut f = PlanFailures::new("m");
-        f.add(&outcome(3, vec![task(1, 9.0, TaskStatus::Finished)]));
+        f.add(
+            &outcome(3, vec![task(1, 9.0, TaskStatus::Finished)]),
+            DVec2::ZERO,
+        );
         // Within a trial, tasks come ordered by AGV; the earliest t0 wins.
-        f.add(&outcome(
-            4,
-            vec![task(0, 20.0, failed(1)), task(2, 5.0, failed(2))],
-        ));
-        f.add(&outcome(5, vec![task(0, 1.0, failed(3))]));
+        f.add(
+            &outcome(4, vec![task(0, 20.0, failed(1)), task(2, 5.0, failed(2))]),
+            DVec2::ZERO,
+        );
+        f.add(&outcome(5, vec![task(0, 1.0, failed(3))]), DVec2::ZERO);
         assert_eq!((f.plans, f.failed), (4, 3));
         let first = f.first.clone().unwrap();
         assert_eq!((first.trial, first.agv, first.t0_s), (4, 2, 5.0));
@@ -186,12 +202,27 @@ mod tests {
     }
 
     #[test]
+    fn failed_plans_are_told_in_the_map_frame() {
+        let mut f = PlanFailures::new("m");
+        let outside = TaskStatus::PlanFailed(PlanError::StartOutside(DVec2::new(1.5, 50.8)));
+        f.add(
+            &outcome(0, vec![task(0, 7.0, outside)]),
+            DVec2::new(-15.0, -25.0),
+        );
+        let first = f.first.unwrap();
+        assert_eq!(
+            first.error,
+            "start (-13.5, 25.799999999999997) m is outside the area"
+        );
+    }
+
+    #[test]
     fn a_run_whose_plans_all_failed_is_an_error() {
         let mut f = PlanFailures::new("m");
-        f.add(&outcome(
-            0,
-            vec![task(0, 0.0, failed(1)), task(1, 0.0, failed(2))],
-        ));
+        f.add(
+            &outcome(0, vec![task(0, 0.0, failed(1)), task(1, 0.0, failed(2))]),
+            DVec2::ZERO,
+        );
         assert!(matches!(
             refuse_all_failed(&[PlanFailures::new("ok"), f]),
             Err(AllPlansFailed {
