@@ -5,7 +5,8 @@
 //! rename is atomic; [`Outputs::commit`] moves them all into place once all
 //! are written, and dropping an uncommitted [`Outputs`] removes what it
 //! staged. A process-wide registry of staged paths lets
-//! [`clean_up_on_signal`] remove them on SIGINT/SIGTERM as well.
+//! [`clean_up_on_signal`] remove them on SIGINT, SIGTERM and SIGHUP as well.
+//! [`Inputs`] refuses an output that would land on a file the command reads.
 //!
 //! Writes to stdout go through [`stdout`], which reports a failed write as an
 //! error naming `<stdout>` instead of panicking as `println!` does.
@@ -383,12 +384,15 @@ fn write_in_place(spooled: &Path, path: &Path, opened: Option<File>) -> io::Resu
 }
 
 /// Removes every staged file and staging directory, and every created output
-/// directory still empty, when SIGINT or SIGTERM comes; the process then exits
-/// with 128 + the signal's number (130, 143). Call it once, early in `main`.
+/// directory still empty, when SIGINT, SIGTERM or SIGHUP comes; the process
+/// then exits with 128 + the signal's number (130, 143, 129). SIGHUP is what
+/// closing the terminal sends, and it too ends the command by default, so it
+/// must clean up like the others (docs/model.md §7, Outputs). Call it once,
+/// early in `main`.
 #[cfg(unix)]
 pub fn clean_up_on_signal() -> io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
     std::thread::Builder::new()
         .name("signals".into())
         .spawn(move || {
@@ -409,6 +413,80 @@ pub fn clean_up_on_signal() -> io::Result<()> {
 #[cfg(not(unix))]
 pub fn clean_up_on_signal() -> io::Result<()> {
     Ok(())
+}
+
+/// The regular files a command reads, by identity, so that none of its
+/// outputs replaces one (docs/model.md §7, Outputs): a merge whose `--out`
+/// is one of its shards' files, a run whose `--out` is its scenario. A
+/// target is the same file as an input when it is, or resolves to, it
+/// through `..`, symbolic links or a hard link: on Unix the two have the
+/// same device and inode, elsewhere the same canonical path.
+#[derive(Debug, Default, Clone)]
+pub struct Inputs {
+    files: Vec<(PathBuf, FileId)>,
+}
+
+#[cfg(unix)]
+type FileId = (u64, u64);
+#[cfg(not(unix))]
+type FileId = PathBuf;
+
+/// The identity of the regular file `path` names (links followed), `None`
+/// for anything else: a device or a FIFO is not destroyed by an output.
+fn file_id(path: &Path) -> Option<FileId> {
+    let m = fs::metadata(path).ok().filter(fs::Metadata::is_file)?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        Some((m.dev(), m.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = m;
+        fs::canonicalize(path).ok()
+    }
+}
+
+impl Inputs {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The inputs `paths`, each added as [`Inputs::add`] does.
+    pub fn of<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Self {
+        let mut inputs = Self::new();
+        for p in paths {
+            inputs.add(p);
+        }
+        inputs
+    }
+
+    /// Adds `path` if it is a regular file (one that cannot be read is the
+    /// reader's error, not this one's).
+    pub fn add(&mut self, path: &Path) {
+        if let Some(id) = file_id(path) {
+            self.files.push((path.to_path_buf(), id));
+        }
+    }
+
+    /// Refuses `target`, the value of `flag`, when it is one of the inputs:
+    /// one line naming the flag and the input. Call it before staging, so
+    /// that nothing is written.
+    pub fn check(&self, flag: &str, target: &Path) -> Result<(), OutputError> {
+        let Some(id) = file_id(target) else {
+            return Ok(());
+        };
+        match self.files.iter().find(|(_, i)| *i == id) {
+            Some((input, _)) => Err(OutputError::new(
+                target,
+                format!(
+                    "{flag} would overwrite {}, which the command reads",
+                    input.display()
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Writes to stdout through `fill`; a failed write (a full disk, a closed
@@ -662,6 +740,34 @@ mod tests {
             let e = outputs.commit().unwrap_err();
             assert_eq!(e.path, full);
         }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_input_is_found_through_dots_links_and_hard_links() {
+        use std::os::unix::fs::symlink;
+        let dir = tempdir();
+        let input = dir.path().join("in.json");
+        fs::write(&input, "read").unwrap();
+        fs::create_dir(dir.path().join("sub")).unwrap();
+        symlink(&input, dir.path().join("link")).unwrap();
+        fs::hard_link(&input, dir.path().join("hard")).unwrap();
+        let inputs = Inputs::of([input.as_path(), Path::new("/dev/null")]);
+        for same in ["sub/../in.json", "link", "hard", "./in.json"] {
+            let e = inputs.check("--out", &dir.path().join(same)).unwrap_err();
+            assert!(e.reason.starts_with("--out would overwrite"), "{same}: {e}");
+            assert!(e.reason.contains("in.json"), "{same}: {e}");
+        }
+        // A copy is another file, a new name no file, and a device is not
+        // destroyed by being written.
+        fs::write(dir.path().join("copy"), "read").unwrap();
+        for other in ["copy", "new.json"] {
+            assert!(
+                inputs.check("--out", &dir.path().join(other)).is_ok(),
+                "{other}"
+            );
+        }
+        assert!(inputs.check("--out", Path::new("/dev/null")).is_ok());
     }
 
     #[test]

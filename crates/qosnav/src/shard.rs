@@ -201,15 +201,23 @@ impl ShardArgs {
     }
 }
 
-/// FNV-1a, 64 bits: a fingerprint by which manifests show they ran the same
-/// scenario text (not a defence against anyone).
-pub fn fnv1a64(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+/// FNV-1a's 64-bit offset basis: the state of a hash of no bytes.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a, 64 bits, of `bytes` continued from the state `h` (start from
+/// [`FNV_OFFSET`]).
+fn fnv1a64_from(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
-    format!("{h:016x}")
+    h
+}
+
+/// FNV-1a, 64 bits: a fingerprint by which manifests show they ran the same
+/// scenario text (not a defence against anyone).
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a64_from(FNV_OFFSET, bytes))
 }
 
 /// What a shard ran, written beside its records. Every field but
@@ -238,12 +246,29 @@ pub struct Manifest {
     pub shard_count: u64,
 }
 
-/// The manifest format this code writes and reads.
-pub const MANIFEST_FORMAT: u32 = 1;
+/// The manifest format this code writes and reads: 2 since the records it
+/// goes with carry checksums and the manifest's fingerprint (docs/model.md
+/// §6, "Shards"); shards of format 1 are refused, to be run again.
+pub const MANIFEST_FORMAT: u32 = 2;
 
 impl Manifest {
     pub fn shard(&self) -> Result<Shard, String> {
         Shard::new(self.shard_index, self.shard_count)
+    }
+
+    /// FNV-1a of the manifest's compact JSON: its records file starts with
+    /// it, so that records are merged only beside the manifest they were
+    /// written with (an edited manifest, or another run's records, is
+    /// refused).
+    pub fn fingerprint(&self) -> Result<u64, serde_json::Error> {
+        serde_json::to_vec(self).map(|bytes| fnv1a64_from(FNV_OFFSET, &bytes))
+    }
+
+    /// Whether `scenario_fnv1a64` is the hash of `scenario_text`: a merge
+    /// builds its world from the text, so an edited text with a stale hash
+    /// must not pass for the scenario the shards ran.
+    pub fn scenario_hash_holds(&self) -> bool {
+        fnv1a64(self.scenario_text.as_bytes()) == self.scenario_fnv1a64
     }
 
     /// The `--scenario` of the stored flags: where the scenario's file was,
@@ -267,15 +292,43 @@ impl Manifest {
     }
 }
 
-/// The records layout's version: `R2` stores each digest through serde in
+/// The records layout's version: `R3` frames each part in a checksum (R2,
+/// without them, is refused), and stores each digest through serde in
 /// [`record_codec`]'s format, the fields in the order of their structs.
-const MAGIC: &[u8; 8] = b"QOSNAVR2";
-const BLOCK: u8 = 1;
+const MAGIC: &[u8; 8] = b"QOSNAVR3";
+/// What every records file of qosnav starts with, before its version.
+const MAGIC_STEM: &[u8; 7] = b"QOSNAVR";
+/// The frame tags: the end mark, a record, the head.
 const END: u8 = 0;
+const BLOCK: u8 = 1;
+const HEAD: u8 = 2;
 
-/// Writes a shard's records: one block per (point, trial) with each method's
-/// failed plans and digest, then an end mark with the block count, so that
-/// a file cut short is never taken for a complete one.
+/// Writes one frame: the tag, the payload's length and the FNV-1a of those
+/// two, the payload, and the FNV-1a of all before it. The first checksum lets
+/// a reader trust the length before it reads that far; the second covers the
+/// payload, so any flipped bit of a frame is found (docs/model.md §6).
+fn write_frame(w: &mut impl Write, tag: u8, payload: &[u8]) -> io::Result<()> {
+    let mut head = [0; 9];
+    head[0] = tag;
+    head[1..].copy_from_slice(&(payload.len() as u64).to_le_bytes());
+    let h = fnv1a64_from(FNV_OFFSET, &head);
+    w.write_all(&head)?;
+    w.write_all(&h.to_le_bytes())?;
+    w.write_all(payload)?;
+    w.write_all(&fnv1a64_from(h, payload).to_le_bytes())
+}
+
+/// A value's bytes in the records format.
+fn encode<T: Serialize + ?Sized>(value: &T) -> io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    record_codec::write(&mut bytes, value)?;
+    Ok(bytes)
+}
+
+/// Writes a shard's records: a head with the manifest's fingerprint, one
+/// frame per (point, trial) with each method's failed plans and digest, then
+/// an end mark with the record count, so that a file cut short is never
+/// taken for a complete one.
 #[derive(Debug)]
 pub struct RecordWriter<W: Write> {
     w: W,
@@ -283,8 +336,11 @@ pub struct RecordWriter<W: Write> {
 }
 
 impl<W: Write> RecordWriter<W> {
-    pub fn new(mut w: W) -> io::Result<Self> {
+    /// `manifest` is [`Manifest::fingerprint`] of the manifest written
+    /// beside the records.
+    pub fn new(mut w: W, manifest: u64) -> io::Result<Self> {
         w.write_all(MAGIC)?;
+        write_frame(&mut w, HEAD, &manifest.to_le_bytes())?;
         Ok(Self { w, blocks: 0 })
     }
 
@@ -295,20 +351,18 @@ impl<W: Write> RecordWriter<W> {
         digests: &[TrialDigest],
         failures: &[PlanFailures],
     ) -> io::Result<()> {
-        let w = &mut self.w;
-        w.write_all(&[BLOCK])?;
-        record_codec::write(w, &(point, trial, digests.len() as u64))?;
+        let mut payload = encode(&(point, trial, digests.len() as u64))?;
         for (d, f) in digests.iter().zip(failures) {
-            record_codec::write(w, &(f.plans, f.failed, &f.first, d))?;
+            record_codec::write(&mut payload, &(f.plans, f.failed, &f.first, d))?;
         }
+        write_frame(&mut self.w, BLOCK, &payload)?;
         self.blocks += 1;
         Ok(())
     }
 
     /// Writes the end mark; the file is complete only with it.
     pub fn finish(mut self) -> io::Result<W> {
-        self.w.write_all(&[END])?;
-        record_codec::write(&mut self.w, &self.blocks)?;
+        write_frame(&mut self.w, END, &self.blocks.to_le_bytes())?;
         self.w.flush()?;
         Ok(self.w)
     }
@@ -323,14 +377,19 @@ pub struct Record {
     pub failures: Vec<PlanFailures>,
 }
 
-/// Reads the blocks a [`RecordWriter`] wrote, refusing a file that is cut
-/// short, has bytes after its end mark, or holds other methods. No length
-/// in it may exceed `record_codec::MAX_LEN` (2^28), which bounds what a
-/// corrupt file can make the reader allocate.
+/// Reads the frames a [`RecordWriter`] wrote, refusing a file that is cut
+/// short, has a frame whose checksum fails, has bytes after its end mark,
+/// or holds other methods. A frame's length is trusted only once its
+/// checksum holds, and its payload is read as far as the file goes, so a
+/// corrupt file cannot make the reader allocate more than it holds; no
+/// length inside a payload may exceed `record_codec::MAX_LEN` (2^28).
 #[derive(Debug)]
 pub struct RecordReader<R: Read> {
     r: R,
     methods: Vec<&'static str>,
+    manifest: u64,
+    /// Where the next frame starts, for messages.
+    offset: u64,
     blocks: u64,
     ended: bool,
 }
@@ -339,20 +398,84 @@ pub struct RecordReader<R: Read> {
 /// digest.
 type MethodPart = (u64, u64, Option<PlanFailure>, TrialDigest);
 
+/// A file that ends where more must come.
+fn cut(e: io::Error) -> io::Error {
+    match e.kind() {
+        io::ErrorKind::UnexpectedEof => io::Error::other("cut short (no end mark)"),
+        _ => e,
+    }
+}
+
 impl<R: Read> RecordReader<R> {
     /// `methods` are the names the records' methods have, in order.
     pub fn new(mut r: R, methods: Vec<&'static str>) -> io::Result<Self> {
         let mut magic = [0; 8];
-        r.read_exact(&mut magic)?;
+        r.read_exact(&mut magic)
+            .map_err(|_| io::Error::other("not a qosnav records file"))?;
         if &magic != MAGIC {
-            return Err(io::Error::other("not a qosnav records file"));
+            return Err(io::Error::other(if magic.starts_with(MAGIC_STEM) {
+                format!(
+                    "records of format {} from another qosnav, this one reads {}: run the shards again",
+                    String::from_utf8_lossy(&magic[6..]),
+                    String::from_utf8_lossy(&MAGIC[6..])
+                )
+            } else {
+                "not a qosnav records file".into()
+            }));
         }
-        Ok(Self {
+        let mut reader = Self {
             r,
             methods,
+            manifest: 0,
+            offset: MAGIC.len() as u64,
             blocks: 0,
             ended: false,
-        })
+        };
+        let (tag, head) = reader.frame()?;
+        reader.manifest = match (tag, <[u8; 8]>::try_from(&head[..])) {
+            (HEAD, Ok(bytes)) => u64::from_le_bytes(bytes),
+            _ => return Err(io::Error::other("corrupt (no head after the magic)")),
+        };
+        Ok(reader)
+    }
+
+    /// [`Manifest::fingerprint`] of the manifest the records were written
+    /// with.
+    pub fn manifest_fingerprint(&self) -> u64 {
+        self.manifest
+    }
+
+    /// The next frame's tag and payload, both checksums checked.
+    fn frame(&mut self) -> io::Result<(u8, Vec<u8>)> {
+        let at = self.offset;
+        let corrupt = |what: &str| {
+            io::Error::other(format!(
+                "corrupt: the checksum of the part at byte {at} ({what}) does not match; run the shard again"
+            ))
+        };
+        let mut head = [0; 17];
+        self.r.read_exact(&mut head).map_err(cut)?;
+        let h = fnv1a64_from(FNV_OFFSET, &head[..9]);
+        if head[9..] != h.to_le_bytes() {
+            return Err(corrupt("its kind and length"));
+        }
+        let mut len = [0; 8];
+        len.copy_from_slice(&head[1..9]);
+        let len = u64::from_le_bytes(len);
+        let mut payload = Vec::new();
+        // `take` stops at the file's end, so what is allocated is at most
+        // what the file holds.
+        (&mut self.r).take(len).read_to_end(&mut payload)?;
+        let mut sum = [0; 8];
+        if (payload.len() as u64) < len {
+            return Err(cut(io::ErrorKind::UnexpectedEof.into()));
+        }
+        self.r.read_exact(&mut sum).map_err(cut)?;
+        if sum != fnv1a64_from(h, &payload).to_le_bytes() {
+            return Err(corrupt("its contents"));
+        }
+        self.offset += 17 + len + 8;
+        Ok((head[0], payload))
     }
 
     /// The next block, `None` after the end mark.
@@ -360,14 +483,11 @@ impl<R: Read> RecordReader<R> {
         if self.ended {
             return Ok(None);
         }
-        let cut = |e: io::Error| match e.kind() {
-            io::ErrorKind::UnexpectedEof => io::Error::other("cut short (no end mark)"),
-            _ => e,
-        };
-        let tag: u8 = record_codec::read(&mut self.r).map_err(cut)?;
+        let at = self.offset;
+        let (tag, payload) = self.frame()?;
         match tag {
             END => {
-                let count: u64 = record_codec::read(&mut self.r).map_err(cut)?;
+                let count: u64 = decode_all(&payload, at)?;
                 if count != self.blocks {
                     return Err(io::Error::other(format!(
                         "the end mark counts {count} records, the file holds {}",
@@ -381,13 +501,16 @@ impl<R: Read> RecordReader<R> {
                 self.ended = true;
                 Ok(None)
             }
-            BLOCK => self.block().map(Some).map_err(cut),
-            other => Err(io::Error::other(format!("corrupt (block tag {other})"))),
+            BLOCK => self.block(&payload, at).map(Some),
+            other => Err(io::Error::other(format!(
+                "corrupt (a part of kind {other} at byte {at})"
+            ))),
         }
     }
 
-    fn block(&mut self) -> io::Result<Record> {
-        let (point, trial, methods): (u64, u64, u64) = record_codec::read(&mut self.r)?;
+    fn block(&mut self, payload: &[u8], at: u64) -> io::Result<Record> {
+        let mut r = payload;
+        let (point, trial, methods): (u64, u64, u64) = record_codec::read(&mut r)?;
         // A record holds the first methods of the manifest: a sweep's point
         // that shares another's A* trials holds the proposed method alone.
         if methods == 0 || methods > self.methods.len() as u64 {
@@ -400,7 +523,7 @@ impl<R: Read> RecordReader<R> {
         let mut digests = Vec::with_capacity(methods.len());
         let mut failures = Vec::with_capacity(methods.len());
         for &method in methods {
-            let (plans, failed, first, digest): MethodPart = record_codec::read(&mut self.r)?;
+            let (plans, failed, first, digest): MethodPart = record_codec::read(&mut r)?;
             failures.push(PlanFailures {
                 method,
                 plans,
@@ -409,6 +532,9 @@ impl<R: Read> RecordReader<R> {
             });
             digests.push(digest);
         }
+        if !r.is_empty() {
+            return Err(trailing(at));
+        }
         self.blocks += 1;
         Ok(Record {
             point,
@@ -416,6 +542,24 @@ impl<R: Read> RecordReader<R> {
             digests,
             failures,
         })
+    }
+}
+
+/// A frame whose payload holds more than its value: written by other code.
+fn trailing(at: u64) -> io::Error {
+    io::Error::other(format!(
+        "corrupt (the part at byte {at} holds more than its value)"
+    ))
+}
+
+/// The one value a frame's payload holds.
+fn decode_all<T: serde::de::DeserializeOwned>(payload: &[u8], at: u64) -> io::Result<T> {
+    let mut r = payload;
+    let value = record_codec::read(&mut r)?;
+    if r.is_empty() {
+        Ok(value)
+    } else {
+        Err(trailing(at))
     }
 }
 
@@ -493,7 +637,7 @@ mod tests {
                 agv: agv as usize,
                 error,
             });
-            let mut w = RecordWriter::new(Vec::new()).unwrap();
+            let mut w = RecordWriter::new(Vec::new(), 7).unwrap();
             w.write(3, trial, std::slice::from_ref(&d), std::slice::from_ref(&f)).unwrap();
             let bytes = w.finish().unwrap();
             let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
@@ -518,37 +662,88 @@ mod tests {
             ..digest(2)
         };
         assert_eq!(lone.metrics.min_agv_distance_m, f64::INFINITY);
-        let mut w = RecordWriter::new(Vec::new()).unwrap();
+        let mut w = RecordWriter::new(Vec::new(), 7).unwrap();
         w.write(0, 2, std::slice::from_ref(&lone), &[PlanFailures::new("m")])
             .unwrap();
-        let mut bytes = w.finish().unwrap();
+        let bytes = w.finish().unwrap();
         let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
+        assert_eq!(r.manifest_fingerprint(), 7);
         assert_eq!(
             r.next_record().unwrap().unwrap().digests,
             vec![lone.clone()]
         );
-        // The length of `normalised_times` sits 8 + 8 f64 before the end
-        // mark: the two of it, and `running_average_se`'s length and five.
-        let at = bytes.len() - 9 - 8 * (2 + 1 + 5) - 8;
-        assert_eq!(bytes[at..at + 8], 2u64.to_le_bytes());
-        bytes[at..at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
-        let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
-        let e = r.next_record().unwrap_err().to_string();
-        assert!(e.contains("corrupt"), "{e}");
-        // A length within the bound but past the file's end is a cut file,
-        // found without allocating what it claims.
-        bytes[at..at + 8].copy_from_slice(&(1u64 << 27).to_le_bytes());
-        let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
+        // The record's frame follows the magic and the head's 33 bytes. A
+        // length past the file's end, with its checksum made to hold, is a
+        // cut file, found without allocating what it claims.
+        let at = 8 + 33;
+        assert_eq!(bytes[at], BLOCK);
+        let mut long = bytes.clone();
+        long[at + 1..at + 9].copy_from_slice(&(1u64 << 40).to_le_bytes());
+        let h = fnv1a64_from(FNV_OFFSET, &long[at..at + 9]);
+        long[at + 9..at + 17].copy_from_slice(&h.to_le_bytes());
+        let mut r = RecordReader::new(&long[..], vec!["m"]).unwrap();
         let e = r.next_record().unwrap_err().to_string();
         assert!(e.contains("cut short"), "{e}");
+        // A corrupt length inside a payload whose checksum holds (other code
+        // wrote it) is refused by the codec's bound.
+        // The length of `normalised_times` sits 8 + 8 f64 before the
+        // payload's end: the two of it, and `running_average_se`'s length
+        // and five.
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        let mut payload = bytes[at + 17..at + 17 + len].to_vec();
+        let k = len - 8 * (2 + 1 + 5) - 8;
+        assert_eq!(payload[k..k + 8], 2u64.to_le_bytes());
+        payload[k..k + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+        let mut odd = bytes[..at].to_vec();
+        write_frame(&mut odd, BLOCK, &payload).unwrap();
+        let mut r = RecordReader::new(&odd[..], vec!["m"]).unwrap();
+        let e = r.next_record().unwrap_err().to_string();
+        assert!(e.contains("corrupt"), "{e}");
         // Two methods where the manifest names one.
-        let mut w = RecordWriter::new(Vec::new()).unwrap();
+        let mut w = RecordWriter::new(Vec::new(), 7).unwrap();
         let two = [PlanFailures::new("m"), PlanFailures::new("m")];
         w.write(0, 2, &[lone.clone(), lone], &two).unwrap();
         let bytes = w.finish().unwrap();
         let mut r = RecordReader::new(&bytes[..], vec!["m"]).unwrap();
         let e = r.next_record().unwrap_err().to_string();
         assert!(e.contains("a record of 2 methods"), "{e}");
+    }
+
+    /// Reads a whole records file, its first error if any.
+    fn read_all(bytes: &[u8]) -> Result<u64, String> {
+        let mut r = RecordReader::new(bytes, vec!["m"]).map_err(|e| e.to_string())?;
+        let mut n = 0;
+        while r.next_record().map_err(|e| e.to_string())?.is_some() {
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    #[test]
+    fn every_flipped_bit_of_a_records_file_is_refused() {
+        let mut w = RecordWriter::new(Vec::new(), 7).unwrap();
+        w.write(0, 1, &[digest(1)], &[PlanFailures::new("m")])
+            .unwrap();
+        w.write(0, 3, &[digest(3)], &[PlanFailures::new("m")])
+            .unwrap();
+        let bytes = w.finish().unwrap();
+        assert_eq!(read_all(&bytes), Ok(2));
+        for bit in 0..bytes.len() * 8 {
+            let mut flipped = bytes.clone();
+            flipped[bit / 8] ^= 1 << (bit % 8);
+            let e = read_all(&flipped).expect_err("a flipped bit read as a good file");
+            // The magic names the file's kind; every frame has checksums.
+            let want = if bit < 64 { "qosnav" } else { "corrupt" };
+            assert!(e.contains(want), "bit {bit}: {e}");
+        }
+        // An older layout is named, with what to do.
+        let mut old = bytes.clone();
+        old[..8].copy_from_slice(b"QOSNAVR2");
+        let e = read_all(&old).unwrap_err();
+        assert!(
+            e.contains("format R2") && e.contains("run the shards again"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -562,7 +757,7 @@ mod tests {
             agv: 1,
             error: "unreachable ✓".into(),
         });
-        let mut w = RecordWriter::new(Vec::new()).unwrap();
+        let mut w = RecordWriter::new(Vec::new(), 7).unwrap();
         w.write(0, 4, &[digest(4)], std::slice::from_ref(&f))
             .unwrap();
         w.write(1, 8, &[digest(8)], &[PlanFailures::new("m")])
@@ -575,7 +770,7 @@ mod tests {
         assert_eq!(a.failures, vec![f]);
         assert_eq!(r.next_record().unwrap().unwrap().trial, 8);
         assert!(r.next_record().unwrap().is_none());
-        for cut in [bytes.len() - 1, bytes.len() - 9, 40] {
+        for cut in [bytes.len() - 1, bytes.len() - 9, bytes.len() - 33, 60] {
             let mut r = RecordReader::new(&bytes[..cut], vec!["m"]).unwrap();
             let e = loop {
                 match r.next_record() {

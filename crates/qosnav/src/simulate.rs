@@ -8,7 +8,7 @@
 //! numbers in the same order.
 
 use crate::experiment::{self, MethodSummary, PlanFailures, RunArgs, RunOptions};
-use crate::output::Outputs;
+use crate::output::{Inputs, Outputs};
 use crate::scene::Scene;
 use crate::shard::{MANIFEST_FORMAT, Manifest, Shard, ShardArgs, ShardError, fnv1a64};
 use crate::study::{self, ShardDone, Study};
@@ -214,6 +214,17 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
             options.trials - 1
         )));
     }
+    // No output may replace the scenario it runs (docs/model.md §7, Outputs).
+    let inputs = Inputs::of([args.scenario.as_path()]);
+    for (flag, path) in [
+        ("--out", &args.out),
+        ("--trace", &args.trace),
+        ("--mcap", &args.mcap),
+    ] {
+        if let Some(path) = path {
+            inputs.check(flag, path)?;
+        }
+    }
     // Every file is staged before the trials run: an unwritable one fails
     // in milliseconds, and no target changes unless all are written.
     let mut outputs = Outputs::new();
@@ -407,6 +418,8 @@ pub fn merge(study: Study, out: &Path) -> Result<Vec<PlanFailures>, Error> {
         )
         .into());
     }
+    // The shards' own files must survive their merge (docs/model.md §6).
+    study.inputs().check("--out", out)?;
     let mut outputs = Outputs::new();
     let staged = outputs.stage(out)?;
     let mut report = Report::new();

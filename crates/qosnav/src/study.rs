@@ -3,8 +3,10 @@
 //! simulate --shard`, `qosnav merge` and the `cargo xtask` tasks share.
 
 use crate::failures::PlanFailures;
-use crate::output::Outputs;
-use crate::shard::{Manifest, Record, RecordReader, RecordWriter, Shard, ShardError};
+use crate::output::{Inputs, Outputs};
+use crate::shard::{
+    MANIFEST_FORMAT, Manifest, Record, RecordReader, RecordWriter, Shard, ShardError,
+};
 use crate::{Error, Method};
 use fleet_sim::TrialDigest;
 use std::fmt;
@@ -38,6 +40,18 @@ impl ShardReader {
         let file = File::open(&path).map_err(|e| ShardError::file(&path, e))?;
         let reader = RecordReader::new(BufReader::new(file), method_names(manifest, &path)?)
             .map_err(|e| ShardError::file(&path, e))?;
+        let fingerprint = manifest
+            .fingerprint()
+            .map_err(|e| ShardError::file(dir, e))?;
+        if reader.manifest_fingerprint() != fingerprint {
+            return Err(ShardError::file(
+                &path,
+                format!(
+                    "written with another manifest than {} (edited, or from another run): run the shard again",
+                    shard.file_names().1
+                ),
+            ));
+        }
         let expected = manifest
             .expected()
             .map_err(|e| ShardError::file(&path, e))?;
@@ -77,14 +91,31 @@ impl ShardReader {
 
 pub fn read_manifest(path: &Path) -> Result<Manifest, ShardError> {
     let text = std::fs::read_to_string(path).map_err(|e| ShardError::file(path, e))?;
-    let m: Manifest = serde_json::from_str(&text).map_err(|e| ShardError::file(path, e))?;
-    if m.format != crate::shard::MANIFEST_FORMAT {
+    // The format first: an older manifest may lack or add fields.
+    #[derive(serde::Deserialize)]
+    struct Format {
+        format: Option<u32>,
+    }
+    let format = serde_json::from_str::<Format>(&text)
+        .map_err(|e| ShardError::file(path, e))?
+        .format;
+    if format != Some(MANIFEST_FORMAT) {
+        let format = format.map_or("none".into(), |f| f.to_string());
         return Err(ShardError::file(
             path,
             format!(
-                "manifest format {} is not {}",
-                m.format,
-                crate::shard::MANIFEST_FORMAT
+                "manifest format {format} is another qosnav's, this one reads {MANIFEST_FORMAT}: run the shards again"
+            ),
+        ));
+    }
+    let m: Manifest = serde_json::from_str(&text).map_err(|e| ShardError::file(path, e))?;
+    if !m.scenario_hash_holds() {
+        return Err(ShardError::file(
+            path,
+            format!(
+                "scenario_text does not hash to scenario_fnv1a64 {} (it hashes to {}): the manifest was edited; run the shard again",
+                m.scenario_fnv1a64,
+                crate::shard::fnv1a64(m.scenario_text.as_bytes())
             ),
         ));
     }
@@ -160,11 +191,20 @@ pub fn run_shard(
         return Ok(done);
     }
     let (records, manifest_name) = shard.file_names();
+    // A scenario kept in the shard folder under a shard's name is read, not
+    // replaced (docs/model.md §7, Outputs).
+    let scenario = manifest.scenario_path();
+    let inputs = Inputs::of(scenario.as_deref());
+    for name in [&records, &manifest_name] {
+        inputs.check("--out", &dir.join(name))?;
+    }
     let mut outputs = Outputs::new();
     outputs.create_dir_all(dir)?;
     let records = outputs.stage(&dir.join(records))?;
     let manifest_file = outputs.stage(&dir.join(manifest_name))?;
-    let mut writer = RecordWriter::new(records.create()?).map_err(|e| records.error(e))?;
+    let fingerprint = manifest.fingerprint().map_err(|e| manifest_file.error(e))?;
+    let mut writer =
+        RecordWriter::new(records.create()?, fingerprint).map_err(|e| records.error(e))?;
     body(&mut |point, trial, digests, failures| {
         writer
             .write(point, trial, digests, failures)
@@ -187,6 +227,8 @@ pub fn run_shard(
 pub struct Study {
     pub manifest: Manifest,
     readers: Vec<ShardReader>,
+    /// Every manifest and records file read, for [`Study::inputs`].
+    files: Vec<PathBuf>,
 }
 
 impl fmt::Debug for ShardReader {
@@ -206,6 +248,7 @@ fn index(n: u64) -> Result<usize, ShardError> {
 impl Study {
     pub fn open(dirs: &[PathBuf]) -> Result<Self, ShardError> {
         let mut found: Vec<(PathBuf, Manifest)> = Vec::new();
+        let mut files = Vec::new();
         for dir in dirs {
             let entries = std::fs::read_dir(dir).map_err(|e| ShardError::file(dir, e))?;
             let mut names: Vec<PathBuf> = Vec::new();
@@ -220,6 +263,7 @@ impl Study {
             names.sort();
             for path in names {
                 let m = read_manifest(&path)?;
+                files.push(path);
                 found.push((dir.clone(), m));
             }
         }
@@ -278,12 +322,21 @@ impl Study {
                 shard_index: i as u64,
                 ..first.clone()
             };
-            readers.push(ShardReader::open(&dir, &m)?);
+            let reader = ShardReader::open(&dir, &m)?;
+            files.push(reader.path.clone());
+            readers.push(reader);
         }
         Ok(Self {
             manifest: first,
             readers,
+            files,
         })
+    }
+
+    /// The files the merge reads, every manifest in the folders and the
+    /// records: no output of the merge may land on one (docs/model.md §6).
+    pub fn inputs(&self) -> Inputs {
+        Inputs::of(self.files.iter().map(PathBuf::as_path))
     }
 
     /// Hands every record to `sink` in the order a one-machine run makes
