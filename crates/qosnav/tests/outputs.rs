@@ -254,8 +254,9 @@ fn interrupted_simulation(dir: &Path, signal: &str) -> Option<i32> {
 
 #[cfg(unix)]
 #[test]
-fn sigterm_and_sigint_leave_nothing_staged() {
-    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+fn sigterm_sigint_and_sighup_leave_nothing_staged() {
+    // SIGHUP is what closing the terminal sends.
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
         let dir = tempfile::tempdir().unwrap();
         fs::write(dir.path().join("s.json"), "old").unwrap();
         assert_eq!(interrupted_simulation(dir.path(), signal), Some(code));

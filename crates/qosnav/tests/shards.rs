@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use qosnav::shard::{Manifest, RecordReader};
+use qosnav::shard::{Manifest, RecordReader, RecordWriter};
 use qosnav::simulate::Report;
 use qosnav::{Method, Scenario, World};
 use qosnav_fixtures::process::{entries, run_as_job};
@@ -169,21 +169,35 @@ fn three_kubernetes_shards_merged_equal_the_one_machine_simulate() {
     assert_refused(&o, "shards 0 of 3 are missing");
     assert!(!never.exists());
 
-    // The shards of another task are `cargo xtask merge`'s.
+    // The shards of another task are `cargo xtask merge`'s. The records
+    // are written again with the manifests they now go with, as that task
+    // would have written them.
     let manifest = other.join("shard-0-of-3.json");
     let mut m: Manifest =
         serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
     m.task = "reproduce".into();
-    for i in 1..3 {
+    for i in 0..3 {
         m.shard_index = i;
-        let path = shards.join(format!("shard-{i}-of-3.json"));
+        let folder = if i == 0 { &other } else { &shards };
+        let path = folder.join(format!("shard-{i}-of-3.json"));
         std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+        rewrite_records(&folder.join(format!("shard-{i}-of-3.records")), &m);
     }
-    m.shard_index = 0;
-    std::fs::write(&manifest, serde_json::to_string(&m).unwrap()).unwrap();
     let o = qosnav_env(&["merge", s(&shards), s(&other), "--out", s(&never)], &[]);
     assert_refused(&o, "cargo xtask merge");
     assert!(!never.exists());
+}
+
+/// Writes the records at `path` again, for the manifest `m`.
+fn rewrite_records(path: &Path, m: &Manifest) {
+    let file = std::fs::File::open(path).unwrap();
+    let mut r = RecordReader::new(std::io::BufReader::new(file), vec!["proposed"]).unwrap();
+    let mut w = RecordWriter::new(Vec::new(), m.fingerprint().unwrap()).unwrap();
+    while let Some(record) = r.next_record().unwrap() {
+        let (p, t) = (record.point, record.trial);
+        w.write(p, t, &record.digests, &record.failures).unwrap();
+    }
+    std::fs::write(path, w.finish().unwrap()).unwrap();
 }
 
 #[test]
@@ -257,4 +271,164 @@ fn bad_shard_flags_are_one_line_exit_2_and_write_nothing() {
     let o = qosnav_env(&strs(&run(&["--shard", "0/3", "--out", s(&file)])), &[]);
     assert_refused(&o, "not a directory");
     assert_eq!(entries(dir.path()), ["file"]);
+}
+
+/// Two shards of a short run in `dir/sh`, and the merge of them as it
+/// should be.
+fn two_shards(dir: &Path) -> (std::path::PathBuf, Vec<u8>) {
+    let sh = dir.join("sh");
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        ok(&qosnav_env(
+            &[
+                "simulate",
+                "--scenario",
+                "scenarios/paper.json",
+                "--method",
+                "astar",
+                "--trials",
+                "3",
+                "--duration-s",
+                "30",
+                "--shard",
+                &shard,
+                "--out",
+                s(&sh),
+            ],
+            &[],
+        ));
+    }
+    let good = dir.join("good.json");
+    ok(&qosnav_env(&["merge", s(&sh), "--out", s(&good)], &[]));
+    (sh, std::fs::read(&good).unwrap())
+}
+
+/// The names and bytes of every file in `dir`.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    entries(dir)
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(dir.join(&n)).unwrap();
+            (n, bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn a_merge_onto_its_own_shards_is_refused_and_leaves_them_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sh, _) = two_shards(dir.path());
+    let before = contents(&sh);
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(sh.join("shard-0-of-2.json"), dir.path().join("link.json"))
+            .unwrap();
+        std::fs::hard_link(sh.join("shard-1-of-2.json"), dir.path().join("hard.json")).unwrap();
+    }
+    let mut outs = vec![
+        sh.join("shard-0-of-2.json"),
+        sh.join("shard-1-of-2.records"),
+        sh.join("../sh/shard-1-of-2.json"),
+    ];
+    if cfg!(unix) {
+        outs.extend([dir.path().join("link.json"), dir.path().join("hard.json")]);
+    }
+    for out in &outs {
+        let o = qosnav_env(&["merge", s(&sh), "--out", s(out)], &[]);
+        let line = assert_refused(&o, "--out would overwrite");
+        assert!(line.contains("which the command reads"), "{line}");
+        assert_eq!(contents(&sh), before, "--out {}", out.display());
+    }
+    assert_eq!(entries(&sh).len(), 4, "nothing staged is left");
+    // The other path in: a run whose --out or --trace is its own scenario.
+    let scenario = dir.path().join("p.json");
+    std::fs::copy(paper(), &scenario).unwrap();
+    for flag in ["--out", "--trace"] {
+        let o = qosnav_env(
+            &[
+                "simulate",
+                "--scenario",
+                s(&scenario),
+                "--method",
+                "astar",
+                "--trials",
+                "1",
+                flag,
+                s(&dir.path().join("./p.json")),
+            ],
+            &[],
+        );
+        assert_refused(&o, &format!("{flag} would overwrite"));
+        assert!(std::fs::read(&scenario).unwrap() == std::fs::read(paper()).unwrap());
+    }
+}
+
+#[test]
+fn a_merge_refuses_edited_corrupt_and_cut_shards_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sh, good) = two_shards(dir.path());
+    let pristine = contents(&sh);
+    let restore = || {
+        for (name, bytes) in &pristine {
+            std::fs::write(sh.join(name), bytes).unwrap();
+        }
+    };
+    let out = dir.path().join("merged.json");
+    let refused = |file: &str, needle: &str| {
+        let o = qosnav_env(&["merge", s(&sh), "--out", s(&out)], &[]);
+        let line = assert_refused(&o, needle);
+        assert!(line.contains(file), "{file} in {line}");
+        assert!(!out.exists(), "{needle}: wrote {}", out.display());
+    };
+    let edit = |i: u64, change: &dyn Fn(&mut Manifest)| {
+        let path = sh.join(format!("shard-{i}-of-2.json"));
+        let mut m: Manifest =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        change(&mut m);
+        std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    };
+    // The scenario's text edited in every manifest, its hash left stale:
+    // the merge would build another world.
+    for i in 0..2 {
+        edit(i, &|m| m.scenario_text = m.scenario_text.replacen("paper", "edited", 1));
+    }
+    refused("shard-0-of-2.json", "scenario_text does not hash to scenario_fnv1a64");
+    restore();
+    // A field edited in both manifests, so that they agree: the records were
+    // written with the manifests as they were.
+    for i in 0..2 {
+        edit(i, &|m| m.seed = 5);
+    }
+    refused("shard-0-of-2.records", "written with another manifest");
+    restore();
+    // Shards of the format before checksums.
+    edit(1, &|m| m.format = 1);
+    refused("shard-1-of-2.json", "manifest format 1 is another qosnav's");
+    restore();
+    // A flipped bit anywhere in a records file: the magic, a part's length,
+    // a digest's numbers, the end mark's count.
+    let records = sh.join("shard-1-of-2.records");
+    let bytes = std::fs::read(&records).unwrap();
+    let n = bytes.len();
+    for (at, needle) in [
+        (3, "not a qosnav records file"),
+        (10, "corrupt"),
+        (45, "corrupt"),
+        (n / 2, "corrupt"),
+        (n - 30, "corrupt"),
+        (n - 2, "corrupt"),
+    ] {
+        let mut flipped = bytes.clone();
+        flipped[at] ^= 0x04;
+        std::fs::write(&records, &flipped).unwrap();
+        refused("shard-1-of-2.records", needle);
+    }
+    // Cut short, at the end mark or inside a record.
+    for len in [n - 1, n - 33, n / 2] {
+        std::fs::write(&records, &bytes[..len]).unwrap();
+        refused("shard-1-of-2.records", "cut short");
+    }
+    restore();
+    ok(&qosnav_env(&["merge", s(&sh), "--out", s(&out)], &[]));
+    assert!(std::fs::read(&out).unwrap() == good);
 }
