@@ -52,7 +52,8 @@ pub fn run(root: &Path, args: &MergeArgs) -> Result<(), Error> {
                 )
                 .into());
             }
-            let staging = Staging::new(&args.out, &reproduce::OUTPUTS)?;
+            let staging =
+                Staging::new(&args.out, &reproduce::OUTPUTS)?.refuse_inputs(&study.inputs())?;
             let mut totals = Totals::new(&one);
             study.replay(|r| {
                 totals.add(&r.digests, &r.failures);

@@ -7,6 +7,7 @@ use crate::figures::{Band, Fig3, Fig4, Gain, GainEstimate};
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialDigest, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, PlanFailures, RunOptions};
+use qosnav::output::Inputs;
 use qosnav::scene::Scene;
 use qosnav::shard::{MANIFEST_FORMAT, Manifest, Shard, fnv1a64};
 use qosnav::{Method, Scenario, World, output, progress};
@@ -193,7 +194,8 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     }
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
-    let staging = Staging::new(&out_dir, &OUTPUTS)?;
+    let staging =
+        Staging::new(&out_dir, &OUTPUTS)?.refuse_inputs(&Inputs::of([scenario_path.as_path()]))?;
     let started = Instant::now();
     let bar = progress::trials_bar(study.options.trials, "reproduce");
     let mut totals = Totals::new(&study);

@@ -2,13 +2,14 @@
 //! [`qosnav::output::Outputs`] before the run and moved into place together
 //! at the end (docs/model.md §7, Outputs).
 
-use qosnav::output::{OutputError, Outputs, Staged};
-use std::path::Path;
+use qosnav::output::{Inputs, OutputError, Outputs, Staged};
+use std::path::{Path, PathBuf};
 
 #[derive(Debug)]
 pub struct Staging {
     outputs: Outputs,
     files: Vec<(String, Staged)>,
+    dir: PathBuf,
 }
 
 impl Staging {
@@ -27,7 +28,22 @@ impl Staging {
             }
             files.push((name.to_string(), outputs.stage(&target)?));
         }
-        Ok(Self { outputs, files })
+        Ok(Self {
+            outputs,
+            files,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// Refuses the folder when one of its files would replace one of
+    /// `inputs` (the task's scenario, a merge's shards): one line naming
+    /// `--out` (docs/model.md §7, Outputs). Nothing is written yet, and the
+    /// staging goes with `self`.
+    pub fn refuse_inputs(self, inputs: &Inputs) -> Result<Self, OutputError> {
+        for (name, _) in &self.files {
+            inputs.check("--out", &self.dir.join(name))?;
+        }
+        Ok(self)
     }
 
     fn staged(&self, name: &str) -> Result<&Staged, String> {

@@ -16,6 +16,7 @@ use fleet_sim::{RunSummary, TrialDigest};
 use qosnav::experiment::{
     self, MethodSummary, PlanFailures, RunArgs, RunOptions, refuse_all_failed,
 };
+use qosnav::output::Inputs;
 use qosnav::shard::{MANIFEST_FORMAT, Manifest, ShardArgs, ShardError, fnv1a64};
 use qosnav::study::{self, Study};
 use qosnav::{Method, Scenario, World, output, progress};
@@ -400,7 +401,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         return Ok(());
     }
     // Staged before the trials, as `reproduce` does.
-    let staging = Staging::new(&out, &OUTPUTS)?;
+    let staging = Staging::new(&out, &OUTPUTS)?.refuse_inputs(&Inputs::of([path.as_path()]))?;
     let mut totals = Totals::new(&plan);
     for (i, p) in plan.points.iter().enumerate() {
         let methods = plan.methods_at(i);
@@ -529,7 +530,7 @@ pub fn merge(out: &Path, study: Study, scenario: Scenario) -> Result<(), Error> 
         )
         .into());
     }
-    let staging = Staging::new(out, &OUTPUTS)?;
+    let staging = Staging::new(out, &OUTPUTS)?.refuse_inputs(&study.inputs())?;
     let mut totals = Totals::new(&plan);
     study.replay(|r| {
         let point = usize::try_from(r.point)?;

@@ -126,6 +126,33 @@ fn a_folder_that_cannot_be_made_fails_before_the_run() {
 }
 
 #[test]
+fn a_folder_whose_file_is_the_scenario_is_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("sweep.csv");
+    let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.json");
+    fs::copy(&paper, &scenario).unwrap();
+    // As above: only a check before the run ends this within the wait.
+    let mut child = xtask(&[
+        "sweep",
+        "--slacks",
+        "1.0",
+        "--trials",
+        "20000",
+        "--scenario",
+    ])
+    .arg(&scenario)
+    .arg("--out")
+    .arg(dir.path())
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap();
+    wait_for_exit(&mut child);
+    assert_refused(&child.wait_with_output().unwrap(), "--out would overwrite");
+    assert_eq!(entries(dir.path()), ["sweep.csv"]);
+    assert!(fs::read(&scenario).unwrap() == fs::read(&paper).unwrap());
+}
+
+#[test]
 fn negative_flag_values_reach_their_flag() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never");

@@ -390,9 +390,14 @@ fn a_merge_refuses_edited_corrupt_and_cut_shards_naming_the_file() {
     // The scenario's text edited in every manifest, its hash left stale:
     // the merge would build another world.
     for i in 0..2 {
-        edit(i, &|m| m.scenario_text = m.scenario_text.replacen("paper", "edited", 1));
+        edit(i, &|m| {
+            m.scenario_text = m.scenario_text.replacen("paper", "edited", 1)
+        });
     }
-    refused("shard-0-of-2.json", "scenario_text does not hash to scenario_fnv1a64");
+    refused(
+        "shard-0-of-2.json",
+        "scenario_text does not hash to scenario_fnv1a64",
+    );
     restore();
     // A field edited in both manifests, so that they agree: the records were
     // written with the manifests as they were.
