@@ -273,30 +273,37 @@ fn bad_shard_flags_are_one_line_exit_2_and_write_nothing() {
     assert_eq!(entries(dir.path()), ["file"]);
 }
 
+/// Shard `i` of two of a short run into `sh`; what it says on stderr.
+fn shard_of_two(sh: &Path, i: u64) -> String {
+    let shard = format!("{i}/2");
+    let o = qosnav_env(
+        &[
+            "simulate",
+            "--scenario",
+            "scenarios/paper.json",
+            "--method",
+            "astar",
+            "--trials",
+            "3",
+            "--duration-s",
+            "30",
+            "--shard",
+            &shard,
+            "--out",
+            s(sh),
+        ],
+        &[],
+    );
+    ok(&o);
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// Two shards of a short run in `dir/sh`, and the merge of them as it
 /// should be.
 fn two_shards(dir: &Path) -> (std::path::PathBuf, Vec<u8>) {
     let sh = dir.join("sh");
     for i in 0..2 {
-        let shard = format!("{i}/2");
-        ok(&qosnav_env(
-            &[
-                "simulate",
-                "--scenario",
-                "scenarios/paper.json",
-                "--method",
-                "astar",
-                "--trials",
-                "3",
-                "--duration-s",
-                "30",
-                "--shard",
-                &shard,
-                "--out",
-                s(&sh),
-            ],
-            &[],
-        ));
+        shard_of_two(&sh, i);
     }
     let good = dir.join("good.json");
     ok(&qosnav_env(&["merge", s(&sh), "--out", s(&good)], &[]));
@@ -406,10 +413,13 @@ fn a_merge_refuses_edited_corrupt_and_cut_shards_naming_the_file() {
     }
     refused("shard-0-of-2.records", "written with another manifest");
     restore();
-    // Shards of the format before checksums.
+    // Shards of the format before checksums are refused, and running the
+    // shard again replaces them rather than skipping them as complete.
     edit(1, &|m| m.format = 1);
     refused("shard-1-of-2.json", "manifest format 1 is another qosnav's");
-    restore();
+    let said = shard_of_two(&sh, 1);
+    assert!(!said.contains("already complete"), "{said}");
+    assert_eq!(contents(&sh), pristine);
     // A flipped bit anywhere in a records file: the magic, a part's length,
     // a digest's numbers, the end mark's count.
     let records = sh.join("shard-1-of-2.records");
