@@ -113,16 +113,17 @@ fn a_folder_that_cannot_be_made_fails_before_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("file");
     fs::write(&file, "").unwrap();
-    // 20 000 trials would run for hours: only a check before the run
-    // ends this within the wait.
-    let mut child = xtask(&["reproduce", "--trials", "20000", "--out"])
-        .arg(file.join("results"))
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for_exit(&mut child);
-    assert_refused(&child.wait_with_output().unwrap(), "cannot write");
+    let mut run = xtask(&["reproduce", "--trials", "20000", "--out"]);
+    refused_before_the_run(run.arg(file.join("results")), "cannot write");
     assert_eq!(entries(dir.path()), ["file"]);
+}
+
+/// Runs `command`, a run of hours (20 000 trials), which only a check
+/// before the run ends within the wait, and asserts it is refused.
+fn refused_before_the_run(command: &mut Command, needle: &str) {
+    let mut child = command.stderr(Stdio::piped()).spawn().unwrap();
+    wait_for_exit(&mut child);
+    assert_refused(&child.wait_with_output().unwrap(), needle);
 }
 
 #[test]
@@ -131,23 +132,12 @@ fn a_folder_whose_file_is_the_scenario_is_refused_before_the_run() {
     let scenario = dir.path().join("sweep.csv");
     let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.json");
     fs::copy(&paper, &scenario).unwrap();
-    // As above: only a check before the run ends this within the wait.
-    let mut child = xtask(&[
-        "sweep",
-        "--slacks",
-        "1.0",
-        "--trials",
-        "20000",
-        "--scenario",
-    ])
-    .arg(&scenario)
-    .arg("--out")
-    .arg(dir.path())
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
-    wait_for_exit(&mut child);
-    assert_refused(&child.wait_with_output().unwrap(), "--out would overwrite");
+    let mut run = xtask(&["sweep", "--slacks", "1.0", "--trials", "20000"]);
+    run.arg("--scenario")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path());
+    refused_before_the_run(&mut run, "--out would overwrite");
     assert_eq!(entries(dir.path()), ["sweep.csv"]);
     assert!(fs::read(&scenario).unwrap() == fs::read(&paper).unwrap());
 }
