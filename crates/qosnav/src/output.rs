@@ -387,12 +387,18 @@ fn write_in_place(spooled: &Path, path: &Path, opened: Option<File>) -> io::Resu
 /// directory still empty, when SIGINT, SIGTERM or SIGHUP comes; the process
 /// then exits with 128 + the signal's number (130, 143, 129). SIGHUP is what
 /// closing the terminal sends, and it too ends the command by default, so it
-/// must clean up like the others (docs/model.md §7, Outputs). Call it once,
-/// early in `main`.
+/// must clean up like the others (docs/model.md §7, Outputs); a process
+/// started with SIGHUP ignored (`nohup`) keeps ignoring it, or a handler
+/// would end the run `nohup` was asked to keep. Call it once, early in
+/// `main`.
 #[cfg(unix)]
 pub fn clean_up_on_signal() -> io::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+    let mut handled = vec![SIGINT, SIGTERM];
+    if !started_ignoring(SIGHUP) {
+        handled.push(SIGHUP);
+    }
+    let mut signals = signal_hook::iterator::Signals::new(handled)?;
     std::thread::Builder::new()
         .name("signals".into())
         .spawn(move || {
@@ -407,6 +413,25 @@ pub fn clean_up_on_signal() -> io::Result<()> {
             }
         })?;
     Ok(())
+}
+
+/// Whether the process was started with `signal` ignored, as `nohup` starts
+/// its command: Linux lists the ignored signals in `/proc/self/status`
+/// (`SigIgn`, a hexadecimal mask, bit k − 1 for signal k). Where it cannot
+/// be read the signal is taken as not ignored.
+#[cfg(unix)]
+fn started_ignoring(signal: i32) -> bool {
+    let Ok(status) = fs::read_to_string("/proc/self/status") else {
+        return false;
+    };
+    let mask = status
+        .lines()
+        .find_map(|l| l.strip_prefix("SigIgn:"))
+        .and_then(|m| u64::from_str_radix(m.trim(), 16).ok());
+    match (mask, u32::try_from(signal - 1)) {
+        (Some(mask), Ok(bit)) => mask.checked_shr(bit).is_some_and(|m| m & 1 == 1),
+        _ => false,
+    }
 }
 
 /// Signals are Unix's; elsewhere the default handling stays.

@@ -268,6 +268,31 @@ fn sigterm_sigint_and_sighup_leave_nothing_staged() {
     }
 }
 
+/// Under `nohup`, which starts its command with SIGHUP ignored, a hangup
+/// does not end the run: the SIGTERM sent after it does (exit 143, where a
+/// handled SIGHUP, the lower number and so delivered first, would give 129).
+#[cfg(target_os = "linux")]
+#[test]
+fn under_nohup_sighup_stays_ignored() {
+    let dir = tempfile::tempdir().unwrap();
+    let endless = endless(&dir.path().join("s.json"), &dir.path().join("t.csv"));
+    let mut child = Command::new("nohup")
+        .arg(endless.get_program())
+        .args(endless.get_args())
+        .current_dir(workspace_root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_until(&mut child, "the outputs are staged", || {
+        staging_in(dir.path())
+    });
+    send(&child, "HUP");
+    send(&child, "TERM");
+    assert_eq!(wait_for_exit(&mut child).code(), Some(143));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
+
 #[cfg(unix)]
 #[test]
 fn a_signal_removes_the_spool_of_a_device_too() {
