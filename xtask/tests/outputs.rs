@@ -49,6 +49,16 @@ fn sigterm_during_reproduce_leaves_no_folder_behind() {
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 
+/// Closing the terminal of a shard's run leaves nothing of it.
+#[test]
+fn sighup_during_a_shard_leaves_no_folder_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shards");
+    let args = ["reproduce", "--shard", "0/2", "--trials", "20000"];
+    assert_eq!(interrupted(&args, &out, "HUP"), Some(129));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
+
 /// Stops `args`, run into a folder that holds an old `name`, with `signal`:
 /// the exit code is `code` and the old file is all the folder holds.
 fn only_the_old_file_is_left(args: &[&str], name: &str, signal: &str, code: i32) {

@@ -131,6 +131,29 @@ fn four_slurm_shards_merged_equal_the_one_machine_reproduce() {
         err.contains("shard-2-of-4.records") && err.contains("cut short"),
         "{err}"
     );
+    // A flipped bit in the middle of it, and a manifest whose scenario was
+    // edited with its hash left stale, are refused the same way, naming the
+    // file.
+    let merge_fails = |file: &str, needle: &str| {
+        let m = dir.path().join("m");
+        let o = xtask(&["merge", s(&shards), s(&half), "--out", s(&m)], &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(file) && err.contains(needle), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(!m.exists(), "no output on error");
+    };
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x10;
+    std::fs::write(&records, &flipped).unwrap();
+    merge_fails("shard-2-of-4.records", "corrupt");
+    std::fs::write(&records, &bytes).unwrap();
+    let manifest = shards.join("shard-0-of-4.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let mut m: qosnav::shard::Manifest = serde_json::from_str(&text).unwrap();
+    m.scenario_text = m.scenario_text.replacen("paper", "edited", 1);
+    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    merge_fails("shard-0-of-4.json", "scenario_text does not hash");
 }
 
 #[test]
@@ -258,6 +281,14 @@ fn cargo_xtask_merge_takes_the_shards_of_qosnav_simulate() {
     }
     ok(&xtask(&["merge", s(&shards), "--out", s(&merged)], &[]));
     assert!(std::fs::read(&merged).unwrap() == std::fs::read(&single).unwrap());
+    // Its --out may not be one of the shards' files.
+    let own = shards.join("shard-0-of-3.json");
+    let before = std::fs::read(&own).unwrap();
+    let o = xtask(&["merge", s(&shards), "--out", s(&own)], &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--out would overwrite"), "{err}");
+    assert!(std::fs::read(&own).unwrap() == before);
 
     std::fs::remove_file(shards.join("shard-1-of-3.records")).unwrap();
     std::fs::remove_file(shards.join("shard-1-of-3.json")).unwrap();
