@@ -306,7 +306,9 @@ const HEAD: u8 = 2;
 /// Writes one frame: the tag, the payload's length and the FNV-1a of those
 /// two, the payload, and the FNV-1a of all before it. The first checksum lets
 /// a reader trust the length before it reads that far; the second covers the
-/// payload, so any flipped bit of a frame is found (docs/model.md §6).
+/// payload. Each step of FNV-1a is a bijection of its state, so one changed
+/// byte always changes the hash: every flipped bit of a frame is found
+/// (docs/model.md §6).
 fn write_frame(w: &mut impl Write, tag: u8, payload: &[u8]) -> io::Result<()> {
     let mut head = [0; 9];
     head[0] = tag;
