@@ -412,8 +412,10 @@ impl<R: Read> RecordReader<R> {
     /// `methods` are the names the records' methods have, in order.
     pub fn new(mut r: R, methods: Vec<&'static str>) -> io::Result<Self> {
         let mut magic = [0; 8];
-        r.read_exact(&mut magic)
-            .map_err(|_| io::Error::other("not a qosnav records file"))?;
+        r.read_exact(&mut magic).map_err(|e| match e.kind() {
+            io::ErrorKind::UnexpectedEof => io::Error::other("cut short (before its magic)"),
+            _ => e,
+        })?;
         if &magic != MAGIC {
             return Err(io::Error::other(if magic.starts_with(MAGIC_STEM) {
                 format!(
@@ -772,6 +774,10 @@ mod tests {
         assert_eq!(a.failures, vec![f]);
         assert_eq!(r.next_record().unwrap().unwrap().trial, 8);
         assert!(r.next_record().unwrap().is_none());
+        for short in [0, 5, 8, 20] {
+            let e = read_all(&bytes[..short]).unwrap_err();
+            assert!(e.contains("cut short"), "{short}: {e}");
+        }
         for cut in [bytes.len() - 1, bytes.len() - 9, bytes.len() - 33, 60] {
             let mut r = RecordReader::new(&bytes[..cut], vec!["m"]).unwrap();
             let e = loop {
