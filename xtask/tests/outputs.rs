@@ -49,6 +49,16 @@ fn sigterm_during_reproduce_leaves_no_folder_behind() {
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 
+/// Closing the terminal of a shard's run leaves nothing of it.
+#[test]
+fn sighup_during_a_shard_leaves_no_folder_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shards");
+    let args = ["reproduce", "--shard", "0/2", "--trials", "20000"];
+    assert_eq!(interrupted(&args, &out, "HUP"), Some(129));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
+
 /// Stops `args`, run into a folder that holds an old `name`, with `signal`:
 /// the exit code is `code` and the old file is all the folder holds.
 fn only_the_old_file_is_left(args: &[&str], name: &str, signal: &str, code: i32) {
@@ -113,16 +123,33 @@ fn a_folder_that_cannot_be_made_fails_before_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("file");
     fs::write(&file, "").unwrap();
-    // 20 000 trials would run for hours: only a check before the run
-    // ends this within the wait.
-    let mut child = xtask(&["reproduce", "--trials", "20000", "--out"])
-        .arg(file.join("results"))
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for_exit(&mut child);
-    assert_refused(&child.wait_with_output().unwrap(), "cannot write");
+    let mut run = xtask(&["reproduce", "--trials", "20000", "--out"]);
+    refused_before_the_run(run.arg(file.join("results")), "cannot write");
     assert_eq!(entries(dir.path()), ["file"]);
+}
+
+/// Runs `command`, a run of hours (20 000 trials), which only a check
+/// before the run ends within the wait, and asserts it is refused.
+fn refused_before_the_run(command: &mut Command, needle: &str) {
+    let mut child = command.stderr(Stdio::piped()).spawn().unwrap();
+    wait_for_exit(&mut child);
+    assert_refused(&child.wait_with_output().unwrap(), needle);
+}
+
+#[test]
+fn a_folder_whose_file_is_the_scenario_is_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("sweep.csv");
+    let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.json");
+    fs::copy(&paper, &scenario).unwrap();
+    let mut run = xtask(&["sweep", "--slacks", "1.0", "--trials", "20000"]);
+    run.arg("--scenario")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path());
+    refused_before_the_run(&mut run, "--out would overwrite");
+    assert_eq!(entries(dir.path()), ["sweep.csv"]);
+    assert!(fs::read(&scenario).unwrap() == fs::read(&paper).unwrap());
 }
 
 #[test]

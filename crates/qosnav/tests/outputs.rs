@@ -254,8 +254,9 @@ fn interrupted_simulation(dir: &Path, signal: &str) -> Option<i32> {
 
 #[cfg(unix)]
 #[test]
-fn sigterm_and_sigint_leave_nothing_staged() {
-    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+fn sigterm_sigint_and_sighup_leave_nothing_staged() {
+    // SIGHUP is what closing the terminal sends.
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
         let dir = tempfile::tempdir().unwrap();
         fs::write(dir.path().join("s.json"), "old").unwrap();
         assert_eq!(interrupted_simulation(dir.path(), signal), Some(code));
@@ -265,6 +266,31 @@ fn sigterm_and_sigint_leave_nothing_staged() {
             "old"
         );
     }
+}
+
+/// Under `nohup`, which starts its command with SIGHUP ignored, a hangup
+/// does not end the run: the SIGTERM sent after it does (exit 143, where a
+/// handled SIGHUP, the lower number and so delivered first, would give 129).
+#[cfg(target_os = "linux")]
+#[test]
+fn under_nohup_sighup_stays_ignored() {
+    let dir = tempfile::tempdir().unwrap();
+    let endless = endless(&dir.path().join("s.json"), &dir.path().join("t.csv"));
+    let mut child = Command::new("nohup")
+        .arg(endless.get_program())
+        .args(endless.get_args())
+        .current_dir(workspace_root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_until(&mut child, "the outputs are staged", || {
+        staging_in(dir.path())
+    });
+    send(&child, "HUP");
+    send(&child, "TERM");
+    assert_eq!(wait_for_exit(&mut child).code(), Some(143));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 
 #[cfg(unix)]
