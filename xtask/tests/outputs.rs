@@ -55,7 +55,7 @@ fn sighup_during_a_shard_leaves_no_folder_behind() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("shards");
     let args = ["reproduce", "--shard", "0/2", "--trials", "20000"];
-    assert_eq!(interrupted(&args, &out, "HUP"), Some(129));
+    assert_eq!(interrupted(&args, &out, "HUP"), Some(code_after("HUP")));
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 

@@ -256,9 +256,10 @@ fn interrupted_simulation(dir: &Path, signal: &str) -> Option<i32> {
 #[test]
 fn sigterm_sigint_and_sighup_leave_nothing_staged() {
     // SIGHUP is what closing the terminal sends.
-    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
+    for signal in ["TERM", "INT", "HUP"] {
         let dir = tempfile::tempdir().unwrap();
         fs::write(dir.path().join("s.json"), "old").unwrap();
+        let code = code_after(signal);
         assert_eq!(interrupted_simulation(dir.path(), signal), Some(code));
         assert_eq!(entries(dir.path()), ["s.json"], "SIG{signal}");
         assert_eq!(
@@ -287,8 +288,8 @@ fn under_nohup_sighup_stays_ignored() {
     wait_until(&mut child, "the outputs are staged", || {
         staging_in(dir.path())
     });
-    send(&child, "HUP");
-    send(&child, "TERM");
+    kill(&child, "HUP");
+    kill(&child, "TERM");
     assert_eq!(wait_for_exit(&mut child).code(), Some(143));
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
