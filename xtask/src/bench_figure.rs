@@ -53,10 +53,11 @@ struct Interval {
 
 fn read(dir: &Path, group: &str, side: u32) -> Result<Estimate, Error> {
     let path = dir.join(group).join(format!("{side}m/new/estimates.json"));
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    // criterion's estimates are about 1 KB; a regular file of at most 1 MiB
+    // (docs/model.md §8, "Input files").
+    let text = infile::read_text_bounded(&path, 1 << 20).map_err(|e| {
         format!(
-            "{}: {e} (run `cargo bench -p dp-planner --bench big_halls` and `cargo bench -p astar-planner --bench big_halls` first)",
-            path.display()
+            "{e} (run `cargo bench -p dp-planner --bench big_halls` and `cargo bench -p astar-planner --bench big_halls` first)"
         )
     })?;
     let estimates: Estimates = serde_json::from_str(&text)

@@ -153,8 +153,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
         .scenario
         .clone()
         .unwrap_or_else(|| root.join(DEFAULT_SCENARIO));
-    let text = std::fs::read_to_string(&scenario_path)
-        .map_err(|e| scenario::ScenarioError::io(&scenario_path, &e))?;
+    let text = scenario::read_text(&scenario_path)?;
     let mut study = Study::new(args, Scenario::from_json_at(&text, &scenario_path)?)?;
     let out_dir = args.out.clone().unwrap_or_else(|| root.join("results"));
     if let Some(shard) = shard {

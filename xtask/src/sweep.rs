@@ -71,6 +71,12 @@ pub struct SweepArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The most points of a sweep's grid (docs/model.md §6, "Sweeps"): every
+/// point is built and checked, and holds its world, before the first trial
+/// runs, and one whose edit changes the floor or the radio builds its own
+/// grid or fields; the paper's slack sweep has 7 points.
+pub const MAX_POINTS: u64 = 1000;
+
 /// One field of the grid: its path, the flag that set it (for messages) and
 /// its values as written and as JSON.
 struct Axis {
@@ -118,7 +124,29 @@ fn axes(args: &SweepArgs) -> Result<Vec<Axis>, Error> {
             return Err(format!("{}: `{}` is set twice", a.flag, a.path).into());
         }
     }
+    check_points(&axes)?;
     Ok(axes)
+}
+
+/// Refuses a grid of more than [`MAX_POINTS`] points from the axes' sizes
+/// alone, before any point is built; the product is taken with overflow
+/// checks, so no size wraps into a small one.
+fn check_points(axes: &[Axis]) -> Result<(), Error> {
+    let points = axes
+        .iter()
+        .try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64));
+    if points.is_some_and(|n| n <= MAX_POINTS) {
+        return Ok(());
+    }
+    let flags: Vec<&str> = axes.iter().map(|a| a.flag.as_str()).collect();
+    let sizes: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+    let points = points.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string());
+    Err(format!(
+        "{}: {} values make {points} grid points, more than the limit of {MAX_POINTS}",
+        flags.join(", "),
+        sizes.join(" x "),
+    )
+    .into())
 }
 
 /// One point of the grid, checked and built.
@@ -345,8 +373,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| root.join("results/sweep"));
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| scenario::ScenarioError::io(&path, &e))?;
+    let text = scenario::read_text(&path)?;
     let base = World::new(Scenario::from_json_at(&text, &path)?)?;
     let plan = plan(args, &base)?;
     let Some(first) = plan.points.first() else {

@@ -335,8 +335,7 @@ fn run_shard(args: &Args, shard: Shard) -> Result<Simulated, Error> {
         ShardError::Flag("give --out, the folder for the shard's records and manifest".into())
     })?;
     // The manifest keeps the scenario's text, so that the merge needs no file.
-    let text = std::fs::read_to_string(&args.scenario)
-        .map_err(|e| scenario::ScenarioError::io(&args.scenario, &e))?;
+    let text = scenario::read_text(&args.scenario)?;
     let world = World::new(Scenario::from_json_at(&text, &args.scenario)?)?;
     let method = args.method_in(&world);
     let options = RunOptions {

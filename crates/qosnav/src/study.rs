@@ -35,7 +35,9 @@ impl ShardReader {
     fn open(dir: &Path, manifest: &Manifest) -> Result<Self, ShardError> {
         let shard = manifest.shard().map_err(|e| ShardError::file(dir, e))?;
         let path = dir.join(shard.file_names().0);
-        let file = File::open(&path).map_err(|e| ShardError::file(&path, e))?;
+        // A FIFO would block the open (docs/model.md §8, "Input files").
+        let (file, _) =
+            infile::open_regular(&path).map_err(|e| ShardError::file(&path, e.problem))?;
         let reader = RecordReader::new(BufReader::new(file), method_names(manifest, &path)?)
             .map_err(|e| ShardError::file(&path, e))?;
         let expected = manifest
@@ -75,8 +77,14 @@ impl ShardReader {
     }
 }
 
+/// The largest manifest, bytes: twice the largest scenario (its text is
+/// kept inside, where JSON's escapes at most double it) and 1 MiB for the
+/// rest (docs/model.md §8, "Input files").
+pub const MAX_MANIFEST_BYTES: u64 = 2 * scenario::limits::MAX_SCENARIO_BYTES + (1 << 20);
+
 pub fn read_manifest(path: &Path) -> Result<Manifest, ShardError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ShardError::file(path, e))?;
+    let text = infile::read_text_bounded(path, MAX_MANIFEST_BYTES)
+        .map_err(|e| ShardError::file(path, e.problem))?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| ShardError::file(path, e))?;
     if m.format != crate::shard::MANIFEST_FORMAT {
         return Err(ShardError::file(

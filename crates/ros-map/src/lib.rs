@@ -104,10 +104,30 @@ impl RosMapError {
     }
 }
 
+impl From<infile::InputError> for RosMapError {
+    fn from(e: infile::InputError) -> Self {
+        Self::new(&e.file, e.problem.to_string())
+    }
+}
+
+/// The largest map YAML file, bytes: a map_server YAML is a few lines; 1 MiB
+/// leaves room for any comments (docs/model.md §8, "Input files").
+pub const MAX_YAML_BYTES: u64 = 1 << 20;
+
+/// The largest image file of a map of at most `max_pixels` pixels: 8 bytes
+/// a pixel, what a binary PNM or an uncompressed PNG of 16-bit RGBA takes,
+/// plus 1 MiB of headers, chunks and comments (docs/model.md §8, "Input
+/// files").
+pub fn max_image_bytes(max_pixels: u64) -> u64 {
+    max_pixels.saturating_mul(8).saturating_add(1 << 20)
+}
+
 /// Reads the map that the YAML file at `yaml` describes; an image of more
-/// than `max_pixels` pixels is refused before it is decoded.
+/// than `max_pixels` pixels is refused before it is decoded. Both files
+/// must be regular files within their size limits ([`MAX_YAML_BYTES`],
+/// [`max_image_bytes`]), checked before they are read.
 pub fn load(yaml: &Path, max_pixels: u64) -> Result<RosMap, RosMapError> {
-    let text = std::fs::read_to_string(yaml).map_err(|e| RosMapError::new(yaml, io_reason(&e)))?;
+    let text = infile::read_text_bounded(yaml, MAX_YAML_BYTES)?;
     let folder = yaml.parent().unwrap_or(Path::new(""));
     let parameters = parse_yaml(&text, folder).map_err(|reason| RosMapError::new(yaml, reason))?;
     let image = read_image(&parameters.image, max_pixels)?;
@@ -124,6 +144,12 @@ fn io_reason(e: &std::io::Error) -> String {
 /// The parameters of a map YAML file whose folder is `folder`; the error is
 /// one line naming the key.
 pub fn parse_yaml(text: &str, folder: &Path) -> Result<MapParameters, String> {
+    // map_server's yaml-cpp reads a file that starts with a byte-order mark;
+    // serde_norway would take the mark for a first document.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // The YAML parser takes quadratic time on deep flow mappings before its
+    // recursion limit refuses them (docs/model.md §8, "Input files").
+    infile::check_nesting(text, infile::MAX_NESTING).map_err(|e| e.to_string())?;
     let doc: Value = serde_norway::from_str(text).map_err(|e| format!("malformed YAML: {e}"))?;
     if !doc.is_mapping() {
         return Err("a map file is a YAML mapping of keys".into());
@@ -210,10 +236,12 @@ pub fn parse_yaml(text: &str, folder: &Path) -> Result<MapParameters, String> {
 
 /// Decodes a PNG or PNM image, refusing one of more than `max_pixels`
 /// pixels from its header, before anything of its size is allocated.
+/// The file must be a regular one of at most [`max_image_bytes`], checked
+/// before it is read.
 pub fn read_image(path: &Path, max_pixels: u64) -> Result<image::DynamicImage, RosMapError> {
+    let bytes = infile::read_bounded(path, max_image_bytes(max_pixels))?;
     let open = || {
-        image::io::Reader::open(path)
-            .map_err(|e| RosMapError::new(path, io_reason(&e)))?
+        image::io::Reader::new(std::io::Cursor::new(bytes.as_slice()))
             .with_guessed_format()
             .map_err(|e| RosMapError::new(path, io_reason(&e)))
     };

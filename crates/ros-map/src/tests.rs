@@ -188,3 +188,99 @@ fn errors_name_the_key_or_the_file() {
         "{e}"
     );
 }
+
+#[test]
+fn a_byte_order_mark_is_read_as_map_server_reads_it() {
+    // yaml-cpp skips the mark; serde_norway alone took it for a first
+    // document ("more than one document").
+    let plain = load_greys("negate: 0\n");
+    let (_dir, path) = map_files(
+        &format!("\u{feff}{}", yaml("negate: 0\n")),
+        &pgm(8, 1, &GREYS),
+    );
+    assert_eq!(load(&path, 1 << 20).expect("the map loads"), plain);
+}
+
+#[test]
+fn deep_flow_nesting_is_refused_before_the_yaml_parser() {
+    // 100 000 flow mappings took the parser 33 s; refused at the 65th.
+    let n = 100_000;
+    let text = format!(
+        "{}\nextra: {}1{}\n",
+        yaml("negate: 0"),
+        "{a: ".repeat(n),
+        "}".repeat(n)
+    );
+    let (_dir, path) = map_files(&text, &pgm(8, 1, &GREYS));
+    let e = load(&path, 1 << 20).expect_err("refused").to_string();
+    assert!(
+        e.ends_with("map.yaml: nested deeper than the limit of 64 levels at line 7, column 264"),
+        "{e}"
+    );
+}
+
+/// A FIFO at `path`, or None where mkfifo is missing.
+#[cfg(unix)]
+fn fifo(path: &Path) -> Option<()> {
+    let made = std::process::Command::new("mkfifo").arg(path).status();
+    made.is_ok_and(|s| s.success()).then_some(())
+}
+
+#[cfg(unix)]
+#[test]
+fn only_regular_files_are_read_as_the_yaml_or_the_image() {
+    let (dir, path) = map_files(&yaml("negate: 0\n"), &pgm(8, 1, &GREYS));
+    let refused = |p: &Path| load(p, 1 << 20).expect_err("refused").to_string();
+    // The YAML: a directory, a device and a FIFO (which would block the
+    // open until a writer came).
+    assert!(refused(dir.path()).ends_with(": not a regular file (a directory)"));
+    assert_eq!(
+        refused(Path::new("/dev/zero")),
+        "/dev/zero: not a regular file (a character device)"
+    );
+    if fifo(&dir.path().join("fifo.yaml")).is_some() {
+        assert!(
+            refused(&dir.path().join("fifo.yaml"))
+                .ends_with("fifo.yaml: not a regular file (a FIFO)")
+        );
+        // The image, named by the YAML.
+        let with = |image: &str| {
+            std::fs::write(&path, yaml("negate: 0\n").replace("image.pgm", image)).expect("yaml");
+            refused(&path)
+        };
+        assert!(with("fifo.yaml").ends_with("fifo.yaml: not a regular file (a FIFO)"));
+        assert_eq!(
+            with("/dev/zero"),
+            "/dev/zero: not a regular file (a character device)"
+        );
+    } else {
+        eprintln!("skipped the FIFOs: no mkfifo");
+    }
+}
+
+#[test]
+fn files_beyond_their_size_limits_are_refused_before_they_are_read() {
+    let (dir, path) = map_files(&yaml("negate: 0\n"), &pgm(8, 1, &GREYS));
+    // The image: 8 bytes a pixel of the pixel limit and 1 MiB; sparse, so
+    // that it takes no disk.
+    let image = std::fs::File::options()
+        .write(true)
+        .open(dir.path().join("image.pgm"))
+        .expect("image");
+    image.set_len(max_image_bytes(8) + 1).expect("sparse");
+    let e = load(&path, 8).expect_err("refused").to_string();
+    assert!(
+        e.ends_with("image.pgm: 1048641 bytes, more than the limit of 1048640 bytes"),
+        "{e}"
+    );
+    let yaml_file = std::fs::File::options()
+        .write(true)
+        .open(&path)
+        .expect("yaml");
+    yaml_file.set_len(MAX_YAML_BYTES + 1).expect("sparse");
+    let e = load(&path, 8).expect_err("refused").to_string();
+    assert!(
+        e.ends_with("map.yaml: 1048577 bytes, more than the limit of 1 MiB"),
+        "{e}"
+    );
+}

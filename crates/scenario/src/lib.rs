@@ -31,6 +31,10 @@ use std::path::Path;
 impl Scenario {
     /// Parses and validates a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
+        // serde_json would stop at its recursion limit too, in its own
+        // words; this names the limit (docs/model.md §8, "Input files").
+        infile::check_nesting(text, infile::MAX_NESTING)
+            .map_err(|e| ScenarioError::invalid("", e.to_string()))?;
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(ObjectsOnly(&mut de))
             .map_err(ScenarioError::from_serde)?;
@@ -51,14 +55,16 @@ impl Scenario {
 
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(path, &e))?;
-        Self::from_json_at(&text, path)
+        Self::from_json_at(&read_text(path)?, path)
     }
 
     /// [`Scenario::from_json`] of the text of the file at `path` (read
     /// already, or kept elsewhere): the paths in it (`layout.ros_map`,
     /// `radio.import.path`) are relative to that file's folder.
     pub fn from_json_at(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        // As in `from_json`, with the file named (docs/model.md §8, "Input files").
+        infile::check_nesting(text, infile::MAX_NESTING)
+            .map_err(|e| ScenarioError::invalid("", format!("{}: {e}", path.display())))?;
         let mut scenario = Self::from_json(text)?;
         scenario.base_dir = Some(
             path.parent()
@@ -123,6 +129,13 @@ impl Scenario {
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).expect("a scenario always serialises")
     }
+}
+
+/// The text of the scenario file at `path`: a regular file of at most
+/// [`limits::MAX_SCENARIO_BYTES`], checked before it is read, UTF-8, a
+/// byte-order mark dropped (docs/model.md §8, "Input files").
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    infile::read_text_bounded(path, limits::MAX_SCENARIO_BYTES).map_err(ScenarioError::input)
 }
 
 /// With a Nav2 map the area is the map's extent (docs/model.md §2): a size

@@ -83,6 +83,12 @@ pub const CLUTTER_DENSITY: RangeInclusive<f64> = 1e-6..=0.999_999;
 /// f64 for 8 transmitters; it is checked before the file is read.
 pub const MAX_IMPORT_BYTES: u64 = 1 << 30;
 
+/// The largest scenario file, bytes: 64 MiB, far above a scenario at every
+/// count limit written compactly (10^4 obstacles and 4096 transport points
+/// take about 3 MB; the shipped warehouse is 14 KB). Checked from the file's
+/// size before it is read (docs/model.md §8, "Input files").
+pub const MAX_SCENARIO_BYTES: u64 = 64 << 20;
+
 /// The most trials of a run: a thousand times the paper's 1000.
 pub const MAX_TRIALS: u64 = 1_000_000;
 

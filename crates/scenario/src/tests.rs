@@ -239,6 +239,27 @@ fn missing_file_names_the_file() {
     );
 }
 
+#[test]
+fn nesting_beyond_the_limit_is_refused_before_parsing() {
+    // In a field that takes an array, where only the depth is wrong, and
+    // 100 000 deep: both stop at the 65th bracket, naming the limit.
+    let n = 100_000;
+    let deep = PAPER.replacen(
+        "\"obstacles\": [",
+        &format!("\"obstacles\": {}[", "[".repeat(n)),
+        1,
+    );
+    let e = Scenario::from_json(&deep).unwrap_err().to_string();
+    assert!(
+        e.starts_with("nested deeper than the limit of 64 levels at line "),
+        "{e}"
+    );
+    // At the limit the parser sees it, and refuses it for its type.
+    let at_limit = format!("{}{}", "[".repeat(64), "]".repeat(64));
+    let e = Scenario::from_json(&at_limit).unwrap_err().to_string();
+    assert!(e.contains("a scenario is one JSON object"), "{e}");
+}
+
 /// The paper with `base_station` replaced by the list `stations`.
 fn with_stations(stations: serde_json::Value) -> String {
     let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();

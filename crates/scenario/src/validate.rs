@@ -66,6 +66,17 @@ impl ScenarioError {
         )
     }
 
+    /// An input file that could not be read (docs/model.md §8, "Input files").
+    pub fn input(e: infile::InputError) -> Self {
+        Self::new(
+            "",
+            ScenarioErrorKind::Io {
+                file: e.file.display().to_string(),
+                reason: e.problem.to_string(),
+            },
+        )
+    }
+
     pub(crate) fn from_serde(err: serde_path_to_error::Error<serde_json::Error>) -> Self {
         let path = err.path().to_string();
         let inner = err.into_inner();

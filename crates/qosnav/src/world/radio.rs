@@ -209,29 +209,21 @@ fn import(
     let at_path = |e: &dyn std::fmt::Display| {
         WorldError::parameter("radio.import.path", format!("{shown}: {e}"))
     };
-    let size = std::fs::metadata(&file)
-        .map_err(|e| at_path(&io_reason(&e)))?
-        .len();
-    if size > limits::MAX_IMPORT_BYTES {
-        return Err(at_path(&format!(
-            "{size} bytes, more than the limit of {}",
-            limits::MAX_IMPORT_BYTES
-        )));
-    }
-    let bytes = std::fs::read(&file).map_err(|e| at_path(&io_reason(&e)))?;
+    // A regular file within the limit, checked before it is read
+    // (docs/model.md §8, "Input files").
+    let at_file = |e: infile::InputError| at_path(&e.problem);
     let v = |a: Option<[f64; 2]>| a.map_or(DVec2::ZERO, |[x, y]| DVec2::new(x, y));
     let grid = match im.format {
         scenario::ImportFormat::Npy => ImportedGrid::from_npy(
-            &bytes,
+            &infile::read_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
             im.tx,
             v(im.center_m),
             v(im.size_m),
             v(im.cell_size_m),
         ),
-        scenario::ImportFormat::Csv => match std::str::from_utf8(&bytes) {
-            Ok(text) => ImportedGrid::from_csv(text),
-            Err(_) => return Err(at_path(&"not UTF-8 text")),
-        },
+        scenario::ImportFormat::Csv => ImportedGrid::from_csv(
+            &infile::read_text_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
+        ),
     }
     .map_err(|e| import_error(&shown, e))?
     // The file's positions are in the scenario's (the map's) frame.
@@ -243,14 +235,6 @@ fn import(
     };
     grid.snr_db_on(geometry, quantity, radio.tx_power_dbm, radio.noise_dbm)
         .map_err(|e| import_error(&shown, e))
-}
-
-/// An I/O error in the words of the scenario's own (`no such file`).
-fn io_reason(e: &std::io::Error) -> String {
-    match e.kind() {
-        std::io::ErrorKind::NotFound => "no such file".into(),
-        _ => e.to_string(),
-    }
 }
 
 /// The base stations of the scenario as the radio crate's network; a
