@@ -373,6 +373,9 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| root.join("results/sweep"));
+    // The flags first: a grid beyond the point limit is refused before the
+    // base world is built.
+    axes(args)?;
     let text = scenario::read_text(&path)?;
     let base = World::new(Scenario::from_json_at(&text, &path)?)?;
     let plan = plan(args, &base)?;

@@ -1,0 +1,103 @@
+#![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+//! Bad input to the studies (docs/model.md §6, "Sweeps"; §8, "Input files"):
+//! a sweep grid beyond its point limit is refused from the axes' sizes
+//! before any point is built, and a scenario that is no regular file is
+//! refused before it is read; one line, exit code 2, nothing written.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn xtask(args: &[&str], out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+/// Exit code 2, one line on stderr that contains `needle`, and no `out`.
+fn assert_refused(o: &Output, out: &Path, needle: &str) {
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains(needle), "{needle:?} in {stderr:?}");
+    assert!(!out.exists(), "no output on error");
+}
+
+/// `--set PATH=` with `n` values, each the text `v`.
+fn set(path: &str, v: &str, n: usize) -> String {
+    format!("{path}={}", vec![v; n].join(","))
+}
+
+#[test]
+fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    // 10^6 points aborted on allocation; the limit is 1000.
+    let axes = [
+        set("agvs.count", "3", 100),
+        set("planning.slot_slack", "1.3", 100),
+        set("radio.noise_dbm", "-90", 100),
+    ];
+    let mut args = vec!["sweep"];
+    for a in &axes {
+        args.extend(["--set", a]);
+    }
+    assert_refused(
+        &xtask(&args, &out),
+        &out,
+        "--set agvs.count, --set planning.slot_slack, --set radio.noise_dbm: 100 x 100 x 100 values make 1000000 grid points, more than the limit of 1000",
+    );
+    // One point past the limit, the slacks' shorthand among the axes.
+    let (a, slacks) = (set("agvs.count", "3", 77), vec!["1.3"; 13].join(","));
+    assert_refused(
+        &xtask(&["sweep", "--set", &a, "--slacks", &slacks], &out),
+        &out,
+        "--set agvs.count, --slacks: 77 x 13 values make 1001 grid points, more than the limit of 1000",
+    );
+    // A product beyond 2^64 does not wrap into a small one.
+    let axes: Vec<String> = (0..5)
+        .map(|k| set(&format!("field{k}.x"), "1", 60_000))
+        .collect();
+    let mut args = vec!["sweep"];
+    for a in &axes {
+        args.extend(["--set", a]);
+    }
+    assert_refused(
+        &xtask(&args, &out),
+        &out,
+        "60000 x 60000 x 60000 x 60000 x 60000 values make more than 2^64 grid points",
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_scenario_that_is_no_regular_file_is_refused_before_it_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let fifo = dir.path().join("fifo.json");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let mut cases = vec![(
+        "/dev/zero".to_string(),
+        "cannot read /dev/zero: not a regular file (a character device)".to_string(),
+    )];
+    if made.is_ok_and(|s| s.success()) {
+        cases.push((
+            fifo.to_str().unwrap().to_string(),
+            format!(
+                "cannot read {}: not a regular file (a FIFO)",
+                fifo.display()
+            ),
+        ));
+    } else {
+        eprintln!("skipped the FIFO: no mkfifo");
+    }
+    for (scenario, needle) in &cases {
+        for task in ["sweep", "reproduce", "fleet"] {
+            let o = xtask(&[task, "--scenario", scenario, "--trials", "1"], &out);
+            assert_refused(&o, &out, needle);
+        }
+    }
+}
