@@ -31,6 +31,15 @@ fn set(path: &str, v: &str, n: usize) -> String {
     format!("{path}={}", vec![v; n].join(","))
 }
 
+/// `cargo xtask sweep` with a `--set` per axis.
+fn sweep(axes: &[String], out: &Path) -> Output {
+    let mut args = vec!["sweep"];
+    for a in axes {
+        args.extend(["--set", a]);
+    }
+    xtask(&args, out)
+}
+
 #[test]
 fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
     let dir = tempfile::tempdir().unwrap();
@@ -41,12 +50,8 @@ fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
         set("planning.slot_slack", "1.3", 100),
         set("radio.noise_dbm", "-90", 100),
     ];
-    let mut args = vec!["sweep"];
-    for a in &axes {
-        args.extend(["--set", a]);
-    }
     assert_refused(
-        &xtask(&args, &out),
+        &sweep(&axes, &out),
         &out,
         "--set agvs.count, --set planning.slot_slack, --set radio.noise_dbm: 100 x 100 x 100 values make 1000000 grid points, more than the limit of 1000",
     );
@@ -61,12 +66,8 @@ fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
     let axes: Vec<String> = (0..5)
         .map(|k| set(&format!("field{k}.x"), "1", 60_000))
         .collect();
-    let mut args = vec!["sweep"];
-    for a in &axes {
-        args.extend(["--set", a]);
-    }
     assert_refused(
-        &xtask(&args, &out),
+        &sweep(&axes, &out),
         &out,
         "60000 x 60000 x 60000 x 60000 x 60000 values make more than 2^64 grid points",
     );

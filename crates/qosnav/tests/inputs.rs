@@ -34,12 +34,9 @@ fn sparse(path: &Path, bytes: u64) -> PathBuf {
     path.to_path_buf()
 }
 
-/// `qosnav validate` and `qosnav simulate --out` on `scenario` are both
-/// refused with `needle`, and the simulation's output folder stays empty.
-fn refused_by_validate_and_simulate(scenario: &Path, needle: &str) {
-    assert_refused(&qosnav(&["validate", "--scenario", s(scenario)]), needle);
-    let out = tempfile::tempdir().unwrap();
-    let o = qosnav(&[
+/// `qosnav simulate` of one short trial of `scenario`, and `more` flags.
+fn simulate<'a>(scenario: &'a Path, more: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
         "simulate",
         "--scenario",
         s(scenario),
@@ -49,9 +46,20 @@ fn refused_by_validate_and_simulate(scenario: &Path, needle: &str) {
         "1",
         "--duration-s",
         "60",
-        "--out",
-        s(&out.path().join("run/summary.json")),
-    ]);
+    ];
+    args.extend_from_slice(more);
+    args
+}
+
+/// `qosnav validate` and `qosnav simulate --out` on `scenario` are both
+/// refused with `needle`, and the simulation's output folder stays empty.
+fn refused_by_validate_and_simulate(scenario: &Path, needle: &str) {
+    assert_refused(&qosnav(&["validate", "--scenario", s(scenario)]), needle);
+    let out = tempfile::tempdir().unwrap();
+    let o = qosnav(&simulate(
+        scenario,
+        &["--out", s(&out.path().join("run/summary.json"))],
+    ));
     assert_refused(&o, needle);
     assert!(entries(out.path()).is_empty(), "{:?}", entries(out.path()));
 }
@@ -93,17 +101,7 @@ fn scenario_files_that_are_no_regular_file_or_too_large_are_refused() {
     // A shard reads the scenario's text for its manifest, by the same rule.
     if let Some(f) = fifo(&dir.path().join("shard-input.json")) {
         let out = tempfile::tempdir().unwrap();
-        let o = qosnav(&[
-            "simulate",
-            "--scenario",
-            s(&f),
-            "--method",
-            "proposed",
-            "--shard",
-            "0/2",
-            "--out",
-            s(out.path()),
-        ]);
+        let o = qosnav(&simulate(&f, &["--shard", "0/2", "--out", s(out.path())]));
         assert_refused(&o, "shard-input.json: not a regular file (a FIFO)");
         assert!(entries(out.path()).is_empty());
     }
@@ -291,21 +289,8 @@ fn a_byte_order_mark_is_read_past() {
 fn shard_files_that_are_no_regular_file_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let shards = dir.path().join("shards");
-    qosnav_ok(&[
-        "simulate",
-        "--scenario",
-        s(&paper()),
-        "--method",
-        "proposed",
-        "--trials",
-        "1",
-        "--duration-s",
-        "60",
-        "--shard",
-        "0/1",
-        "--out",
-        s(&shards),
-    ]);
+    let paper = paper();
+    qosnav_ok(&simulate(&paper, &["--shard", "0/1", "--out", s(&shards)]));
     let out = dir.path().join("merged");
     let merge = || qosnav(&["merge", s(&shards), "--out", s(&out.join("m.json"))]);
     // The records: a FIFO would block the merge's open.
