@@ -73,6 +73,43 @@ fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
     );
 }
 
+/// The merge rebuilds the grid from the flags a manifest stores: a grid
+/// beyond the limit there is refused by the same check, naming the flags.
+#[test]
+fn a_merge_whose_manifest_holds_a_grid_beyond_the_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let shards = dir.path().join("shards");
+    let run = [
+        "sweep",
+        "--slacks",
+        "1.0",
+        "--trials",
+        "1",
+        "--duration-s",
+        "60",
+    ];
+    let o = xtask(&[&run[..], &["--shard", "0/1"]].concat(), &shards);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = shards.join("shard-0-of-1.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    let args = m["args"].as_array_mut().unwrap();
+    let k = args.iter().position(|a| a == "--slacks").unwrap();
+    args[k + 1] = vec!["1.3"; 1001].join(",").into();
+    std::fs::write(&manifest, m.to_string()).unwrap();
+    let out = dir.path().join("merged");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["merge", shards.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_refused(
+        &o,
+        &out,
+        "--slacks: 1001 values make 1001 grid points, more than the limit of 1000",
+    );
+}
+
 #[cfg(unix)]
 #[test]
 fn a_scenario_that_is_no_regular_file_is_refused_before_it_is_read() {

@@ -96,6 +96,9 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, ShardError> {
             ),
         ));
     }
+    // The merge keeps a slot per shard: a count beyond `MAX_SHARDS` is
+    // refused before anything of its size is allocated (docs/model.md §8).
+    m.shard().map_err(|e| ShardError::file(path, e))?;
     Ok(m)
 }
 

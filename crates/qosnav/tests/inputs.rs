@@ -293,6 +293,19 @@ fn shard_files_that_are_no_regular_file_are_refused() {
     qosnav_ok(&simulate(&paper, &["--shard", "0/1", "--out", s(&shards)]));
     let out = dir.path().join("merged");
     let merge = || qosnav(&["merge", s(&shards), "--out", s(&out.join("m.json"))]);
+    // A shard count the merge would keep a slot for each of: it aborted on
+    // allocation.
+    let manifest = shards.join("shard-0-of-1.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    m["shard_count"] = 1_000_000_000_000_000u64.into();
+    std::fs::write(&manifest, m.to_string()).unwrap();
+    assert_refused(
+        &merge(),
+        "shard-0-of-1.json: the shard count 1000000000000000 is not in 1..=4096",
+    );
+    assert!(!out.exists());
+    std::fs::write(&manifest, text).unwrap();
     // The records: a FIFO would block the merge's open.
     let records = shards.join("shard-0-of-1.records");
     std::fs::remove_file(&records).unwrap();
@@ -305,7 +318,6 @@ fn shard_files_that_are_no_regular_file_are_refused() {
     );
     assert!(!out.exists());
     // The manifest.
-    let manifest = shards.join("shard-0-of-1.json");
     std::fs::remove_file(&manifest).unwrap();
     fifo(&manifest).unwrap();
     assert_refused(&merge(), "shard-0-of-1.json: not a regular file (a FIFO)");
