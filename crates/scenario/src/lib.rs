@@ -35,6 +35,11 @@ impl Scenario {
         // words; this names the limit (docs/model.md §8, "Input files").
         infile::check_nesting(text, infile::MAX_NESTING)
             .map_err(|e| ScenarioError::invalid("", e.to_string()))?;
+        Self::parse(text)
+    }
+
+    /// [`Scenario::from_json`] of text whose nesting is checked.
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(ObjectsOnly(&mut de))
             .map_err(ScenarioError::from_serde)?;
@@ -65,7 +70,7 @@ impl Scenario {
         // As in `from_json`, with the file named (docs/model.md §8, "Input files").
         infile::check_nesting(text, infile::MAX_NESTING)
             .map_err(|e| ScenarioError::invalid("", format!("{}: {e}", path.display())))?;
-        let mut scenario = Self::from_json(text)?;
+        let mut scenario = Self::parse(text)?;
         scenario.base_dir = Some(
             path.parent()
                 .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf),
