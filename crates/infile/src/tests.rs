@@ -177,3 +177,20 @@ fn nesting_a_hundred_thousand_deep_is_refused_at_the_limit() {
     let e = check_nesting(&text, MAX_NESTING).unwrap_err();
     assert_eq!((e.line, e.column), (1, 4 * MAX_NESTING + 1));
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_file_larger_than_its_metadata_says_stops_one_byte_past_the_limit() {
+    // /proc files report a size of 0 and then hold more, as a file growing
+    // while it is read does: the read itself stops at limit + 1.
+    let path = Path::new("/proc/self/status");
+    assert_eq!(std::fs::metadata(path).unwrap().len(), 0);
+    assert_eq!(
+        problem(read_bounded(path, 10)),
+        Problem::TooLarge {
+            bytes: 11,
+            limit: 10
+        }
+    );
+    assert!(read_bounded(path, 1 << 20).unwrap().len() > 11);
+}
