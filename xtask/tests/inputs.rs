@@ -7,11 +7,12 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// `cargo xtask` with `args` and `--out out`.
 fn xtask(args: &[&str], out: &Path) -> Output {
+    let out = ["--out", out.to_str().unwrap()];
+    let args = [args, &out].concat();
     Command::new(env!("CARGO_BIN_EXE_xtask"))
         .args(args)
-        .arg("--out")
-        .arg(out)
         .output()
         .unwrap()
 }
@@ -98,11 +99,7 @@ fn a_merge_whose_manifest_holds_a_grid_beyond_the_limit_is_refused() {
     args[k + 1] = vec!["1.3"; 1001].join(",").into();
     std::fs::write(&manifest, m.to_string()).unwrap();
     let out = dir.path().join("merged");
-    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(["merge", shards.to_str().unwrap(), "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = xtask(&["merge", shards.to_str().unwrap()], &out);
     assert_refused(
         &o,
         &out,
