@@ -85,8 +85,9 @@ pub const MAX_IMPORT_BYTES: u64 = 1 << 30;
 
 /// The largest scenario file, bytes: 64 MiB, far above a scenario at every
 /// count limit written compactly (10^4 obstacles and 4096 transport points
-/// take about 3 MB; the shipped warehouse is 14 KB). Checked from the file's
-/// size before it is read (docs/model.md §8, "Input files").
+/// of the warehouse's sizes take about 1.1 MB; the shipped warehouse is
+/// 14 KB). Checked from the file's size before it is read (docs/model.md §8,
+/// "Input files").
 pub const MAX_SCENARIO_BYTES: u64 = 64 << 20;
 
 /// The most trials of a run: a thousand times the paper's 1000.
