@@ -31,9 +31,15 @@ use std::path::Path;
 impl Scenario {
     /// Parses and validates a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
+        // Well-formed first, so that a malformed file is called that, and a
+        // failure of the typed parse below is always about a field's value
+        // (serde_json calls some of those "syntax": `null` for a name).
+        let mut check = serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize::<_, serde::de::IgnoredAny>(&mut check)
+            .map_err(|e| ScenarioError::from_serde(e, text))?;
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(ObjectsOnly(&mut de))
-            .map_err(ScenarioError::from_serde)?;
+            .map_err(|e| ScenarioError::from_serde(e, text))?;
         // serde_json stops after the value; anything but white space after it
         // is a second value or a typo, never to be ignored.
         de.end().map_err(|_| {

@@ -92,21 +92,29 @@ impl Default for Area {
     }
 }
 
-/// A base station (an access point) of the hall.
+/// A base station (an access point) of the hall. Its position has no
+/// default (docs/model.md §1, "Several base stations"): a station left
+/// without `x_m` would stand silently at the paper's (25, 25) m.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct BaseStation {
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub name: String,
     pub x_m: f64,
     pub y_m: f64,
+    #[serde(default = "default_station_height_m")]
     pub height_m: f64,
     /// `null`: `radio.tx_power_mw`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tx_power_mw: Option<f64>,
     /// Stations on one channel interfere under `radio.interference:
     /// "co-channel"`.
+    #[serde(default)]
     pub channel: u32,
+}
+
+fn default_station_height_m() -> f64 {
+    BaseStation::default().height_m
 }
 
 impl Default for BaseStation {

@@ -18,11 +18,17 @@
 //! typed as a free-form JSON value would need its own rule.
 
 use serde::de::{self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, Visitor};
+use std::cell::Cell;
 use std::fmt;
 
 /// The one message of a refused array; the field path is added by
 /// serde_path_to_error.
 pub(crate) const NOT_AN_OBJECT: &str = "expected an object with named fields, got an array";
+
+/// The start of the message of an enum given something other than a name
+/// (`null`, a number); the names follow. serde_json would call it a syntax
+/// error ("expected value") though the JSON is well formed.
+pub(crate) const NOT_A_NAME: &str = "expected one of ";
 
 /// A deserializer that yields structs only from maps (see the module
 /// documentation).
@@ -38,6 +44,10 @@ enum Want {
     /// Any value, which in a scenario is an internally tagged enum: an array
     /// is refused, an object's buffered content passes unchecked.
     Tagged,
+    /// A fixed-size array (`[f64; 2]`) of this length: more items are refused
+    /// by length, where serde_json would call them a syntax error ("trailing
+    /// characters") without naming the field.
+    Tuple(usize),
     /// Anything else: elements and values are checked in turn.
     Other,
 }
@@ -114,7 +124,7 @@ impl<'de, D: Deserializer<'de>> Deserializer<'de> for ObjectsOnly<D> {
         visitor: V,
     ) -> Result<V::Value, D::Error> {
         self.0
-            .deserialize_tuple(len, Guard::new(visitor, Want::Other))
+            .deserialize_tuple(len, Guard::new(visitor, Want::Tuple(len)))
     }
 
     fn deserialize_tuple_struct<V: Visitor<'de>>(
@@ -147,8 +157,23 @@ impl<'de, D: Deserializer<'de>> Deserializer<'de> for ObjectsOnly<D> {
         variants: &'static [&'static str],
         visitor: V,
     ) -> Result<V::Value, D::Error> {
+        // serde_json fails before the visitor when the value is no string
+        // or object (`null`, `3`): that failure is the field's, by its names.
+        let reached = Cell::new(false);
+        let visitor = Reached {
+            guard: Guard::new(visitor, Want::Other),
+            reached: &reached,
+        };
         self.0
-            .deserialize_enum(name, variants, Guard::new(visitor, Want::Other))
+            .deserialize_enum(name, variants, visitor)
+            .map_err(|e| {
+                if reached.get() {
+                    e
+                } else {
+                    let names: Vec<String> = variants.iter().map(|v| format!("`{v}`")).collect();
+                    de::Error::custom(format!("{NOT_A_NAME}{}", names.join(", ")))
+                }
+            })
     }
 
     fn is_human_readable(&self) -> bool {
@@ -199,18 +224,54 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Guard<V> {
         match self.want {
             Want::Object | Want::Tagged => Err(de::Error::custom(NOT_AN_OBJECT)),
             Want::Other => self.visitor.visit_seq(Checked(seq)),
+            Want::Tuple(len) => {
+                let mut seq = Checked(seq);
+                let value = self.visitor.visit_seq(&mut seq)?;
+                let mut extra = 0;
+                while seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    extra += 1;
+                }
+                if extra > 0 {
+                    // The words of serde's own message for too few items.
+                    let expected = format!("an array of length {len}");
+                    return Err(de::Error::invalid_length(
+                        len + extra,
+                        &expected.as_str(),
+                    ));
+                }
+                Ok(value)
+            }
         }
     }
 
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<V::Value, A::Error> {
         match self.want {
             Want::Tagged => self.visitor.visit_map(map),
-            Want::Object | Want::Other => self.visitor.visit_map(Checked(map)),
+            Want::Object | Want::Other | Want::Tuple(_) => self.visitor.visit_map(Checked(map)),
         }
     }
 
     fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<V::Value, A::Error> {
         self.visitor.visit_enum(Checked(data))
+    }
+}
+
+/// An enum's visitor that records whether the deserializer reached it.
+struct Reached<'a, V> {
+    guard: Guard<V>,
+    reached: &'a Cell<bool>,
+}
+
+impl<'de, V: Visitor<'de>> Visitor<'de> for Reached<'_, V> {
+    type Value = V::Value;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.guard.expecting(f)
+    }
+
+    fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<V::Value, A::Error> {
+        self.reached.set(true);
+        self.guard.visit_enum(data)
     }
 }
 

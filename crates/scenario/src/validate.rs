@@ -66,8 +66,11 @@ impl ScenarioError {
         )
     }
 
-    pub(crate) fn from_serde(err: serde_path_to_error::Error<serde_json::Error>) -> Self {
+    /// The error of the typed parse of `text`, which is well-formed JSON
+    /// (`Scenario::from_json` checks that first), at its field path.
+    pub(crate) fn from_serde(err: serde_path_to_error::Error<serde_json::Error>, text: &str) -> Self {
         let path = err.path().to_string();
+        let found = found_at(text, err.path());
         let inner = err.into_inner();
         let (line, column) = (inner.line(), inner.column());
         // serde_json appends " at line L column C"; we say where ourselves.
@@ -121,11 +124,56 @@ impl ScenarioError {
                             },
                         )
                     } else {
+                        let message = reworded(&message, found.as_deref());
                         Self::invalid(path, format!("{message} (line {line}, column {column})"))
                     }
                 }
             },
         }
+    }
+}
+
+/// The value at `path` of the well-formed JSON `text`, as a message shows
+/// it: `null`, `3`, `"x"`, "an array of 3 items", "an object".
+fn found_at(text: &str, path: &serde_path_to_error::Path) -> Option<String> {
+    use serde_json::Value;
+    use serde_path_to_error::Segment;
+    let mut v: Value = serde_json::from_str(text).ok()?;
+    for segment in path.iter() {
+        v = match segment {
+            Segment::Seq { index } => v.get_mut(*index)?.take(),
+            Segment::Map { key } => v.get_mut(key)?.take(),
+            Segment::Enum { variant } => v.get_mut(variant)?.take(),
+            Segment::Unknown => return None,
+        };
+    }
+    Some(match v {
+        Value::Array(items) => format!("an array of {} items", items.len()),
+        Value::Object(_) => "an object".to_string(),
+        other => other.to_string(),
+    })
+}
+
+/// serde's words for a value of the wrong form, in the file's terms: a
+/// fixed-size array's length as "expected 2 items, got 3", and an enum given
+/// no name with what it was given.
+fn reworded(message: &str, found: Option<&str>) -> String {
+    // serde's array visitor says "an array of length 2"; inside an
+    // internally tagged enum's buffered content, "2 elements in sequence".
+    let length = message.strip_prefix("invalid length ").and_then(|rest| {
+        rest.split_once(", expected an array of length ").or_else(|| {
+            rest.split_once(", expected ")
+                .and_then(|(got, e)| Some((got, e.strip_suffix(" elements in sequence")?)))
+        })
+    });
+    if let Some((got, expected)) = length {
+        return format!("expected {expected} items, got {got}");
+    }
+    match found {
+        Some(found) if message.starts_with(crate::objects::NOT_A_NAME) => {
+            format!("{message}, got {found}")
+        }
+        _ => message.to_string(),
     }
 }
 
