@@ -132,7 +132,7 @@ impl ImportedGrid {
         size: DVec2,
         cell_size: DVec2,
     ) -> Result<Self, ImportError> {
-        let npy = npyz::NpyFile::new(bytes).map_err(|e| ImportError::Npy(e.to_string()))?;
+        let npy = npyz::NpyFile::new(bytes).map_err(|e| ImportError::Npy(one_line(&e)))?;
         let shape = npy.shape().to_vec();
         let fortran = npy.order() == npyz::Order::Fortran;
         let values: Vec<f64> = match npy.dtype() {
@@ -149,12 +149,17 @@ impl ImportedGrid {
             }
             other => return Err(ImportError::Npy(format!("dtype {}", other.descr()))),
         }
-        .map_err(|e| ImportError::Npy(e.to_string()))?;
+        .map_err(|e| ImportError::Npy(one_line(&e)))?;
         let nx = cells_along(size.x, cell_size.x, "x")?;
         let ny = cells_along(size.y, cell_size.y, "y")?;
         let expected = format!("[cells_y, cells_x] = [{ny}, {nx}] or [num_tx, {ny}, {nx}]");
         let (count, layer) = match (shape.as_slice(), tx) {
             (&[y, x], None | Some(0)) if (y, x) == (ny as u64, nx as u64) => (1, 0),
+            (&[y, x], Some(tx)) if (y, x) == (ny as u64, nx as u64) => {
+                return Err(ImportError::Shape(format!(
+                    "tx {tx} is not among the transmitters of the array: of shape {shape:?}, it holds one (tx 0)"
+                )));
+            }
             (&[t, y, x], tx) if (y, x) == (ny as u64, nx as u64) => match tx {
                 Some(tx) if tx < t => (t as usize, tx as usize),
                 None if t == 1 => (1, 0),
@@ -221,7 +226,19 @@ impl ImportedGrid {
                         reason: format!("{what} {text:?} is not a finite number"),
                     })
             };
-            points.push((number("x_m")?, number("y_m")?, number("snr_db")?));
+            let point = (number("x_m")?, number("y_m")?, number("snr_db")?);
+            if point.0.abs().max(point.1.abs()) > crate::limits::MAX_COORDINATE_M {
+                return Err(ImportError::Csv {
+                    line: n + 1,
+                    reason: format!(
+                        "({}, {}) m is beyond the coordinate limit of {} m",
+                        Num(point.0),
+                        Num(point.1),
+                        Num(crate::limits::MAX_COORDINATE_M)
+                    ),
+                });
+            }
+            points.push(point);
         }
         let Some(&(x0, y0, _)) = points.first() else {
             return Err(ImportError::Csv {
@@ -231,8 +248,20 @@ impl ImportedGrid {
         };
         let nx = points.iter().take_while(|p| p.1 == y0).count();
         let ny = points.len() / nx;
-        let dx = if nx > 1 { points[1].0 - x0 } else { 2.0 * x0 };
-        let dy = if ny > 1 { points[nx].1 - y0 } else { 2.0 * y0 };
+        // The cells of `qosnav radio-map` are square: a single row or column
+        // takes its spacing from the other axis (docs/model.md §1, "Imported
+        // maps"). A single cell carries no spacing at all.
+        let (dx, dy) = match (nx > 1, ny > 1) {
+            (true, true) => (points[1].0 - x0, points[nx].1 - y0),
+            (true, false) => (points[1].0 - x0, points[1].0 - x0),
+            (false, true) => (points[1].1 - y0, points[1].1 - y0),
+            (false, false) => {
+                return Err(ImportError::Csv {
+                    line: 2,
+                    reason: "a single row of one cell has no lattice spacing: a map needs two cells or more".into(),
+                });
+            }
+        };
         if nx * ny != points.len() || !(dx > 0.0 && dy > 0.0) {
             return Err(ImportError::Csv {
                 line: 2,
@@ -364,6 +393,26 @@ impl ImportedGrid {
         let top = at(i0, j1) * (1.0 - tx) + at(i1, j1) * tx;
         bottom * (1.0 - ty) + top * ty
     }
+}
+
+/// npyz's message in one line: its header parse errors come as a
+/// multi-line excerpt of the header with a caret under the fault.
+fn one_line(e: &dyn std::fmt::Display) -> String {
+    let text = e.to_string();
+    let mut parts = Vec::new();
+    for line in text.lines().map(str::trim) {
+        // The excerpt's gutter lines (`|`, `1 | {'descr'...`) repeat the header.
+        let gutter = line.starts_with('|')
+            || line
+                .split_once(" |")
+                .is_some_and(|(n, _)| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
+        if line.is_empty() || gutter {
+            continue;
+        }
+        let line = line.strip_prefix("= ").unwrap_or(line);
+        parts.push(line.replace("-->", "at"));
+    }
+    parts.join(" ").split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// A .npy file of f32 in C order: what a ray tracer writes, for tests and
@@ -555,5 +604,77 @@ mod tests {
             "the planning area [0, 50] x [0, 50] m reaches outside the imported map's extent \
              [0, 48] x [0, 50] m"
         );
+    }
+
+    /// A `radio-map` CSV of the rows (x, y) given, SNR 20 dB each.
+    fn csv_of(points: impl IntoIterator<Item = (f64, f64)>) -> String {
+        let mut text = String::from("x_m,y_m,snr_db\n");
+        for (x, y) in points {
+            text += &format!("{x},{y},20\n");
+        }
+        text
+    }
+
+    #[test]
+    fn a_single_row_or_column_has_square_cells_and_covers_only_itself() {
+        // One row 1 km north of the paper hall: its cells are 0.5 m tall, not
+        // 2 x 1000.25 m, so the hall is not covered.
+        let row = csv_of((0..100).map(|i| (0.25 + 0.5 * f64::from(i), 1000.25)));
+        let map = ImportedGrid::from_csv(&row).unwrap();
+        assert_eq!(map.extent(), [0.0, 50.0, 1000.0, 1000.5]);
+        let e = map
+            .snr_db_on(&paper(), Quantity::SnrDb, 0.0, 0.0)
+            .unwrap_err();
+        assert!(matches!(e, ImportError::Extent { .. }), "{e}");
+        // One column, the same way round.
+        let column = csv_of((0..100).map(|j| (-999.75, 0.25 + 0.5 * f64::from(j))));
+        let map = ImportedGrid::from_csv(&column).unwrap();
+        assert_eq!(map.extent(), [-1000.0, -999.5, 0.0, 50.0]);
+        // A hall one cell tall is still covered by its own one-row export.
+        let strip = GridGeometry::new(50.0, 0.5, 0.5).unwrap();
+        let row = csv_of((0..100).map(|i| (0.25 + 0.5 * f64::from(i), 0.25)));
+        let snr = ImportedGrid::from_csv(&row)
+            .unwrap()
+            .snr_db_on(&strip, Quantity::SnrDb, 0.0, 0.0)
+            .unwrap();
+        assert_eq!(snr, vec![20.0; 100]);
+        // One cell has no spacing to read.
+        let e = ImportedGrid::from_csv(&csv_of([(0.25, 0.25)])).unwrap_err();
+        assert!(e.to_string().contains("no lattice spacing"), "{e}");
+    }
+
+    #[test]
+    fn csv_centres_beyond_the_coordinate_limit_are_refused() {
+        let e = ImportedGrid::from_csv(&csv_of([(0.25, 0.25), (1e300, 0.25)])).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "line 3: (1e300, 0.25) m is beyond the coordinate limit of 10000000 m"
+        );
+    }
+
+    #[test]
+    fn npy_messages_are_one_line_and_say_what_is_wrong() {
+        let (center, size, cell) = (DVec2::splat(25.0), DVec2::splat(50.0), DVec2::splat(1.0));
+        // A header that is no Python literal: npyz shows an excerpt with a caret.
+        let good = npy_f32(&[50, 50], &[1.0; 2500]);
+        let header_len = usize::from(u16::from_le_bytes([good[8], good[9]]));
+        let mut bad = good.clone();
+        let text = b"hello";
+        bad[10..10 + header_len].fill(b' ');
+        bad[10..10 + text.len()].copy_from_slice(text);
+        bad[9 + header_len] = b'\n';
+        let e = ImportedGrid::from_npy(&bad, None, center, size, cell).unwrap_err();
+        let m = e.to_string();
+        assert!(!m.contains('\n'), "{m}");
+        assert!(m.starts_with("not a valid .npy file of floats: "), "{m}");
+        assert!(m.contains("at 1:1") && m.contains("expected value"), "{m}");
+        // A 2-D array holds one transmitter: a tx beyond it says so, not that
+        // the shape is wrong.
+        let e = ImportedGrid::from_npy(&good, Some(1), center, size, cell).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "tx 1 is not among the transmitters of the array: of shape [50, 50], it holds one (tx 0)"
+        );
+        assert!(ImportedGrid::from_npy(&good, Some(0), center, size, cell).is_ok());
     }
 }

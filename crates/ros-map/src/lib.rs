@@ -87,6 +87,43 @@ impl RosMap {
     }
 }
 
+impl RosMap {
+    /// Refuses a map that reaches beyond ±`max_coordinate_m` in the map frame
+    /// (its origin, or the far corner of its image) or whose pixels are
+    /// smaller than `min_resolution_m`, naming the YAML file `yaml` and the
+    /// key. map_server has no such bounds; a user of the map in f32 (the
+    /// grid's parry2d) needs them, or positions far out collapse together.
+    pub fn check_bounds(
+        &self,
+        yaml: &Path,
+        max_coordinate_m: f64,
+        min_resolution_m: f64,
+    ) -> Result<(), RosMapError> {
+        let refuse = |reason: String| Err(RosMapError::new(yaml, reason));
+        if self.resolution_m < min_resolution_m {
+            return refuse(format!(
+                "`resolution` {} m is below the smallest pixel of {min_resolution_m} m",
+                self.resolution_m
+            ));
+        }
+        let [x0, y0] = self.origin_m;
+        if x0.abs().max(y0.abs()) > max_coordinate_m {
+            return refuse(format!(
+                "`origin` ({x0}, {y0}) m is beyond the coordinate limit of {max_coordinate_m} m"
+            ));
+        }
+        let [w, h] = self.extent_m();
+        let (x1, y1) = (x0 + w, y0 + h);
+        if x1.abs().max(y1.abs()) > max_coordinate_m {
+            return refuse(format!(
+                "`origin` ({x0}, {y0}) m and {} x {} pixels of `resolution` {} m reach ({x1}, {y1}) m, beyond the coordinate limit of {max_coordinate_m} m",
+                self.width, self.height, self.resolution_m
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Why a map cannot be read: the file, and what is wrong with it.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{file}: {reason}")]

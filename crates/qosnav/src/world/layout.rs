@@ -221,6 +221,10 @@ fn read_map(
     let path = folder.join(&layout.ros_map);
     let map = ros_map::load(&path, limits::MAX_MAP_PIXELS)
         .map_err(|e| WorldError::parameter("layout.ros_map", e))?;
+    // Every position of the map frame within the coordinate limit, pixels no
+    // finer than the finest lattice (docs/model.md §8).
+    map.check_bounds(&path, limits::MAX_COORDINATE_M, limits::MIN_GRID_STEP_M)
+        .map_err(|e| WorldError::parameter("layout.ros_map", e))?;
     let [w, h] = map.extent_m();
     let step = scenario.area.grid_step_m;
     // The grid covers the map's extent rounded up to whole cells (docs/model.md
