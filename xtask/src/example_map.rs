@@ -27,7 +27,7 @@ pub const SHELF_LOSS_DB: f64 = 12.0;
 #[derive(clap::Args, Debug)]
 pub struct ExampleMapArgs {
     /// Where to write the .npy [default: scenarios/maps/paper-blockage.npy of the workspace].
-    #[arg(long)]
+    #[arg(long, value_parser = qosnav::cli::file_path)]
     pub out: Option<PathBuf>,
 }
 

@@ -170,6 +170,8 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
         duration_s: args.run.duration_s.or(Some(DEFAULT_DURATION_S)),
         ..args.run.clone()
     };
+    // A flag wrong for every layout is the flag's, not the first layout's.
+    run.check_alone()?;
     let methods = methods();
     // Every layout and size is checked before anything is staged, and
     // everything is staged before any trial runs: one commit at the end, so

@@ -21,6 +21,7 @@ use std::process::ExitCode;
 // its own figures with `draw`, the toolkit that names no task; `merge`
 // reaches the tasks it merges, and no task reaches it or this root.
 mod bench_figure;
+mod csv;
 mod draw;
 mod example_map;
 mod figures;

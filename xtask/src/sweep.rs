@@ -85,7 +85,7 @@ fn axis(flag: &str, path: &str, list: &str) -> Result<Axis, Error> {
         return Err(format!("{flag}: `{path}` is not a dotted path into the scenario").into());
     }
     let mut values = Vec::new();
-    for v in list.split(',').map(str::trim) {
+    for v in split_values(flag, list)?.into_iter().map(str::trim) {
         if v.is_empty() {
             return Err(format!("{flag}: an empty value in `{list}`").into());
         }
@@ -98,6 +98,41 @@ fn axis(flag: &str, path: &str, list: &str) -> Result<Axis, Error> {
         flag: flag.to_string(),
         values,
     })
+}
+
+/// The values of a list, split at the commas outside JSON strings, arrays
+/// and objects: `"a,b"` and `[1,2]` are one value each (docs/model.md §6,
+/// "Sweeps").
+fn split_values<'a>(flag: &str, list: &'a str) -> Result<Vec<&'a str>, Error> {
+    let unbalanced = || format!("{flag}: `{list}` has an unclosed string, array or object");
+    let (mut depth, mut in_string, mut escaped) = (0usize, false, false);
+    let (mut values, mut start) = (Vec::new(), 0);
+    for (k, c) in list.char_indices() {
+        if in_string {
+            match c {
+                _ if escaped => escaped = false,
+                '\\' => escaped = true,
+                '"' => in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        match c {
+            '"' => in_string = true,
+            '[' | '{' => depth += 1,
+            ']' | '}' => depth = depth.checked_sub(1).ok_or_else(unbalanced)?,
+            ',' if depth == 0 => {
+                values.push(&list[start..k]);
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    if in_string || depth > 0 {
+        return Err(unbalanced().into());
+    }
+    values.push(&list[start..]);
+    Ok(values)
 }
 
 fn axes(args: &SweepArgs) -> Result<Vec<Axis>, Error> {
@@ -160,6 +195,8 @@ impl Plan {
 }
 
 fn plan(args: &SweepArgs, base: &World) -> Result<Plan, Error> {
+    // A flag wrong at every point is the flag's fault, not the first point's.
+    args.run.check_alone()?;
     let axes = axes(args)?;
     let run = RunArgs {
         trials: args.run.trials.or(Some(DEFAULT_TRIALS)),

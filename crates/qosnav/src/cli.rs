@@ -31,6 +31,18 @@ pub fn error_line(e: &clap::Error) -> String {
     line
 }
 
+/// The value parser of a flag that names an output file: a path spelt as a
+/// folder (`results/`) is refused with the flag's name, where it would
+/// otherwise write a file named `results` (docs/model.md §7, Outputs).
+pub fn file_path(s: &str) -> Result<std::path::PathBuf, String> {
+    let path = std::path::PathBuf::from(s);
+    if crate::output::names_folder(&path) {
+        Err(format!("`{s}` {}", crate::output::FOLDER_NOT_FILE))
+    } else {
+        Ok(path)
+    }
+}
+
 fn negative_values(cmd: Command) -> Command {
     cmd.mut_args(|a| {
         let takes_values = a.get_action().takes_values();

@@ -72,6 +72,28 @@ impl RunArgs {
         c
     }
 
+    /// The checks these flags fail whatever the scenario (docs/model.md §8):
+    /// `--trials` within 1..=[`limits::MAX_TRIALS`], `--duration-s` positive
+    /// and finite, in [`limits::check_run`]'s words. A task that runs them on
+    /// many scenarios (a sweep's points, a study's layouts) checks them first,
+    /// so that a wrong flag is not blamed on the first scenario.
+    pub fn check_alone(&self) -> Result<(), Error> {
+        if let Some(t) = self.trials {
+            limits::at_least(t, 1)
+                .and_then(|()| limits::at_most(t, limits::MAX_TRIALS))
+                .map_err(|e| Error::Usage(format!("--trials: {e}")))?;
+        }
+        if let Some(d) = self.duration_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(Error::Usage(format!(
+                "--duration-s: {}",
+                limits::LimitError::BadDuration(d)
+            )));
+        }
+        Ok(())
+    }
+
     /// The run these flags ask for in `world` with `methods` methods on every
     /// trial, or the flag that is wrong. The run is checked against every
     /// limit of docs/model.md §8 before anything of its size is allocated.

@@ -179,6 +179,10 @@ impl Outputs {
     /// until the commit, so that a target that cannot be written fails now.
     pub fn stage(&mut self, target: &Path) -> Result<Staged, OutputError> {
         let err = |e| OutputError::new(target, e);
+        if names_folder(target) {
+            // `results/` would otherwise stage and commit a file `results`.
+            return Err(err(io::Error::other(FOLDER_NOT_FILE)));
+        }
         let (staged, place) = match place_of(target).map_err(err)? {
             Place::Replace(file) => {
                 let dir = match file.parent() {
@@ -337,6 +341,25 @@ fn open_special(target: &Path, m: &fs::Metadata) -> io::Result<Option<File>> {
     #[cfg(not(unix))]
     let _ = m;
     OpenOptions::new().write(true).open(target).map(Some)
+}
+
+/// Why a file output spelt as a folder is refused.
+pub const FOLDER_NOT_FILE: &str =
+    "names a folder (it ends with a slash or a dot): this output is a file, give its name";
+
+/// Whether `path` is spelt as a folder: it ends with a separator, or its
+/// last component is `.` or `..` (`results/`, `results/.`). The path's own
+/// components drop a trailing slash, so a file output must ask its text
+/// (docs/model.md §7, Outputs).
+pub fn names_folder(path: &Path) -> bool {
+    let text = path.as_os_str().to_string_lossy();
+    text.ends_with(std::path::is_separator)
+        || text == "."
+        || text.ends_with("/.")
+        || matches!(
+            path.components().next_back(),
+            Some(std::path::Component::ParentDir)
+        )
 }
 
 /// The file that `path` names once every symbolic link on its last component

@@ -43,10 +43,10 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write one CSV row per AGV per sampling time here.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::file_path)]
     pub trace: Option<PathBuf>,
     /// Write an MCAP log of one trial here, for Foxglove, Lichtblick or Rerun.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::file_path)]
     pub mcap: Option<PathBuf>,
     /// The trial the MCAP log shows (0 by default).
     #[arg(long, requires = "mcap")]
@@ -212,6 +212,15 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
             "--mcap-trial: trial {mcap_trial} is beyond the run's {} trials (0 to {})",
             options.trials,
             options.trials - 1
+        )));
+    }
+    // Without --shard, --out is the summary's file; spelt as a folder it is
+    // refused by the flag's name (with --shard it is the shard's folder).
+    if let Some(out) = args.out.as_deref().filter(|p| crate::output::names_folder(p)) {
+        return Err(Error::Usage(format!(
+            "--out: `{}` {}; a folder takes the shard's files with --shard",
+            out.display(),
+            crate::output::FOLDER_NOT_FILE
         )));
     }
     // Every file is staged before the trials run: an unwritable one fails

@@ -161,7 +161,10 @@ fn table<'a>(columns: &[Column], lines: impl IntoIterator<Item = (&'a str, &'a R
     let mut s = header.join(",");
     s.push('\n');
     for (layout, r) in lines {
-        let cells: Vec<String> = columns.iter().map(|(_, cell)| cell(layout, r)).collect();
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|(_, cell)| crate::csv::field(&cell(layout, r)).into_owned())
+            .collect();
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s

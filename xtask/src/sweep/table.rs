@@ -1,6 +1,7 @@
 //! What a finished sweep is, one row per point and method, and its CSV:
 //! what the sweep writes and its figure draws.
 
+use crate::csv::field;
 use crate::figures::GainEstimate;
 use qosnav::Method;
 use qosnav::experiment::MethodSummary;
@@ -28,7 +29,7 @@ impl Sweep {
     pub fn csv(&self) -> String {
         let mut s = String::new();
         for p in &self.paths {
-            s += p;
+            s += &field(p);
             s += ",";
         }
         s += "method,coordination,trials,duration_s,agvs,mean_se_bps_hz,tasks_finished_per_agv_hour,\
@@ -43,7 +44,7 @@ impl Sweep {
                 (g.estimate, g.ci95_low, g.ci95_high)
             });
             for v in &r.values {
-                s += v;
+                s += &field(v);
                 s += ",";
             }
             let _ = writeln!(

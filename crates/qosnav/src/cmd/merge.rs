@@ -13,7 +13,7 @@ pub struct Args {
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
     /// Where the JSON summary goes: the file `qosnav simulate --out` writes.
-    #[arg(long)]
+    #[arg(long, value_parser = qosnav::cli::file_path)]
     pub out: PathBuf,
 }
 

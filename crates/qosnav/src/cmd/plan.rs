@@ -1,4 +1,4 @@
-use nav_core::{AgentId, DVec2, NoReservations, PlanRequest};
+use nav_core::{AgentId, DVec2, NoReservations, Num, PlanRequest};
 use qosnav::{Error, GlobalKind, output};
 
 #[derive(clap::Args, Debug)]
@@ -53,9 +53,23 @@ pub fn run(args: &Args) -> Result<(), Error> {
         agent: AgentId(0),
     };
     // g(u) moves a point that is merely too near an obstacle to the nearest
-    // free cell (docs/model.md §2); a point inside an obstacle is a mistake.
+    // free cell (docs/model.md §2); a point inside an obstacle is a mistake,
+    // and so is one outside the area, said in the map frame the user wrote.
+    let g = world.geometry();
     for (flag, p, given) in [("--from", from, args.from), ("--to", to, args.to)] {
-        if world.geometry().contains(p) && map.exact_obstacle_distance(p) <= 0.0 {
+        if !g.contains(p) {
+            let (lo, hi) = (world.to_map(DVec2::ZERO), world.to_map(DVec2::new(g.width_m(), g.height_m())));
+            return Err(Error::Usage(format!(
+                "{flag} ({}, {}) m is outside the area [{}, {}] x [{}, {}] m",
+                Num(given.x),
+                Num(given.y),
+                Num(lo.x),
+                Num(hi.x),
+                Num(lo.y),
+                Num(hi.y)
+            )));
+        }
+        if map.exact_obstacle_distance(p) <= 0.0 {
             return Err(Error::Usage(format!(
                 "{flag} ({}, {}) m is inside an obstacle",
                 given.x, given.y

@@ -7,7 +7,7 @@ pub struct Args {
     #[command(flatten)]
     pub map: super::MapArgs,
     /// Write the CSV here instead of stdout.
-    #[arg(long)]
+    #[arg(long, value_parser = qosnav::cli::file_path)]
     pub out: Option<PathBuf>,
 }
 

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub duration_s: Option<f64>,
     /// Write the page here.
-    #[arg(long)]
+    #[arg(long, value_parser = qosnav::cli::file_path)]
     pub out: PathBuf,
 }
 
