@@ -55,8 +55,17 @@ fn records(text: &str) -> Vec<Vec<String>> {
 fn sweep_csv(set: &str, out: &str) -> Vec<Vec<String>> {
     let paper = paper();
     let o = xtask(&[
-        "sweep", "--scenario", &paper, "--set", set, "--trials", "1", "--duration-s", "10",
-        "--out", out,
+        "sweep",
+        "--scenario",
+        &paper,
+        "--set",
+        set,
+        "--trials",
+        "1",
+        "--duration-s",
+        "10",
+        "--out",
+        out,
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(Path::new(out).join("sweep.csv")).unwrap();
@@ -90,8 +99,19 @@ fn a_json_object_with_commas_is_one_value_too() {
     assert_eq!(rows[3][0], r#"{"x_m": 30, "y_m": 25}"#);
     // An unclosed string is the flag's error.
     let paper = paper();
-    let e = refused(&xtask(&["sweep", "--scenario", &paper, "--set", r#"name="a,b"#, "--out", &out]));
-    assert!(e.contains("--set name: `\"a,b` has an unclosed string, array or object"), "{e}");
+    let e = refused(&xtask(&[
+        "sweep",
+        "--scenario",
+        &paper,
+        "--set",
+        r#"name="a,b"#,
+        "--out",
+        &out,
+    ]));
+    assert!(
+        e.contains("--set name: `\"a,b` has an unclosed string, array or object"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -100,15 +120,40 @@ fn a_flag_wrong_at_every_point_is_blamed_on_the_flag() {
     let out = dir.path().join("never").display().to_string();
     let paper = paper();
     let e = refused(&xtask(&[
-        "sweep", "--scenario", &paper, "--set", "agvs.count=2,3", "--trials", "0", "--out", &out,
+        "sweep",
+        "--scenario",
+        &paper,
+        "--set",
+        "agvs.count=2,3",
+        "--trials",
+        "0",
+        "--out",
+        &out,
     ]));
-    assert!(e.contains("error: --trials: must be at least 1, got 0"), "{e}");
+    assert!(
+        e.contains("error: --trials: must be at least 1, got 0"),
+        "{e}"
+    );
     assert!(!e.contains("--set"), "{e}");
-    let e = refused(&xtask(&["sweep", "--scenario", &paper, "--duration-s", "0", "--out", &out]));
-    assert!(e.contains("error: --duration-s: must be a positive number"), "{e}");
+    let e = refused(&xtask(&[
+        "sweep",
+        "--scenario",
+        &paper,
+        "--duration-s",
+        "0",
+        "--out",
+        &out,
+    ]));
+    assert!(
+        e.contains("error: --duration-s: must be a positive number"),
+        "{e}"
+    );
     assert!(!e.contains("--slacks"), "{e}");
     // The layout study over several layouts, the same way.
     let e = refused(&xtask(&["fleet", "--trials", "0", "--out", &out]));
-    assert!(e.contains("error: --trials: must be at least 1, got 0"), "{e}");
+    assert!(
+        e.contains("error: --trials: must be at least 1, got 0"),
+        "{e}"
+    );
     assert!(!Path::new(&out).exists());
 }

@@ -216,7 +216,11 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
     }
     // Without --shard, --out is the summary's file; spelt as a folder it is
     // refused by the flag's name (with --shard it is the shard's folder).
-    if let Some(out) = args.out.as_deref().filter(|p| crate::output::names_folder(p)) {
+    if let Some(out) = args
+        .out
+        .as_deref()
+        .filter(|p| crate::output::names_folder(p))
+    {
         return Err(Error::Usage(format!(
             "--out: `{}` {}; a folder takes the shard's files with --shard",
             out.display(),

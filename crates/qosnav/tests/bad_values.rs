@@ -60,12 +60,26 @@ fn a_nav2_origin_beyond_the_coordinate_limit_is_refused_naming_the_map_and_origi
     );
     // Another command reading the same map, and an origin within the limit
     // whose image reaches beyond it.
-    let s = nav2_hall(dir.path(), "[9999990.0, -7.6, 0.0]", "0.1", 9999990.0 + 12.3);
+    let s = nav2_hall(
+        dir.path(),
+        "[9999990.0, -7.6, 0.0]",
+        "0.1",
+        9999990.0 + 12.3,
+    );
     let out = qosnav(&[
-        "simulate", "--scenario", arg(&s), "--method", "astar", "--trials", "1",
+        "simulate",
+        "--scenario",
+        arg(&s),
+        "--method",
+        "astar",
+        "--trials",
+        "1",
     ]);
     let line = assert_refused(&out, "beyond the coordinate limit of 10000000 m");
-    assert!(line.contains("`origin` (9999990, -7.6) m and 400 x 340 pixels"), "{line}");
+    assert!(
+        line.contains("`origin` (9999990, -7.6) m and 400 x 340 pixels"),
+        "{line}"
+    );
     // The same map at its own origin is fine.
     let s = nav2_hall(dir.path(), "[-12.3, -7.6, 0.0]", "0.1", 0.0);
     qosnav_ok(&["validate", "--scenario", arg(&s)]);
@@ -75,8 +89,14 @@ fn a_nav2_origin_beyond_the_coordinate_limit_is_refused_naming_the_map_and_origi
 fn a_nav2_resolution_finer_than_a_millimetre_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let s = nav2_hall(dir.path(), "[0.0, 0.0, 0.0]", "1.0e-9", 0.0);
-    let line = assert_refused(&qosnav(&["validate", "--scenario", arg(&s)]), "`resolution`");
-    assert!(line.contains("is below the smallest pixel of 0.001 m"), "{line}");
+    let line = assert_refused(
+        &qosnav(&["validate", "--scenario", arg(&s)]),
+        "`resolution`",
+    );
+    assert!(
+        line.contains("is below the smallest pixel of 0.001 m"),
+        "{line}"
+    );
 }
 
 /// The paper with `radio.import` set to `import`, in `dir`.
@@ -97,7 +117,10 @@ fn an_import_that_does_not_cover_the_hall_is_refused_however_few_its_rows() {
     }
     write(dir.path(), "row.csv", &csv);
     let s = paper_importing(dir.path(), json!({"format": "csv", "path": "row.csv"}));
-    let line = assert_refused(&qosnav(&["validate", "--scenario", arg(&s)]), "radio.import: ");
+    let line = assert_refused(
+        &qosnav(&["validate", "--scenario", arg(&s)]),
+        "radio.import: ",
+    );
     assert!(
         line.contains("reaches outside the imported map's extent [0, 50] x [1000, 1000.5] m"),
         "{line}"
@@ -111,10 +134,17 @@ fn an_import_that_does_not_cover_the_hall_is_refused_however_few_its_rows() {
                "size_m": [50.0, 50.0], "cell_size_m": [1.0, 1.0]}),
     );
     let out = qosnav(&["radio-map", "--scenario", arg(&s)]);
-    let line = assert_refused(&out, "reaches outside the imported map's extent [0, 50] x [1000, 1050] m");
+    let line = assert_refused(
+        &out,
+        "reaches outside the imported map's extent [0, 50] x [1000, 1050] m",
+    );
     assert!(line.contains("radio.import: "), "{line}");
     // A CSV centre beyond the coordinate limit names its line.
-    write(dir.path(), "huge.csv", "x_m,y_m,snr_db\n0.25,0.25,20\n1e300,0.25,20\n");
+    write(
+        dir.path(),
+        "huge.csv",
+        "x_m,y_m,snr_db\n0.25,0.25,20\n1e300,0.25,20\n",
+    );
     let s = paper_importing(dir.path(), json!({"format": "csv", "path": "huge.csv"}));
     assert_refused(
         &qosnav(&["validate", "--scenario", arg(&s)]),
@@ -139,7 +169,12 @@ fn a_station_without_its_position_is_refused_by_the_field() {
         "base_stations[1].x_m: missing field: it is required",
     );
     // The single station's form, through another command.
-    let s = paper_with(dir.path(), "one.json", "/base_station", json!({"x_m": 25.0}));
+    let s = paper_with(
+        dir.path(),
+        "one.json",
+        "/base_station",
+        json!({"x_m": 25.0}),
+    );
     let out = qosnav(&["radio-map", "--scenario", arg(&s)]);
     assert_refused(&out, "base_station.y_m: missing field: it is required");
 }
@@ -168,7 +203,10 @@ fn a_npy_header_that_is_no_dict_is_one_line() {
         &qosnav(&["validate", "--scenario", arg(&s)]),
         "map.npy: not a valid .npy file of floats: ",
     );
-    assert!(line.contains("at 1:1") && line.contains("expected value"), "{line}");
+    assert!(
+        line.contains("at 1:1") && line.contains("expected value"),
+        "{line}"
+    );
     // A dict cut short, through another command.
     let s = imported_with_header(dir.path(), "{'descr': '<f4'");
     let out = qosnav(&["radio-map", "--scenario", arg(&s)]);
@@ -203,7 +241,11 @@ fn a_wrong_array_length_or_a_null_name_names_the_field() {
     let text = std::fs::read_to_string(&s).unwrap();
     let mut v: Value = serde_json::from_str(&text).unwrap();
     v["radio"]["import"]["size_m"] = json!([52.0, 52.0, 1.0]);
-    let three = write(dir.path(), "three.json", &serde_json::to_string_pretty(&v).unwrap());
+    let three = write(
+        dir.path(),
+        "three.json",
+        &serde_json::to_string_pretty(&v).unwrap(),
+    );
     let line = assert_refused(
         &qosnav(&["validate", "--scenario", arg(&three)]),
         "radio.import.size_m: expected 2 items, got 3 (line ",
@@ -211,7 +253,11 @@ fn a_wrong_array_length_or_a_null_name_names_the_field() {
     assert!(!line.contains("malformed"), "{line}");
     let mut v: Value = serde_json::from_str(&text).unwrap();
     v["radio"]["import"]["format"] = Value::Null;
-    let null = write(dir.path(), "null.json", &serde_json::to_string_pretty(&v).unwrap());
+    let null = write(
+        dir.path(),
+        "null.json",
+        &serde_json::to_string_pretty(&v).unwrap(),
+    );
     let out = qosnav(&["simulate", "--scenario", arg(&null), "--method", "astar"]);
     let line = assert_refused(
         &out,
@@ -224,7 +270,14 @@ fn a_wrong_array_length_or_a_null_name_names_the_field() {
 fn plan_points_outside_a_nav2_map_are_named_by_flag_in_the_map_frame() {
     let hall = workspace_root().join("scenarios/ros-hall.json");
     let out = qosnav(&[
-        "plan", "--scenario", arg(&hall), "--planner", "astar", "--from", "-7.05,-2.85", "--to",
+        "plan",
+        "--scenario",
+        arg(&hall),
+        "--planner",
+        "astar",
+        "--from",
+        "-7.05,-2.85",
+        "--to",
         "100,5",
     ]);
     assert_refused(
@@ -233,9 +286,20 @@ fn plan_points_outside_a_nav2_map_are_named_by_flag_in_the_map_frame() {
     );
     // --from on the paper, whose frame is the engines'.
     let out = qosnav(&[
-        "plan", "--scenario", arg(&paper()), "--planner", "dp", "--from", "-1,5", "--to", "5,5",
+        "plan",
+        "--scenario",
+        arg(&paper()),
+        "--planner",
+        "dp",
+        "--from",
+        "-1,5",
+        "--to",
+        "5,5",
     ]);
-    assert_refused(&out, "--from (-1, 5) m is outside the area [0, 50] x [0, 50] m");
+    assert_refused(
+        &out,
+        "--from (-1, 5) m is outside the area [0, 50] x [0, 50] m",
+    );
 }
 
 #[test]
@@ -250,14 +314,30 @@ fn a_file_output_spelt_as_a_folder_is_refused_by_its_flag() {
     // spelt with a final dot is a folder too.
     let paper = paper();
     let base = ["simulate", "--scenario", arg(&paper), "--method", "astar"];
-    let out = qosnav(&[&base[..], &["--trials", "1", "--duration-s", "5", "--out", &folder]].concat());
+    let out = qosnav(
+        &[
+            &base[..],
+            &["--trials", "1", "--duration-s", "5", "--out", &folder],
+        ]
+        .concat(),
+    );
     assert_refused(&out, "--out: `");
     let dot = format!("{}/.", results.display());
-    let out = qosnav(&[&base[..], &["--trials", "1", "--duration-s", "5", "--trace", &dot]].concat());
+    let out = qosnav(
+        &[
+            &base[..],
+            &["--trials", "1", "--duration-s", "5", "--trace", &dot],
+        ]
+        .concat(),
+    );
     assert_refused(&out, "'--trace <TRACE>': `");
     assert!(fixtures_entries(dir.path()).is_empty());
     // With --shard it is the shard's folder, trailing slash and all.
-    let shard = [&base[..], &["--trials", "2", "--duration-s", "5", "--shard", "0/2"]].concat();
+    let shard = [
+        &base[..],
+        &["--trials", "2", "--duration-s", "5", "--shard", "0/2"],
+    ]
+    .concat();
     qosnav_ok(&[&shard[..], &["--out", &folder]].concat());
     assert!(results.join("shard-0-of-2.json").is_file());
 }

@@ -412,7 +412,11 @@ fn one_line(e: &dyn std::fmt::Display) -> String {
         let line = line.strip_prefix("= ").unwrap_or(line);
         parts.push(line.replace("-->", "at"));
     }
-    parts.join(" ").split_whitespace().collect::<Vec<_>>().join(" ")
+    parts
+        .join(" ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// A .npy file of f32 in C order: what a ray tracer writes, for tests and

@@ -40,7 +40,9 @@ fn an_origin_beyond_the_coordinate_limit_is_refused_by_name() {
     let (_dir, yaml, m) = map("0.5", "[1.0e12, -7.6, 0.0]");
     let e = refusal(&yaml, &m);
     assert!(
-        e.ends_with("`origin` (1000000000000, -7.6) m is beyond the coordinate limit of 10000000 m"),
+        e.ends_with(
+            "`origin` (1000000000000, -7.6) m is beyond the coordinate limit of 10000000 m"
+        ),
         "{e}"
     );
     let (_dir, yaml, m) = map("0.5", "[0.0, -2.0e7, 0.0]");
@@ -52,7 +54,10 @@ fn a_map_reaching_past_the_limit_from_a_near_origin_is_refused() {
     // The origin is within the limit, the image's far corner 2 m beyond it.
     let (_dir, yaml, m) = map("0.5", "[9999999.0, 0.0, 0.0]");
     let e = refusal(&yaml, &m);
-    assert!(e.contains("reach (10000001, 1) m, beyond the coordinate limit"), "{e}");
+    assert!(
+        e.contains("reach (10000001, 1) m, beyond the coordinate limit"),
+        "{e}"
+    );
     // At the limit exactly it is accepted.
     let (_dir, yaml, m) = map("0.5", "[9999998.0, -10000000.0, 0.0]");
     assert_eq!(m.check_bounds(&yaml, MAX_M, MIN_RESOLUTION_M), Ok(()));

@@ -234,10 +234,7 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Guard<V> {
                 if extra > 0 {
                     // The words of serde's own message for too few items.
                     let expected = format!("an array of length {len}");
-                    return Err(de::Error::invalid_length(
-                        len + extra,
-                        &expected.as_str(),
-                    ));
+                    return Err(de::Error::invalid_length(len + extra, &expected.as_str()));
                 }
                 Ok(value)
             }

@@ -68,7 +68,10 @@ impl ScenarioError {
 
     /// The error of the typed parse of `text`, which is well-formed JSON
     /// (`Scenario::from_json` checks that first), at its field path.
-    pub(crate) fn from_serde(err: serde_path_to_error::Error<serde_json::Error>, text: &str) -> Self {
+    pub(crate) fn from_serde(
+        err: serde_path_to_error::Error<serde_json::Error>,
+        text: &str,
+    ) -> Self {
         let path = err.path().to_string();
         let found = found_at(text, err.path());
         let inner = err.into_inner();
@@ -161,10 +164,11 @@ fn reworded(message: &str, found: Option<&str>) -> String {
     // serde's array visitor says "an array of length 2"; inside an
     // internally tagged enum's buffered content, "2 elements in sequence".
     let length = message.strip_prefix("invalid length ").and_then(|rest| {
-        rest.split_once(", expected an array of length ").or_else(|| {
-            rest.split_once(", expected ")
-                .and_then(|(got, e)| Some((got, e.strip_suffix(" elements in sequence")?)))
-        })
+        rest.split_once(", expected an array of length ")
+            .or_else(|| {
+                rest.split_once(", expected ")
+                    .and_then(|(got, e)| Some((got, e.strip_suffix(" elements in sequence")?)))
+            })
     });
     if let Some((got, expected)) = length {
         return format!("expected {expected} items, got {got}");

@@ -74,7 +74,10 @@ fn an_enum_given_no_name_lists_the_names_and_what_it_got() {
         &with(PAPER, "/radio/interference", json!(3)),
         "radio.interference",
     );
-    assert!(m.contains("expected one of `none`, `co-channel`, got 3"), "{m}");
+    assert!(
+        m.contains("expected one of `none`, `co-channel`, got 3"),
+        "{m}"
+    );
     // A name that is not among them stays serde's own message.
     let m = refused(
         &with(PAPER, "/radio/interference", json!("loud")),

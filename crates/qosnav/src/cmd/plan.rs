@@ -58,7 +58,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let g = world.geometry();
     for (flag, p, given) in [("--from", from, args.from), ("--to", to, args.to)] {
         if !g.contains(p) {
-            let (lo, hi) = (world.to_map(DVec2::ZERO), world.to_map(DVec2::new(g.width_m(), g.height_m())));
+            let (lo, hi) = (
+                world.to_map(DVec2::ZERO),
+                world.to_map(DVec2::new(g.width_m(), g.height_m())),
+            );
             return Err(Error::Usage(format!(
                 "{flag} ({}, {}) m is outside the area [{}, {}] x [{}, {}] m",
                 Num(given.x),
