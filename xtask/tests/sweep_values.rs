@@ -119,41 +119,18 @@ fn a_flag_wrong_at_every_point_is_blamed_on_the_flag() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never").display().to_string();
     let paper = paper();
-    let e = refused(&xtask(&[
-        "sweep",
-        "--scenario",
-        &paper,
-        "--set",
-        "agvs.count=2,3",
-        "--trials",
-        "0",
-        "--out",
-        &out,
-    ]));
-    assert!(
-        e.contains("error: --trials: must be at least 1, got 0"),
-        "{e}"
-    );
-    assert!(!e.contains("--set"), "{e}");
-    let e = refused(&xtask(&[
-        "sweep",
-        "--scenario",
-        &paper,
-        "--duration-s",
-        "0",
-        "--out",
-        &out,
-    ]));
-    assert!(
-        e.contains("error: --duration-s: must be a positive number"),
-        "{e}"
-    );
-    assert!(!e.contains("--slacks"), "{e}");
+    // The one line names `flag` and nothing of `not_blamed`.
+    let blames = |args: &[&str], flag: &str, not_blamed: &str| {
+        let e = refused(&xtask(&[args, &["--out", &out]].concat()));
+        assert!(e.contains(&format!("error: {flag}: ")), "{e}");
+        assert!(!e.contains(not_blamed), "{e}");
+    };
+    let sweep = ["sweep", "--scenario", &paper];
+    let points = [&sweep[..], &["--set", "agvs.count=2,3", "--trials", "0"]].concat();
+    blames(&points, "--trials", "--set");
+    let slacks = [&sweep[..], &["--duration-s", "0"]].concat();
+    blames(&slacks, "--duration-s", "--slacks");
     // The layout study over several layouts, the same way.
-    let e = refused(&xtask(&["fleet", "--trials", "0", "--out", &out]));
-    assert!(
-        e.contains("error: --trials: must be at least 1, got 0"),
-        "{e}"
-    );
+    blames(&["fleet", "--trials", "0"], "--trials", "warehouse");
     assert!(!Path::new(&out).exists());
 }

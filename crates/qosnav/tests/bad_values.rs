@@ -14,6 +14,12 @@ fn arg(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// `qosnav validate` of the scenario `s`, refused in one line holding
+/// `needle`.
+fn validate_refused(s: &Path, needle: &str) -> String {
+    assert_refused(&qosnav(&["validate", "--scenario", arg(s)]), needle)
+}
+
 /// The sample Nav2 hall in `dir`: its image, its YAML with `origin` and
 /// `resolution` as given, and its scenario with every position moved by
 /// `shift` along x, so that only the map's place is wrong.
@@ -52,7 +58,7 @@ fn a_nav2_origin_beyond_the_coordinate_limit_is_refused_naming_the_map_and_origi
     // The whole scenario moved with the map, so nothing else is wrong: the
     // run was accepted, every position collapsing in the grid's f32.
     let s = nav2_hall(dir.path(), "[1.0e12, -7.6, 0.0]", "0.1", 1e12 + 12.3);
-    let line = assert_refused(&qosnav(&["validate", "--scenario", arg(&s)]), "`origin`");
+    let line = validate_refused(&s, "`origin`");
     let map = dir.path().join("hall.yaml");
     assert!(
         line.contains(&format!("layout.ros_map: {}: `origin` (1000000000000, -7.6) m is beyond the coordinate limit of 10000000 m", map.display())),
@@ -89,10 +95,7 @@ fn a_nav2_origin_beyond_the_coordinate_limit_is_refused_naming_the_map_and_origi
 fn a_nav2_resolution_finer_than_a_millimetre_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let s = nav2_hall(dir.path(), "[0.0, 0.0, 0.0]", "1.0e-9", 0.0);
-    let line = assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
-        "`resolution`",
-    );
+    let line = validate_refused(&s, "`resolution`");
     assert!(
         line.contains("is below the smallest pixel of 0.001 m"),
         "{line}"
@@ -117,10 +120,7 @@ fn an_import_that_does_not_cover_the_hall_is_refused_however_few_its_rows() {
     }
     write(dir.path(), "row.csv", &csv);
     let s = paper_importing(dir.path(), json!({"format": "csv", "path": "row.csv"}));
-    let line = assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
-        "radio.import: ",
-    );
+    let line = validate_refused(&s, "radio.import: ");
     assert!(
         line.contains("reaches outside the imported map's extent [0, 50] x [1000, 1000.5] m"),
         "{line}"
@@ -146,8 +146,8 @@ fn an_import_that_does_not_cover_the_hall_is_refused_however_few_its_rows() {
         "x_m,y_m,snr_db\n0.25,0.25,20\n1e300,0.25,20\n",
     );
     let s = paper_importing(dir.path(), json!({"format": "csv", "path": "huge.csv"}));
-    assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
+    validate_refused(
+        &s,
         "huge.csv: line 3: (1e300, 0.25) m is beyond the coordinate limit",
     );
 }
@@ -164,10 +164,7 @@ fn a_station_without_its_position_is_refused_by_the_field() {
         json!([{"x_m": 10.0, "y_m": 25.0}, {"y_m": 25.0}]),
     );
     let s = write(dir.path(), "two.json", &v.to_string());
-    assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
-        "base_stations[1].x_m: missing field: it is required",
-    );
+    validate_refused(&s, "base_stations[1].x_m: missing field: it is required");
     // The single station's form, through another command.
     let s = paper_with(
         dir.path(),
@@ -199,10 +196,7 @@ fn imported_with_header(dir: &Path, header: &str) -> PathBuf {
 fn a_npy_header_that_is_no_dict_is_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let s = imported_with_header(dir.path(), "hello");
-    let line = assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
-        "map.npy: not a valid .npy file of floats: ",
-    );
+    let line = validate_refused(&s, "map.npy: not a valid .npy file of floats: ");
     assert!(
         line.contains("at 1:1") && line.contains("expected value"),
         "{line}"
@@ -214,18 +208,22 @@ fn a_npy_header_that_is_no_dict_is_one_line() {
     assert!(line.contains("at 1:15"), "{line}");
 }
 
+/// The imported scenario reading a copy of its map (one transmitter, 52 x
+/// 52 cells), with `edit` made to its `radio.import`, as `name` in `dir`.
+fn import_edited(dir: &Path, name: &str, edit: impl FnOnce(&mut Value)) -> PathBuf {
+    let header = "{'descr': '<f4', 'fortran_order': False, 'shape': (52, 52), }";
+    let s = imported_with_header(dir, header);
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).unwrap();
+    edit(&mut v["radio"]["import"]);
+    write(dir, name, &serde_json::to_string_pretty(&v).unwrap())
+}
+
 #[test]
 fn a_tx_beyond_a_one_transmitter_array_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let s = imported_with_header(
-        dir.path(),
-        "{'descr': '<f4', 'fortran_order': False, 'shape': (52, 52), }",
-    );
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).unwrap();
-    v["radio"]["import"]["tx"] = json!(1);
-    let s = write(dir.path(), "tx.json", &v.to_string());
-    let line = assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&s)]),
+    let s = import_edited(dir.path(), "tx.json", |im| im["tx"] = json!(1));
+    let line = validate_refused(
+        &s,
         "tx 1 is not among the transmitters of the array: of shape [52, 52], it holds one (tx 0)",
     );
     assert!(!line.contains("expected [cells_y"), "{line}");
@@ -234,30 +232,16 @@ fn a_tx_beyond_a_one_transmitter_array_says_so() {
 #[test]
 fn a_wrong_array_length_or_a_null_name_names_the_field() {
     let dir = tempfile::tempdir().unwrap();
-    let s = imported_with_header(
-        dir.path(),
-        "{'descr': '<f4', 'fortran_order': False, 'shape': (52, 52), }",
-    );
-    let text = std::fs::read_to_string(&s).unwrap();
-    let mut v: Value = serde_json::from_str(&text).unwrap();
-    v["radio"]["import"]["size_m"] = json!([52.0, 52.0, 1.0]);
-    let three = write(
-        dir.path(),
-        "three.json",
-        &serde_json::to_string_pretty(&v).unwrap(),
-    );
-    let line = assert_refused(
-        &qosnav(&["validate", "--scenario", arg(&three)]),
+    let three = import_edited(dir.path(), "three.json", |im| {
+        im["size_m"] = json!([52.0, 52.0, 1.0]);
+    });
+    let line = validate_refused(
+        &three,
         "radio.import.size_m: expected 2 items, got 3 (line ",
     );
     assert!(!line.contains("malformed"), "{line}");
-    let mut v: Value = serde_json::from_str(&text).unwrap();
-    v["radio"]["import"]["format"] = Value::Null;
-    let null = write(
-        dir.path(),
-        "null.json",
-        &serde_json::to_string_pretty(&v).unwrap(),
-    );
+    // Another field and another command.
+    let null = import_edited(dir.path(), "null.json", |im| im["format"] = Value::Null);
     let out = qosnav(&["simulate", "--scenario", arg(&null), "--method", "astar"]);
     let line = assert_refused(
         &out,
