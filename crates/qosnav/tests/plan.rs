@@ -148,11 +148,11 @@ fn bad_requests_are_refused() {
     );
     assert_refused(
         &run(&["--from", "5,5", "--to", "45,145"]),
-        "goal (45, 145) m is outside the area",
+        "--to (45, 145) m is outside the area [0, 50] x [0, 50] m",
     );
     assert_refused(
         &run(&["--from=-1,5", "--to", "45,45"]),
-        "start (-1, 5) m is outside the area",
+        "--from (-1, 5) m is outside the area [0, 50] x [0, 50] m",
     );
     assert_refused(
         &run(&["--from", "5,5", "--to", "45,45", "--slack", "0.5"]),

@@ -35,7 +35,9 @@ impl Scenario {
         // failure of the typed parse below is always about a field's value
         // (serde_json calls some of those "syntax": `null` for a name).
         let mut check = serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize::<_, serde::de::IgnoredAny>(&mut check)
+        // Into a value rather than ignored: serde_json's fast skip words its
+        // errors differently ("key must be a string" for a trailing comma).
+        serde_path_to_error::deserialize::<_, serde_json::Value>(&mut check)
             .map_err(|e| ScenarioError::from_serde(e, text))?;
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(ObjectsOnly(&mut de))
