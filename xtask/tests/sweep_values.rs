@@ -112,6 +112,15 @@ fn a_json_object_with_commas_is_one_value_too() {
         e.contains("--set name: `\"a,b` has an unclosed string, array or object"),
         "{e}"
     );
+    // A null where a name belongs names the field after the flag, as in a file.
+    let set = ["--set", "radio.interference=null", "--out", &out];
+    let e = refused(&xtask(
+        &[&["sweep", "--scenario", &paper][..], &set].concat(),
+    ));
+    assert!(
+        e.contains("--set radio.interference=null: radio.interference: expected one of `none`, `co-channel`, got null"),
+        "{e}"
+    );
 }
 
 #[test]

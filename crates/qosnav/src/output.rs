@@ -523,6 +523,21 @@ mod tests {
     }
 
     #[test]
+    fn a_file_target_spelt_as_a_folder_is_refused_and_nothing_is_made() {
+        for spelt in ["results/", "results/.", "results/..", ".", "a/b//"] {
+            assert!(names_folder(Path::new(spelt)), "{spelt}");
+        }
+        for spelt in ["results", "results.json", "a/./b", ".hidden", "a/.b"] {
+            assert!(!names_folder(Path::new(spelt)), "{spelt}");
+        }
+        let dir = tempdir();
+        let target = PathBuf::from(format!("{}/results/", dir.path().display()));
+        let e = Outputs::new().stage(&target).unwrap_err();
+        assert_eq!(e.reason, FOLDER_NOT_FILE);
+        assert!(names(dir.path()).is_empty());
+    }
+
+    #[test]
     fn writes_whole_file() {
         let dir = tempdir();
         let path = dir.path().join("out.csv");
