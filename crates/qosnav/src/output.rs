@@ -180,6 +180,10 @@ impl Outputs {
     /// until the commit, so that a target that cannot be written fails now.
     pub fn stage(&mut self, target: &Path) -> Result<Staged, OutputError> {
         let err = |e| OutputError::new(target, e);
+        if names_folder(target) {
+            // `results/` would otherwise stage and commit a file `results`.
+            return Err(err(io::Error::other(FOLDER_NOT_FILE)));
+        }
         let (staged, place) = match place_of(target).map_err(err)? {
             Place::Replace(file) => {
                 let dir = match file.parent() {
@@ -338,6 +342,25 @@ fn open_special(target: &Path, m: &fs::Metadata) -> io::Result<Option<File>> {
     #[cfg(not(unix))]
     let _ = m;
     OpenOptions::new().write(true).open(target).map(Some)
+}
+
+/// Why a file output spelt as a folder is refused.
+pub const FOLDER_NOT_FILE: &str =
+    "names a folder (it ends with a slash or a dot): this output is a file, give its name";
+
+/// Whether `path` is spelt as a folder: it ends with a separator, or its
+/// last component is `.` or `..` (`results/`, `results/.`). The path's own
+/// components drop a trailing slash, so a file output must ask its text
+/// (docs/model.md §7, Outputs).
+pub fn names_folder(path: &Path) -> bool {
+    let text = path.as_os_str().to_string_lossy();
+    text.ends_with(std::path::is_separator)
+        || text == "."
+        || text.ends_with("/.")
+        || matches!(
+            path.components().next_back(),
+            Some(std::path::Component::ParentDir)
+        )
 }
 
 /// The file that `path` names once every symbolic link on its last component
@@ -600,6 +623,21 @@ mod tests {
         assert!(r.is_err());
         assert!(!path.exists());
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_file_target_spelt_as_a_folder_is_refused_and_nothing_is_made() {
+        for spelt in ["results/", "results/.", "results/..", ".", "a/b//"] {
+            assert!(names_folder(Path::new(spelt)), "{spelt}");
+        }
+        for spelt in ["results", "results.json", "a/./b", ".hidden", "a/.b"] {
+            assert!(!names_folder(Path::new(spelt)), "{spelt}");
+        }
+        let dir = tempdir();
+        let target = PathBuf::from(format!("{}/results/", dir.path().display()));
+        let e = Outputs::new().stage(&target).unwrap_err();
+        assert_eq!(e.reason, FOLDER_NOT_FILE);
+        assert!(names(dir.path()).is_empty());
     }
 
     #[test]
