@@ -181,7 +181,7 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
         let sizes = args.sizes.as_deref().unwrap_or(&SCENARIO_SIZES);
         let planned = plan(path, sizes, &run, methods.len())?;
         let staging =
-            Staging::new(&out, &OUTPUTS)?.refuse_inputs(&output::Inputs::of([path.as_path()]))?;
+            Staging::new(&out, &OUTPUTS)?.refuse_inputs(&output::Inputs::of_scenario(path))?;
         let rows = study("", &planned, &methods)?;
         staging.write("fleet.csv", &csv(&rows))?;
         figure::fleet(&staging, "fleet", &rows)?;

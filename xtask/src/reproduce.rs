@@ -194,7 +194,7 @@ pub fn run(root: &Path, args: &ReproduceArgs) -> Result<(), Error> {
     // Every file is staged before the trials run, so a folder that cannot be
     // written fails at once, and none is replaced unless all are written.
     let staging =
-        Staging::new(&out_dir, &OUTPUTS)?.refuse_inputs(&Inputs::of([scenario_path.as_path()]))?;
+        Staging::new(&out_dir, &OUTPUTS)?.refuse_inputs(&Inputs::of_scenario(&scenario_path))?;
     let started = Instant::now();
     let bar = progress::trials_bar(study.options.trials, "reproduce");
     let mut totals = Totals::new(&study);

@@ -468,7 +468,7 @@ pub fn run(root: &Path, args: &SweepArgs) -> Result<(), Error> {
         return Ok(());
     }
     // Staged before the trials, as `reproduce` does.
-    let staging = Staging::new(&out, &OUTPUTS)?.refuse_inputs(&Inputs::of([path.as_path()]))?;
+    let staging = Staging::new(&out, &OUTPUTS)?.refuse_inputs(&Inputs::of_scenario(&path))?;
     let mut totals = Totals::new(&plan);
     for (i, p) in plan.points.iter().enumerate() {
         let methods = plan.methods_at(i);

@@ -509,6 +509,25 @@ impl Inputs {
         inputs
     }
 
+    /// A run's inputs: the scenario file `path` and every file it names (a
+    /// Nav2 map's YAML and image, its masks' YAMLs and images, an imported
+    /// radio map; docs/model.md §7, Outputs). A scenario or a YAML that
+    /// cannot be read adds only what was found: reading it for the run says
+    /// why.
+    pub fn of_scenario(path: &Path) -> Self {
+        let mut inputs = Self::of([path]);
+        let Ok(scenario) = scenario::Scenario::load(path) else {
+            return inputs;
+        };
+        for file in scenario.named_files() {
+            inputs.add(&file);
+            if let Ok(image) = ros_map::image_path(&file) {
+                inputs.add(&image);
+            }
+        }
+        inputs
+    }
+
     /// Adds `path` if it is a regular file (one that cannot be read is the
     /// reader's error, not this one's).
     pub fn add(&mut self, path: &Path) {

@@ -228,7 +228,7 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
         )));
     }
     // No output may replace the scenario it runs (docs/model.md §7, Outputs).
-    let inputs = Inputs::of([args.scenario.as_path()]);
+    let inputs = Inputs::of_scenario(&args.scenario);
     for (flag, path) in [
         ("--out", &args.out),
         ("--trace", &args.trace),

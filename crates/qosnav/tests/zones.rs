@@ -386,3 +386,65 @@ fn drawn_pixel_obstacles_are_in_the_map_frame() {
         ]
     );
 }
+
+/// No output may replace a file the scenario names: the map's YAML and
+/// image, a mask's, the imported radio map (docs/model.md §7, Outputs).
+#[test]
+fn an_output_onto_a_file_the_scenario_names_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let none = image(&[], 254);
+    let s = tiny(dir.path(), &none, &none, serde_json::json!({}));
+    let m = dir.path().join("m");
+    let before: Vec<Vec<u8>> = ["map.pgm", "keepout.yaml", "speed.pgm"]
+        .iter()
+        .map(|f| std::fs::read(m.join(f)).unwrap())
+        .collect();
+    let scenario = s.to_str().unwrap();
+    for (args, file) in [
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                scenario,
+                "--method",
+                "astar",
+                "--trials",
+                "1",
+                "--duration-s",
+                "5",
+                "--out",
+            ],
+            "map.pgm",
+        ),
+        (
+            vec!["radio-map", "--scenario", scenario, "--out"],
+            "keepout.yaml",
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                scenario,
+                "--method",
+                "astar",
+                "--trials",
+                "1",
+                "--duration-s",
+                "5",
+                "--trace",
+            ],
+            "speed.pgm",
+        ),
+    ] {
+        let target = m.join(file);
+        let mut args = args.clone();
+        args.push(target.to_str().unwrap());
+        let line = assert_refused(&qosnav(&args), "which the command reads");
+        assert!(line.contains(file), "{line}");
+    }
+    let after: Vec<Vec<u8>> = ["map.pgm", "keepout.yaml", "speed.pgm"]
+        .iter()
+        .map(|f| std::fs::read(m.join(f)).unwrap())
+        .collect();
+    assert_eq!(before, after);
+}

@@ -171,6 +171,14 @@ pub fn load(yaml: &Path, max_pixels: u64) -> Result<RosMap, RosMapError> {
     Ok(classify(&image, &parameters))
 }
 
+/// The image file the map's YAML `yaml` names, as [`load`] would read it.
+pub fn image_path(yaml: &Path) -> Result<PathBuf, RosMapError> {
+    let text = infile::read_text_bounded(yaml, MAX_YAML_BYTES)?;
+    let folder = yaml.parent().unwrap_or(Path::new(""));
+    let parameters = parse_yaml(&text, folder).map_err(|reason| RosMapError::new(yaml, reason))?;
+    Ok(parameters.image)
+}
+
 fn io_reason(e: &std::io::Error) -> String {
     match e.kind() {
         std::io::ErrorKind::NotFound => "no such file".into(),

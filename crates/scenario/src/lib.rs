@@ -29,6 +29,21 @@ use objects::ObjectsOnly;
 use std::path::Path;
 
 impl Scenario {
+    /// The files the scenario names, relative to its folder: a Nav2 map's
+    /// YAML and its masks' (`layout`), an imported radio map
+    /// (`radio.import.path`). What they name in turn (a map's image) is
+    /// their reader's to say.
+    pub fn named_files(&self) -> Vec<std::path::PathBuf> {
+        let folder = self.base_dir.as_deref().unwrap_or(Path::new(""));
+        let layout = self.layout.iter().flat_map(|l| {
+            std::iter::once(&l.ros_map)
+                .chain(l.keepout.as_ref())
+                .chain(l.speed.as_ref())
+        });
+        let import = self.radio.import.iter().map(|im| &im.path);
+        layout.chain(import).map(|f| folder.join(f)).collect()
+    }
+
     /// Parses and validates a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
         // serde_json would stop at its recursion limit too, in its own

@@ -14,7 +14,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), Error> {
     // Staged before the map is made, so a bad --out fails at once.
     if let Some(out) = &args.out {
-        output::Inputs::of([args.map.scenario.as_path()]).check("--out", out)?;
+        output::Inputs::of_scenario(&args.map.scenario).check("--out", out)?;
     }
     let mut outputs = output::Outputs::new();
     let csv = args.out.as_deref().map(|p| outputs.stage(p)).transpose()?;

@@ -43,7 +43,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         duration_s: args.duration_s,
     };
     let options = run.options(&world, 1, true)?;
-    output::Inputs::of([args.scenario.as_path()]).check("--out", &args.out)?;
+    output::Inputs::of_scenario(&args.scenario).check("--out", &args.out)?;
     let mut outputs = output::Outputs::new();
     let out = outputs.stage(&args.out)?;
     let scene = Scene::of_trial(&world, method, &options, args.trial)?;
