@@ -74,10 +74,13 @@ fn a_sweep_grid_beyond_the_point_limit_is_refused_before_it_is_built() {
     );
 }
 
-/// The merge rebuilds the grid from the flags a manifest stores: a grid
-/// beyond the limit there is refused by the same check, naming the flags.
+/// The merge rebuilds the grid from the flags a manifest stores, so a
+/// manifest edited to hold a grid beyond the limit must not get that far:
+/// its records were written with the manifest as it was, and the merge
+/// refuses the pair before it rebuilds anything (docs/model.md §6, "What a
+/// merge checks"); the grid's own check stays behind it.
 #[test]
-fn a_merge_whose_manifest_holds_a_grid_beyond_the_limit_is_refused() {
+fn a_merge_whose_manifest_was_edited_to_a_grid_beyond_the_limit_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let shards = dir.path().join("shards");
     let run = [
@@ -103,7 +106,7 @@ fn a_merge_whose_manifest_holds_a_grid_beyond_the_limit_is_refused() {
     assert_refused(
         &o,
         &out,
-        "--slacks: 1001 values make 1001 grid points, more than the limit of 1000",
+        "shard-0-of-1.records: written with another manifest than shard-0-of-1.json",
     );
 }
 

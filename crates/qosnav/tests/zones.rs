@@ -352,6 +352,16 @@ fn bad_masks_are_one_line_and_exit_2() {
         "m/shifted.yaml",
         "image: keepout.pgm\nresolution: 1.0\norigin: [10.5, -5.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
     );
+    // A mask's own place and pixels are checked as the map's are.
+    write(
+        dir.path(),
+        "m/fine.yaml",
+        "image: speed.pgm\nmode: scale\nresolution: 0.0001\norigin: [10.0, -5.0, 0.0]\nnegate: 0\noccupied_thresh: 1.0\nfree_thresh: 0.0\n",
+    );
+    assert_refused(
+        &run(serde_json::json!({"speed": "m/fine.yaml"})),
+        "`resolution` 0.0001 m is below the smallest pixel",
+    );
     let line = assert_refused(
         &run(serde_json::json!({"keepout": "m/shifted.yaml"})),
         "layout.keepout: the mask is 8 x 4 pixels of 1 m at (10.5, -5), the map 8 x 4 pixels of 1 m at (10, -5): a mask must lie on the map pixel for pixel",

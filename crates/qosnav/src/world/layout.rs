@@ -348,7 +348,12 @@ fn read_mask(
     field: &'static str,
     map: &ros_map::RosMap,
 ) -> Result<ros_map::RosMap, WorldError> {
-    let mask = ros_map::load(&folder.join(file), limits::MAX_MAP_PIXELS)
+    let path = folder.join(file);
+    let mask = ros_map::load(&path, limits::MAX_MAP_PIXELS)
+        .map_err(|e| WorldError::parameter(field, e))?;
+    // The map's own bounds, checked on the mask first so that a mask far off
+    // is refused as that (docs/model.md §8).
+    mask.check_bounds(&path, limits::MAX_COORDINATE_M, limits::MIN_GRID_STEP_M)
         .map_err(|e| WorldError::parameter(field, e))?;
     let frame = |m: &ros_map::RosMap| {
         format!(
