@@ -150,37 +150,25 @@ fn speed_mask_values_are_read_as_nav2_s_speed_filter_reads_them() {
     speed[24] = 127; // column 0 of the bottom row
     speed[25] = 191;
     speed[26] = 0;
-    let at = |path: &Path, x: f64| {
-        let w = World::new(Scenario::load(path).unwrap()).unwrap();
-        w.planning_map().speed_factor(DVec2::new(x, 0.5))
+    // The factors at the bottom row's first four pixels, under a filter.
+    let factors = |filter: serde_json::Value| {
+        let s = tiny(dir.path(), &none, &speed, filter);
+        let w = World::new(Scenario::load(&s).unwrap()).unwrap();
+        [0.5, 1.5, 2.5, 3.5].map(|x| w.planning_map().speed_factor(DVec2::new(x, 0.5)))
     };
-    let s = tiny(dir.path(), &none, &speed, serde_json::json!({}));
-    assert_eq!(
-        [0.5, 1.5, 2.5, 3.5].map(|x| at(&s, x)),
-        [0.5, 0.75, 1.0, 1.0]
-    );
+    assert_eq!(factors(serde_json::json!({})), [0.5, 0.75, 1.0, 1.0]);
     // Absolute limits in m/s, against the AGVs' 1 m/s: base 0, multiplier
     // 0.01 makes 50 into 0.5 m/s, 25 into 0.25 m/s, 100 into 1 m/s (no
     // limit at the AGVs' own speed).
-    let s = tiny(
-        dir.path(),
-        &none,
-        &speed,
-        serde_json::json!({"/layout/speed_filter": {"type": "absolute", "base": 0.0, "multiplier": 0.01}}),
-    );
+    let absolute = serde_json::json!({"type": "absolute", "base": 0.0, "multiplier": 0.01});
     assert_eq!(
-        [0.5, 1.5, 2.5, 3.5].map(|x| at(&s, x)),
+        factors(serde_json::json!({"/layout/speed_filter": absolute})),
         [0.5, 0.25, 1.0, 1.0]
     );
     // Percent limits beyond [0, 100] are no limit.
-    let s = tiny(
-        dir.path(),
-        &none,
-        &speed,
-        serde_json::json!({"/layout/speed_filter": {"type": "percent", "base": 120.0, "multiplier": -1.0}}),
-    );
+    let shifted = serde_json::json!({"type": "percent", "base": 120.0, "multiplier": -1.0});
     assert_eq!(
-        [0.5, 1.5, 2.5, 3.5].map(|x| at(&s, x)),
+        factors(serde_json::json!({"/layout/speed_filter": shifted})),
         [0.7, 0.95, 0.2, 1.0]
     );
 }
