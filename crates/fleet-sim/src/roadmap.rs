@@ -40,6 +40,9 @@ pub struct Roadmap {
     nearest: Vec<u32>,
     geometry: GridGeometry,
     pitch_m: f64,
+    /// Per cell, the map's speed factor (docs/model.md §2, "Keepout and
+    /// speed zones"), or none when the map has no zones.
+    speed: Option<Vec<f64>>,
 }
 
 /// What the guarantee of docs/model.md §5 asks of a roadmap, as found.
@@ -234,6 +237,11 @@ impl Roadmap {
         }
         let graph = Graph::from_adjacency(&kept_adjacency)?;
         let nearest = nearest_vertices(&geometry, free, &kept_cells);
+        let speed = map.has_speed_zones().then(|| {
+            (0..geometry.len())
+                .map(|k| map.cell_speed_factor(geometry.cell(k)))
+                .collect()
+        });
         Ok(Self {
             graph,
             positions: kept_positions,
@@ -241,6 +249,7 @@ impl Roadmap {
             nearest,
             geometry,
             pitch_m,
+            speed,
         })
     }
 
@@ -279,10 +288,26 @@ impl Roadmap {
     }
 
     /// The length of the edge (or segment) from `a` to `b` in millimetres,
-    /// at least 1: the integer move cost guidance is built from.
+    /// at least 1: the integer move cost guidance is built from. Through
+    /// speed zones it is the length at full speed taking as long: divided
+    /// by the smallest speed factor of the cells along the segment
+    /// (sampled every half cell), so guidance weighs moves by their time
+    /// (docs/model.md §5, "The fleet under priority coordination").
     pub fn cost_mm(&self, a: Vertex, b: Vertex) -> u32 {
-        let d = self.position(a).distance(self.position(b));
-        ((d * 1000.0).round() as u32).max(1)
+        let (pa, pb) = (self.position(a), self.position(b));
+        let d = pa.distance(pb);
+        let Some(speed) = &self.speed else {
+            return ((d * 1000.0).round() as u32).max(1);
+        };
+        let n = ((d / (0.5 * self.geometry.step_m())).ceil() as usize).max(1);
+        let slowest = (0..=n)
+            .filter_map(|k| {
+                self.geometry
+                    .cell_containing(pa.lerp(pb, k as f64 / n as f64))
+            })
+            .map(|c| speed[self.geometry.index(c)])
+            .fold(1.0, f64::min);
+        ((d * 1000.0 / slowest).round() as u32).max(1)
     }
 
     /// What the guarantee asks of the roadmap (docs/model.md §5).

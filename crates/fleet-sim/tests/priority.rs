@@ -160,3 +160,48 @@ fn a_priority_trial_finishes_tasks_and_keeps_the_fleet_apart() {
     assert_eq!(out.separation.obstacle_violations_substep, 0);
     assert_eq!(format!("{:?}", run()), format!("{out:?}"));
 }
+
+/// Through speed zones a move costs its time, not its length: an edge's
+/// cost is its length over the smallest factor along it, and without zones
+/// it is the length, to the millimetre.
+#[test]
+fn guidance_weighs_moves_through_speed_zones_by_their_time() {
+    let plain = paper::raster();
+    let points = paper::transport_points();
+    let g = *plain.geometry();
+    // The left half of the hall at 50 %.
+    let factors = (0..g.len())
+        .map(|k| {
+            if g.centre(g.cell(k)).x < 25.0 {
+                0.5
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let zoned = plain.clone().with_speed_factors(factors);
+    let (a, b) = (
+        Roadmap::build(&plain, &points, 2.0).unwrap(),
+        Roadmap::build(&zoned, &points, 2.0).unwrap(),
+    );
+    assert_eq!(a.graph().len(), b.graph().len());
+    let (mut slow, mut fast) = (0, 0);
+    for u in 0..a.graph().len() as u32 {
+        for &v in a.graph().neighbours(u) {
+            let length = a.cost_mm(u, v);
+            let (pu, pv) = (a.position(u), a.position(v));
+            assert_eq!(length, ((pu.distance(pv) * 1000.0).round() as u32).max(1));
+            if pu.x < 24.0 && pv.x < 24.0 {
+                assert_eq!(
+                    b.cost_mm(u, v),
+                    ((pu.distance(pv) * 2000.0).round() as u32).max(1)
+                );
+                slow += 1;
+            } else if pu.x > 26.0 && pv.x > 26.0 {
+                assert_eq!(b.cost_mm(u, v), length);
+                fast += 1;
+            }
+        }
+    }
+    assert!(slow > 50 && fast > 50, "{slow} {fast}");
+}
