@@ -122,6 +122,22 @@ fn study(what: &str, sizes: &[Size], methods: &[Method]) -> Result<Vec<Row>, Err
     for size in sizes {
         let options = &size.options;
         let what = format!("{what}{} AGVs", options.agvs);
+        // Reservations cannot plan around speed zones (docs/model.md §3,
+        // "Speed zones"): on such a layout the study leaves them out and
+        // says so, rather than refusing the whole study.
+        let zones = size.world.planning_map().has_speed_zones();
+        let methods: Vec<Method> = methods
+            .iter()
+            .copied()
+            .filter(|m| !(zones && m.coordination == Coordination::Reservations))
+            .collect();
+        if zones && std::ptr::eq(size, &sizes[0]) {
+            // Said once per layout: its sizes share its map.
+            output::stderr_line(format_args!(
+                "xtask: note: {what}: speed zones, so reservations coordination is left out"
+            ));
+        }
+        let methods = &methods[..];
         let bar = progress::trials_bar(options.trials * methods.len() as u64, &what);
         let mut outcomes: Vec<Vec<TrialOutcome>> = Vec::with_capacity(methods.len());
         let mut walls = Vec::with_capacity(methods.len());
@@ -221,9 +237,15 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
 
 /// What the study found, on stderr: one line per layout, size and method.
 fn report(done: &[(String, Vec<Row>)], methods: &[Method], run: &RunArgs, out: &Path) {
+    // Distinct fleet sizes per layout: a layout with speed zones has fewer
+    // rows per size (no reservations).
     let sizes: usize = done
         .iter()
-        .map(|(_, rows)| rows.len() / methods.len().max(1))
+        .map(|(_, rows)| {
+            let mut agvs: Vec<usize> = rows.iter().map(|r| r.agvs).collect();
+            agvs.dedup();
+            agvs.len()
+        })
         .sum();
     let names: Vec<&str> = done.iter().map(|(name, _)| name.as_str()).collect();
     output::stderr_line(format_args!(

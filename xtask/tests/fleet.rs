@@ -171,3 +171,46 @@ fn a_bad_layout_or_size_is_one_line_and_exit_2() {
         assert!(!out.exists(), "no output on error");
     }
 }
+
+/// On a layout with speed zones reservations cannot plan (docs/model.md §3,
+/// "Speed zones"): the study runs the other modes, says so once, and its
+/// table has no reservations rows.
+#[test]
+fn a_layout_with_speed_zones_runs_without_reservations() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("zones");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let scenario = root.join("scenarios/nav2-depot-zones.json");
+    let o = xtask(
+        &[
+            "fleet",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--sizes",
+            "3,5",
+            "--trials",
+            "1",
+            "--duration-s",
+            "30",
+        ],
+        &out,
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert_eq!(
+        stderr
+            .matches("speed zones, so reservations coordination is left out")
+            .count(),
+        1,
+        "{stderr}"
+    );
+    assert!(stderr.contains(": 2 sizes x"), "{stderr}");
+    let (header, rows) = table(&std::fs::read_to_string(out.join("fleet.csv")).unwrap());
+    let mode = column(&header, "coordination");
+    let modes: Vec<&str> = rows.iter().map(|r| r[mode].as_str()).collect();
+    assert_eq!(modes.len(), 2 * 4, "{modes:?}");
+    assert!(
+        modes.iter().all(|m| *m == "none" || *m == "priority"),
+        "{modes:?}"
+    );
+}
