@@ -393,46 +393,21 @@ fn an_output_onto_a_file_the_scenario_names_is_refused() {
     let none = image(&[], 254);
     let s = tiny(dir.path(), &none, &none, serde_json::json!({}));
     let m = dir.path().join("m");
-    let before: Vec<Vec<u8>> = ["map.pgm", "keepout.yaml", "speed.pgm"]
-        .iter()
-        .map(|f| std::fs::read(m.join(f)).unwrap())
-        .collect();
+    let contents =
+        || ["map.pgm", "keepout.yaml", "speed.pgm"].map(|f| std::fs::read(m.join(f)).unwrap());
+    let before = contents();
     let scenario = s.to_str().unwrap();
+    let simulate = |flag| {
+        let run = ["simulate", "--scenario", scenario, "--method", "astar"];
+        [&run[..], &["--trials", "1", "--duration-s", "5", flag]].concat()
+    };
     for (args, file) in [
-        (
-            vec![
-                "simulate",
-                "--scenario",
-                scenario,
-                "--method",
-                "astar",
-                "--trials",
-                "1",
-                "--duration-s",
-                "5",
-                "--out",
-            ],
-            "map.pgm",
-        ),
+        (simulate("--out"), "map.pgm"),
         (
             vec!["radio-map", "--scenario", scenario, "--out"],
             "keepout.yaml",
         ),
-        (
-            vec![
-                "simulate",
-                "--scenario",
-                scenario,
-                "--method",
-                "astar",
-                "--trials",
-                "1",
-                "--duration-s",
-                "5",
-                "--trace",
-            ],
-            "speed.pgm",
-        ),
+        (simulate("--trace"), "speed.pgm"),
     ] {
         let target = m.join(file);
         let mut args = args.clone();
@@ -440,9 +415,5 @@ fn an_output_onto_a_file_the_scenario_names_is_refused() {
         let line = assert_refused(&qosnav(&args), "which the command reads");
         assert!(line.contains(file), "{line}");
     }
-    let after: Vec<Vec<u8>> = ["map.pgm", "keepout.yaml", "speed.pgm"]
-        .iter()
-        .map(|f| std::fs::read(m.join(f)).unwrap())
-        .collect();
-    assert_eq!(before, after);
+    assert_eq!(before, contents());
 }
