@@ -160,3 +160,109 @@ fn malformed_mis_shaped_and_missing_files_are_refused_in_one_line() {
         "radio.import.orientation_deg: only the horizontal plane",
     );
 }
+
+#[test]
+fn cells_no_ray_reached_import_plan_and_simulate_with_the_floor() {
+    // A path gain of -60 dB over the paper hall at 1 m cells, but 0 (no ray
+    // reached) in the 10 x 10 m square at x, y in [20, 30): the map as a
+    // ray tracer writes it.
+    let dir = tempfile::tempdir().unwrap();
+    let mut values = vec![1e-6f32; 2500];
+    for j in 20..30 {
+        for i in 20..30 {
+            values[j * 50 + i] = 0.0;
+        }
+    }
+    std::fs::write(
+        dir.path().join("gain.npy"),
+        radio::npy_f32(&[50, 50], &values),
+    )
+    .unwrap();
+    let import = serde_json::json!({"format": "npy", "path": "gain.npy",
+        "center_m": [25, 25], "size_m": [50, 50], "cell_size_m": [1, 1]});
+    let s = with_import(dir.path(), "s.json", import.clone());
+    let o = qosnav_ok(&["validate", "--scenario", &s]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        text.contains(
+            "radio map: imported from gain.npy; 100 of its cells without coverage, floored at -250 dB path gain"
+        ),
+        "{text}"
+    );
+    // SE ≈ 0 where no ray reached (between the floor and the covered
+    // centres at the square's edge, bilinear in dB), the covered SNR away
+    // from it.
+    let rows = csv_rows(&radio_map(&s, &[]));
+    let snr_covered = 10.0 * 20f64.log10() + 10.0 * f64::from(1e-6f32).log10() + 94.0;
+    for r in &rows {
+        let (x, y) = (r[0], r[1]);
+        if (20.5..29.5).contains(&x) && (20.5..29.5).contains(&y) {
+            assert!(r[3] < 1e-9, "{r:?}");
+        }
+        if !(19.0..31.0).contains(&x) || !(19.0..31.0).contains(&y) {
+            assert!((r[2] - snr_covered).abs() < 1e-9, "{r:?}");
+        }
+    }
+    // The DP steers round the square where A* drives through it.
+    let inside = |planner: &str| {
+        let o = qosnav_ok(&[
+            "plan",
+            "--scenario",
+            &s,
+            "--planner",
+            planner,
+            "--from",
+            "17,25",
+            "--to",
+            "33,25",
+        ]);
+        let plan: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let cells = plan["cells"].as_array().unwrap();
+        cells
+            .iter()
+            .filter(|c| {
+                let (x, y) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+                (20.5..29.5).contains(&x) && (20.5..29.5).contains(&y)
+            })
+            .count()
+    };
+    assert_eq!(inside("dp"), 0);
+    assert!(inside("astar") > 10);
+    // It simulates.
+    let out = dir.path().join("sim.json");
+    qosnav_ok(&[
+        "simulate",
+        "--scenario",
+        &s,
+        "--method",
+        "proposed",
+        "--trials",
+        "1",
+        "--duration-s",
+        "120",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(out.exists());
+    // A floor outside its range is refused by name.
+    for bad in [1.0, -500.0] {
+        let mut im = import.clone();
+        im["floor_db"] = serde_json::json!(bad);
+        let s = with_import(dir.path(), "bad.json", im);
+        assert_refused(
+            &qosnav(&["validate", "--scenario", &s]),
+            "radio.import.floor_db: must be a path gain between -400 and 0 dB",
+        );
+    }
+    // Negative gains stay errors.
+    values[0] = -1.0;
+    std::fs::write(
+        dir.path().join("gain.npy"),
+        radio::npy_f32(&[50, 50], &values),
+    )
+    .unwrap();
+    assert_refused(
+        &qosnav(&["validate", "--scenario", &s]),
+        "cell (0, 0) of the imported map holds -1, which is no path gain",
+    );
+}

@@ -66,6 +66,16 @@ pub enum ImportError {
     Geometry(String),
 }
 
+/// An imported map on the planning lattice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resampled {
+    /// SNR in dB per cell of the lattice, index order.
+    pub snr_db: Vec<f64>,
+    /// How many of the imported map's own cells had no coverage and were
+    /// floored ([`ImportedGrid::snr_db_on`]).
+    pub floored: usize,
+}
+
 /// A map on a regular lattice of its own: `values[j·nx + i]` at the centre
 /// `origin + (i·cell.x, j·cell.y)`, rows growing with +y.
 #[derive(Clone, Debug, PartialEq)]
@@ -216,17 +226,27 @@ impl ImportedGrid {
                 continue;
             }
             let mut fields = line.split(',');
-            let mut number = |what: &str| -> Result<f64, ImportError> {
+            // A value's column may say no coverage with -inf (docs/model.md
+            // §1, "Imported maps"); positions must be finite.
+            let mut number = |what: &str, no_coverage: bool| -> Result<f64, ImportError> {
                 let text = fields.next().unwrap_or_default();
                 text.parse::<f64>()
                     .ok()
-                    .filter(|v| v.is_finite())
+                    .filter(|v| v.is_finite() || (no_coverage && *v == f64::NEG_INFINITY))
                     .ok_or_else(|| ImportError::Csv {
                         line: n + 1,
-                        reason: format!("{what} {text:?} is not a finite number"),
+                        reason: if no_coverage {
+                            format!("{what} {text:?} is neither a finite number nor -inf")
+                        } else {
+                            format!("{what} {text:?} is not a finite number")
+                        },
                     })
             };
-            let point = (number("x_m")?, number("y_m")?, number("snr_db")?);
+            let point = (
+                number("x_m", false)?,
+                number("y_m", false)?,
+                number("snr_db", true)?,
+            );
             if point.0.abs().max(point.1.abs()) > crate::limits::MAX_COORDINATE_M {
                 return Err(ImportError::Csv {
                     line: n + 1,
@@ -313,17 +333,26 @@ impl ImportedGrid {
 
     /// SNR in dB at every cell of `geometry` (index order), from the values
     /// as `quantity` with the link budget P = `tx_power_dbm`, σ² =
-    /// `noise_dbm`. A lattice that is the map's own is copied cell for cell
-    /// (so an export imports back bit for bit); any other is resampled
-    /// bilinearly in dB between the map's centres, clamped to the border
-    /// cells within half a cell of the map's edge.
+    /// `noise_dbm`, and how many of the map's cells had no coverage. A
+    /// lattice that is the map's own is copied cell for cell (so an export
+    /// imports back bit for bit); any other is resampled bilinearly in dB
+    /// between the map's centres, clamped to the border cells within half a
+    /// cell of the map's edge.
+    ///
+    /// *No coverage* (docs/model.md §1, "Imported maps"): a cell whose path
+    /// gain in dB (10·log10 of a path gain; RSS − P; SNR + σ² − P) lies below
+    /// `floor_db` (−∞ included: a path gain of 0, or −inf written in a dB
+    /// map) gets the floor's SNR, P + `floor_db` − σ², before the
+    /// interpolation. A negative, NaN or infinite path gain, and a NaN or
+    /// +∞ in a dB map, stay errors.
     pub fn snr_db_on(
         &self,
         geometry: &GridGeometry,
         quantity: Quantity,
         tx_power_dbm: f64,
         noise_dbm: f64,
-    ) -> Result<Vec<f64>, ImportError> {
+        floor_db: f64,
+    ) -> Result<Resampled, ImportError> {
         let map = self.extent();
         let area = [0.0, geometry.width_m(), 0.0, geometry.height_m()];
         let tolerance = 1e-9 * self.cell.max_element();
@@ -334,40 +363,46 @@ impl ImportedGrid {
         {
             return Err(ImportError::Extent { area, map });
         }
+        let floor_snr = tx_power_dbm + floor_db - noise_dbm;
+        let mut floored = 0;
         let mut snr = Vec::with_capacity(self.values.len());
         for (k, &v) in self.values.iter().enumerate() {
             let (i, j) = (k % self.nx, k / self.nx);
-            let s = match quantity {
-                Quantity::SnrDb => v,
-                Quantity::RssDbm => v - noise_dbm,
+            let refuse = |reason| ImportError::Value {
+                i,
+                j,
+                value: v,
+                reason,
+            };
+            let (s, gain_db) = match quantity {
+                Quantity::SnrDb => (v, v + noise_dbm - tx_power_dbm),
+                Quantity::RssDbm => (v - noise_dbm, v - tx_power_dbm),
                 Quantity::PathGain => {
-                    if !(v > 0.0 && v.is_finite()) {
-                        return Err(ImportError::Value {
-                            i,
-                            j,
-                            value: v,
-                            reason: "is no positive path gain (no path reaches the cell?)",
-                        });
+                    if !(v >= 0.0 && v.is_finite()) {
+                        return Err(refuse("is no path gain (negative, NaN or infinite)"));
                     }
-                    tx_power_dbm + 10.0 * v.log10() - noise_dbm
+                    let g = 10.0 * v.log10();
+                    (tx_power_dbm + g - noise_dbm, g)
                 }
             };
+            if gain_db < floor_db {
+                floored += 1;
+                snr.push(floor_snr);
+                continue;
+            }
             if !s.is_finite() {
-                return Err(ImportError::Value {
-                    i,
-                    j,
-                    value: v,
-                    reason: "gives no finite SNR",
-                });
+                return Err(refuse("gives no finite SNR"));
             }
             snr.push(s);
         }
-        if self.is_lattice_of(geometry) {
-            return Ok(snr);
-        }
-        Ok((0..geometry.len())
-            .map(|k| self.bilinear(&snr, geometry.centre(geometry.cell(k))))
-            .collect())
+        let snr_db = if self.is_lattice_of(geometry) {
+            snr
+        } else {
+            (0..geometry.len())
+                .map(|k| self.bilinear(&snr, geometry.centre(geometry.cell(k))))
+                .collect()
+        };
+        Ok(Resampled { snr_db, floored })
     }
 
     /// Whether the map's centres are `geometry`'s (to a millionth of a cell).
@@ -485,7 +520,10 @@ mod tests {
         let map = ImportedGrid::from_npy(&bytes, None, center, size, cell).unwrap();
         assert_eq!(map.extent(), [-1.0, 51.0, -0.5, 50.5]);
         let g = paper();
-        let snr = map.snr_db_on(&g, Quantity::PathGain, 13.0, -94.0).unwrap();
+        let snr = map
+            .snr_db_on(&g, Quantity::PathGain, 13.0, -94.0, -250.0)
+            .unwrap()
+            .snr_db;
         for k in (0..g.len()).step_by(37) {
             let p = g.centre(g.cell(k));
             // f32 storage rounds the gain to about 6e-8 relative, 3e-7 dB.
@@ -499,7 +537,10 @@ mod tests {
         // Transmitter 2 of a stack of 3 is 20 dB below transmitter 0.
         let stack = sionna_npy(center, size, cell, 3);
         let two = ImportedGrid::from_npy(&stack, Some(2), center, size, cell).unwrap();
-        let s2 = two.snr_db_on(&g, Quantity::PathGain, 13.0, -94.0).unwrap();
+        let s2 = two
+            .snr_db_on(&g, Quantity::PathGain, 13.0, -94.0, -250.0)
+            .unwrap()
+            .snr_db;
         assert!((s2[0] - (snr[0] - 20.0)).abs() < 1e-5);
         // RSS and SNR need only the noise, or nothing.
         let rss = ImportedGrid::sionna(
@@ -510,11 +551,15 @@ mod tests {
         )
         .unwrap();
         assert_eq!(
-            rss.snr_db_on(&g, Quantity::RssDbm, 0.0, -94.0).unwrap()[5],
+            rss.snr_db_on(&g, Quantity::RssDbm, 0.0, -94.0, -250.0)
+                .unwrap()
+                .snr_db[5],
             44.0
         );
         assert_eq!(
-            rss.snr_db_on(&g, Quantity::SnrDb, 0.0, -94.0).unwrap()[5],
+            rss.snr_db_on(&g, Quantity::SnrDb, 0.0, -94.0, -250.0)
+                .unwrap()
+                .snr_db[5],
             -50.0
         );
     }
@@ -576,17 +621,80 @@ mod tests {
         let mut cut = npy_f32(&[50, 50], &[1.0; 2500]);
         cut.truncate(cut.len() - 8);
         assert!(ImportedGrid::from_npy(&cut, None, center, size, cell).is_err());
-        // Zero gain: no finite SNR.
-        let mut zeros = vec![1.0f32; 2500];
-        zeros[51] = 0.0;
-        let z =
-            ImportedGrid::from_npy(&npy_f32(&[50, 50], &zeros), None, center, size, cell).unwrap();
-        let e = z
-            .snr_db_on(&paper(), Quantity::PathGain, 13.0, -94.0)
-            .unwrap_err();
+        // A negative gain, a NaN and an infinite one are refused by cell.
+        for (bad, shown) in [(-1.0f32, "-1"), (f32::NAN, "NaN"), (f32::INFINITY, "inf")] {
+            let mut values = vec![1.0f32; 2500];
+            values[51] = bad;
+            let z = ImportedGrid::from_npy(&npy_f32(&[50, 50], &values), None, center, size, cell)
+                .unwrap();
+            let e = z
+                .snr_db_on(&paper(), Quantity::PathGain, 13.0, -94.0, -250.0)
+                .unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "cell (1, 1) of the imported map holds {shown}, which is no path gain \
+                     (negative, NaN or infinite)"
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn cells_without_coverage_get_the_floor_before_the_interpolation() {
+        // Path gains of 1e-9 (-90 dB) with three cells that no ray reached
+        // (0) and one below the floor (1e-30, -300 dB).
+        let (center, size, cell) = (DVec2::splat(25.0), DVec2::splat(50.0), DVec2::ONE);
+        let mut values = vec![1e-9f32; 2500];
+        for k in [0, 51, 2499] {
+            values[k] = 0.0;
+        }
+        values[7] = 1e-30;
+        let map =
+            ImportedGrid::from_npy(&npy_f32(&[50, 50], &values), None, center, size, cell).unwrap();
+        let own = GridGeometry::new(50.0, 50.0, 1.0).unwrap();
+        let r = map
+            .snr_db_on(&own, Quantity::PathGain, 13.0, -94.0, -250.0)
+            .unwrap();
+        assert_eq!(r.floored, 4);
+        let floor = 13.0 - 250.0 + 94.0;
+        for k in [0, 7, 51, 2499] {
+            assert_eq!(r.snr_db[k], floor, "cell {k}");
+        }
+        let covered = 13.0 + 10.0 * f64::from(1e-9f32).log10() + 94.0;
+        assert_eq!(r.snr_db[1], covered);
+        // Resampled onto 0.5 m cells, floored first, then interpolated in
+        // dB: the half-cell centred at (1.25, 1.25) m lies a quarter of the
+        // way from the map's centre (1.5, 1.5), floored, to (0.5, 0.5),
+        // covered, along each axis.
+        let half = GridGeometry::new(50.0, 50.0, 0.5).unwrap();
+        let r = map
+            .snr_db_on(&half, Quantity::PathGain, 13.0, -94.0, -250.0)
+            .unwrap();
+        assert_eq!(r.floored, 4);
+        let at = r.snr_db[half.index(nav_core::Cell::new(2, 2))];
+        // Weights: (1.5, 1.5) floored 0.75², (0.5, 1.5) and (1.5, 0.5)
+        // covered 0.75·0.25 each, (0.5, 0.5) floored (cell 0) 0.25².
+        let expected = floor * (0.5625 + 0.0625) + covered * 0.375;
+        assert!((at - expected).abs() < 1e-9, "{at} against {expected}");
+        // A higher floor takes every cell below it: here all of them.
+        let r = map
+            .snr_db_on(&own, Quantity::PathGain, 13.0, -94.0, -80.0)
+            .unwrap();
+        assert_eq!((r.floored, r.snr_db[1]), (2500, 13.0 - 80.0 + 94.0));
+        // In a dB map, -inf is no coverage; written in a CSV too.
+        let csv = "x_m,y_m,snr_db\n0.5,0.5,20\n1.5,0.5,-inf\n0.5,1.5,20\n1.5,1.5,20\n";
+        let two = GridGeometry::new(2.0, 2.0, 1.0).unwrap();
+        let r = ImportedGrid::from_csv(csv)
+            .unwrap()
+            .snr_db_on(&two, Quantity::SnrDb, 13.0, -94.0, -250.0)
+            .unwrap();
+        assert_eq!((r.floored, r.snr_db[1]), (1, floor));
+        assert_eq!(r.snr_db[0], 20.0);
+        // +inf and NaN are still no SNR.
+        let e = ImportedGrid::from_csv(&csv.replace("-inf", "inf")).unwrap_err();
         assert!(
-            e.to_string()
-                .starts_with("cell (1, 1) of the imported map holds 0"),
+            e.to_string().contains("neither a finite number nor -inf"),
             "{e}"
         );
     }
@@ -601,7 +709,7 @@ mod tests {
         )
         .unwrap();
         let e = map
-            .snr_db_on(&paper(), Quantity::SnrDb, 0.0, 0.0)
+            .snr_db_on(&paper(), Quantity::SnrDb, 0.0, 0.0, -250.0)
             .unwrap_err();
         assert_eq!(
             e.to_string(),
@@ -627,7 +735,7 @@ mod tests {
         let map = ImportedGrid::from_csv(&row).unwrap();
         assert_eq!(map.extent(), [0.0, 50.0, 1000.0, 1000.5]);
         let e = map
-            .snr_db_on(&paper(), Quantity::SnrDb, 0.0, 0.0)
+            .snr_db_on(&paper(), Quantity::SnrDb, 0.0, 0.0, -250.0)
             .unwrap_err();
         assert!(matches!(e, ImportError::Extent { .. }), "{e}");
         // One column, the same way round.
@@ -639,8 +747,9 @@ mod tests {
         let row = csv_of((0..100).map(|i| (0.25 + 0.5 * f64::from(i), 0.25)));
         let snr = ImportedGrid::from_csv(&row)
             .unwrap()
-            .snr_db_on(&strip, Quantity::SnrDb, 0.0, 0.0)
-            .unwrap();
+            .snr_db_on(&strip, Quantity::SnrDb, 0.0, 0.0, -250.0)
+            .unwrap()
+            .snr_db;
         assert_eq!(snr, vec![20.0; 100]);
         // One cell has no spacing to read.
         let e = ImportedGrid::from_csv(&csv_of([(0.25, 0.25)])).unwrap_err();

@@ -68,7 +68,7 @@ mod shadowing;
 
 pub use config::RadioConfig;
 pub use error::RadioError;
-pub use import::{ImportError, ImportedGrid, Quantity, npy_f32};
+pub use import::{ImportError, ImportedGrid, Quantity, Resampled, npy_f32};
 pub use limits::{
     CARRIER_FACTOR_RANGE, CARRIER_RANGE_GHZ, CLUTTER_DENSITY_RANGE, MAX_COORDINATE_M,
     MAX_PATH_LOSS_EXPONENT, MAX_SHADOWING_STD_DB, NOISE_RANGE_DBM, PATH_LOSS_OFFSET_RANGE_DB,

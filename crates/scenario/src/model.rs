@@ -319,6 +319,15 @@ pub struct Import {
     /// a ray-traced or measured map has its own.
     #[serde(default)]
     pub shadowing: bool,
+    /// The path gain, dB, that a cell without coverage (or with less) gets
+    /// before the interpolation (docs/model.md §1, "Imported maps").
+    #[serde(default = "default_floor_db")]
+    pub floor_db: f64,
+}
+
+/// −250 dB: an SNR far below 0 dB for any link budget, so SE ≈ 0.
+fn default_floor_db() -> f64 {
+    -250.0
 }
 
 impl Import {

@@ -709,6 +709,15 @@ impl Scenario {
                 ),
             );
         }
+        if !(-400.0..=0.0).contains(&im.floor_db) {
+            return refuse(
+                "radio.import.floor_db",
+                format!(
+                    "must be a path gain between -400 and 0 dB, got {}",
+                    Num(im.floor_db)
+                ),
+            );
+        }
         let lattice = [
             ("center_m", im.center_m),
             ("size_m", im.size_m),

@@ -132,7 +132,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
         writeln!(w, "{}", roadmap.line())?;
         let stations = s.stations();
         if let Some(im) = &s.radio.import {
-            writeln!(w, "radio map: imported from {}", im.path)?;
+            writeln!(
+                w,
+                "radio map: imported from {}; {} of its cells without coverage, floored at {} dB path gain",
+                im.path,
+                world.floored_import_cells(),
+                Num(im.floor_db)
+            )?;
         }
         if let [bs] = stations.as_slice() {
             writeln!(

@@ -181,6 +181,12 @@ impl World {
         self.radio.radio_map_pair(&self.scenario, run_seed, pair)
     }
 
+    /// How many cells of the imported radio map had no coverage and got
+    /// the floor (docs/model.md §1, "Imported maps"); 0 without an import.
+    pub fn floored_import_cells(&self) -> usize {
+        self.radio.floored
+    }
+
     /// The first base station's link.
     pub fn radio_config(&self) -> &RadioConfig {
         &self.radio.config

@@ -7,7 +7,7 @@ use super::errors::{import_error, radio_error};
 use nav_core::{DVec2, GridGeometry};
 use radio::{
     Clutter, ImportedGrid, Interference, Link, LosModel, Network, PathLossModel, Quantity,
-    RadioConfig, RadioGrid, ShadowingField, ShadowingGenerator,
+    RadioConfig, RadioGrid, Resampled, ShadowingField, ShadowingGenerator,
 };
 use scenario::{Los, PathLoss, Scenario, limits};
 use std::sync::Arc;
@@ -31,6 +31,9 @@ pub(super) struct RadioModel {
     /// An imported map's SNR without shadowing per cell (docs/model.md §1,
     /// "Imported maps"); `None` when path loss makes the map.
     imported: Option<Arc<Vec<f64>>>,
+    /// How many of the imported map's cells had no coverage and got the
+    /// floor (`radio.import.floor_db`); 0 without an import.
+    pub(super) floored: usize,
 }
 
 impl RadioModel {
@@ -45,9 +48,12 @@ impl RadioModel {
     ) -> Result<(RadioModel, Result<(), WorldError>), WorldError> {
         let network = network(scenario)?;
         let config = network.links()[0].config;
-        let imported = match &scenario.radio.import {
-            Some(im) => Some(Arc::new(import(scenario, im, &geometry, &config)?)),
-            None => None,
+        let (imported, floored) = match &scenario.radio.import {
+            Some(im) => {
+                let r = import(scenario, im, &geometry, &config)?;
+                (Some(Arc::new(r.snr_db)), r.floored)
+            }
+            None => (None, 0),
         };
         // An imported map has its own shadowing: the scenario's goes on top
         // only when asked.
@@ -98,6 +104,7 @@ impl RadioModel {
             shadowing,
             los,
             imported,
+            floored,
         };
         let trial_0 = model.radio_map(scenario, 0, 0, true).map(drop);
         Ok((model, trial_0))
@@ -199,7 +206,7 @@ fn import(
     im: &scenario::Import,
     geometry: &GridGeometry,
     radio: &RadioConfig,
-) -> Result<Vec<f64>, WorldError> {
+) -> Result<Resampled, WorldError> {
     let file = s
         .base_dir
         .as_deref()
@@ -233,8 +240,14 @@ fn import(
         scenario::ImportQuantity::RssDbm => Quantity::RssDbm,
         scenario::ImportQuantity::SnrDb => Quantity::SnrDb,
     };
-    grid.snr_db_on(geometry, quantity, radio.tx_power_dbm, radio.noise_dbm)
-        .map_err(|e| import_error(&shown, e))
+    grid.snr_db_on(
+        geometry,
+        quantity,
+        radio.tx_power_dbm,
+        radio.noise_dbm,
+        im.floor_db,
+    )
+    .map_err(|e| import_error(&shown, e))
 }
 
 /// The base stations of the scenario as the radio crate's network; a
