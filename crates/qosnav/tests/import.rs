@@ -19,13 +19,6 @@ fn with_import(dir: &Path, name: &str, import: serde_json::Value) -> String {
         .to_string()
 }
 
-fn csv_rows(text: &str) -> Vec<Vec<f64>> {
-    text.lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
-
 fn radio_map(scenario: &str, extra: &[&str]) -> String {
     let mut args = vec!["radio-map", "--scenario", scenario];
     args.extend_from_slice(extra);

@@ -3,13 +3,6 @@ mod common;
 
 use common::*;
 
-fn rows(csv: &str) -> Vec<Vec<f64>> {
-    csv.lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
-
 #[test]
 fn writes_the_spec_csv() {
     let dir = tempfile::tempdir().unwrap();
@@ -34,7 +27,7 @@ fn writes_the_spec_csv() {
     assert!(o.stdout.is_empty());
     let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(text.lines().next(), Some("x_m,y_m,snr_db,se_bps_hz,free"));
-    let rows = rows(&text);
+    let rows = csv_rows(&text);
     assert_eq!(rows.len(), 10_000);
     // j outer, i inner: x runs fastest.
     assert_eq!(&rows[0][..2], &[0.25, 0.25]);
@@ -110,7 +103,7 @@ fn without_shadowing_matches_the_hand_computed_link_budget() {
         "scenarios/paper.json",
         "--no-shadowing",
     ]);
-    let rows = rows(&String::from_utf8_lossy(&o.stdout));
+    let rows = csv_rows(&String::from_utf8_lossy(&o.stdout));
     // docs/model.md §1: 13.0103 dBm - PL(d) + 94 dB, PL = 32.4 + 23 log10 d + 20 log10 6.
     for r in rows.iter().step_by(97) {
         let d = ((r[0] - 25.0).powi(2) + (r[1] - 25.0).powi(2) + 14.0f64.powi(2)).sqrt();
@@ -189,7 +182,7 @@ fn several_base_stations_add_the_serving_column() {
         let d = ((x - bx).powi(2) + (y - 25.0).powi(2) + 14.0f64.powi(2)).sqrt();
         10.0 * 20f64.log10() - (32.4 + 23.0 * d.log10() + 20.0 * 6f64.log10()) + 94.0
     };
-    let rows = rows(&text);
+    let rows = csv_rows(&text);
     assert_eq!(rows.len(), 10_000);
     for r in rows.iter().step_by(89) {
         let (w, e) = (snr(r[0], r[1], 12.5), snr(r[0], r[1], 37.5));

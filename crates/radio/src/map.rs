@@ -200,19 +200,54 @@ impl RadioGrid {
         shadowing: &ShadowingField,
     ) -> Result<Self, RadioError> {
         config.validate()?;
-        if config.los != LosModel::Never {
-            return Err(RadioError::LosWithImport);
+        Self::imported_network(
+            &Network::single(*config),
+            geometry,
+            vec![snr_db],
+            std::slice::from_ref(shadowing),
+        )
+    }
+
+    /// The map of a network whose every link is imported: `snr_db[b][k]`
+    /// station b's SNR without shadowing at cell k, `shadowing[b]` its draw
+    /// on top; association to the strongest and interference as for
+    /// computed links (docs/model.md §1, "Imported maps"). No station may
+    /// have a LOS state: each import is its whole link.
+    pub fn imported_network(
+        network: &Network,
+        geometry: GridGeometry,
+        snr_db: Vec<Vec<f64>>,
+        shadowing: &[ShadowingField],
+    ) -> Result<Self, RadioError> {
+        let links = network.links().len();
+        for (got, expected) in [(snr_db.len(), links), (shadowing.len(), links)] {
+            if got != expected {
+                return Err(RadioError::FieldCount { expected, got });
+            }
         }
-        if snr_db.len() != geometry.len() {
-            return Err(RadioError::WrongLength {
-                expected: geometry.len(),
-                got: snr_db.len(),
-            });
+        let mut stations = Vec::with_capacity(links);
+        for (b, ((link, snr), field)) in network
+            .links()
+            .iter()
+            .zip(snr_db)
+            .zip(shadowing)
+            .enumerate()
+        {
+            if link.config.los != LosModel::Never {
+                return Err(RadioError::LosWithImport);
+            }
+            if snr.len() != geometry.len() {
+                return Err(RadioError::WrongLength {
+                    expected: geometry.len(),
+                    got: snr.len(),
+                });
+            }
+            check_geometry(&geometry, field)?;
+            let mut station = StationMap::new(link.config, &geometry, field, None, b)?;
+            station.imported = Some(snr);
+            stations.push(station);
         }
-        check_geometry(&geometry, shadowing)?;
-        let mut station = StationMap::new(*config, &geometry, shadowing, None, 0)?;
-        station.imported = Some(snr_db);
-        Self::finish(Network::single(*config), geometry, vec![station])
+        Self::finish(network.clone(), geometry, stations)
     }
 
     /// The map of a network of base stations, `shadowing[b]` being station

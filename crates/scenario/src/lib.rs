@@ -40,7 +40,7 @@ impl Scenario {
                 .chain(l.keepout.as_ref())
                 .chain(l.speed.as_ref())
         });
-        let import = self.radio.import.iter().map(|im| &im.path);
+        let import = (self.radio.import.iter()).flat_map(|im| im.path.as_slice());
         layout.chain(import).map(|f| folder.join(f)).collect()
     }
 

@@ -296,14 +296,17 @@ pub enum ImportQuantity {
 #[serde(deny_unknown_fields)]
 pub struct Import {
     pub format: ImportFormat,
-    /// Relative to the scenario file's folder.
-    pub path: String,
+    /// Relative to the scenario file's folder: one file, or one per base
+    /// station (station k's link is file k).
+    pub path: OneOrEach<String>,
     /// `null`: `path_gain` for npy, `snr_db` for csv.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quantity: Option<ImportQuantity>,
-    /// The transmitter of a [num_tx, cells_y, cells_x] array.
+    /// The transmitter of a [num_tx, cells_y, cells_x] array, or one per
+    /// base station; `null` with several stations and one file: station k's
+    /// link is transmitter k.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tx: Option<u64>,
+    pub tx: Option<OneOrEach<u64>>,
     /// npy: the map's centre, size and cell size (Sionna's `center`,
     /// `size`, `cell_size`), x and y.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -325,7 +328,74 @@ pub struct Import {
     pub floor_db: f64,
 }
 
-/// −250 dB: an SNR far below 0 dB for any link budget, so SE ≈ 0.
+/// One value for all, or a list of one per base station.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum OneOrEach<T> {
+    One(T),
+    Each(Vec<T>),
+}
+
+/// A scalar as `One`, an array as `Each`. Asked for as a newtype struct of
+/// a name of its own, so that the scenario's objects-only adapter
+/// (`objects.rs`) lets its array through; a plain JSON deserializer hands
+/// the value over as it is.
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrEach<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{IntoDeserializer, SeqAccess, Visitor, value};
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrEach<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("one value or a list of one per base station")
+            }
+            fn visit_newtype_struct<D: serde::Deserializer<'de>>(
+                self,
+                d: D,
+            ) -> Result<Self::Value, D::Error> {
+                d.deserialize_any(self)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrEach::One)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrEach::One)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrEach::One)
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrEach::One)
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrEach::One)
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<Self::Value, E> {
+                T::deserialize(value::UnitDeserializer::new()).map(OneOrEach::One)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut each = Vec::new();
+                while let Some(v) = seq.next_element()? {
+                    each.push(v);
+                }
+                Ok(OneOrEach::Each(each))
+            }
+        }
+        d.deserialize_newtype_struct(crate::objects::ONE_OR_EACH, V(std::marker::PhantomData))
+    }
+}
+
+impl<T> OneOrEach<T> {
+    /// The values as a slice: one, or one per station.
+    pub fn as_slice(&self) -> &[T] {
+        match self {
+            OneOrEach::One(v) => std::slice::from_ref(v),
+            OneOrEach::Each(v) => v,
+        }
+    }
+}
+
+/// −250 dB: an SNR far below 0 dB for the paper's link budget, so SE ≈ 0.
 fn default_floor_db() -> f64 {
     -250.0
 }

@@ -25,6 +25,10 @@ use std::fmt;
 /// serde_path_to_error.
 pub(crate) const NOT_AN_OBJECT: &str = "expected an object with named fields, got an array";
 
+/// The name [`crate::OneOrEach`] deserializes under: one value or an array
+/// of them, the one free-form value a scenario has besides tagged enums.
+pub(crate) const ONE_OR_EACH: &str = "OneOrEach";
+
 /// The start of the message of an enum given something other than a name
 /// (`null`, a number); the names follow. serde_json would call it a syntax
 /// error ("expected value") though the JSON is well formed.
@@ -110,6 +114,11 @@ impl<'de, D: Deserializer<'de>> Deserializer<'de> for ObjectsOnly<D> {
         name: &'static str,
         visitor: V,
     ) -> Result<V::Value, D::Error> {
+        // One value or a list of them (`crate::OneOrEach`): an array is
+        // welcome here, its elements checked in turn.
+        if name == ONE_OR_EACH {
+            return self.0.deserialize_any(Guard::new(visitor, Want::Other));
+        }
         self.0
             .deserialize_newtype_struct(name, Guard::new(visitor, Want::Other))
     }

@@ -425,6 +425,21 @@ fn an_import_is_checked_by_the_file_alone() {
         "base_stations".into(),
         json!([{"x_m": 10, "y_m": 25}, {"x_m": 40, "y_m": 25}]),
     );
+    // Two stations: one file (transmitter k at station k), one file per
+    // station, or a transmitter per station are all well formed.
+    let with = |v: &serde_json::Value, key: &str, value: serde_json::Value| {
+        let mut v = v.clone();
+        v["radio"]["import"][key] = value;
+        v
+    };
+    for v in [
+        two.clone(),
+        with(&two, "tx", json!([1, 0])),
+        with(&two, "path", json!(["a.npy", "b.npy"])),
+    ] {
+        let s = Scenario::from_json(&v.to_string()).unwrap();
+        assert_eq!(Scenario::from_json(&s.to_json_pretty()).unwrap(), s);
+    }
     let mut los = ok.clone();
     los["radio"]["path_loss"]["los"] = json!("always");
     let cases = [
@@ -456,9 +471,22 @@ fn an_import_is_checked_by_the_file_alone() {
             "radio.import.format: unknown variant `hdf5`",
         ),
         (
-            two,
-            "radio.import: an imported map is one station's link; base_stations has 2",
+            with(&two, "tx", json!(1)),
+            "radio.import.tx: names one transmitter for 2 base stations",
         ),
+        (
+            with(&two, "tx", json!([0, 1, 2])),
+            "radio.import.tx: lists 3 transmitters for 2 base stations",
+        ),
+        (
+            with(&two, "path", json!(["a.npy", "b.npy", "c.npy"])),
+            "radio.import.path: lists 3 files for 2 base stations",
+        ),
+        (
+            with(&two, "path", json!(["a.npy", ""])),
+            "radio.import.path[1]: must name a file",
+        ),
+        (with(&two, "path", json!(7)), "radio.import.path: "),
         (
             los,
             "radio.path_loss.los: an imported map is the whole link",

@@ -682,15 +682,46 @@ impl Scenario {
             return Ok(());
         };
         let refuse = |path: &str, why: String| Err(ScenarioError::invalid(path, why));
-        if im.path.is_empty() {
-            return refuse("radio.import.path", "must name a file".into());
-        }
         let stations = self.stations().len();
-        if stations > 1 {
+        let paths = im.path.as_slice();
+        if let crate::OneOrEach::Each(list) = &im.path
+            && list.len() != stations
+        {
             return refuse(
-                "radio.import",
-                format!("an imported map is one station's link; base_stations has {stations}"),
+                "radio.import.path",
+                format!(
+                    "lists {} files for {stations} base stations: give one file, or one per station",
+                    list.len()
+                ),
             );
+        }
+        if let Some(k) = paths.iter().position(String::is_empty) {
+            let at = match im.path {
+                crate::OneOrEach::One(_) => "radio.import.path".to_string(),
+                crate::OneOrEach::Each(_) => format!("radio.import.path[{k}]"),
+            };
+            return refuse(&at, "must name a file".into());
+        }
+        match &im.tx {
+            Some(crate::OneOrEach::Each(list)) if list.len() != stations => {
+                return refuse(
+                    "radio.import.tx",
+                    format!(
+                        "lists {} transmitters for {stations} base stations: one per station",
+                        list.len()
+                    ),
+                );
+            }
+            Some(crate::OneOrEach::One(_)) if stations > 1 => {
+                return refuse(
+                    "radio.import.tx",
+                    format!(
+                        "names one transmitter for {stations} base stations: list one per station, \
+                         or leave it out for transmitter k at station k"
+                    ),
+                );
+            }
+            _ => {}
         }
         if self.radio.path_loss.los() != crate::Los::Never {
             return refuse(

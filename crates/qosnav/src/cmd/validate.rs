@@ -135,7 +135,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             writeln!(
                 w,
                 "radio map: imported from {}; {} of its cells without coverage, floored at {} dB path gain",
-                im.path,
+                im.path.as_slice().join(", "),
                 world.floored_import_cells(),
                 Num(im.floor_db)
             )?;

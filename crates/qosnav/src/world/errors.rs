@@ -94,12 +94,12 @@ pub(super) fn radio_error(s: &Scenario, e: RadioError) -> WorldError {
 }
 
 /// An import's refusal under its field: the lattice, the extent, or the
-/// file's content.
-pub(super) fn import_error(file: &str, e: ImportError) -> WorldError {
+/// file's content (under `path_field`, the file's own entry).
+pub(super) fn import_error(path_field: &str, file: &str, e: ImportError) -> WorldError {
     match e {
         ImportError::Geometry(_) => WorldError::parameter("radio.import.size_m", e),
         ImportError::Extent { .. } => WorldError::parameter("radio.import", format!("{file}: {e}")),
-        _ => WorldError::parameter("radio.import.path", format!("{file}: {e}")),
+        _ => WorldError::parameter(path_field, format!("{file}: {e}")),
     }
 }
 

@@ -28,9 +28,10 @@ pub(super) struct RadioModel {
     /// The unit-variance fields behind a probabilistic LOS state
     /// (docs/model.md §1, "LOS probability"); `None` without one.
     los: Option<Arc<ShadowingGenerator>>,
-    /// An imported map's SNR without shadowing per cell (docs/model.md §1,
-    /// "Imported maps"); `None` when path loss makes the map.
-    imported: Option<Arc<Vec<f64>>>,
+    /// Per station, its imported link's SNR without shadowing per cell
+    /// (docs/model.md §1, "Imported maps"); `None` when path loss makes the
+    /// map.
+    imported: Option<Arc<Vec<Vec<f64>>>>,
     /// How many of the imported map's cells had no coverage and got the
     /// floor (`radio.import.floor_db`); 0 without an import.
     pub(super) floored: usize,
@@ -50,8 +51,10 @@ impl RadioModel {
         let config = network.links()[0].config;
         let (imported, floored) = match &scenario.radio.import {
             Some(im) => {
-                let r = import(scenario, im, &geometry, &config)?;
-                (Some(Arc::new(r.snr_db)), r.floored)
+                let links = import(scenario, im, &geometry, &network)?;
+                let floored = links.iter().map(|r| r.floored).sum();
+                let snr = links.into_iter().map(|r| r.snr_db).collect();
+                (Some(Arc::new(snr)), floored)
             }
             None => (None, 0),
         };
@@ -188,66 +191,87 @@ impl RadioModel {
         fields: &[ShadowingField],
         los: &[ShadowingField],
     ) -> Result<RadioGrid, WorldError> {
-        match (&self.imported, fields) {
-            (Some(snr), [field]) => {
-                RadioGrid::imported(&self.config, self.geometry, snr.to_vec(), field)
+        match &self.imported {
+            Some(snr) => {
+                RadioGrid::imported_network(&self.network, self.geometry, snr.to_vec(), fields)
             }
-            _ => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
+            None => RadioGrid::with_network_los(&self.network, self.geometry, fields, los),
         }
         .map_err(|e| radio_error(scenario, e))
     }
 }
 
-/// Reads and resamples `radio.import` onto the lattice: SNR without
-/// shadowing per cell. Every refusal names the field and, for the file's
-/// content, the file.
+/// Reads and resamples `radio.import` onto the lattice: per station, its
+/// link's SNR without shadowing per cell (docs/model.md §1, "Imported
+/// maps"). Station k's link is file k of a list, else the one file; within
+/// a file, transmitter `tx[k]` of a list, else `tx`, else (several stations
+/// and one file) transmitter k. Every refusal names the field and, for the
+/// file's content, the file.
 fn import(
     s: &Scenario,
     im: &scenario::Import,
     geometry: &GridGeometry,
-    radio: &RadioConfig,
-) -> Result<Resampled, WorldError> {
-    let file = s
-        .base_dir
-        .as_deref()
-        .unwrap_or(std::path::Path::new(""))
-        .join(&im.path);
-    let shown = file.display().to_string();
-    let at_path = |e: &dyn std::fmt::Display| {
-        WorldError::parameter("radio.import.path", format!("{shown}: {e}"))
-    };
-    // A regular file within the limit, checked before it is read
-    // (docs/model.md §8, "Input files").
-    let at_file = |e: infile::InputError| at_path(&e.problem);
-    let v = |a: Option<[f64; 2]>| a.map_or(DVec2::ZERO, |[x, y]| DVec2::new(x, y));
-    let grid = match im.format {
-        scenario::ImportFormat::Npy => ImportedGrid::from_npy(
-            &infile::read_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
-            im.tx,
-            v(im.center_m),
-            v(im.size_m),
-            v(im.cell_size_m),
-        ),
-        scenario::ImportFormat::Csv => ImportedGrid::from_csv(
-            &infile::read_text_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
-        ),
-    }
-    .map_err(|e| import_error(&shown, e))?
-    // The file's positions are in the scenario's (the map's) frame.
-    .shifted(s.origin());
+    network: &Network,
+) -> Result<Vec<Resampled>, WorldError> {
+    let paths = im.path.as_slice();
+    let listed = matches!(im.path, scenario::OneOrEach::Each(_));
     let quantity = match im.quantity() {
         scenario::ImportQuantity::PathGain => Quantity::PathGain,
         scenario::ImportQuantity::RssDbm => Quantity::RssDbm,
         scenario::ImportQuantity::SnrDb => Quantity::SnrDb,
     };
-    grid.snr_db_on(
-        geometry,
-        quantity,
-        radio.tx_power_dbm,
-        radio.noise_dbm,
-        im.floor_db,
-    )
-    .map_err(|e| import_error(&shown, e))
+    let v = |a: Option<[f64; 2]>| a.map_or(DVec2::ZERO, |[x, y]| DVec2::new(x, y));
+    // Each file is read once, however many stations take a layer of it.
+    let mut read: Vec<Option<Vec<u8>>> = vec![None; paths.len()];
+    let mut links = Vec::with_capacity(network.links().len());
+    for (k, link) in network.links().iter().enumerate() {
+        let f = if listed { k } else { 0 };
+        let field = if listed {
+            format!("radio.import.path[{f}]")
+        } else {
+            "radio.import.path".to_string()
+        };
+        let file = s
+            .base_dir
+            .as_deref()
+            .unwrap_or(std::path::Path::new(""))
+            .join(&paths[f]);
+        let shown = file.display().to_string();
+        let at_path =
+            |e: &dyn std::fmt::Display| WorldError::parameter(&field, format!("{shown}: {e}"));
+        // A regular file within the limit, checked before it is read
+        // (docs/model.md §8, "Input files").
+        let at_file = |e: infile::InputError| at_path(&e.problem);
+        let tx = match &im.tx {
+            Some(scenario::OneOrEach::Each(list)) => Some(list[k]),
+            Some(scenario::OneOrEach::One(t)) => Some(*t),
+            None if !listed && network.links().len() > 1 => Some(k as u64),
+            None => None,
+        };
+        let grid = match im.format {
+            scenario::ImportFormat::Npy => {
+                if read[f].is_none() {
+                    read[f] = Some(
+                        infile::read_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
+                    );
+                }
+                let bytes = read[f].as_deref().unwrap_or_default();
+                ImportedGrid::from_npy(bytes, tx, v(im.center_m), v(im.size_m), v(im.cell_size_m))
+            }
+            scenario::ImportFormat::Csv => ImportedGrid::from_csv(
+                &infile::read_text_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
+            ),
+        }
+        .map_err(|e| import_error(&field, &shown, e))?
+        // The file's positions are in the scenario's (the map's) frame.
+        .shifted(s.origin());
+        let c = &link.config;
+        links.push(
+            grid.snr_db_on(geometry, quantity, c.tx_power_dbm, c.noise_dbm, im.floor_db)
+                .map_err(|e| import_error(&field, &shown, e))?,
+        );
+    }
+    Ok(links)
 }
 
 /// The base stations of the scenario as the radio crate's network; a
