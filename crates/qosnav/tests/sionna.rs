@@ -232,3 +232,43 @@ fn one_file_per_station_and_a_transmitter_list_read_the_same_links() {
         "{line}"
     );
 }
+
+#[test]
+fn the_street_canyon_plans_and_simulates() {
+    let scenario = workspace_root().join("scenarios/sionna-street.json");
+    let scenario = scenario.to_str().unwrap();
+    for planner in ["dp", "astar"] {
+        let o = qosnav_ok(&[
+            "plan",
+            "--scenario",
+            scenario,
+            "--planner",
+            planner,
+            "--from",
+            "6,5",
+            "--to",
+            "94,50",
+        ]);
+        let plan: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(plan["cells"].as_array().unwrap().len() > 100, "{planner}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim.json");
+    qosnav_ok(&[
+        "simulate",
+        "--scenario",
+        scenario,
+        "--method",
+        "proposed",
+        "--trials",
+        "2",
+        "--duration-s",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(summary["summary"]["tasks_finished"].as_u64().unwrap() > 0);
+    assert_eq!(summary["summary"]["plan_failures"].as_u64(), Some(0));
+}
