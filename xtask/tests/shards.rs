@@ -242,6 +242,62 @@ fn bad_shard_flags_and_sets_are_one_line_and_exit_2() {
     }
 }
 
+/// `qosnav simulate` as the library runs it: 4 trials of 60 s, seed 2.
+fn simulate_with(scenario: &Path, method: &str, more: &[&str]) {
+    let flags = [
+        "--scenario",
+        s(scenario),
+        "--method",
+        method,
+        "--trials",
+        "4",
+        "--duration-s",
+        "60",
+        "--seed",
+        "2",
+    ];
+    let flags: Vec<String> = [&flags[..], more]
+        .concat()
+        .iter()
+        .map(|f| f.to_string())
+        .collect();
+    let args: qosnav::simulate::Args = qosnav::cli::parse_again("simulate", &flags).unwrap();
+    qosnav::simulate::run(&args).unwrap();
+}
+
+#[test]
+fn shards_merge_to_the_one_machine_qos_block() {
+    // Two co-channel stations, six AGVs in two classes: the 5th-percentile
+    // rate of the merge comes from the shards' histograms (docs/model.md
+    // §5, "QoS"), and must be the one machine's to the byte.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("two-bs.json")).unwrap()).unwrap();
+    v["agvs"]["count"] = serde_json::json!(6);
+    v["qos"] = serde_json::json!({"required_rate_mbps": 60, "survival_time_s": 2,
+        "classes": [{"name": "fast", "agvs": 2, "required_rate_mbps": 150}]});
+    let scenario = dir.path().join("qos.json");
+    std::fs::write(&scenario, v.to_string()).unwrap();
+    let (single, shards, merged) = (
+        dir.path().join("single.json"),
+        dir.path().join("shards"),
+        dir.path().join("merged.json"),
+    );
+    simulate_with(&scenario, "proposed", &["--out", s(&single)]);
+    for i in 0..3 {
+        simulate_with(
+            &scenario,
+            "proposed",
+            &["--shard", &format!("{i}/3"), "--out", s(&shards)],
+        );
+    }
+    ok(&xtask(&["merge", s(&shards), "--out", s(&merged)], &[]));
+    let text = std::fs::read_to_string(&single).unwrap();
+    assert!(text.contains("\"rate_p5_mbps\""), "{text}");
+    assert!(std::fs::read_to_string(&merged).unwrap() == text);
+}
+
 #[test]
 fn cargo_xtask_merge_takes_the_shards_of_qosnav_simulate() {
     // The shards and the one-machine run are made by the library code that
@@ -254,27 +310,7 @@ fn cargo_xtask_merge_takes_the_shards_of_qosnav_simulate() {
         dir.path().join("merged.json"),
     );
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.json");
-    let simulate = |more: &[&str]| {
-        let flags = [
-            "--scenario",
-            s(&scenario),
-            "--method",
-            "astar",
-            "--trials",
-            "4",
-            "--duration-s",
-            "60",
-            "--seed",
-            "2",
-        ];
-        let flags: Vec<String> = [&flags[..], more]
-            .concat()
-            .iter()
-            .map(|f| f.to_string())
-            .collect();
-        let args: qosnav::simulate::Args = qosnav::cli::parse_again("simulate", &flags).unwrap();
-        qosnav::simulate::run(&args).unwrap();
-    };
+    let simulate = |more: &[&str]| simulate_with(&scenario, "astar", more);
     simulate(&["--out", s(&single)]);
     for i in 0..3 {
         simulate(&["--shard", &format!("{i}/3"), "--out", s(&shards)]);

@@ -1,7 +1,8 @@
 //! One 3600 s, three-AGV trial per method (`astar` = A* + DWA, `proposed` =
 //! DP + DWA) on the paper layout (docs/model.md §2) with a smooth SE map, with
-//! and without plan memoization, and the same trial with trivial planners to show the cost of
-//! the loop itself.
+//! and without plan memoization, with a QoS requirement (docs/model.md §5,
+//! "QoS": its cost against the same trial without), and the same trial with
+//! trivial planners to show the cost of the loop itself.
 
 use astar_planner::AStar;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -18,6 +19,18 @@ fn bench(c: &mut Criterion) {
     let memo = FleetConfig {
         memoize_plans: true,
         ..cfg.clone()
+    };
+    let qos = FleetConfig {
+        qos: Some(qos::Requirement {
+            scheduler: qos::Scheduler::EqualShare,
+            bandwidth_hz: 100e6,
+            classes: vec![qos::Class {
+                agvs: 0..3,
+                required_bps: 200e6,
+                survival_s: 2.0,
+            }],
+        }),
+        ..memo.clone()
     };
     // The raster map's own distance is a scan of every blocked cell; the
     // interpolated field stands in for the grid crate's fast field.
@@ -52,6 +65,7 @@ fn bench(c: &mut Criterion) {
     );
     run("astar_dwa", &cfg, &layout, &astar, &dwa);
     run("astar_dwa_memoized", &memo, &layout, &astar, &dwa);
+    run("astar_dwa_memoized_qos", &qos, &layout, &astar, &dwa);
     run("proposed_dp_dwa", &cfg, &layout, &dp, &dwa);
     run("proposed_dp_dwa_memoized", &memo, &layout, &dp, &dwa);
     group.finish();

@@ -46,6 +46,11 @@ pub struct FleetConfig {
     /// may lie behind an obstacle it cannot steer around. `f64::INFINITY`
     /// never replans.
     pub replan_deviation_m: f64,
+    /// What the factory requires of each AGV's link: with it, every
+    /// sampling time gets each AGV's serving station, rate and outage, and
+    /// the trial its QoS tally (docs/model.md §5, "QoS"). `None` leaves
+    /// every output as without it.
+    pub qos: Option<qos::Requirement>,
 }
 
 /// [`FleetConfig::plan_wait_limit_s`] by default: two minutes, about twice the
@@ -72,6 +77,7 @@ impl FleetConfig {
             substeps: crate::DEFAULT_SUBSTEPS,
             plan_wait_limit_s: DEFAULT_PLAN_WAIT_LIMIT_S,
             replan_deviation_m: DEFAULT_REPLAN_DEVIATION_M,
+            qos: None,
         }
     }
 

@@ -23,6 +23,9 @@ pub struct TrialDigest {
     pub normalised_times: Vec<f64>,
     /// [`TrialOutcome::running_average_se`].
     pub running_average_se: Vec<f64>,
+    /// [`TrialOutcome::qos`]: per class, of the size of its rates' distinct
+    /// kbit/s values, not of the samples.
+    pub qos: Option<qos::Tally>,
 }
 
 impl TrialDigest {
@@ -33,6 +36,7 @@ impl TrialDigest {
             metrics: TrialMetrics::of(o),
             normalised_times: o.normalised_times().collect(),
             running_average_se: o.running_average_se(),
+            qos: o.qos.clone(),
         }
     }
 
@@ -53,6 +57,9 @@ pub struct RunSummary {
     pub metrics: TrialMetrics,
     /// Normalised times of every finished task, trial by trial (Fig. 3).
     pub normalised_times: Vec<f64>,
+    /// The QoS tallies of the trials added, in trial order (docs/model.md
+    /// §5, "QoS"); `None` without a requirement.
+    pub qos: Option<qos::Tally>,
     running_sum: Vec<f64>,
     running_trials: Vec<u64>,
 }
@@ -74,6 +81,9 @@ impl RunSummary {
         self.trials += 1;
         self.metrics.add(&d.metrics);
         self.normalised_times.extend_from_slice(&d.normalised_times);
+        if let Some(trial) = &d.qos {
+            self.qos.get_or_insert_with(qos::Tally::default).add(trial);
+        }
         let series = &d.running_average_se;
         if self.running_sum.len() < series.len() {
             self.running_sum.resize(series.len(), 0.0);

@@ -17,6 +17,12 @@ pub enum SimError {
     NoSparePoint { agvs: usize, points: usize },
     #[error("the fleet needs at least one AGV")]
     NoAgv,
+    /// The QoS requirement does not fit the fleet or the rates cannot be
+    /// computed (docs/model.md §5, "QoS").
+    #[error("qos: {0}")]
+    Qos(#[from] qos::QosError),
+    #[error("qos: the classes cover {classes} AGVs, the fleet has {agvs}")]
+    QosClasses { classes: usize, agvs: usize },
     #[error("{agvs} AGVs do not fit the seed streams (at most {max})", max = u32::MAX)]
     TooManyAgvs { agvs: usize },
     #[error(

@@ -246,6 +246,7 @@ mod tests {
                     control: Control::default(),
                     se_bps_hz: 1.0,
                     task: 0,
+                    qos: None,
                 });
             }
         }
@@ -275,6 +276,7 @@ mod tests {
             replans: 0,
             trace,
             plans: Vec::new(),
+            qos: None,
         }
     }
 

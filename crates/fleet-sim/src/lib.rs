@@ -122,7 +122,7 @@ pub use digest::{RunSummary, TrialDigest};
 pub use error::SimError;
 pub use gridlock::{Gridlock, GridlockRule, gridlocks};
 pub use metrics::{MetricValue, TrialMetrics};
-pub use outcome::{PlanRecord, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
+pub use outcome::{PlanRecord, QosRow, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::{current_threads, run_trials};
 pub use priority::PriorityConfig;
 pub use roadmap::{Conditions, DEFAULT_PITCH_M, Roadmap, RoadmapError};

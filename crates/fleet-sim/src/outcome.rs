@@ -58,6 +58,20 @@ pub struct TraceRow {
     pub se_bps_hz: f64,
     /// The AGV's task, counted from 0.
     pub task: u32,
+    /// Its link's QoS at `t_s`, with [`crate::FleetConfig::qos`].
+    pub qos: Option<QosRow>,
+}
+
+/// An AGV's link at a sampling time as QoS sees it (docs/model.md §5,
+/// "QoS").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QosRow {
+    /// The station serving the cell it is in.
+    pub serving_bs: u32,
+    /// r_i, Mbit/s.
+    pub rate_mbps: f64,
+    /// r_i < R_i.
+    pub outage: bool,
 }
 
 /// A global plan an AGV took up: its task's first plan or a later replan.
@@ -110,6 +124,9 @@ pub struct TrialOutcome {
     /// Every plan taken up, in the order they were made; empty unless the
     /// trace was asked for.
     pub plans: Vec<PlanRecord>,
+    /// The trial's QoS tally against [`crate::FleetConfig::qos`]; `None`
+    /// without a requirement.
+    pub qos: Option<qos::Tally>,
 }
 
 impl TrialOutcome {

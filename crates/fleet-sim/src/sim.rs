@@ -2,8 +2,8 @@ use crate::draw::{Destinations, distinct_starts};
 use crate::priority::Coordinator;
 use crate::separation::Monitor;
 use crate::{
-    FleetConfig, PlanRecord, PriorityConfig, Roadmap, SimError, TaskRecord, TaskStatus, TraceRow,
-    TrialOutcome,
+    FleetConfig, PlanRecord, PriorityConfig, QosRow, Roadmap, SimError, TaskRecord, TaskStatus,
+    TraceRow, TrialOutcome,
 };
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
@@ -632,6 +632,19 @@ fn run<'a>(
     let mut trace = Vec::with_capacity(if cfg.record_trace { n * (last + 1) } else { 0 });
     let mut controls = vec![Control::default(); n];
     let mut distance_m = vec![0.0; n];
+    // QoS (docs/model.md §5, "QoS"): each AGV's station, rate and outage at
+    // every sampling time, from the same SE as the trace's.
+    let mut link_qos = match &cfg.qos {
+        Some(req) if req.agvs() != n => {
+            return Err(SimError::QosClasses {
+                classes: req.agvs(),
+                agvs: n,
+            });
+        }
+        Some(req) => Some(qos::TrialQos::new(req, dt)),
+        None => None,
+    };
+    let (mut se_now, mut serving) = (vec![0.0; n], vec![0u32; n]);
     let (mut obstacle_violations, mut agv_violations) = (0u64, 0u64);
 
     for k in 0..=last {
@@ -652,6 +665,16 @@ fn run<'a>(
         for (series, state) in se.iter_mut().zip(states) {
             series.push(radio.se_at(state.pose.position));
         }
+        let link = match &mut link_qos {
+            Some(trial) => {
+                for (agv, state) in states.iter().enumerate() {
+                    se_now[agv] = se[agv][k];
+                    serving[agv] = radio.serving_at(state.pose.position);
+                }
+                Some(trial.step(&se_now, &serving)?)
+            }
+            None => None,
+        };
         let (agv, obstacle) = monitor.sampling_time(states);
         agv_violations += agv;
         obstacle_violations += obstacle;
@@ -695,6 +718,11 @@ fn run<'a>(
                     control,
                     se_bps_hz: se[agv][k],
                     task: fleet.tasks[agv].index,
+                    qos: link.map(|(rates, outage)| QosRow {
+                        serving_bs: serving[agv],
+                        rate_mbps: rates[agv],
+                        outage: outage[agv],
+                    }),
                 },
             ));
         }
@@ -729,5 +757,6 @@ fn run<'a>(
         replans: fleet.replans + fleet.priority.as_ref().map_or(0, |c| c.retractions),
         trace,
         plans: fleet.plan_log,
+        qos: link_qos.map(qos::TrialQos::finish),
     })
 }

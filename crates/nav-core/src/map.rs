@@ -27,6 +27,14 @@ pub trait RadioMap: Send + Sync {
     fn se_cell(&self, c: Cell) -> f64 {
         self.se_cells()[self.geometry().index(c)]
     }
+
+    /// The station serving the cell that contains `p` (the nearest border
+    /// cell outside the area): what QoS counts an AGV's load on
+    /// (docs/model.md §5, "QoS"). 0 for a map of one station.
+    fn serving_at(&self, p: DVec2) -> u32 {
+        let _ = p;
+        0
+    }
 }
 
 /// Shannon's spectral efficiency for an SNR in dB.

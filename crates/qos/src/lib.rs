@@ -13,6 +13,9 @@
 //!   and those longer than the survival time.
 //! * [`nearest_rank`], [`jain`]: the 5th-percentile rate and Jain's fairness
 //!   index.
+//! * [`TrialQos`]: a trial's QoS per class of AGVs ([`Requirement`]), one
+//!   sampling time at a time, into a [`ClassTally`] that adds up over trials
+//!   exactly (the 5th percentile from a histogram to the kbit/s).
 //!
 //! Pure functions of their inputs, no I/O, no allocation per call in
 //! [`rates`] beyond the caller's buffers.
@@ -20,7 +23,9 @@
 mod rates;
 mod runs;
 mod stats;
+mod trial;
 
 pub use rates::{QosError, Scheduler, rates};
 pub use runs::{RunTally, Runs};
-pub use stats::{jain, nearest_rank};
+pub use stats::{jain, nearest_rank, rank};
+pub use trial::{Class, ClassTally, Requirement, Tally, TrialQos};

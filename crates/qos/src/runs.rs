@@ -4,7 +4,7 @@
 
 /// What a trial's outage runs amount to, summed over its AGVs; several
 /// trials' tallies add up ([`RunTally::add`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunTally {
     /// AGV-sampling-times in all.
     pub samples: u64,

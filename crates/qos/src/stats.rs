@@ -10,7 +10,12 @@ pub fn nearest_rank(values: &mut [f64], q: f64) -> Option<f64> {
         return None;
     }
     values.sort_unstable_by(f64::total_cmp);
-    let n = values.len();
+    Some(values[rank(values.len() as u64, q) as usize - 1])
+}
+
+/// The nearest rank ceil(q·n) of `n` ≥ 1 values, in 1..=n: the rank
+/// [`nearest_rank`] takes.
+pub fn rank(n: u64, q: f64) -> u64 {
     // ceil(q·n) in exact integer arithmetic for q = k/100 would need q as a
     // fraction; q·n is exact enough below 2^52 samples, and a product within
     // 1e-9 of an integer counts as that integer.
@@ -20,8 +25,7 @@ pub fn nearest_rank(values: &mut [f64], q: f64) -> Option<f64> {
     } else {
         x.ceil()
     };
-    let rank = (rank as usize).clamp(1, n);
-    Some(values[rank - 1])
+    (rank as u64).clamp(1, n.max(1))
 }
 
 /// Jain's fairness index of `x`, (Σx)² / (n·Σx²): 1 when all are equal,

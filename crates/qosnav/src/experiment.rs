@@ -22,6 +22,9 @@ pub struct RunOptions {
     pub record_trace: bool,
     /// The trials of 0..trials this run does (docs/model.md §6, "Shards").
     pub shard: Shard,
+    /// The scenario's `qos` classes over its AGVs, for the summaries' `qos`
+    /// block (docs/model.md §5, "QoS"); `None` without a `qos` section.
+    pub qos: Option<Vec<scenario::QosClassOf>>,
 }
 
 impl RunOptions {
@@ -35,6 +38,7 @@ impl RunOptions {
             agvs: s.agvs.count,
             record_trace: false,
             shard: Shard::WHOLE,
+            qos: s.qos.as_ref().map(|q| q.classes_of(s.agvs.count)),
         }
     }
 }
@@ -357,6 +361,85 @@ fn one_trial(
     })
 }
 
+/// The `qos` block of a method's summary: the fleet's figures over every
+/// AGV, then each class's (docs/model.md §5, "QoS").
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QosSummary {
+    #[serde(flatten)]
+    pub fleet: QosFigures,
+    pub classes: Vec<QosClassSummary>,
+}
+
+/// One class's requirement and figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QosClassSummary {
+    pub name: String,
+    pub agvs: usize,
+    pub required_rate_mbps: f64,
+    pub survival_time_s: f64,
+    #[serde(flatten)]
+    pub figures: QosFigures,
+}
+
+/// The figures of a set of AGVs over a run, each recomputable from the trace
+/// (docs/model.md §5, "QoS"). `None` (JSON `null`) where there is no sample.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QosFigures {
+    /// Outage AGV-sampling-times over all.
+    pub outage_fraction: Option<f64>,
+    /// Maximal runs of one AGV's consecutive outage sampling times.
+    pub outage_events: u64,
+    /// The longest run's length x Δt.
+    pub longest_outage_s: f64,
+    /// Runs longer than the survival time.
+    pub outages_beyond_survival: u64,
+    /// Nearest-rank 5th percentile of every rate, to the kbit/s.
+    pub rate_p5_mbps: Option<f64>,
+    pub rate_mean_mbps: Option<f64>,
+    pub rate_min_mbps: Option<f64>,
+    /// Jain's index of the AGVs' mean rates per trial, averaged over trials.
+    pub jain_fairness: Option<f64>,
+}
+
+impl QosFigures {
+    fn of(t: &qos::ClassTally, dt_s: f64) -> Self {
+        let r = &t.runs;
+        Self {
+            outage_fraction: (r.samples > 0).then(|| r.outage_samples as f64 / r.samples as f64),
+            outage_events: r.events,
+            longest_outage_s: r.longest as f64 * dt_s,
+            outages_beyond_survival: r.beyond_survival,
+            rate_p5_mbps: t.p5_mbps(),
+            rate_mean_mbps: t.mean_mbps(),
+            rate_min_mbps: (r.samples > 0).then_some(t.rate_min_mbps),
+            jain_fairness: t.jain(),
+        }
+    }
+}
+
+impl QosSummary {
+    /// The block of the trials `s` adds up, `None` without a `qos` section
+    /// (or before any trial).
+    fn new(options: &RunOptions, s: &RunSummary) -> Option<Self> {
+        let (classes, tally) = (options.qos.as_ref()?, s.qos.as_ref()?);
+        let dt = tally.sampling_time_s;
+        Some(Self {
+            fleet: QosFigures::of(&tally.fleet(), dt),
+            classes: classes
+                .iter()
+                .zip(&tally.classes)
+                .map(|(c, t)| QosClassSummary {
+                    name: c.name.clone(),
+                    agvs: c.agvs.len(),
+                    required_rate_mbps: c.required_rate_mbps,
+                    survival_time_s: c.survival_time_s,
+                    figures: QosFigures::of(t, dt),
+                })
+                .collect(),
+        })
+    }
+}
+
 /// Order statistics of a sample.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Stats {
@@ -434,6 +517,10 @@ macro_rules! method_summary {
             )?)*
             /// (arrival - t0)/τ_t0 over finished tasks (Fig. 3).
             pub normalised_time: Option<Stats>,
+            /// The fleet's QoS against the scenario's `qos` (docs/model.md
+            /// §5, "QoS"); absent without one.
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub qos: Option<QosSummary>,
             $($(
                 #[doc = concat!("The run's [`fleet_sim::TrialMetrics::", stringify!($vn), "`].")]
                 pub $vt_total: $vt,
@@ -466,6 +553,7 @@ macro_rules! method_summary {
                     duration_s: options.duration_s,
                     mean_se_bps_hz: s.mean_se(),
                     normalised_time: Stats::of(&s.normalised_times),
+                    qos: QosSummary::new(options, s),
                     $($($tt_total: m.$tn,)?)*
                     $($($tt_rate: m.$tn.as_f64() / agv_hours,)?)*
                     $($($vt_total: m.$vn,)?)*

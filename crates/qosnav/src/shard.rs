@@ -292,10 +292,11 @@ impl Manifest {
     }
 }
 
-/// The records layout's version: `R3` frames each part in a checksum (R2,
+/// The records layout's version: `R4` adds each digest's QoS tallies to
+/// `R3`, which framed each part in a checksum (R2,
 /// without them, is refused), and stores each digest through serde in
 /// [`record_codec`]'s format, the fields in the order of their structs.
-const MAGIC: &[u8; 8] = b"QOSNAVR3";
+const MAGIC: &[u8; 8] = b"QOSNAVR4";
 /// What every records file of qosnav starts with, before its version.
 const MAGIC_STEM: &[u8; 7] = b"QOSNAVR";
 /// The frame tags: the end mark, a record, the head.
@@ -594,6 +595,7 @@ mod tests {
             },
             normalised_times: vec![1.25, f64::MIN_POSITIVE],
             running_average_se: vec![2.0; 5],
+            qos: None,
         }
     }
 
@@ -624,6 +626,10 @@ mod tests {
             running in proptest::collection::vec(any::<u64>().prop_map(f64::from_bits), 0..8),
             plans in (any::<u64>(), any::<u64>()),
             first in proptest::option::of((any::<u64>(), any::<u64>(), any::<u64>(), ".*")),
+            qos in proptest::option::of((
+                proptest::collection::vec(any::<u64>(), 11),
+                proptest::collection::vec((any::<u64>(), any::<u64>()), 0..6),
+            )),
         ) {
             let raw: Vec<u8> = slots.iter().flat_map(|x| x.to_le_bytes()).collect();
             let d = TrialDigest {
@@ -632,6 +638,26 @@ mod tests {
                 metrics: record_codec::read(&mut &raw[..]).unwrap(),
                 normalised_times: normalised,
                 running_average_se: running,
+                // Every field of a QoS tally, by its bits.
+                qos: qos.map(|(x, histogram)| qos::Tally {
+                    sampling_time_s: f64::from_bits(x[0]),
+                    classes: vec![qos::ClassTally {
+                        runs: qos::RunTally {
+                            samples: x[1],
+                            outage_samples: x[2],
+                            events: x[3],
+                            longest: x[4],
+                            beyond_survival: x[5],
+                        },
+                        rate_sum_mbps: f64::from_bits(x[6]),
+                        rate_min_mbps: f64::from_bits(x[7]),
+                        histogram,
+                        jain_sum: f64::from_bits(x[8]),
+                        jain_trials: x[9],
+                    }],
+                    fleet_jain_sum: f64::from_bits(x[10]),
+                    fleet_jain_trials: x[1] ^ x[2],
+                }),
             };
             let mut f = PlanFailures::new("m");
             (f.plans, f.failed) = plans;

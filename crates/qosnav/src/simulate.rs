@@ -254,7 +254,12 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
     let mut trace_w = match &trace {
         Some(t) => {
             let mut w = t.create()?;
-            writeln!(w, "{TRACE_HEADER}").map_err(|e| t.error(e))?;
+            let qos = if world.scenario().qos.is_some() {
+                TRACE_QOS
+            } else {
+                ""
+            };
+            writeln!(w, "{TRACE_HEADER}{qos}").map_err(|e| t.error(e))?;
             Some((t, w))
         }
         None => None,
@@ -315,13 +320,15 @@ fn run_whole(args: &Args) -> Result<Simulated, Error> {
 }
 
 const TRACE_HEADER: &str = "trial,t_s,agv,x_m,y_m,theta_rad,v_mps,omega_radps,se_bps_hz,task";
+/// The columns a scenario with `qos` adds (docs/model.md §5, "QoS").
+const TRACE_QOS: &str = ",serving_bs,rate_mbps,outage";
 
 /// A traced trial's rows of the trace CSV.
 fn write_trace(w: &mut impl Write, world: &World, o: &TrialOutcome) -> io::Result<()> {
     for r in &o.trace {
         // In the map frame (docs/model.md §2).
         let at = world.to_map(r.pose.position);
-        writeln!(
+        write!(
             w,
             "{},{},{},{},{},{},{},{},{},{}",
             o.trial,
@@ -335,6 +342,16 @@ fn write_trace(w: &mut impl Write, world: &World, o: &TrialOutcome) -> io::Resul
             r.se_bps_hz,
             r.task
         )?;
+        if let Some(q) = r.qos {
+            write!(
+                w,
+                ",{},{},{}",
+                q.serving_bs,
+                q.rate_mbps,
+                u8::from(q.outage)
+            )?;
+        }
+        writeln!(w)?;
     }
     Ok(())
 }

@@ -62,6 +62,7 @@ fn reservations_gridlock_on_single_lanes_and_dead_ends() {
             agvs: 12,
             record_trace: true,
             shard: Shard::WHOLE,
+            qos: None,
         };
         let outcome = run_one(&world, method, &options, 0).unwrap();
         let found = gridlocks(&outcome, &rule);
@@ -103,6 +104,7 @@ fn separation_on_generated_halls(
                 agvs: 8,
                 record_trace: false,
                 shard: Shard::WHOLE,
+                qos: None,
             };
             let o = run_one(&world, method, &options, 0).unwrap();
             let s = o.separation;
@@ -240,6 +242,7 @@ fn priority_ends_tasks_where_the_conditions_hold() {
                 agvs: 8,
                 record_trace: false,
                 shard: Shard::WHOLE,
+                qos: None,
             };
             let run = |coordination| {
                 let method = Method::PROPOSED.with_coordination(coordination);

@@ -421,6 +421,11 @@ impl RadioMap for RadioGrid {
     fn snr_db_at(&self, p: DVec2) -> f64 {
         self.link_at(p).1
     }
+
+    /// The `serving_bs` of the cell containing `p` (`radio-map`'s column).
+    fn serving_at(&self, p: DVec2) -> u32 {
+        self.serving[clamped_cell(&self.geometry, p)]
+    }
 }
 
 #[cfg(test)]

@@ -381,6 +381,15 @@ pub fn field_step(geometry: &GridGeometry) -> f64 {
     step / (step / FIELD_STEP_TARGET_M * (1.0 - 1e-12)).ceil().max(1.0)
 }
 
+/// The largest required rate, Mbit/s: 1 Tbit/s, beyond any cell.
+pub const MAX_RATE_MBPS: f64 = 1e6;
+
+/// The longest survival time, s: a day.
+pub const MAX_SURVIVAL_S: f64 = 86_400.0;
+
+/// The most QoS classes.
+pub const MAX_QOS_CLASSES: u64 = 64;
+
 #[cfg(test)]
 mod tests {
     use super::*;

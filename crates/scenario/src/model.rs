@@ -31,6 +31,10 @@ pub struct Scenario {
     /// obstacles below come on top of it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layout: Option<Layout>,
+    /// What the factory requires of each AGV's link (docs/model.md §5,
+    /// "QoS"); without it no output reports QoS.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qos: Option<Qos>,
     /// Walls, shelves, pillars: walls are obstacles like any other. None by
     /// default: beside a Nav2 map the map is the layout.
     #[serde(default)]
@@ -807,4 +811,85 @@ pub struct Point {
     pub name: String,
     pub x_m: f64,
     pub y_m: f64,
+}
+
+/// `qos`: a required rate per AGV on its station's shared cell, a survival
+/// time, and the stations' scheduler (docs/model.md §5, "QoS").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Qos {
+    /// R of every AGV not in a class, Mbit/s.
+    pub required_rate_mbps: f64,
+    /// TS 22.104's survival time of every AGV not in a class, s.
+    #[serde(default)]
+    pub survival_time_s: f64,
+    #[serde(default)]
+    pub scheduler: QosScheduler,
+    /// Classes of AGVs with requirements of their own, taking the AGVs in
+    /// index order; the AGVs after them form the class `default`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub classes: Vec<QosClass>,
+}
+
+/// How a station shares its bandwidth among the AGVs it serves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QosScheduler {
+    /// Round robin, full buffers.
+    #[default]
+    EqualShare,
+    /// Guaranteed bit rates admitted first.
+    Guaranteed,
+}
+
+/// `qos.classes[k]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QosClass {
+    pub name: String,
+    /// How many AGVs, the next ones in index order.
+    pub agvs: u64,
+    /// The class's R, Mbit/s; the section's by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub required_rate_mbps: Option<f64>,
+    /// The class's survival time, s; the section's by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub survival_time_s: Option<f64>,
+}
+
+/// One class as it applies: its name, its AGVs and its requirement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QosClassOf {
+    pub name: String,
+    pub agvs: std::ops::Range<usize>,
+    pub required_rate_mbps: f64,
+    pub survival_time_s: f64,
+}
+
+impl Qos {
+    /// The classes over `agvs` AGVs: the listed ones in order, then
+    /// `default` for the AGVs after them (if any).
+    pub fn classes_of(&self, agvs: usize) -> Vec<QosClassOf> {
+        let mut out = Vec::with_capacity(self.classes.len() + 1);
+        let mut next = 0usize;
+        for c in &self.classes {
+            let end = (next + c.agvs as usize).min(agvs);
+            out.push(QosClassOf {
+                name: c.name.clone(),
+                agvs: next..end,
+                required_rate_mbps: c.required_rate_mbps.unwrap_or(self.required_rate_mbps),
+                survival_time_s: c.survival_time_s.unwrap_or(self.survival_time_s),
+            });
+            next = end;
+        }
+        if next < agvs || self.classes.is_empty() {
+            out.push(QosClassOf {
+                name: "default".into(),
+                agvs: next..agvs,
+                required_rate_mbps: self.required_rate_mbps,
+                survival_time_s: self.survival_time_s,
+            });
+        }
+        out
+    }
 }

@@ -497,3 +497,98 @@ fn an_import_is_checked_by_the_file_alone() {
         assert!(e.starts_with(expect), "{e}");
     }
 }
+
+#[test]
+fn a_qos_section_takes_classes_in_agv_order_and_refuses_by_field() {
+    use serde_json::json;
+    let with = |q: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(PAPER).unwrap();
+        v["agvs"]["count"] = json!(5);
+        v["qos"] = q;
+        v
+    };
+    let ok = with(json!({"required_rate_mbps": 60, "survival_time_s": 2,
+        "classes": [{"name": "forklifts", "agvs": 2, "required_rate_mbps": 100},
+                    {"name": "carts", "agvs": 1, "survival_time_s": 0.5}]}));
+    let s = Scenario::from_json(&ok.to_string()).unwrap();
+    assert_eq!(Scenario::from_json(&s.to_json_pretty()).unwrap(), s);
+    let q = s.qos.as_ref().unwrap();
+    assert_eq!(q.scheduler, QosScheduler::EqualShare);
+    let classes = q.classes_of(5);
+    let got: Vec<(&str, std::ops::Range<usize>, f64, f64)> = classes
+        .iter()
+        .map(|c| {
+            (
+                c.name.as_str(),
+                c.agvs.clone(),
+                c.required_rate_mbps,
+                c.survival_time_s,
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            ("forklifts", 0..2, 100.0, 2.0),
+            ("carts", 2..3, 60.0, 0.5),
+            ("default", 3..5, 60.0, 2.0),
+        ]
+    );
+    // Without classes, one class of every AGV; classes that hold every AGV
+    // leave no `default`.
+    let plain = with(json!({"required_rate_mbps": 60, "scheduler": "guaranteed"}));
+    let s = Scenario::from_json(&plain.to_string()).unwrap();
+    let q = s.qos.unwrap();
+    assert_eq!(q.scheduler, QosScheduler::Guaranteed);
+    assert_eq!(q.classes_of(5).len(), 1);
+    assert_eq!(q.classes_of(5)[0].agvs, 0..5);
+    let full = with(json!({"required_rate_mbps": 60, "classes": [{"name": "a", "agvs": 5}]}));
+    let q = Scenario::from_json(&full.to_string()).unwrap().qos.unwrap();
+    assert_eq!(q.classes_of(5).len(), 1);
+    let cases = [
+        (
+            json!({}),
+            "qos.required_rate_mbps: missing field: it is required",
+        ),
+        (
+            json!({"required_rate_mbps": -1}),
+            "qos.required_rate_mbps: must not be negative, got -1",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "survival_time_s": f64::MAX}),
+            "qos.survival_time_s: must be",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "scheduler": "fair"}),
+            "qos.scheduler: unknown variant `fair`",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "rate": 3}),
+            "qos.rate: unknown field `rate`",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "classes": [{"name": "default", "agvs": 1}]}),
+            "qos.classes[0].name: must be a name other than \"default\"",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "classes": [{"name": "a", "agvs": 1}, {"name": "a", "agvs": 1}]}),
+            "qos.classes[1].name: \"a\" names an earlier class too",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "classes": [{"name": "a", "agvs": 0}]}),
+            "qos.classes[0].agvs: ",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "classes": [{"name": "a", "agvs": 4}, {"name": "b", "agvs": 2}]}),
+            "qos.classes: hold 6 AGVs between them, more than agvs.count 5",
+        ),
+        (
+            json!({"required_rate_mbps": 1, "classes": [{"name": "a", "agvs": 1, "required_rate_mbps": 1e9}]}),
+            "qos.classes[0].required_rate_mbps: must be",
+        ),
+    ];
+    for (q, expect) in cases {
+        let e = err(&with(q).to_string());
+        assert!(e.starts_with(expect), "{e} (expected {expect})");
+    }
+}

@@ -369,6 +369,7 @@ impl Scenario {
         self.validate_dwa()?;
         self.validate_simulation()?;
         self.validate_fleet()?;
+        self.validate_qos()?;
         Check::count(
             "obstacles",
             self.obstacles.len() as u64,
@@ -379,6 +380,66 @@ impl Scenario {
             validate_obstacle(&format!("obstacles[{k}]"), o)?;
         }
         self.validate_transport_points(geometry.as_ref())
+    }
+
+    /// `qos` (docs/model.md §5, "QoS"): rates and survival times finite and
+    /// not negative within their limits; classes named, distinct, not
+    /// `default`, of at least one AGV, no more AGVs between them than the
+    /// fleet has.
+    fn validate_qos(&self) -> Result<(), ScenarioError> {
+        let Some(q) = &self.qos else {
+            return Ok(());
+        };
+        Check::non_negative_up_to(
+            "qos.required_rate_mbps",
+            q.required_rate_mbps,
+            limits::MAX_RATE_MBPS,
+        )?;
+        Check::non_negative_up_to(
+            "qos.survival_time_s",
+            q.survival_time_s,
+            limits::MAX_SURVIVAL_S,
+        )?;
+        Check::count(
+            "qos.classes",
+            q.classes.len() as u64,
+            0,
+            limits::MAX_QOS_CLASSES,
+        )?;
+        let mut total = 0u64;
+        for (k, c) in q.classes.iter().enumerate() {
+            let at = |field: &str| format!("qos.classes[{k}].{field}");
+            if c.name.is_empty() || c.name == "default" {
+                return Err(ScenarioError::invalid(
+                    at("name"),
+                    "must be a name other than \"default\" (the AGVs after the classes)",
+                ));
+            }
+            if q.classes[..k].iter().any(|o| o.name == c.name) {
+                return Err(ScenarioError::invalid(
+                    at("name"),
+                    format!("{:?} names an earlier class too", c.name),
+                ));
+            }
+            Check::count(&at("agvs"), c.agvs, 1, limits::MAX_AGVS)?;
+            if let Some(r) = c.required_rate_mbps {
+                Check::non_negative_up_to(&at("required_rate_mbps"), r, limits::MAX_RATE_MBPS)?;
+            }
+            if let Some(s) = c.survival_time_s {
+                Check::non_negative_up_to(&at("survival_time_s"), s, limits::MAX_SURVIVAL_S)?;
+            }
+            total += c.agvs;
+        }
+        if total > self.agvs.count as u64 {
+            return Err(ScenarioError::invalid(
+                "qos.classes",
+                format!(
+                    "hold {total} AGVs between them, more than agvs.count {}",
+                    self.agvs.count
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_layout(&self) -> Result<(), ScenarioError> {

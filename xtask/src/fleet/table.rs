@@ -108,6 +108,48 @@ const WALL: Column = ("wall_s_per_trial", |_, r| {
 const VERTICES: Column = ("roadmap_vertices", |_, r| r.roadmap.vertices.to_string());
 const GUARANTEE: Column = ("priority_guarantee", |_, r| r.roadmap.guarantee.to_string());
 
+/// A QoS figure of the whole fleet, empty without a `qos` section.
+fn qos_cell(r: &Row, f: impl Fn(&qosnav::experiment::QosFigures) -> String) -> String {
+    r.summary
+        .qos
+        .as_ref()
+        .map_or_else(String::new, |q| f(&q.fleet))
+}
+
+/// An optional figure as its number, `NaN` for none.
+fn number(v: Option<f64>) -> String {
+    v.unwrap_or(f64::NAN).to_string()
+}
+
+/// The fleet's QoS figures (docs/model.md §5, "QoS"), in both tables when a
+/// row has them.
+const QOS: [Column; 5] = [
+    ("qos_outage_fraction", |_, r| {
+        qos_cell(r, |q| number(q.outage_fraction))
+    }),
+    ("qos_outages_beyond_survival", |_, r| {
+        qos_cell(r, |q| q.outages_beyond_survival.to_string())
+    }),
+    ("qos_rate_p5_mbps", |_, r| {
+        qos_cell(r, |q| number(q.rate_p5_mbps))
+    }),
+    ("qos_rate_mean_mbps", |_, r| {
+        qos_cell(r, |q| number(q.rate_mean_mbps))
+    }),
+    ("qos_jain_fairness", |_, r| {
+        qos_cell(r, |q| number(q.jain_fairness))
+    }),
+];
+
+/// `columns`, then the QoS columns if any of `rows` has QoS.
+fn with_qos<'a>(columns: &[Column], mut rows: impl Iterator<Item = &'a Row>) -> Vec<Column> {
+    let mut all = columns.to_vec();
+    if rows.any(|r| r.summary.qos.is_some()) {
+        all.extend(QOS);
+    }
+    all
+}
+
 /// A layout's `fleet.csv`.
 const FLEET: [Column; 20] = [
     AGVS,
@@ -172,7 +214,7 @@ fn table<'a>(columns: &[Column], lines: impl IntoIterator<Item = (&'a str, &'a R
 
 /// A layout's table: one row per fleet size and method.
 pub fn csv(rows: &[Row]) -> String {
-    table(&FLEET, rows.iter().map(|r| ("", r)))
+    table(&with_qos(&FLEET, rows.iter()), rows.iter().map(|r| ("", r)))
 }
 
 /// The study over several layouts: one row per layout, fleet size and
@@ -181,5 +223,6 @@ pub fn summary_csv(layouts: &[(String, Vec<Row>)]) -> String {
     let lines = layouts
         .iter()
         .flat_map(|(layout, rows)| rows.iter().map(move |r| (layout.as_str(), r)));
-    table(&SUMMARY, lines)
+    let columns = with_qos(&SUMMARY, layouts.iter().flat_map(|(_, rows)| rows));
+    table(&columns, lines)
 }

@@ -36,7 +36,15 @@ impl Sweep {
               obstacle_violations_per_agv_hour,agv_violations_per_agv_hour,obstacle_violations_substep,\
               agv_violations_substep,median_normalised_time,se_gain_percent,se_gain_ci95_low,\
               se_gain_ci95_high,";
-        let _ = writeln!(s, "{}_from_point", self.benchmark.name);
+        let qos = self.rows.iter().any(|r| r.summary.qos.is_some());
+        let _ = write!(s, "{}_from_point", self.benchmark.name);
+        // The fleet's QoS figures (docs/model.md §5, "QoS") when the
+        // scenario states a requirement.
+        s += if qos {
+            ",qos_outage_fraction,qos_outages_beyond_survival,qos_rate_p5_mbps,qos_rate_mean_mbps,qos_jain_fairness\n"
+        } else {
+            "\n"
+        };
         for r in &self.rows {
             let m = &r.summary;
             let median = m.normalised_time.as_ref().map_or(f64::NAN, |t| t.median);
@@ -47,7 +55,7 @@ impl Sweep {
                 s += &field(v);
                 s += ",";
             }
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 m.method,
@@ -67,6 +75,25 @@ impl Sweep {
                 hi,
                 r.benchmark_from
             );
+            if qos {
+                let n = |v: Option<f64>| v.unwrap_or(f64::NAN);
+                match &m.qos {
+                    Some(q) => {
+                        let f = &q.fleet;
+                        let _ = write!(
+                            s,
+                            ",{},{},{},{},{}",
+                            n(f.outage_fraction),
+                            f.outages_beyond_survival,
+                            n(f.rate_p5_mbps),
+                            n(f.rate_mean_mbps),
+                            n(f.jain_fairness)
+                        );
+                    }
+                    None => s += ",,,,,",
+                }
+            }
+            s += "\n";
         }
         s
     }

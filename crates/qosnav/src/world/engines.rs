@@ -86,6 +86,29 @@ pub(super) fn fleet_config(
         substeps: fleet_sim::DEFAULT_SUBSTEPS,
         plan_wait_limit_s: s.fleet.plan_wait_limit_s,
         replan_deviation_m: s.fleet.replan_deviation_m,
+        qos: s.qos.as_ref().map(|q| requirement(s, q)),
+    }
+}
+
+/// The scenario's `qos` as the fleet applies it (docs/model.md §5, "QoS"):
+/// its classes over the scenario's AGVs, rates in bit/s, the radio's
+/// bandwidth for every station.
+fn requirement(s: &Scenario, q: &scenario::Qos) -> qos::Requirement {
+    qos::Requirement {
+        scheduler: match q.scheduler {
+            scenario::QosScheduler::EqualShare => qos::Scheduler::EqualShare,
+            scenario::QosScheduler::Guaranteed => qos::Scheduler::Guaranteed,
+        },
+        bandwidth_hz: s.radio.bandwidth_mhz * 1e6,
+        classes: q
+            .classes_of(s.agvs.count)
+            .into_iter()
+            .map(|c| qos::Class {
+                agvs: c.agvs,
+                required_bps: c.required_rate_mbps * 1e6,
+                survival_s: c.survival_time_s,
+            })
+            .collect(),
     }
 }
 
