@@ -22,6 +22,11 @@ pub enum DpError {
     /// an SE that is NaN or infinite.
     #[error("SE at free cell ({}, {}) is {value}, not a finite number", .cell.i, .cell.j)]
     NonFiniteSe { cell: Cell, value: f64 },
+    /// A value read by [`crate::best_cells_by`] (a reward, or the SE of
+    /// [`crate::fewest_short_cells`]) at a slot-cell within reach is NaN or
+    /// infinite; slots count from 0.
+    #[error("reward of slot {slot} at cell ({}, {}) is {value}, not a finite number", .cell.i, .cell.j)]
+    NonFiniteReward { slot: usize, cell: Cell, value: f64 },
     /// N is so large that the policy would not fit in memory.
     #[error("the plan would visit {slot_cells} slot-cells, more than the limit of {limit}")]
     TooManySlotCells { slot_cells: usize, limit: usize },

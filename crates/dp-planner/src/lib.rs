@@ -61,12 +61,16 @@
 
 mod error;
 mod hops;
+mod reward;
 mod solve;
 mod tuning;
+mod value;
 
 pub use error::DpError;
+pub use reward::{RewardPlan, best_cells_by, fewest_short_cells, max_reward_cells};
 pub use solve::{DpPlan, MAX_SLOT_CELLS};
 pub use tuning::DpTuning;
+pub use value::{Shortfall, SlotValue};
 
 use astar_planner::{
     DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice, check_zones,
