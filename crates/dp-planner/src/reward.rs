@@ -85,15 +85,15 @@ pub fn best_cells_by<V: SlotValue>(
     let Some(reach) = Reach::new(map, start, goal, slots)? else {
         return Err(infeasible());
     };
-    let mut values: Vec<Option<V>> = vec![None; reach.slot_cells];
+    let mut values: Vec<V> = Vec::new();
     // The backward pass of eq. (8): V_n(c) = reward(n, c) followed by the
-    // best V_{n+1} among c's moves, the first best in the tie order.
+    // best V_{n+1} among c's moves, the first best in the tie order. Slot
+    // n + 1 is complete before slot n reads it: every slot-cell it holds was
+    // written, or the pass has stopped.
     for n in (0..slots).rev() {
-        for k in 0..reach.cells.len() {
-            let Some(at) = reach.slot(k, n) else {
-                continue;
-            };
-            let cell = geometry.cell(reach.cells[k]);
+        for &k in reach.at_slot(n) {
+            let k = k as usize;
+            let cell = reach.cells[k];
             let r = reward(n, cell);
             if let Some(value) = r.non_finite() {
                 return Err(DpError::NonFiniteReward {
@@ -102,15 +102,25 @@ pub fn best_cells_by<V: SlotValue>(
                     value,
                 });
             }
-            values[at] = if n + 1 == slots {
-                Some(r)
+            let v = if n + 1 == slots {
+                // The goal alone: the first value read fills the buffer,
+                // which the pass then overwrites slot-cell by slot-cell.
+                values = vec![r; reach.slot_cells];
+                r
             } else {
-                reach.best_move(&values, k, n + 1).map(|(_, v)| r.then(v))
+                // Never `None`: a cell within reach at slot n has a move
+                // towards the goal within reach at n + 1 (docs/model.md §3,
+                // "Objectives for QoS").
+                let Some((_, rest)) = reach.best_move(&values, k, n + 1) else {
+                    return Err(infeasible());
+                };
+                r.then(rest)
             };
+            values[reach.slot(k, n).ok_or_else(infeasible)?] = v;
         }
     }
     let first = reach.start;
-    let Some(value) = reach.slot(first, 0).and_then(|at| values[at]) else {
+    let Some(value) = reach.slot(first, 0).map(|at| values[at]) else {
         return Err(infeasible());
     };
     // The forward walk: at each slot the move the pass took, found by the
@@ -123,7 +133,7 @@ pub fn best_cells_by<V: SlotValue>(
             return Err(infeasible());
         };
         k = next;
-        cells.push(geometry.cell(reach.cells[k]));
+        cells.push(reach.cells[k]);
     }
     Ok(RewardPlan {
         cells,
@@ -174,22 +184,31 @@ pub fn fewest_short_cells(
 /// The cells that can lie on a feasible trajectory, each with the slots it
 /// can be at and its moves: slot n holds cell c when d_start(c) ≤ n and
 /// d_goal(c) ≤ N − 1 − n (slots from 0), a contiguous run of slots per cell,
-/// stored cell after cell.
+/// whose values are stored one after another, cell after cell.
 struct Reach {
-    /// Lattice index of each cell within reach, in index order.
-    cells: Vec<usize>,
-    /// Its first slot, d_start.
-    first: Vec<usize>,
-    /// Its last slot, N − 1 − d_goal.
-    last: Vec<usize>,
-    /// Where its slots' values start in the value buffer.
-    offset: Vec<usize>,
+    /// Each cell within reach, in index order.
+    cells: Vec<Cell>,
+    /// Its run of slots and where their values start.
+    runs: Vec<Run>,
     /// Its 9 moves in the tie order, as positions in `cells` ([`NONE`] for none).
     moves: Vec<[u32; 9]>,
+    /// The cells each slot holds, slot after slot, each slot's in index order.
+    by_slot: Vec<u32>,
+    /// Where each slot's cells start in `by_slot` (N + 1 entries).
+    slot_start: Vec<usize>,
     /// The start's position in `cells`.
     start: usize,
     /// Σ over cells of their slots.
     slot_cells: usize,
+}
+
+/// A cell's slots `first..first + len` and the position of slot `first`'s
+/// value; all below 2³², as the slot-cells are at most [`MAX_SLOT_CELLS`].
+#[derive(Clone, Copy)]
+struct Run {
+    first: u32,
+    len: u32,
+    offset: u32,
 }
 
 impl Reach {
@@ -210,50 +229,51 @@ impl Reach {
         let budget = u32::try_from(slots - 1).unwrap_or(UNREACHED - 1);
         let from_start = distances(&geometry, free, s, budget);
         let from_goal = distances(&geometry, free, g, budget);
-        let mut reach = Self {
-            cells: Vec::new(),
-            first: Vec::new(),
-            last: Vec::new(),
-            offset: Vec::new(),
-            moves: Vec::new(),
-            start: 0,
-            slot_cells: 0,
-        };
-        let mut position = vec![NONE; geometry.len()];
+        // Each cell within reach with its first slot and slot count.
+        let mut within = Vec::new();
+        let mut slot_cells = 0usize;
         for (k, (&ds, &dg)) in from_start.iter().zip(&from_goal).enumerate() {
             if ds == UNREACHED || dg == UNREACHED {
                 continue;
             }
-            let (ds, dg) = (ds as usize, dg as usize);
-            let Some(span) = slots.checked_sub(ds + dg) else {
+            let Some(len) = slots.checked_sub(ds as usize + dg as usize) else {
                 continue;
             };
-            if span == 0 {
-                continue;
-            }
-            position[k] = reach.cells.len() as u32;
-            reach.cells.push(k);
-            reach.first.push(ds);
-            reach.last.push(slots - 1 - dg);
-            reach.offset.push(reach.slot_cells);
-            reach.slot_cells = reach.slot_cells.saturating_add(span);
-            if reach.slot_cells > MAX_SLOT_CELLS {
-                return Err(DpError::TooManySlotCells {
-                    slot_cells: reach.slot_cells,
-                    limit: MAX_SLOT_CELLS,
-                });
+            if len > 0 {
+                within.push((k, ds, len));
+                slot_cells = slot_cells.saturating_add(len);
             }
         }
-        if position[s] == NONE {
+        if slot_cells > MAX_SLOT_CELLS {
+            return Err(DpError::TooManySlotCells {
+                slot_cells,
+                limit: MAX_SLOT_CELLS,
+            });
+        }
+        if from_goal[s] == UNREACHED || within.is_empty() {
             return Ok(None);
         }
-        reach.start = position[s] as usize;
+        // Below 2³² from here on: every run lies within the slot-cells, and
+        // a feasible task has a cell in each of its N slots.
+        let narrow = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
+        let mut position = vec![NONE; geometry.len()];
+        let mut cells = Vec::with_capacity(within.len());
+        let mut runs = Vec::with_capacity(within.len());
+        let mut offset = 0;
+        for &(k, first, len) in &within {
+            position[k] = narrow(cells.len());
+            cells.push(geometry.cell(k));
+            runs.push(Run {
+                first,
+                len: narrow(len),
+                offset: narrow(offset),
+            });
+            offset += len;
+        }
         let (nx, ny) = (i64::from(geometry.nx()), i64::from(geometry.ny()));
-        reach.moves = reach
-            .cells
+        let moves = cells
             .iter()
-            .map(|&k| {
-                let c = geometry.cell(k);
+            .map(|&c| {
                 MOVES.map(|(di, dj)| {
                     let (i, j) = (i64::from(c.i) + di, i64::from(c.j) + dj);
                     if (0..nx).contains(&i) && (0..ny).contains(&j) {
@@ -264,26 +284,61 @@ impl Reach {
                 })
             })
             .collect();
-        Ok(Some(reach))
+        // Each slot's cells, by counting; positions ascend within a slot.
+        let mut slot_start = vec![0usize; slots + 1];
+        for run in &runs {
+            for n in run.first..run.first + run.len {
+                slot_start[n as usize + 1] += 1;
+            }
+        }
+        for n in 0..slots {
+            slot_start[n + 1] += slot_start[n];
+        }
+        let mut fill = slot_start.clone();
+        let mut by_slot = vec![0u32; slot_cells];
+        for (k, run) in runs.iter().enumerate() {
+            for n in run.first..run.first + run.len {
+                let n = n as usize;
+                by_slot[fill[n]] = narrow(k);
+                fill[n] += 1;
+            }
+        }
+        Ok(Some(Self {
+            start: position[s] as usize,
+            cells,
+            runs,
+            moves,
+            by_slot,
+            slot_start,
+            slot_cells,
+        }))
+    }
+
+    /// The positions of the cells slot `n` holds.
+    fn at_slot(&self, n: usize) -> &[u32] {
+        &self.by_slot[self.slot_start[n]..self.slot_start[n + 1]]
     }
 
     /// Where cell `k`'s value at slot `n` is kept, if slot n can hold it.
     #[inline]
     fn slot(&self, k: usize, n: usize) -> Option<usize> {
-        (self.first[k] <= n && n <= self.last[k]).then(|| self.offset[k] + n - self.first[k])
+        let run = self.runs[k];
+        // One comparison: below `first` wraps to a large number.
+        let d = (n as u32).wrapping_sub(run.first);
+        (d < run.len).then(|| (run.offset + d) as usize)
     }
 
     /// The first move from cell `k` in the tie order whose value at slot
     /// `n` is the best: the pass and the walk both choose by it.
-    #[inline]
-    fn best_move<V: SlotValue>(&self, values: &[Option<V>], k: usize, n: usize) -> Option<(usize, V)> {
+    #[inline(always)]
+    fn best_move<V: SlotValue>(&self, values: &[V], k: usize, n: usize) -> Option<(usize, V)> {
         let mut best: Option<(usize, V)> = None;
         for &m in &self.moves[k] {
             if m == NONE {
                 continue;
             }
             let m = m as usize;
-            let Some(v) = self.slot(m, n).and_then(|at| values[at]) else {
+            let Some(v) = self.slot(m, n).map(|at| values[at]) else {
                 continue;
             };
             if best.is_none_or(|(_, b)| v.compare(&b).is_gt()) {
@@ -302,6 +357,8 @@ fn distances(geometry: &GridGeometry, free: &[bool], from: usize, budget: u32) -
     };
     let mut dist = vec![UNREACHED; geometry.len()];
     let mut queue = Vec::new();
-    breadth_first(&lattice, from, budget, &mut dist, &mut queue, |m, _| free[m]);
+    breadth_first(&lattice, from, budget, &mut dist, &mut queue, |m, _| {
+        free[m]
+    });
     dist
 }

@@ -99,12 +99,21 @@ mod tests {
 
     #[test]
     fn fewer_short_slots_beat_any_se() {
-        let one_short = Shortfall { short: 1, se: 1e300 };
-        let none_short = Shortfall { short: 0, se: -1e300 };
+        let one_short = Shortfall {
+            short: 1,
+            se: 1e300,
+        };
+        let none_short = Shortfall {
+            short: 0,
+            se: -1e300,
+        };
         assert_eq!(none_short.compare(&one_short), Ordering::Greater);
         assert_eq!(one_short.compare(&none_short), Ordering::Less);
         let more_se = Shortfall { short: 1, se: 2.0 };
-        assert_eq!(more_se.compare(&Shortfall { short: 1, se: 1.0 }), Ordering::Greater);
+        assert_eq!(
+            more_se.compare(&Shortfall { short: 1, se: 1.0 }),
+            Ordering::Greater
+        );
         assert_eq!(more_se.compare(&more_se), Ordering::Equal);
     }
 
@@ -119,7 +128,10 @@ mod tests {
         assert_eq!(1.0f64.non_finite(), None);
         assert!(f64::NAN.non_finite().is_some_and(f64::is_nan));
         assert_eq!(f64::NEG_INFINITY.non_finite(), Some(f64::NEG_INFINITY));
-        assert_eq!(Shortfall::slot(false, f64::INFINITY).non_finite(), Some(f64::INFINITY));
+        assert_eq!(
+            Shortfall::slot(false, f64::INFINITY).non_finite(),
+            Some(f64::INFINITY)
+        );
         assert_eq!(Shortfall::slot(true, 0.0).non_finite(), None);
     }
 }

@@ -267,17 +267,26 @@ fn se_in_every_slot_gives_optimal_cells_on_the_paper_hall() {
     let se = radio.se_cells();
     for (name, request) in paper::requests() {
         let (start, goal) = discretize_request(&map, &request).expect("free transport points");
-        let p = shortest_path(&map, start, goal).expect("a path").cells.len();
+        let p = shortest_path(&map, start, goal)
+            .expect("a path")
+            .cells
+            .len();
         let slots = slot_count(p, 1.3).expect("the paper's slack");
         let paper = optimal_cells(&map, se, start, goal, slots).expect("a plan");
         let index = |c: Cell| map.geometry().index(c);
         let general = max_reward_cells(&map, start, goal, slots, |_, c| se[index(c)]).expect(name);
         assert_eq!(general.cells, paper.cells, "{name}");
         assert_eq!(general.value.to_bits(), paper.objective.to_bits(), "{name}");
-        let outage = fewest_short_cells(&map, start, goal, slots, |_, c| (false, se[index(c)]))
-            .expect(name);
+        let outage =
+            fewest_short_cells(&map, start, goal, slots, |_, c| (false, se[index(c)])).expect(name);
         assert_eq!(outage.cells, paper.cells, "{name}");
-        assert_eq!(outage.value, Shortfall { short: 0, se: paper.objective });
+        assert_eq!(
+            outage.value,
+            Shortfall {
+                short: 0,
+                se: paper.objective
+            }
+        );
     }
 }
 
@@ -329,7 +338,13 @@ fn among_equally_short_trajectories_the_larger_se_wins() {
     let plan = fewest_short_cells(&map, left, left, 3, |_, c| (true, 1.0 + f64::from(c.i)))
         .expect("a plan");
     assert_eq!(plan.cells, [left, Cell::new(1, 0), left]);
-    assert_eq!(plan.value, Shortfall { short: 3, se: 1.0 + (2.0 + 1.0) });
+    assert_eq!(
+        plan.value,
+        Shortfall {
+            short: 3,
+            se: 1.0 + (2.0 + 1.0)
+        }
+    );
 }
 
 fn open(nx: u32, ny: u32) -> RasterPlanningMap {
@@ -344,16 +359,30 @@ fn unusable_rewards_are_refused_with_slot_and_cell() {
     let map = open(3, 1);
     let (a, b) = (Cell::new(0, 0), Cell::new(2, 0));
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        let planned = max_reward_cells(&map, a, b, 4, |n, c| if n == 1 && c.i == 1 { bad } else { 1.0 });
+        let planned = max_reward_cells(
+            &map,
+            a,
+            b,
+            4,
+            |n, c| if n == 1 && c.i == 1 { bad } else { 1.0 },
+        );
         let Err(DpError::NonFiniteReward { slot, cell, value }) = planned else {
             panic!("{bad} accepted: {planned:?}");
         };
         assert_eq!((slot, cell), (1, Cell::new(1, 0)));
         assert_eq!(value.to_bits(), bad.to_bits());
         let message = DpError::NonFiniteReward { slot, cell, value }.to_string();
-        assert!(message.contains("slot 1") && message.contains("(1, 0)"), "{message}");
-        let planned = fewest_short_cells(&map, a, b, 4, |n, _| (false, if n == 2 { bad } else { 0.0 }));
-        assert!(matches!(planned, Err(DpError::NonFiniteReward { slot: 2, .. })), "{planned:?}");
+        assert!(
+            message.contains("slot 1") && message.contains("(1, 0)"),
+            "{message}"
+        );
+        let planned = fewest_short_cells(&map, a, b, 4, |n, _| {
+            (false, if n == 2 { bad } else { 0.0 })
+        });
+        assert!(
+            matches!(planned, Err(DpError::NonFiniteReward { slot: 2, .. })),
+            "{planned:?}"
+        );
     }
 }
 
@@ -382,28 +411,60 @@ fn bad_tasks_are_typed_errors() {
     let walled = RasterPlanningMap::new(*map.geometry(), (0..9).map(|k| k % 3 == 1).collect(), 0.0);
     assert_eq!(
         max_reward_cells(&walled, inside, Cell::new(2, 0), 9, one),
-        Err(DpError::Plan(PlanError::Unreachable { from: inside, to: Cell::new(2, 0) }))
+        Err(DpError::Plan(PlanError::Unreachable {
+            from: inside,
+            to: Cell::new(2, 0)
+        }))
     );
     // One cell, start = goal: N slot-cells, one past the limit.
     let single = open(1, 1);
     let huge = max_reward_cells(&single, inside, inside, MAX_SLOT_CELLS + 1, one);
     assert_eq!(
         huge,
-        Err(DpError::TooManySlotCells { slot_cells: MAX_SLOT_CELLS + 1, limit: MAX_SLOT_CELLS })
+        Err(DpError::TooManySlotCells {
+            slot_cells: MAX_SLOT_CELLS + 1,
+            limit: MAX_SLOT_CELLS
+        })
     );
     // One slot: the start is the goal or there is no trajectory.
     let plan = max_reward_cells(&map, inside, inside, 1, |_, _| 2.5).expect("a plan");
-    assert_eq!((plan.cells, plan.value, plan.slot_cells), (vec![inside], 2.5, 1));
+    assert_eq!(
+        (plan.cells, plan.value, plan.slot_cells),
+        (vec![inside], 2.5, 1)
+    );
 }
 
-/// The generic engine takes any ordered additive value; a plan is a
-/// function of the values alone, the same when asked twice.
+/// Ties: from the centre of a 3 x 3 lattice and back in 3 slots, with the
+/// cells of the moves from the k-th on (in the tie order) better than the
+/// others at the middle slot, the plan takes the k-th move; all equal, it
+/// stays. Both objectives, and the generic engine with the pair.
 #[test]
-fn the_engine_is_generic_and_deterministic() {
-    let map = open(4, 4);
-    let (a, b) = (Cell::new(0, 0), Cell::new(3, 3));
-    let reward = |n: usize, c: Cell| Shortfall::slot((n + c.i as usize) % 3 == 0, f64::from(c.j));
-    let first = best_cells_by(&map, a, b, 7, reward).expect("a plan");
-    let again = best_cells_by(&map, a, b, 7, reward).expect("a plan");
-    assert_eq!(first, again);
+fn ties_follow_the_documented_order() {
+    let map = open(3, 3);
+    let centre = Cell::new(1, 1);
+    let step = |(di, dj): (i32, i32)| {
+        Cell::new(1u32.wrapping_add_signed(di), 1u32.wrapping_add_signed(dj))
+    };
+    for k in 0..TIE_ORDER.len() {
+        let better: Vec<Cell> = TIE_ORDER[k..].iter().map(|&d| step(d)).collect();
+        let good = |n: usize, c: Cell| n == 1 && better.contains(&c);
+        let expected = [centre, step(TIE_ORDER[k]), centre];
+        let sum = max_reward_cells(
+            &map,
+            centre,
+            centre,
+            3,
+            |n, c| if good(n, c) { 2.0 } else { 1.0 },
+        )
+        .expect("a plan");
+        assert_eq!(sum.cells, expected, "move {k}");
+        let pair =
+            fewest_short_cells(&map, centre, centre, 3, |n, c| (!good(n, c), 0.0)).expect("a plan");
+        assert_eq!(pair.cells, expected, "move {k}");
+        let generic = best_cells_by(&map, centre, centre, 3, |n, c| {
+            Shortfall::slot(!good(n, c), 0.0)
+        })
+        .expect("a plan");
+        assert_eq!(generic, pair, "move {k}");
+    }
 }
