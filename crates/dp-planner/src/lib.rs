@@ -58,6 +58,16 @@
 //! assert_eq!(i, [0, 1, 2, 2, 1, 0]);
 //! assert_eq!(plan.objective, 1.0 + 2.0 + 5.0 + 5.0 + 2.0 + 1.0);
 //! ```
+//!
+//! # Objectives for QoS
+//!
+//! [`best_cells_by`] is the same DP over the same trajectories with a value
+//! per slot and cell that the caller gives ([`SlotValue`]: ordered, and added
+//! monotonically), with the same ties and order of summation:
+//! [`max_reward_cells`] maximises Σ of a reward (`dp-load`'s core), and
+//! [`fewest_short_cells`] the pair (fewest short slots, then the largest
+//! Σ SE) ordered lexicographically ([`Shortfall`], `dp-outage`'s core)
+//! (docs/model.md §3, "Objectives for QoS").
 
 mod error;
 mod hops;
