@@ -4,10 +4,9 @@
 //! same plan as `optimal_cells`) and with a reward that varies by slot, and
 //! `fewest_short_cells` with a requirement that some cells miss.
 
-use astar_planner::{discretize_request, shortest_path};
 use criterion::{Criterion, criterion_group, criterion_main};
-use dp_planner::{DpTuning, fewest_short_cells, max_reward_cells, optimal_cells, slot_count};
-use nav_core::{Cell, PlanningMap, RadioMap};
+use dp_planner::{DpPlanner, DpTuning, fewest_short_cells, max_reward_cells, optimal_cells};
+use nav_core::{Cell, GlobalPlanner, NoReservations, PlanningMap, RadioMap};
 use qosnav_fixtures::paper;
 use std::hint::black_box;
 
@@ -16,18 +15,18 @@ fn objectives(c: &mut Criterion) {
     let se = radio.se_cells();
     let geometry = *map.geometry();
     let (_, request) = paper::requests()[0];
-    let (start, goal) = discretize_request(&map, &request).expect("free transport points");
-    let p = shortest_path(&map, start, goal)
-        .expect("a path")
-        .cells
-        .len();
-    let slots = slot_count(p, 1.3).expect("the paper's slack");
+    // The planner's own task: its cells give the ends and N.
+    let planned = DpPlanner::default()
+        .plan(&request, &map, &radio, &NoReservations)
+        .expect("a plan");
+    let (start, goal) = (planned.cells[0], planned.cells[planned.cells.len() - 1]);
+    let slots = planned.cells.len();
     let fresh = DpTuning::default().without_memos();
     let se_of = |c: Cell| se[geometry.index(c)];
     let plan = optimal_cells(&map, se, start, goal, slots).expect("a plan");
     let general = max_reward_cells(&map, start, goal, slots, |_, c| se_of(c)).expect("a plan");
     eprintln!(
-        "corner_to_corner: P = {p}, N = {slots}, slot-cells {} (optimal_cells) and {} (reward)",
+        "corner_to_corner: N = {slots}, slot-cells {} (optimal_cells) and {} (reward)",
         plan.slot_cells, general.slot_cells
     );
     assert_eq!(general.cells, plan.cells, "the same plan");

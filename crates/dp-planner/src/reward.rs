@@ -15,25 +15,10 @@
 
 use crate::error::DpError;
 use crate::hops::explain_infeasible;
-use crate::solve::MAX_SLOT_CELLS;
+use crate::solve::{MAX_SLOT_CELLS, MOVES};
 use crate::value::{Shortfall, SlotValue};
 use astar_planner::{Lattice, UNREACHED, breadth_first, check_on_lattice};
 use nav_core::{Cell, GridGeometry, PlanningMap};
-
-/// The moves from a cell in the order ties are broken: stay, then
-/// lexicographic in (dj, di) with 0 before −1 before +1 (docs/model.md §3,
-/// "Ties").
-const MOVES: [(i64, i64); 9] = [
-    (0, 0),
-    (-1, 0),
-    (1, 0),
-    (0, -1),
-    (-1, -1),
-    (1, -1),
-    (0, 1),
-    (-1, 1),
-    (1, 1),
-];
 
 /// No cell in that direction (off the lattice, blocked or out of reach).
 const NONE: u32 = u32::MAX;
@@ -274,8 +259,12 @@ impl Reach {
         let moves = cells
             .iter()
             .map(|&c| {
+                // In the tie order (docs/model.md §3, "Ties").
                 MOVES.map(|(di, dj)| {
-                    let (i, j) = (i64::from(c.i) + di, i64::from(c.j) + dj);
+                    let (i, j) = (
+                        i64::from(c.i) + i64::from(di),
+                        i64::from(c.j) + i64::from(dj),
+                    );
                     if (0..nx).contains(&i) && (0..ny).contains(&j) {
                         position[(j * nx + i) as usize]
                     } else {

@@ -3,30 +3,29 @@
 //! (`fewest_short_cells`, `dp-outage`'s core), against brute force
 //! (docs/model.md §3, "Objectives for QoS").
 
-use astar_planner::{discretize_request, shortest_path};
 use dp_planner::{
-    DpError, MAX_SLOT_CELLS, Shortfall, best_cells_by, fewest_short_cells, max_reward_cells,
-    optimal_cells, slot_count,
+    DpError, DpPlanner, MAX_SLOT_CELLS, Shortfall, best_cells_by, fewest_short_cells,
+    max_reward_cells, optimal_cells,
 };
 use nav_core::raster::RasterPlanningMap;
-use nav_core::{Cell, GridGeometry, PlanError, PlanningMap, RadioMap};
+use nav_core::{
+    Cell, GlobalPlanner, GridGeometry, NoReservations, PlanError, PlanningMap, RadioMap,
+};
 use proptest::prelude::*;
 use qosnav_fixtures::cases::{Case, cases, check_feasible};
 use qosnav_fixtures::paper;
 use std::collections::BTreeSet;
 
-/// The moves in the documented tie order (docs/model.md §3, "Ties").
-const TIE_ORDER: [(i32, i32); 9] = [
-    (0, 0),
-    (-1, 0),
-    (1, 0),
-    (0, -1),
-    (-1, -1),
-    (1, -1),
-    (0, 1),
-    (-1, 1),
-    (1, 1),
-];
+/// The moves in the tie order, from its statement in docs/model.md §3
+/// ("Ties"): stay, then lexicographic in (dj, di) with 0 before −1 before +1.
+fn tie_order() -> Vec<(i32, i32)> {
+    let rank = |d: i32| [0, -1, 1].iter().position(|&x| x == d);
+    let mut moves: Vec<(i32, i32)> = (-1..=1)
+        .flat_map(|dj| (-1..=1).map(move |di| (di, dj)))
+        .collect();
+    moves.sort_by_key(|&(di, dj)| (rank(dj), rank(di)));
+    moves
+}
 
 /// Calls `visit` with every feasible N-slot trajectory of `map` from `start`
 /// to `goal`, in the lexicographic order of their moves in the tie order.
@@ -55,7 +54,7 @@ fn each_trajectory(
             return;
         }
         let g = *map.geometry();
-        for (di, dj) in TIE_ORDER {
+        for (di, dj) in tie_order() {
             let (Some(i), Some(j)) = (here.i.checked_add_signed(di), here.j.checked_add_signed(dj))
             else {
                 continue;
@@ -259,33 +258,31 @@ proptest! {
     }
 }
 
-/// On the paper hall corner to corner, with the slot count of the planner:
-/// SE in every slot gives `optimal_cells`' plan bit for bit.
+/// On the paper hall, both tasks: SE in every slot gives the DP planner's
+/// own plan (its N from A*), cells and objective bit for bit.
 #[test]
-fn se_in_every_slot_gives_optimal_cells_on_the_paper_hall() {
+fn se_in_every_slot_gives_the_planners_plan_on_the_paper_hall() {
     let (map, radio) = paper::planner_maps();
-    let se = radio.se_cells();
+    let se_of = |c: Cell| radio.se_cells()[map.geometry().index(c)];
     for (name, request) in paper::requests() {
-        let (start, goal) = discretize_request(&map, &request).expect("free transport points");
-        let p = shortest_path(&map, start, goal)
-            .expect("a path")
-            .cells
-            .len();
-        let slots = slot_count(p, 1.3).expect("the paper's slack");
-        let paper = optimal_cells(&map, se, start, goal, slots).expect("a plan");
-        let index = |c: Cell| map.geometry().index(c);
-        let general = max_reward_cells(&map, start, goal, slots, |_, c| se[index(c)]).expect(name);
-        assert_eq!(general.cells, paper.cells, "{name}");
-        assert_eq!(general.value.to_bits(), paper.objective.to_bits(), "{name}");
+        let plan = DpPlanner::default()
+            .plan(&request, &map, &radio, &NoReservations)
+            .expect(name);
+        let (start, goal) = (plan.cells[0], plan.cells[plan.cells.len() - 1]);
+        let slots = plan.cells.len();
+        let general = max_reward_cells(&map, start, goal, slots, |_, c| se_of(c)).expect(name);
+        assert_eq!(general.cells, plan.cells, "{name}");
+        assert_eq!(general.value.to_bits(), plan.objective.to_bits(), "{name}");
         let outage =
-            fewest_short_cells(&map, start, goal, slots, |_, c| (false, se[index(c)])).expect(name);
-        assert_eq!(outage.cells, paper.cells, "{name}");
+            fewest_short_cells(&map, start, goal, slots, |_, c| (false, se_of(c))).expect(name);
+        assert_eq!(outage.cells, plan.cells, "{name}");
         assert_eq!(
             outage.value,
             Shortfall {
                 short: 0,
-                se: paper.objective
-            }
+                se: plan.objective
+            },
+            "{name}"
         );
     }
 }
@@ -445,10 +442,11 @@ fn ties_follow_the_documented_order() {
     let step = |(di, dj): (i32, i32)| {
         Cell::new(1u32.wrapping_add_signed(di), 1u32.wrapping_add_signed(dj))
     };
-    for k in 0..TIE_ORDER.len() {
-        let better: Vec<Cell> = TIE_ORDER[k..].iter().map(|&d| step(d)).collect();
+    let order = tie_order();
+    for k in 0..order.len() {
+        let better: Vec<Cell> = order[k..].iter().map(|&d| step(d)).collect();
         let good = |n: usize, c: Cell| n == 1 && better.contains(&c);
-        let expected = [centre, step(TIE_ORDER[k]), centre];
+        let expected = [centre, step(order[k]), centre];
         let sum = max_reward_cells(
             &map,
             centre,

@@ -30,6 +30,9 @@ pub(crate) use spans::fewest_moves;
 use spans::{find_conflicts, find_spans};
 use std::cell::RefCell;
 use walk::forward_walk;
+// The tie order (docs/model.md §3, "Ties"), which the QoS objectives' DP
+// shares.
+pub(crate) use walk::MOVES;
 use workspace::Workspace;
 
 /// The most slot-cells (Σ over slots of the cells the pass visits, plus one

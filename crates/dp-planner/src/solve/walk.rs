@@ -25,7 +25,7 @@ use nav_core::Cell;
 
 /// Moves in the tie order (docs/model.md §3): stay, then lexicographic in
 /// (dj, di) with 0 before -1 before +1.
-pub(super) const MOVES: [(i32, i32); 9] = [
+pub(crate) const MOVES: [(i32, i32); 9] = [
     (0, 0),
     (-1, 0),
     (1, 0),
