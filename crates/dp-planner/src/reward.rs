@@ -101,11 +101,14 @@ pub fn best_cells_by<V: SlotValue>(
                 };
                 r.then(rest)
             };
-            values[reach.slot(k, n).ok_or_else(infeasible)?] = v;
+            // Never `None` either: slot n holds the cell and the buffer has
+            // every slot-cell; a broken invariant is an error, not a panic.
+            let entry = reach.slot(k, n).and_then(|at| values.get_mut(at));
+            *entry.ok_or_else(infeasible)? = v;
         }
     }
     let first = reach.start;
-    let Some(value) = reach.slot(first, 0).map(|at| values[at]) else {
+    let Some(&value) = reach.slot(first, 0).and_then(|at| values.get(at)) else {
         return Err(infeasible());
     };
     // The forward walk: at each slot the move the pass took, found by the
@@ -327,7 +330,7 @@ impl Reach {
                 continue;
             }
             let m = m as usize;
-            let Some(v) = self.slot(m, n).map(|at| values[at]) else {
+            let Some(&v) = self.slot(m, n).and_then(|at| values.get(at)) else {
                 continue;
             };
             if best.is_none_or(|(_, b)| v.compare(&b).is_gt()) {
