@@ -58,15 +58,29 @@
 //! assert_eq!(i, [0, 1, 2, 2, 1, 0]);
 //! assert_eq!(plan.objective, 1.0 + 2.0 + 5.0 + 5.0 + 2.0 + 1.0);
 //! ```
+//!
+//! # Objectives for QoS
+//!
+//! [`best_cells_by`] is the same DP over the same trajectories with a value
+//! per slot and cell that the caller gives ([`SlotValue`]: ordered, and added
+//! monotonically), with the same ties and order of summation:
+//! [`max_reward_cells`] maximises Σ of a reward (`dp-load`'s core), and
+//! [`fewest_short_cells`] the pair (fewest short slots, then the largest
+//! Σ SE) ordered lexicographically ([`Shortfall`], `dp-outage`'s core)
+//! (docs/model.md §3, "Objectives for QoS").
 
 mod error;
 mod hops;
+mod reward;
 mod solve;
 mod tuning;
+mod value;
 
 pub use error::DpError;
+pub use reward::{RewardPlan, best_cells_by, fewest_short_cells, max_reward_cells};
 pub use solve::{DpPlan, MAX_SLOT_CELLS};
 pub use tuning::DpTuning;
+pub use value::{Shortfall, SlotValue};
 
 use astar_planner::{
     DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice, check_zones,
