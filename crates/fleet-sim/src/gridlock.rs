@@ -246,7 +246,6 @@ mod tests {
                     control: Control::default(),
                     se_bps_hz: 1.0,
                     task: 0,
-                    qos: None,
                 });
             }
         }
@@ -276,6 +275,7 @@ mod tests {
             replans: 0,
             trace,
             plans: Vec::new(),
+            trace_qos: Vec::new(),
             qos: None,
         }
     }

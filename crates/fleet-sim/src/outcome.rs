@@ -58,8 +58,6 @@ pub struct TraceRow {
     pub se_bps_hz: f64,
     /// The AGV's task, counted from 0.
     pub task: u32,
-    /// Its link's QoS at `t_s`, with [`crate::FleetConfig::qos`].
-    pub qos: Option<QosRow>,
 }
 
 /// An AGV's link at a sampling time as QoS sees it (docs/model.md §5,
@@ -124,6 +122,10 @@ pub struct TrialOutcome {
     /// Every plan taken up, in the order they were made; empty unless the
     /// trace was asked for.
     pub plans: Vec<PlanRecord>,
+    /// Beside each row of `trace`, its AGV's link as QoS sees it; empty
+    /// unless the trace was asked for with [`crate::FleetConfig::qos`]
+    /// (apart from `trace`, so that a trace without QoS keeps its size).
+    pub trace_qos: Vec<QosRow>,
     /// The trial's QoS tally against [`crate::FleetConfig::qos`]; `None`
     /// without a requirement.
     pub qos: Option<qos::Tally>,

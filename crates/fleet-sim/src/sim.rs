@@ -645,6 +645,10 @@ fn run<'a>(
         None => None,
     };
     let (mut se_now, mut serving) = (vec![0.0; n], vec![0u32; n]);
+    let mut trace_qos = Vec::with_capacity(match (&link_qos, cfg.record_trace) {
+        (Some(_), true) => n * (last + 1),
+        _ => 0,
+    });
     let (mut obstacle_violations, mut agv_violations) = (0u64, 0u64);
 
     for k in 0..=last {
@@ -718,13 +722,15 @@ fn run<'a>(
                     control,
                     se_bps_hz: se[agv][k],
                     task: fleet.tasks[agv].index,
-                    qos: link.map(|(rates, outage)| QosRow {
-                        serving_bs: serving[agv],
-                        rate_mbps: rates[agv],
-                        outage: outage[agv],
-                    }),
                 },
             ));
+            if let Some((rates, outage)) = link {
+                trace_qos.extend((0..n).map(|agv| QosRow {
+                    serving_bs: serving[agv],
+                    rate_mbps: rates[agv],
+                    outage: outage[agv],
+                }));
+            }
         }
         if k < last {
             monitor.interval(&fleet.states, &controls, dt);
@@ -757,6 +763,7 @@ fn run<'a>(
         replans: fleet.replans + fleet.priority.as_ref().map_or(0, |c| c.retractions),
         trace,
         plans: fleet.plan_log,
+        trace_qos,
         qos: link_qos.map(qos::TrialQos::finish),
     })
 }

@@ -141,7 +141,13 @@ impl RunArgs {
             let rows = options.trials as f64
                 * options.agvs as f64
                 * (options.duration_s / size.sampling_time_s + 1.0);
-            let bytes = rows * size_of::<fleet_sim::TraceRow>() as f64;
+            // With `qos`, each row has its link's columns beside it.
+            let qos = if options.qos.is_some() {
+                size_of::<fleet_sim::QosRow>()
+            } else {
+                0
+            };
+            let bytes = rows * (size_of::<fleet_sim::TraceRow>() + qos) as f64;
             if bytes > limits::KEPT_OUTCOME_BUDGET_BYTES as f64 {
                 return Err(Error::Usage(format!(
                     "--trace: the trace of {} trials is {:.1} GiB of rows, more than the budget of {} GiB: trace fewer trials",

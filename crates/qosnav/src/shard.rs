@@ -716,12 +716,13 @@ mod tests {
         assert!(e.contains("cut short"), "{e}");
         // A corrupt length inside a payload whose checksum holds (other code
         // wrote it) is refused by the codec's bound.
-        // The length of `normalised_times` sits 8 + 8 f64 before the
-        // payload's end: the two of it, and `running_average_se`'s length
-        // and five.
+        // The length of `normalised_times` sits 8 + 8 f64 and the QoS
+        // tally's tag (0, none) before the payload's end: the two of it, and
+        // `running_average_se`'s length and five.
         let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
         let mut payload = bytes[at + 17..at + 17 + len].to_vec();
-        let k = len - 8 * (2 + 1 + 5) - 8;
+        assert_eq!(payload[len - 1], 0);
+        let k = len - 1 - 8 * (2 + 1 + 5) - 8;
         assert_eq!(payload[k..k + 8], 2u64.to_le_bytes());
         payload[k..k + 8].copy_from_slice(&u64::MAX.to_le_bytes());
         let mut odd = bytes[..at].to_vec();

@@ -325,7 +325,7 @@ const TRACE_QOS: &str = ",serving_bs,rate_mbps,outage";
 
 /// A traced trial's rows of the trace CSV.
 fn write_trace(w: &mut impl Write, world: &World, o: &TrialOutcome) -> io::Result<()> {
-    for r in &o.trace {
+    for (k, r) in o.trace.iter().enumerate() {
         // In the map frame (docs/model.md §2).
         let at = world.to_map(r.pose.position);
         write!(
@@ -342,7 +342,7 @@ fn write_trace(w: &mut impl Write, world: &World, o: &TrialOutcome) -> io::Resul
             r.se_bps_hz,
             r.task
         )?;
-        if let Some(q) = r.qos {
+        if let Some(q) = o.trace_qos.get(k) {
             write!(
                 w,
                 ",{},{},{}",
