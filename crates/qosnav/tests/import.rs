@@ -223,19 +223,7 @@ fn cells_no_ray_reached_import_plan_and_simulate_with_the_floor() {
     assert!(inside("astar") > 10);
     // It simulates.
     let out = dir.path().join("sim.json");
-    qosnav_ok(&[
-        "simulate",
-        "--scenario",
-        &s,
-        "--method",
-        "proposed",
-        "--trials",
-        "1",
-        "--duration-s",
-        "120",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    simulate_ok(&s, "proposed", 1, 120.0, &["--out", out.to_str().unwrap()]);
     assert!(out.exists());
     // A floor outside its range is refused by name.
     for bad in [1.0, -500.0] {

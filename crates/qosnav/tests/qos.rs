@@ -202,21 +202,18 @@ fn the_trace_recomputes_every_qos_figure_of_the_summary() {
     for scheduler in ["equal_share", "guaranteed"] {
         let s = scenario(dir.path(), scheduler);
         let (out, trace) = (dir.path().join("s.json"), dir.path().join("t.csv"));
-        qosnav_ok(&[
-            "simulate",
-            "--scenario",
+        simulate_ok(
             &s,
-            "--method",
             "proposed",
-            "--trials",
-            "2",
-            "--duration-s",
-            "300",
-            "--out",
-            out.to_str().unwrap(),
-            "--trace",
-            trace.to_str().unwrap(),
-        ]);
+            2,
+            300.0,
+            &[
+                "--out",
+                out.to_str().unwrap(),
+                "--trace",
+                trace.to_str().unwrap(),
+            ],
+        );
         let rows = rows(&std::fs::read_to_string(&trace).unwrap());
         assert_eq!(rows.len(), 2 * 301 * 6);
         // Each sampling time's rates by the formula, and outage against R.
@@ -285,24 +282,21 @@ fn the_trace_recomputes_every_qos_figure_of_the_summary() {
 fn without_qos_the_trace_and_summary_have_none_of_it() {
     let dir = tempfile::tempdir().unwrap();
     let (out, trace) = (dir.path().join("s.json"), dir.path().join("t.csv"));
-    qosnav_ok(&[
-        "simulate",
-        "--scenario",
+    simulate_ok(
         workspace_root()
             .join("scenarios/two-bs.json")
             .to_str()
             .unwrap(),
-        "--method",
         "astar",
-        "--trials",
-        "1",
-        "--duration-s",
-        "60",
-        "--out",
-        out.to_str().unwrap(),
-        "--trace",
-        trace.to_str().unwrap(),
-    ]);
+        1,
+        60.0,
+        &[
+            "--out",
+            out.to_str().unwrap(),
+            "--trace",
+            trace.to_str().unwrap(),
+        ],
+    );
     let text = std::fs::read_to_string(&trace).unwrap();
     assert_eq!(
         text.lines().next(),

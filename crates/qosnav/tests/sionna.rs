@@ -254,19 +254,13 @@ fn the_street_canyon_plans_and_simulates() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sim.json");
-    qosnav_ok(&[
-        "simulate",
-        "--scenario",
+    simulate_ok(
         scenario,
-        "--method",
         "proposed",
-        "--trials",
-        "2",
-        "--duration-s",
-        "300",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        2,
+        300.0,
+        &["--out", out.to_str().unwrap()],
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert!(summary["summary"]["tasks_finished"].as_u64().unwrap() > 0);

@@ -73,3 +73,28 @@ pub fn csv_rows(text: &str) -> Vec<Vec<f64>> {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect()
 }
+
+/// `qosnav simulate` of `scenario` with `method`, `trials` trials of
+/// `duration_s`, and `more` flags; it must succeed.
+pub fn simulate_ok(
+    scenario: &str,
+    method: &str,
+    trials: u64,
+    duration_s: f64,
+    more: &[&str],
+) -> Output {
+    let (trials, duration) = (trials.to_string(), duration_s.to_string());
+    let mut args = vec![
+        "simulate",
+        "--scenario",
+        scenario,
+        "--method",
+        method,
+        "--trials",
+        &trials,
+        "--duration-s",
+        &duration,
+    ];
+    args.extend_from_slice(more);
+    qosnav_ok(&args)
+}
