@@ -221,6 +221,44 @@ impl Gain {
     }
 }
 
+/// A paired difference of a per-trial figure, the method's less the
+/// benchmark's, with its 95 % interval (docs/model.md §5, "QoS").
+#[derive(Clone, Debug, Serialize)]
+pub struct Difference {
+    pub mean: f64,
+    pub ci95_low: f64,
+    pub ci95_high: f64,
+    pub paired_trials: usize,
+    /// Trials in which the method's figure was the lower.
+    pub trials_method_lower: usize,
+}
+
+/// [`Difference`] as the trials come.
+#[derive(Clone, Debug, Default)]
+pub struct Paired {
+    diff: MeanCi,
+    lower: usize,
+}
+
+impl Paired {
+    /// Adds the next trial's figure of the method and of the benchmark.
+    pub fn push(&mut self, method: f64, benchmark: f64) {
+        self.diff.push(method - benchmark);
+        self.lower += usize::from(method < benchmark);
+    }
+
+    pub fn estimate(&self) -> Difference {
+        let (mean, half, n) = self.diff.get();
+        Difference {
+            mean,
+            ci95_low: mean - half,
+            ci95_high: mean + half,
+            paired_trials: n,
+            trials_method_lower: self.lower,
+        }
+    }
+}
+
 impl GainEstimate {
     /// The gain of a method over the benchmark from each trial's mean SE of
     /// both, in trial order.

@@ -3,7 +3,7 @@
 
 mod figure;
 
-use crate::figures::{Band, Fig3, Fig4, Gain, GainEstimate};
+use crate::figures::{Band, Difference, Fig3, Fig4, Gain, GainEstimate, Paired};
 use crate::staging::Staging;
 use fleet_sim::{RunSummary, TrialDigest, TrialOutcome};
 use qosnav::experiment::{self, MethodSummary, PlanFailures, RunOptions};
@@ -71,6 +71,19 @@ struct Summary<'a> {
     se_gain_percent: GainEstimate,
     /// Median normalised task time of the first method over the benchmark's.
     median_normalised_time_ratio: Option<f64>,
+    /// With a `qos` section, the paired differences of the fleet's QoS
+    /// figures per trial, the first method's less the benchmark's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    qos_difference: Option<QosDifference>,
+}
+
+/// The paired per-trial differences of the fleet's outage fraction and 5th
+/// percentile rate (docs/model.md §5, "QoS").
+#[derive(Serialize)]
+struct QosDifference {
+    outage_fraction: Difference,
+    rate_p5_mbps: Difference,
+    how: &'static str,
 }
 
 /// What a reproduce adds up as the trials come, in trial order: per method
@@ -83,6 +96,10 @@ pub struct Totals {
     /// The compared pair: indices of the method and of the benchmark.
     pair: (usize, usize),
     gain: Gain,
+    /// The pair's per-trial outage fractions and 5th-percentile rates, with
+    /// a `qos` section.
+    outage: Paired,
+    p5: Paired,
     dt: Option<f64>,
     pub plan_failures: Vec<PlanFailures>,
 }
@@ -95,6 +112,8 @@ impl Totals {
             bands: methods.iter().map(|_| Band::default()).collect(),
             pair: study.pair,
             gain: Gain::default(),
+            outage: Paired::default(),
+            p5: Paired::default(),
             dt: None,
             plan_failures: methods.iter().map(|m| PlanFailures::new(m.name)).collect(),
         }
@@ -110,6 +129,16 @@ impl Totals {
         if let (Some(m), Some(b)) = (digests.get(m), digests.get(b)) {
             self.dt.get_or_insert(m.sampling_time_s);
             self.gain.push(m.mean_se(), b.mean_se());
+            if let (Some(qm), Some(qb)) = (&m.qos, &b.qos) {
+                let (fm, fb) = (qm.fleet(), qb.fleet());
+                let share = |t: &qos::ClassTally| {
+                    t.runs.outage_samples as f64 / t.runs.samples.max(1) as f64
+                };
+                self.outage.push(share(&fm), share(&fb));
+                if let (Some(pm), Some(pb)) = (fm.p5_mbps(), fb.p5_mbps()) {
+                    self.p5.push(pm, pb);
+                }
+            }
         }
         for (total, f) in self.plan_failures.iter_mut().zip(failures) {
             total.merge(f);
@@ -295,6 +324,11 @@ pub fn finish(
         methods: summaries,
         se_gain_percent: gain,
         median_normalised_time_ratio: median_ratio,
+        qos_difference: options.qos.as_ref().map(|_| QosDifference {
+            outage_fraction: totals.outage.estimate(),
+            rate_p5_mbps: totals.p5.estimate(),
+            how: "per trial, the fleet's figure of the method less the benchmark's; mean(d) +- 1.96 sd(d)/sqrt(n)",
+        }),
     };
 
     staging.write("fig3.csv", &fig3.csv())?;

@@ -269,3 +269,57 @@ fn scenarios_with_files_of_their_own_reproduce_from_anywhere() {
         }
     }
 }
+
+#[test]
+fn a_reproduce_with_qos_pairs_the_fleets_outage_and_p5_rate() {
+    // The shipped QoS scenario, 4 short trials: each method's summary has
+    // its qos block, and the paired differences recompute from them where
+    // they can (the mean of the differences of a pair of trials is the
+    // difference of the means only for the outage fraction, whose trials
+    // all have the same number of samples).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args([
+            "reproduce",
+            "--trials",
+            "4",
+            "--duration-s",
+            "120",
+            "--scenario",
+        ])
+        .arg(root.join("scenarios/paper-aisles-qos.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let d = &summary["qos_difference"];
+    assert_eq!(d["outage_fraction"]["paired_trials"], 4);
+    assert_eq!(d["rate_p5_mbps"]["paired_trials"], 4);
+    let fraction = |m: usize| {
+        summary["methods"][m]["qos"]["outage_fraction"]
+            .as_f64()
+            .unwrap()
+    };
+    let mean = d["outage_fraction"]["mean"].as_f64().unwrap();
+    assert!((mean - (fraction(0) - fraction(1))).abs() < 1e-12, "{mean}");
+    let (lo, hi) = (
+        d["outage_fraction"]["ci95_low"].as_f64().unwrap(),
+        d["outage_fraction"]["ci95_high"].as_f64().unwrap(),
+    );
+    assert!(lo <= mean && mean <= hi);
+    // Without qos there is no such key.
+    let plain = dir.path().join("plain");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["reproduce", "--trials", "2", "--duration-s", "60", "--out"])
+        .arg(&plain)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(plain.join("summary.json")).unwrap();
+    assert!(!text.contains("qos"), "{text}");
+}
