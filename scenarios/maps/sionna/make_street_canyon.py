@@ -25,7 +25,7 @@ Sionna. To run it on a machine without a GPU (Dr.Jit's LLVM backend):
     DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so \
         venv/bin/python scenarios/maps/sionna/make_street_canyon.py
 
-It takes about a minute on two cores.
+It takes a few seconds on two cores (2.7 s measured, 180 MB peak).
 """
 
 import json
