@@ -69,6 +69,7 @@
 //! Σ SE) ordered lexicographically ([`Shortfall`], `dp-outage`'s core)
 //! (docs/model.md §3, "Objectives for QoS").
 
+mod aims;
 mod error;
 mod hops;
 mod reward;
@@ -76,6 +77,7 @@ mod solve;
 mod tuning;
 mod value;
 
+pub use aims::{LOAD_RATE_FLOOR_BPS, QosAim, QosPlanner};
 pub use error::DpError;
 pub use reward::{RewardPlan, best_cells_by, fewest_short_cells, max_reward_cells};
 pub use solve::{DpPlan, MAX_SLOT_CELLS};
@@ -286,6 +288,19 @@ fn dp(
     }
 }
 
+/// A failed DP as the planner's error: the task's own, a plan too large,
+/// or maps that break the planner's contract.
+fn plan_error(e: DpError) -> PlanError {
+    match e {
+        DpError::Plan(e) => e,
+        DpError::TooManySlotCells { slot_cells, limit } => PlanError::TooLarge {
+            needed: slot_cells,
+            limit,
+        },
+        e => PlanError::InvalidMaps(e.to_string()),
+    }
+}
+
 /// The DP global planner (name `"dp"`): Algorithm 1 with N from the A* path.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DpPlanner {
@@ -364,17 +379,7 @@ impl GlobalPlanner for DpPlanner {
             conflicts.as_ref(),
             &self.tuning,
         );
-        let plan = match planned {
-            Ok(plan) => plan,
-            Err(DpError::Plan(e)) => return Err(e),
-            Err(DpError::TooManySlotCells { slot_cells, limit }) => {
-                return Err(PlanError::TooLarge {
-                    needed: slot_cells,
-                    limit,
-                });
-            }
-            Err(e) => return Err(PlanError::InvalidMaps(e.to_string())),
-        };
+        let plan = planned.map_err(plan_error)?;
         // The DP chooses among plans at full speed; speed zones then set
         // the pace, and the objective is the retimed plan's
         // (docs/model.md §3, "Speed zones").

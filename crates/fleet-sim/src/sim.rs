@@ -8,7 +8,8 @@ use crate::{
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
     AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
-    PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Reservations, Trajectory,
+    Peer, PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Reservations,
+    Trajectory,
 };
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -37,7 +38,9 @@ impl<'a> Plans<'a> {
         radio: &'a dyn RadioMap,
         book: Option<&'a mut dyn ReservationBook>,
     ) -> Self {
-        let memoize = cfg.memoize_plans && book.is_none();
+        // A planner that reads the other AGVs plans differently for the
+        // same cells as they move: nothing of it can be memoised.
+        let memoize = cfg.memoize_plans && book.is_none() && !global.reads_peers();
         Self {
             global,
             map,
@@ -55,15 +58,15 @@ impl<'a> Plans<'a> {
         }
     }
 
-    /// A plan for `agv`, entered into the reservations when there are any;
-    /// an AGV left without a plan holds the cell it stands on instead.
+    /// A plan for `agv` among `peers` (empty unless the planner reads
+    /// them), entered into the reservations when there are any; an AGV left
+    /// without a plan holds the cell it stands on instead.
     fn plan(
         &mut self,
         agv: usize,
-        start: DVec2,
-        destination: usize,
-        goal: DVec2,
+        (start, destination, goal): (DVec2, usize, DVec2),
         t0_s: f64,
+        peers: &[Peer<'_>],
     ) -> Result<Result<Trajectory, PlanError>, SimError> {
         // `validate` has checked that the count fits in u32.
         let agent = AgentId(agv as u32);
@@ -74,9 +77,13 @@ impl<'a> Plans<'a> {
             agent,
         };
         if let Some(book) = self.book.as_deref_mut() {
-            let plan = self
-                .global
-                .plan(&request, self.map, self.radio, book.as_reservations());
+            let plan = self.global.plan_among(
+                &request,
+                self.map,
+                self.radio,
+                book.as_reservations(),
+                peers,
+            );
             match &plan {
                 Ok(trajectory) if !trajectory.cells.is_empty() => {
                     book.reserve_plan(agent, trajectory)?;
@@ -88,6 +95,12 @@ impl<'a> Plans<'a> {
                 }
             }
             return Ok(plan);
+        }
+        if self.global.reads_peers() {
+            let none = &NoReservations;
+            return Ok(self
+                .global
+                .plan_among(&request, self.map, self.radio, none, peers));
         }
         Ok(self.plan_alone(start, destination, request))
     }
@@ -314,7 +327,28 @@ impl Fleet<'_> {
     fn plan_task(&mut self, agv: usize, mut task: Task, t_s: f64) -> Result<Task, SimError> {
         let (start, destination) = (self.states[agv].pose.position, task.destination);
         let goal = self.cfg.transport_points[destination];
-        let plan = match self.plans.plan(agv, start, destination, goal, t_s)? {
+        // The other AGVs as a planner that reads them sees them
+        // (docs/model.md §3, "Objectives for QoS"): where they stand, and
+        // under priority coordination the plans they follow.
+        let peers: Vec<Peer<'_>> = if self.plans.global.reads_peers() {
+            let coordinated = self.priority.is_some();
+            (self.states.iter().enumerate())
+                .filter(|&(other, _)| other != agv)
+                .map(|(other, state)| Peer {
+                    agent: AgentId(other as u32),
+                    position: state.pose.position,
+                    plan: coordinated
+                        .then(|| self.tasks.get(other).and_then(|t| t.plan.as_ref()))
+                        .flatten(),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let planned = self
+            .plans
+            .plan(agv, (start, destination, goal), t_s, &peers)?;
+        let plan = match planned {
             // `cell_due` needs a cell; an empty plan is the planner's failure.
             Ok(trajectory) if trajectory.cells.is_empty() => Err(PlanError::TooFewSlots {
                 slots: 0,

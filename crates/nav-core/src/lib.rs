@@ -40,7 +40,7 @@ pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};
 pub use num::Num;
-pub use plan::{GlobalPlanner, PlanError, PlanRequest, Trajectory, retime, zone_slots};
+pub use plan::{GlobalPlanner, Peer, PlanError, PlanRequest, Trajectory, retime, zone_slots};
 pub use reserve::{AgentId, HoldRule, HoldRuleError, NoReservations, Reservations};
 pub use shape::Shape;
 pub mod raster;

@@ -100,6 +100,14 @@ pub enum PlanError {
     /// "Speed zones").
     #[error("a map with speed zones cannot be planned against other agents' holds")]
     SpeedZonesAgainstHolds,
+    /// The planner cannot honour what the call asks of it (another agent's
+    /// holds for a planner that cannot avoid them, a QoS objective without
+    /// a requirement): a caller's mistake, named by the planner.
+    #[error("the {planner} planner {reason}")]
+    Unsupported {
+        planner: &'static str,
+        reason: &'static str,
+    },
 }
 
 /// The slots a step takes where the speed factor is `f` (docs/model.md §3,
@@ -157,6 +165,18 @@ impl PlanError {
     }
 }
 
+/// What a planner may know of another AGV of the fleet when it plans
+/// (docs/model.md §3, "Objectives for QoS"): where it stands now and, when
+/// the fleet is coordinated, the plan it follows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Peer<'a> {
+    pub agent: AgentId,
+    pub position: DVec2,
+    /// Its plan, given only when a coordinator makes it follow one; `None`
+    /// predicts that it stays where it is.
+    pub plan: Option<&'a Trajectory>,
+}
+
 /// A global planner (Nav2's planner plugin): a whole task at once, on the
 /// relaxed problem (P2).
 pub trait GlobalPlanner: Send + Sync {
@@ -174,6 +194,29 @@ pub trait GlobalPlanner: Send + Sync {
         radio: &dyn RadioMap,
         reservations: &dyn Reservations,
     ) -> Result<Trajectory, PlanError>;
+
+    /// Whether plans depend on the rest of the fleet ([`Peer`]s): a fleet
+    /// then hands them to [`GlobalPlanner::plan_among`] and memoises
+    /// nothing. `false` for a planner of (P2), whose plan is a function of
+    /// the task and the maps alone.
+    fn reads_peers(&self) -> bool {
+        false
+    }
+
+    /// [`GlobalPlanner::plan`] knowing the other AGVs of the fleet (every
+    /// one but `request.agent`). A planner that does not read them
+    /// ([`GlobalPlanner::reads_peers`] `false`) plans as alone.
+    fn plan_among(
+        &self,
+        request: &PlanRequest,
+        map: &dyn PlanningMap,
+        radio: &dyn RadioMap,
+        reservations: &dyn Reservations,
+        peers: &[Peer<'_>],
+    ) -> Result<Trajectory, PlanError> {
+        let _ = peers;
+        self.plan(request, map, radio, reservations)
+    }
 }
 
 #[cfg(test)]

@@ -8,6 +8,8 @@
 //!   serving station and the scheduler ([`Scheduler::EqualShare`], round
 //!   robin with full buffers, or [`Scheduler::Guaranteed`], guaranteed bit
 //!   rates admitted first).
+//! * [`Station`]: the rate one more AGV would get on a station's cell,
+//!   what a QoS planner predicts for each cell it weighs.
 //! * [`Runs`]: outage runs of each AGV through a trial (an AGV is in outage
 //!   when its rate is below its requirement), with their count, the longest
 //!   and those longer than the survival time.
@@ -25,7 +27,7 @@ mod runs;
 mod stats;
 mod trial;
 
-pub use rates::{QosError, Scheduler, rates};
+pub use rates::{Member, QosError, Scheduler, Station, rates};
 pub use runs::{RunTally, Runs};
 pub use stats::{jain, nearest_rank, rank};
 pub use trial::{Class, ClassTally, Requirement, Tally, TrialQos};

@@ -113,13 +113,7 @@ fn share(
             // d_i = R_i / (B · SE_i); an AGV with SE 0 and a requirement can
             // never be served (d = ∞), one without a requirement needs no
             // time (d = 0, 0/0 taken as 0).
-            let need = |i: usize| {
-                if required[i] == 0.0 {
-                    0.0
-                } else {
-                    required[i] / (b * se[i])
-                }
-            };
+            let need = |i: usize| time_share(required[i], b, se[i]);
             group.sort_by(|&x, &y| need(x).total_cmp(&need(y)).then(x.cmp(&y)));
             let mut admitted = 0;
             let mut used = 0.0;
@@ -142,6 +136,133 @@ fn share(
             }
         }
     }
+}
+
+/// d = R / (B · SE), the time share a guaranteed rate R needs: an AGV with
+/// SE 0 and a requirement can never be served (d = ∞), one without a
+/// requirement needs no time (d = 0, 0/0 taken as 0).
+fn time_share(required: f64, bandwidth_hz: f64, se: f64) -> f64 {
+    if required == 0.0 {
+        0.0
+    } else {
+        required / (bandwidth_hz * se)
+    }
+}
+
+/// One AGV of a [`Station`]: its SE, its required rate and its index, which
+/// breaks ties of the admission order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Member {
+    pub se: f64,
+    pub required_bps: f64,
+    pub agv: usize,
+}
+
+/// The AGVs one station serves, as one more AGV joining them sees them: the
+/// rate [`rates`] would give that AGV with them, at a cost linear in the
+/// members, without scheduling the station again (what a QoS planner
+/// predicts for every cell it considers, docs/model.md §3, "Objectives for
+/// QoS").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Station {
+    scheduler: Scheduler,
+    bandwidth_hz: f64,
+    /// The members with their time shares, in the guaranteed scheduler's
+    /// admission order (increasing share, ties by index).
+    members: Vec<(f64, Member)>,
+}
+
+impl Station {
+    /// The station of bandwidth `bandwidth_hz` serving `members`.
+    ///
+    /// # Errors
+    /// As [`rates`]: a negative or non-finite SE or requirement, a
+    /// bandwidth that is not finite and positive.
+    pub fn new(
+        scheduler: Scheduler,
+        bandwidth_hz: f64,
+        members: impl IntoIterator<Item = Member>,
+    ) -> Result<Self, QosError> {
+        if !(bandwidth_hz.is_finite() && bandwidth_hz > 0.0) {
+            return Err(QosError::Bandwidth(bandwidth_hz));
+        }
+        let mut shared = Vec::new();
+        for m in members {
+            check_member(&m)?;
+            shared.push((time_share(m.required_bps, bandwidth_hz, m.se), m));
+        }
+        shared.sort_by(|(x, a), (y, b)| x.total_cmp(y).then(a.agv.cmp(&b.agv)));
+        Ok(Self {
+            scheduler,
+            bandwidth_hz,
+            members: shared,
+        })
+    }
+
+    /// The AGVs the station serves.
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.members.is_empty()
+    }
+
+    /// The rate of `newcomer` served with the members: bit for bit what
+    /// [`rates`] gives it at a sampling time where this station serves
+    /// exactly the members and the newcomer (whose index is none of
+    /// theirs).
+    ///
+    /// # Errors
+    /// A negative or non-finite SE or requirement of the newcomer.
+    pub fn rate_of(&self, newcomer: Member) -> Result<f64, QosError> {
+        check_member(&newcomer)?;
+        let (b, se) = (self.bandwidth_hz, newcomer.se);
+        let n = (self.members.len() + 1) as f64;
+        Ok(match self.scheduler {
+            Scheduler::EqualShare => b / n * se,
+            Scheduler::Guaranteed => {
+                let d = time_share(newcomer.required_bps, b, se);
+                let before =
+                    |(x, m): &(f64, Member)| x.total_cmp(&d).then(m.agv.cmp(&newcomer.agv)).is_lt();
+                // The admission walk of `rates` over the members with the
+                // newcomer in its place: the same additions in the same order.
+                let at = self.members.partition_point(before);
+                let order = self.members[..at]
+                    .iter()
+                    .map(|&(x, _)| (x, false))
+                    .chain(std::iter::once((d, true)))
+                    .chain(self.members[at..].iter().map(|&(x, _)| (x, false)));
+                let (mut used, mut admitted) = (0.0, false);
+                for (x, me) in order {
+                    if used + x > 1.0 {
+                        break;
+                    }
+                    used += x;
+                    admitted |= me;
+                }
+                let shared = (1.0 - used).max(0.0) / n * b * se;
+                if admitted {
+                    newcomer.required_bps + shared
+                } else {
+                    shared
+                }
+            }
+        })
+    }
+}
+
+fn check_member(m: &Member) -> Result<(), QosError> {
+    for (what, got) in [("SE", m.se), ("required rate", m.required_bps)] {
+        if !(got.is_finite() && got >= 0.0) {
+            return Err(QosError::Value {
+                agv: m.agv,
+                what,
+                got,
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! admitted in increasing need while they fit, and what is left is shared.
 
 use proptest::prelude::*;
-use qos::{Scheduler, rates};
+use qos::{Member, Scheduler, Station, rates};
 
 const B: f64 = 100e6;
 
@@ -73,4 +73,59 @@ proptest! {
             prop_assert!(time <= 1.0 + 1e-9, "{}", time);
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    /// What a planner predicts for one more AGV on a station is the rate the
+    /// fleet then gets: [`Station::rate_of`] equals [`rates`] for every AGV
+    /// of every station, under both schedulers, bit for bit.
+    #[test]
+    fn a_newcomer_s_rate_is_the_scheduled_one((se, serving, required) in fleet(), guaranteed in any::<bool>()) {
+        let scheduler = if guaranteed { Scheduler::Guaranteed } else { Scheduler::EqualShare };
+        let mut out = vec![0.0; se.len()];
+        rates(scheduler, B, &se, &serving, &required, &mut Vec::new(), &mut out).unwrap();
+        let member = |i: usize| Member { se: se[i], required_bps: required[i], agv: i };
+        for i in 0..se.len() {
+            let others = (0..se.len()).filter(|&j| j != i && serving[j] == serving[i]).map(member);
+            let station = Station::new(scheduler, B, others).unwrap();
+            prop_assert_eq!(station.rate_of(member(i)).unwrap().to_bits(), out[i].to_bits(), "AGV {}", i);
+        }
+    }
+}
+
+#[test]
+fn a_newcomer_that_just_fits_is_admitted_and_one_beyond_is_not() {
+    // Members need 0.25 and 0.25 (50 Mbit/s at SE 2, 25 at SE 1); a newcomer
+    // at SE 6 needing 300 Mbit/s (0.5) just fits, and gets exactly that.
+    let members = [(2.0, 50e6, 0), (1.0, 25e6, 1)].map(|(se, r, agv)| Member {
+        se,
+        required_bps: r,
+        agv,
+    });
+    let station = Station::new(Scheduler::Guaranteed, B, members).unwrap();
+    let fits = Member {
+        se: 6.0,
+        required_bps: 300e6,
+        agv: 2,
+    };
+    assert_eq!(station.rate_of(fits).unwrap(), 300e6);
+    // 2^-20 more share no longer fits: L = 0.5 shared by three.
+    let beyond = Member {
+        required_bps: 300e6 + 600e6 * (-20f64).exp2(),
+        ..fits
+    };
+    assert_eq!(station.rate_of(beyond).unwrap(), 0.5 / 3.0 * B * 6.0);
+    // Equal shares: a third of the bandwidth.
+    let equal = Station::new(Scheduler::EqualShare, B, members).unwrap();
+    assert_eq!(equal.rate_of(fits).unwrap(), B / 3.0 * 6.0);
+    assert!(
+        station
+            .rate_of(Member {
+                se: f64::NAN,
+                ..fits
+            })
+            .is_err()
+    );
 }

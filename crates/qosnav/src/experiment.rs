@@ -235,7 +235,7 @@ pub fn run_each<T: Send>(
             .last_step(dt)
             .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
     }
-    refuse_zones_with_reservations(world, methods)?;
+    refuse_unfit(world, methods)?;
     // Said once, before the first trial, never per trial.
     guarantee::warn_if_not_guaranteed(world, methods)?;
     let shard = options.shard;
@@ -311,7 +311,7 @@ pub fn run_one(
     fleet
         .last_step(world.local_planner(method).sampling_time_s())
         .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
-    refuse_zones_with_reservations(world, &[method])?;
+    refuse_unfit(world, &[method])?;
     guarantee::warn_if_not_guaranteed(world, &[method])?;
     let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
     let radio = if trial.is_multiple_of(2) { even } else { odd };
@@ -322,11 +322,29 @@ pub fn run_one(
     Ok(outcome)
 }
 
-/// Speed zones retime plans once they are found, and reservations hold
-/// them at full speed (docs/model.md §3, "Speed zones"): a method
-/// coordinated by reservations on a map with zones is refused before any
-/// work (the scenario's own `fleet.coordination` is refused when read).
-fn refuse_zones_with_reservations(world: &World, methods: &[Method]) -> Result<(), Error> {
+/// Methods the world cannot run, refused before any work:
+/// * speed zones retime plans once they are found, and reservations hold
+///   them at full speed (docs/model.md §3, "Speed zones"): a method
+///   coordinated by reservations on a map with zones (the scenario's own
+///   `fleet.coordination` is refused when read);
+/// * a method aimed at QoS needs the scenario's `qos` requirement, and its
+///   DP cannot keep clear of reservations (docs/model.md §3, "Objectives
+///   for QoS").
+fn refuse_unfit(world: &World, methods: &[Method]) -> Result<(), Error> {
+    for m in methods.iter().filter(|m| m.global.aims_at_qos()) {
+        if world.scenario().qos.is_none() {
+            return Err(Error::Usage(format!(
+                "--method: {} aims at a required rate, and the scenario has no qos section",
+                m.name
+            )));
+        }
+        if m.coordination == Coordination::Reservations {
+            return Err(Error::Usage(format!(
+                "--coordination: {} cannot keep clear of reservations; use none or priority",
+                m.name
+            )));
+        }
+    }
     let booked = methods
         .iter()
         .any(|m| m.coordination == Coordination::Reservations);

@@ -17,17 +17,35 @@ pub enum GlobalKind {
     Dp,
     /// The shortest-path A* (the paper's benchmark).
     Astar,
+    /// The DP aimed at the fewest slots below the required rate, then Σ SE
+    /// (docs/model.md §3, "Objectives for QoS").
+    DpOutage,
+    /// The DP aimed at the largest Σ log of the predicted rate.
+    DpLoad,
 }
 
 impl GlobalKind {
-    pub const ALL: [GlobalKind; 2] = [GlobalKind::Dp, GlobalKind::Astar];
+    pub const ALL: [GlobalKind; 4] = [
+        GlobalKind::Dp,
+        GlobalKind::Astar,
+        GlobalKind::DpOutage,
+        GlobalKind::DpLoad,
+    ];
 
     /// The name `qosnav plan --planner` takes.
     pub fn name(self) -> &'static str {
         match self {
             GlobalKind::Dp => "dp",
             GlobalKind::Astar => "astar",
+            GlobalKind::DpOutage => "dp-outage",
+            GlobalKind::DpLoad => "dp-load",
         }
+    }
+
+    /// Whether its plans aim at the scenario's `qos` requirement, which it
+    /// then needs (docs/model.md §3, "Objectives for QoS").
+    pub fn aims_at_qos(self) -> bool {
+        matches!(self, GlobalKind::DpOutage | GlobalKind::DpLoad)
     }
 
     pub fn by_name(name: &str) -> Option<GlobalKind> {
@@ -41,7 +59,9 @@ impl GlobalKind {
     /// too).
     pub fn own_fields(self) -> &'static [PlannerField] {
         match self {
-            GlobalKind::Dp => &[PlannerField::SLOT_SLACK],
+            GlobalKind::Dp | GlobalKind::DpOutage | GlobalKind::DpLoad => {
+                &[PlannerField::SLOT_SLACK]
+            }
             GlobalKind::Astar => &[],
         }
     }
@@ -182,17 +202,51 @@ impl Method {
         coordination: Coordination::None,
     };
 
-    /// Every method, in the order outputs list them: the proposal first
-    /// (the one a paired comparison puts against [`Method::BENCHMARK`]),
-    /// then the others, the benchmark among them.
+    /// The DP aimed at the fewest short slots, with the DWA
+    /// (docs/model.md §5, "QoS").
+    pub const DP_OUTAGE: Method = Method {
+        name: "dp-outage",
+        label: "DP-outage + DWA",
+        colour: [44, 160, 44],
+        global: GlobalKind::DpOutage,
+        local: LocalKind::Dwa,
+        coordination: Coordination::None,
+    };
+
+    /// The DP aimed at Σ log of the predicted rate, with the DWA.
+    pub const DP_LOAD: Method = Method {
+        name: "dp-load",
+        label: "DP-load + DWA",
+        colour: [148, 103, 189],
+        global: GlobalKind::DpLoad,
+        local: LocalKind::Dwa,
+        coordination: Coordination::None,
+    };
+
+    /// The paper's methods, in the order its experiment, sweeps and fleet
+    /// studies list them: the proposal first (the one a paired comparison
+    /// puts against [`Method::BENCHMARK`]), then the others, the benchmark
+    /// among them.
     pub const ALL: [Method; 2] = [Method::PROPOSED, Method::ASTAR];
+
+    /// The methods that aim at the scenario's `qos` requirement: `cargo
+    /// xtask qos` runs them beside [`Method::ALL`].
+    pub const QOS: [Method; 2] = [Method::DP_OUTAGE, Method::DP_LOAD];
+
+    /// Every method `--method` takes: [`Method::ALL`], then [`Method::QOS`].
+    pub const SELECTABLE: [Method; 4] = [
+        Method::PROPOSED,
+        Method::ASTAR,
+        Method::DP_OUTAGE,
+        Method::DP_LOAD,
+    ];
 
     /// The method every SE gain is measured against, on the same trials
     /// (docs/model.md §6): the paper's A* + DWA.
     pub const BENCHMARK: Method = Method::ASTAR;
 
     pub fn by_name(name: &str) -> Option<Method> {
-        Self::ALL.into_iter().find(|m| m.name == name)
+        Self::SELECTABLE.into_iter().find(|m| m.name == name)
     }
 
     /// Whether this is [`Method::BENCHMARK`], under any coordination.
@@ -233,13 +287,13 @@ impl Method {
 
     /// The names `by_name` knows, for messages.
     pub fn names() -> String {
-        Self::ALL.map(|m| m.name).join(", ")
+        Self::SELECTABLE.map(|m| m.name).join(", ")
     }
 }
 
 impl ValueEnum for Method {
     fn value_variants<'a>() -> &'a [Self] {
-        &Self::ALL
+        &Self::SELECTABLE
     }
 
     fn to_possible_value(&self) -> Option<PossibleValue> {
@@ -259,14 +313,19 @@ mod tests {
 
     #[test]
     fn names_are_unique_and_found() {
-        for m in Method::ALL {
+        for m in Method::SELECTABLE {
             assert_eq!(Method::by_name(m.name), Some(m));
         }
+        // ALL and QOS partition the selectable methods.
+        let listed: Vec<Method> = Method::ALL.into_iter().chain(Method::QOS).collect();
+        assert_eq!(listed, Method::SELECTABLE);
+        assert!(Method::QOS.iter().all(|m| m.global.aims_at_qos()));
+        assert!(!Method::ALL.iter().any(|m| m.global.aims_at_qos()));
         for k in GlobalKind::ALL {
             assert_eq!(GlobalKind::by_name(k.name()), Some(k));
         }
         assert_eq!(Method::by_name("dp"), None);
-        assert_eq!(Method::names(), "proposed, astar");
+        assert_eq!(Method::names(), "proposed, astar, dp-outage, dp-load");
     }
 
     #[test]
@@ -304,5 +363,7 @@ mod tests {
         assert!(!Method::ASTAR.same_trials(&a, &fleet));
         let named = a.with_field("name", "other".into()).unwrap();
         assert!(Method::ASTAR.same_trials(&a, &named) && Method::PROPOSED.same_trials(&a, &named));
+        assert!(Method::DP_OUTAGE.same_trials(&a, &named));
+        assert!(!Method::DP_LOAD.same_trials(&a, &slack));
     }
 }

@@ -3,6 +3,9 @@
 //! façade, and the gridlock of wait-and-replan coordination on them
 //! (docs/model.md §5, "Gridlocks").
 
+mod common;
+
+use common::qosnav_on_threads;
 use fleet_sim::{GridlockRule, gridlocks};
 use layouts::{Kind, Layout};
 use nav_core::DVec2;
@@ -159,28 +162,26 @@ fn priority_runs_do_not_depend_on_the_thread_count() {
     std::fs::write(&file, layouts::to_json(&scenario)).unwrap();
     let run = |threads: &str| {
         let out = dir.path().join(format!("out-{threads}.json"));
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_qosnav"))
-            .args([
-                "simulate",
-                "--method",
-                "proposed",
-                "--coordination",
-                "priority",
-            ])
-            .args(["--trials", "3", "--duration-s", "300", "--seed", "11"])
-            .arg("--scenario")
-            .arg(&file)
-            .arg("--out")
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
+        let flags = [
+            "simulate",
+            "--method",
+            "proposed",
+            "--coordination",
+            "priority",
+            "--trials",
+            "3",
+            "--duration-s",
+            "300",
+            "--seed",
+            "11",
+        ];
+        let files = [("--scenario", &file), ("--out", &out)];
+        let args = flags.iter().map(std::ffi::OsString::from).chain(
+            files
+                .iter()
+                .flat_map(|(flag, path)| [flag.into(), path.as_os_str().to_owned()]),
         );
+        qosnav_on_threads(args, threads);
         std::fs::read(&out).unwrap()
     };
     let (one, two) = (run("1"), run("2"));

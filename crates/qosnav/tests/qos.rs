@@ -305,3 +305,83 @@ fn without_qos_the_trace_and_summary_have_none_of_it() {
     let summary = std::fs::read_to_string(&out).unwrap();
     assert!(!summary.contains("qos"), "{summary}");
 }
+
+/// `simulate --method` of a QoS method on `scenario`, with `threads` rayon
+/// threads and `more` flags: its summary file's bytes.
+fn qos_run(
+    dir: &std::path::Path,
+    scenario: &str,
+    method: &str,
+    threads: &str,
+    more: &[&str],
+) -> Vec<u8> {
+    let out = dir.join(format!("{method}-{threads}.json"));
+    let mut args: Vec<std::ffi::OsString> =
+        ["simulate", "--scenario", scenario, "--method", method]
+            .iter()
+            .chain(&["--trials", "2", "--duration-s", "300", "--out"])
+            .map(Into::into)
+            .collect();
+    args.push(out.clone().into());
+    args.extend(more.iter().map(Into::into));
+    qosnav_on_threads(args, threads);
+    std::fs::read(&out).unwrap()
+}
+
+/// The methods aimed at QoS run as every method does: their summary names
+/// them and has its `qos` block, the same bytes on one thread and two, and
+/// under priority coordination too (docs/model.md §3, "Objectives for QoS").
+#[test]
+fn the_qos_methods_run_on_any_thread_count_and_under_priority() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "guaranteed");
+    for method in ["dp-outage", "dp-load"] {
+        let one = qos_run(dir.path(), &s, method, "1", &[]);
+        assert_eq!(one, qos_run(dir.path(), &s, method, "2", &[]), "{method}");
+        let v: Value = serde_json::from_slice(&one).unwrap();
+        assert_eq!(v["summary"]["method"], method);
+        assert!(v["summary"]["qos"]["outage_fraction"].is_f64(), "{v}");
+        assert_eq!(v["summary"]["plan_failures"], 0, "{method}");
+        let priority = qos_run(dir.path(), &s, method, "2", &["--coordination", "priority"]);
+        let v: Value = serde_json::from_slice(&priority).unwrap();
+        assert_eq!(v["summary"]["coordination"], "priority", "{v}");
+        assert_eq!(v["summary"]["agv_violations"], 0, "{method}");
+    }
+}
+
+#[test]
+fn a_qos_method_without_a_requirement_or_under_reservations_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let two_bs = workspace_root().join("scenarios/two-bs.json");
+    let out = qosnav(&[
+        "simulate",
+        "--scenario",
+        two_bs.to_str().unwrap(),
+        "--method",
+        "dp-load",
+        "--trials",
+        "1",
+    ]);
+    assert_refused(
+        &out,
+        "--method: dp-load aims at a required rate, and the scenario has no qos section",
+    );
+    let s = scenario(dir.path(), "equal_share");
+    let out = qosnav(&[
+        "simulate",
+        "--scenario",
+        &s,
+        "--method",
+        "dp-outage",
+        "--coordination",
+        "reservations",
+        "--trials",
+        "1",
+    ]);
+    assert_refused(
+        &out,
+        "--coordination: dp-outage cannot keep clear of reservations",
+    );
+    // Nothing was written beside the scenario.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}

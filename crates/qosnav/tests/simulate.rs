@@ -56,29 +56,26 @@ fn simulate(
         dir.join(format!("{tag}.json")),
         dir.join(format!("{tag}.csv")),
     );
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_qosnav"))
-        .args([
-            "simulate",
-            "--scenario",
-            "scenarios/paper.json",
-            "--method",
-            method,
-        ])
-        .args(["--trials", "2", "--duration-s", "600", "--seed", "7"])
-        .arg("--out")
-        .arg(&out)
-        .arg("--trace")
-        .arg(&trace)
-        .env("RAYON_NUM_THREADS", threads)
-        .current_dir(workspace_root())
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let flags = [
+        "simulate",
+        "--scenario",
+        "scenarios/paper.json",
+        "--method",
+        method,
+        "--trials",
+        "2",
+        "--duration-s",
+        "600",
+        "--seed",
+        "7",
+    ];
+    let files = [("--out", &out), ("--trace", &trace)];
+    let args = flags.iter().map(std::ffi::OsString::from).chain(
+        files
+            .iter()
+            .flat_map(|(flag, path)| [flag.into(), path.as_os_str().to_owned()]),
     );
+    qosnav_on_threads(args, threads);
     (out, trace)
 }
 

@@ -5,7 +5,7 @@
 use super::WorldError;
 use super::errors::dwa_error;
 use astar_planner::{AStar, AStarConfig};
-use dp_planner::{DpConfig, DpPlanner};
+use dp_planner::{DpConfig, DpPlanner, QosAim, QosPlanner};
 use dwa_planner::{Dwa, DwaConfig};
 use fleet_sim::FleetConfig;
 use nav_core::{DVec2, HoldRule, MotionLimits};
@@ -16,6 +16,10 @@ use scenario::Scenario;
 pub(super) struct Engines {
     pub(super) astar: AStar,
     pub(super) dp: DpPlanner,
+    /// The DP aimed at QoS, with the scenario's requirement (none without a
+    /// `qos` section: every plan is then refused).
+    pub(super) dp_outage: QosPlanner,
+    pub(super) dp_load: QosPlanner,
     pub(super) dwa: Dwa,
     /// The DWA of coordinated methods: the safety filter on unless the
     /// scenario turns it off (docs/model.md §4, "Safety filter").
@@ -37,10 +41,12 @@ impl Engines {
             AStarConfig::new(p.dp_slot_s)
                 .map_err(|e| WorldError::parameter("planning.dp_slot_s", e))?,
         );
-        let dp = DpPlanner::new(
-            DpConfig::new(p.dp_slot_s, p.slot_slack)
-                .map_err(|e| WorldError::parameter("planning.slot_slack", e))?,
-        );
+        let dp_config = DpConfig::new(p.dp_slot_s, p.slot_slack)
+            .map_err(|e| WorldError::parameter("planning.slot_slack", e))?;
+        let dp = DpPlanner::new(dp_config);
+        let requirement = scenario.qos.as_ref().map(|q| requirement(scenario, q));
+        let dp_outage = QosPlanner::new(dp_config, QosAim::Outage, requirement.clone());
+        let dp_load = QosPlanner::new(dp_config, QosAim::Load, requirement);
         let dwa = Dwa::new(dwa_config(scenario, false)).map_err(dwa_error)?;
         let dwa_coordinated = Dwa::new(dwa_config(scenario, true)).map_err(dwa_error)?;
         let dwa_priority = Dwa::new(DwaConfig {
@@ -58,6 +64,8 @@ impl Engines {
         Ok(Engines {
             astar,
             dp,
+            dp_outage,
+            dp_load,
             dwa,
             dwa_coordinated,
             dwa_priority,

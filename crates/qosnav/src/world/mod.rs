@@ -202,6 +202,8 @@ impl World {
         match kind {
             GlobalKind::Dp => &self.engines.dp,
             GlobalKind::Astar => &self.engines.astar,
+            GlobalKind::DpOutage => &self.engines.dp_outage,
+            GlobalKind::DpLoad => &self.engines.dp_load,
         }
     }
 

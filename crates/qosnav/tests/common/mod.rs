@@ -20,6 +20,28 @@ pub fn qosnav(args: &[&str]) -> Output {
         .expect("the qosnav binary runs")
 }
 
+/// Runs the binary as [`qosnav_ok`] does, on `threads` rayon threads: what
+/// the tests of results independent of the thread count compare.
+pub fn qosnav_on_threads(
+    args: impl IntoIterator<Item = impl AsRef<std::ffi::OsStr>>,
+    threads: &str,
+) -> Output {
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().to_owned()).collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_qosnav"))
+        .args(&args)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(workspace_root())
+        .output()
+        .expect("the qosnav binary runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "qosnav {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Runs the binary as [`qosnav`] does and asserts that it succeeded, with
 /// its stderr in the message if not.
 pub fn qosnav_ok(args: &[&str]) -> Output {
