@@ -27,6 +27,7 @@ mod example_map;
 mod figures;
 mod fleet;
 mod merge;
+mod qos;
 mod reproduce;
 mod sample_map;
 mod staging;
@@ -47,6 +48,9 @@ enum Task {
     Sweep(sweep::SweepArgs),
     /// Beyond the paper: every method and coordination mode against fleet size.
     Fleet(fleet::FleetArgs),
+    /// Beyond the paper: outage and the 5th-percentile rate of every method,
+    /// the QoS-aimed DPs among them, against fleet size and stations.
+    Qos(qos::QosArgs),
     /// Write the sample Nav2 map of scenarios/ros-hall.json (scenarios/maps/).
     SampleMap(sample_map::SampleMapArgs),
     /// Merge the shards of a `reproduce`, `sweep` or `qosnav simulate` into
@@ -90,6 +94,7 @@ fn main() -> ExitCode {
         Task::Reproduce(args) => reproduce::run(&root, &args),
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
+        Task::Qos(args) => qos::run(&root, &args),
         Task::SampleMap(args) => sample_map::run(&root, &args),
         Task::Merge(args) => merge::run(&root, &args),
         Task::ExampleMap(args) => example_map::run(&root, &args),

@@ -222,3 +222,41 @@ fn unreachable_goal_is_refused() {
     ]);
     assert_refused(&o, "cannot be reached");
 }
+
+/// A planner aimed at QoS plans as AGV 0 alone: with every cell's rate
+/// B · SE above the requirement on `paper-aisles-qos.json` (35 Mbit/s at
+/// 100 MHz needs SE 0.35), no slot is short and `dp-outage` plans the Σ SE
+/// DP's trajectory; without a `qos` section it is refused, naming the flag.
+#[test]
+fn the_qos_planners_plan_alone_and_need_a_requirement() {
+    let plan = |scenario: &str, planner: &str| {
+        qosnav(&[
+            "plan",
+            "--scenario",
+            scenario,
+            "--planner",
+            planner,
+            "--from",
+            "5,5",
+            "--to",
+            "45,45",
+        ])
+    };
+    let qos = "scenarios/paper-aisles-qos.json";
+    let dp: serde_json::Value = serde_json::from_slice(&plan(qos, "dp").stdout).unwrap();
+    let outage = plan(qos, "dp-outage");
+    assert_eq!(
+        outage.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&outage.stderr)
+    );
+    let outage: serde_json::Value = serde_json::from_slice(&outage.stdout).unwrap();
+    assert_eq!(outage["planner"], "dp-outage");
+    assert_eq!(outage["cells"], dp["cells"]);
+    assert_eq!(outage["objective"], dp["objective"]);
+    assert_refused(
+        &plan("scenarios/paper.json", "dp-load"),
+        "--planner: dp-load aims at a required rate, and the scenario has no qos section",
+    );
+}

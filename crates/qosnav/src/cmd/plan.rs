@@ -41,6 +41,14 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Some(slack) => world.variant("--slack", |s| s.planning.slot_slack = slack)?,
         None => world,
     };
+    // A planner aimed at QoS plans as AGV 0 alone in the hall, against the
+    // scenario's requirement (docs/model.md §3, "The QoS planners").
+    if args.planner.aims_at_qos() && world.scenario().qos.is_none() {
+        return Err(Error::Usage(format!(
+            "--planner: {} aims at a required rate, and the scenario has no qos section",
+            args.planner.name()
+        )));
+    }
     let planner = world.global_planner(args.planner);
     let map = world.planning_map();
     // --from and --to are in the map frame, the engines' frame has the
