@@ -30,4 +30,8 @@ pub enum Error {
     Usage(String),
     #[error("{0}")]
     McapLog(#[from] mcap_log::McapLogError),
+    /// The caller's stop flag was raised ([`crate::experiment::run_each_until`]):
+    /// the run ended early and returns nothing.
+    #[error("interrupted")]
+    Interrupted,
 }

@@ -9,6 +9,7 @@ use fleet_sim::{FleetConfig, MetricValue, PriorityConfig, RunSummary, TrialOutco
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq)]
@@ -220,6 +221,27 @@ pub fn run_each<T: Send>(
     options: &RunOptions,
     digest: impl Fn(Method, TrialOutcome) -> T + Sync + Send,
     on_trial: impl Fn() + Sync + Send,
+    sink: impl FnMut(u64, Vec<T>, Vec<PlanFailures>) -> Result<(), Error>,
+) -> Result<Vec<PlanFailures>, Error> {
+    let never = AtomicBool::new(false);
+    run_each_until(world, methods, options, &never, digest, on_trial, sink)
+}
+
+/// [`run_each`] that ends early, with [`Error::Interrupted`], once `stop` is
+/// raised: no trial starts after that, and the trials in flight (a pair per
+/// thread) end first. For callers that must give control back on request
+/// (Ctrl-C in the Python package), without a signal handler of the
+/// library's own.
+///
+/// # Errors
+/// As [`run_each`], and [`Error::Interrupted`].
+pub fn run_each_until<T: Send>(
+    world: &World,
+    methods: &[Method],
+    options: &RunOptions,
+    stop: &AtomicBool,
+    digest: impl Fn(Method, TrialOutcome) -> T + Sync + Send,
+    on_trial: impl Fn() + Sync + Send,
     mut sink: impl FnMut(u64, Vec<T>, Vec<PlanFailures>) -> Result<(), Error>,
 ) -> Result<Vec<PlanFailures>, Error> {
     let fleet = FleetConfig {
@@ -258,6 +280,9 @@ pub fn run_each<T: Send>(
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
             for &method in methods {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
+                }
                 let outcome = one_trial(world, &fleet, method, radio, options.seed, trial)?;
                 let mut tally = PlanFailures::new(method.name);
                 tally.add(&outcome, world.origin());

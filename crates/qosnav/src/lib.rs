@@ -13,6 +13,7 @@ pub mod guarantee;
 pub mod mcap_log;
 mod method;
 pub mod output;
+pub mod planning;
 pub mod progress;
 mod record_codec;
 pub mod replay;

@@ -32,6 +32,22 @@ pub struct AgvSample {
     pub task: u32,
 }
 
+impl AgvSample {
+    /// A trace row's AGV, its position in the map frame (docs/model.md §2).
+    pub fn of(world: &World, r: &fleet_sim::TraceRow) -> Self {
+        let at = world.to_map(r.pose.position);
+        AgvSample {
+            x_m: at.x,
+            y_m: at.y,
+            theta_rad: r.pose.theta,
+            v_mps: r.control.v,
+            omega_radps: r.control.omega,
+            se_bps_hz: r.se_bps_hz,
+            task: r.task,
+        }
+    }
+}
+
 /// Everything the log and the page show of one trial.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scene {
@@ -97,16 +113,7 @@ impl Scene {
             if r.agv == 0 {
                 times_s.push(r.t_s);
             }
-            let [x_m, y_m] = map(r.pose.position);
-            agvs[r.agv].push(AgvSample {
-                x_m,
-                y_m,
-                theta_rad: r.pose.theta,
-                v_mps: r.control.v,
-                omega_radps: r.control.omega,
-                se_bps_hz: r.se_bps_hz,
-                task: r.task,
-            });
+            agvs[r.agv].push(AgvSample::of(world, r));
         }
         let plans = outcome
             .plans

@@ -9,7 +9,7 @@
 
 use crate::experiment::{self, MethodSummary, PlanFailures, RunArgs, RunOptions};
 use crate::output::{Inputs, Outputs};
-use crate::scene::Scene;
+use crate::scene::{AgvSample, Scene};
 use crate::shard::{MANIFEST_FORMAT, Manifest, Shard, ShardArgs, ShardError, fnv1a64};
 use crate::study::{self, ShardDone, Study};
 use crate::{Coordination, Error, Method, Scenario, World, cli, mcap_log, progress};
@@ -17,6 +17,7 @@ use fleet_sim::{RunSummary, TrialDigest, TrialOutcome};
 use serde::Serialize;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 /// The task name a simulate shard's manifest carries.
 pub const TASK: &str = "simulate";
@@ -323,37 +324,119 @@ const TRACE_HEADER: &str = "trial,t_s,agv,x_m,y_m,theta_rad,v_mps,omega_radps,se
 /// The columns a scenario with `qos` adds (docs/model.md §5, "QoS").
 const TRACE_QOS: &str = ",serving_bs,rate_mbps,outage";
 
+/// One row of the trace, in the map frame (docs/model.md §2): what a line
+/// of `--trace` holds, and the Python package's columns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceLine {
+    pub trial: u64,
+    pub t_s: f64,
+    pub agv: usize,
+    /// Pose, control, SE and task, as the replay page shows them.
+    pub sample: AgvSample,
+    /// `serving_bs`, `rate_mbps` and `outage` with a `qos` section.
+    pub qos: Option<(u32, f64, bool)>,
+}
+
+/// The rows of a traced trial, in trace order.
+pub fn trace_lines<'a>(
+    world: &'a World,
+    o: &'a TrialOutcome,
+) -> impl Iterator<Item = TraceLine> + 'a {
+    o.trace.iter().enumerate().map(move |(k, r)| TraceLine {
+        trial: o.trial,
+        t_s: r.t_s,
+        agv: r.agv,
+        sample: AgvSample::of(world, r),
+        qos: o
+            .trace_qos
+            .get(k)
+            .map(|q| (q.serving_bs, q.rate_mbps, q.outage)),
+    })
+}
+
 /// A traced trial's rows of the trace CSV.
 fn write_trace(w: &mut impl Write, world: &World, o: &TrialOutcome) -> io::Result<()> {
-    for (k, r) in o.trace.iter().enumerate() {
-        // In the map frame (docs/model.md §2).
-        let at = world.to_map(r.pose.position);
+    for r in trace_lines(world, o) {
+        let a = &r.sample;
         write!(
             w,
             "{},{},{},{},{},{},{},{},{},{}",
-            o.trial,
+            r.trial,
             r.t_s,
             r.agv,
-            at.x,
-            at.y,
-            r.pose.theta,
-            r.control.v,
-            r.control.omega,
-            r.se_bps_hz,
-            r.task
+            a.x_m,
+            a.y_m,
+            a.theta_rad,
+            a.v_mps,
+            a.omega_radps,
+            a.se_bps_hz,
+            a.task
         )?;
-        if let Some(q) = o.trace_qos.get(k) {
-            write!(
-                w,
-                ",{},{},{}",
-                q.serving_bs,
-                q.rate_mbps,
-                u8::from(q.outage)
-            )?;
+        if let Some((serving, rate, outage)) = r.qos {
+            write!(w, ",{serving},{rate},{}", u8::from(outage))?;
         }
         writeln!(w)?;
     }
     Ok(())
+}
+
+/// What `qosnav simulate --out F --trace T` writes, held in memory: F's
+/// text, byte for byte, and T's rows when asked for.
+#[derive(Debug)]
+pub struct InMemory {
+    pub json: String,
+    pub trace: Option<Vec<TraceLine>>,
+    pub plan_failures: Vec<PlanFailures>,
+}
+
+/// `qosnav simulate` of `method` with `options` into memory
+/// ([`InMemory`]): the same trials, added in the same order, as the
+/// command's run; `options.record_trace` asks for the trace. `on_trial` is
+/// called as each trial ends; once `stop` is raised the run ends with
+/// [`Error::Interrupted`] (see [`experiment::run_each_until`]).
+///
+/// # Errors
+/// As the command's run, and [`Error::Interrupted`].
+pub fn run_in_memory(
+    world: &World,
+    method: Method,
+    options: &RunOptions,
+    stop: &AtomicBool,
+    on_trial: impl Fn() + Sync + Send,
+) -> Result<InMemory, Error> {
+    let mut report = Report::new();
+    let mut trace = options.record_trace.then(Vec::new);
+    let plan_failures = experiment::run_each_until(
+        world,
+        &[method],
+        options,
+        stop,
+        |_, o| {
+            let digest = TrialDigest::of(&o);
+            (digest, options.record_trace.then_some(o))
+        },
+        on_trial,
+        |_, per_method, _| {
+            for (digest, outcome) in per_method {
+                report.add(&digest);
+                if let (Some(rows), Some(o)) = (&mut trace, &outcome) {
+                    rows.extend(trace_lines(world, o));
+                }
+            }
+            Ok(())
+        },
+    )?;
+    let summary = report.summary(method, options);
+    let mut json = Vec::new();
+    report
+        .write_json(&mut json, &world.scenario().name, options.seed, &summary)
+        .map_err(|e| Error::Usage(e.to_string()))?;
+    let json = String::from_utf8(json).map_err(|e| Error::Usage(e.to_string()))?;
+    Ok(InMemory {
+        json,
+        trace,
+        plan_failures,
+    })
 }
 
 /// One shard of a study (docs/model.md §6, "Shards"): the trials k with

@@ -247,3 +247,47 @@ fn cells_no_ray_reached_import_plan_and_simulate_with_the_floor() {
         "cell (0, 0) of the imported map holds -1, which is no path gain",
     );
 }
+
+/// An array held in memory (`World::with_radio_array`, what the Python
+/// package calls) gives the world a file of the same bytes gives, map for
+/// map and in its variants; a list of files or a CSV cannot be one array.
+#[test]
+fn an_array_in_memory_is_the_file_of_its_bytes() {
+    use qosnav::{Scenario, World};
+    let dir = tempfile::tempdir().unwrap();
+    let values: Vec<f32> = (0..2500)
+        .map(|k| 10f32.powf((-45.0 - 0.02 * k as f32 % 30.0) / 10.0))
+        .collect();
+    let bytes = radio::npy_f32(&[50, 50], &values);
+    std::fs::write(dir.path().join("gain.npy"), &bytes).unwrap();
+    let import = serde_json::json!({"format": "npy", "path": "gain.npy",
+        "center_m": [25, 25], "size_m": [50, 50], "cell_size_m": [1, 1]});
+    let file = with_import(dir.path(), "s.json", import.clone());
+    let from_file = World::new(Scenario::load(Path::new(&file)).unwrap()).unwrap();
+    // The path names nothing on disk: only the bytes are read.
+    let mut s = Scenario::load(Path::new(&file)).unwrap();
+    s.radio.import.as_mut().unwrap().path = scenario::OneOrEach::One("elsewhere.npy".into());
+    let in_memory = World::with_radio_array(s.clone(), bytes.clone().into()).unwrap();
+    for (seed, trial) in [(0, 0), (3, 5)] {
+        let (a, b) = (
+            from_file.radio_map(seed, trial, true).unwrap(),
+            in_memory.radio_map(seed, trial, true).unwrap(),
+        );
+        use nav_core::RadioMap;
+        assert_eq!(a.snr_db_cells(), b.snr_db_cells());
+        assert_eq!(a.se_cells(), b.se_cells());
+    }
+    let varied = in_memory
+        .variant("--slack", |s| s.planning.slot_slack = 1.6)
+        .unwrap();
+    let a = from_file.radio_map(1, 1, true).unwrap();
+    let b = varied.radio_map(1, 1, true).unwrap();
+    use nav_core::RadioMap;
+    assert_eq!(a.snr_db_cells(), b.snr_db_cells());
+    // Without the bytes the path is read, and is not there.
+    assert!(World::new(s.clone()).is_err());
+    s.radio.import.as_mut().unwrap().path =
+        scenario::OneOrEach::Each(vec!["a.npy".into(), "b.npy".into()]);
+    let e = World::with_radio_array(s, bytes.into()).unwrap_err();
+    assert!(e.to_string().contains("radio.import"), "{e}");
+}

@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use nav_core::{Control, DVec2, Pose, RadioMap};
-use qosnav::{Scenario, World};
+use qosnav::{Method, Scenario, World};
 use std::path::Path;
 
 struct Row {
@@ -326,4 +326,36 @@ fn coordinated_fleets_keep_d_hit_at_every_sub_step() {
             "{method}: {alone}"
         );
     }
+}
+
+/// A run in memory writes what `--out` writes, byte for byte; a raised stop
+/// ends it with `Error::Interrupted` before any trial (what the Python
+/// package's Ctrl-C does).
+#[test]
+fn a_run_in_memory_is_the_out_file_and_stops_when_asked() {
+    use qosnav::experiment::RunArgs;
+    use std::sync::atomic::AtomicBool;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    simulate_ok(
+        paper().to_str().unwrap(),
+        "astar",
+        4,
+        120.0,
+        &["--seed", "3", "--out", out.to_str().unwrap()],
+    );
+    let world = World::new(Scenario::load(&paper()).unwrap()).unwrap();
+    let run = RunArgs {
+        trials: Some(4),
+        seed: 3,
+        duration_s: Some(120.0),
+    };
+    let options = run.options(&world, 1, false).unwrap();
+    let go = AtomicBool::new(false);
+    let ran = qosnav::simulate::run_in_memory(&world, Method::ASTAR, &options, &go, || {}).unwrap();
+    assert_eq!(ran.json, std::fs::read_to_string(&out).unwrap());
+    assert!(ran.trace.is_none());
+    let stop = AtomicBool::new(true);
+    let e = qosnav::simulate::run_in_memory(&world, Method::ASTAR, &options, &stop, || {});
+    assert!(matches!(e, Err(qosnav::Error::Interrupted)), "{e:?}");
 }

@@ -40,6 +40,9 @@ pub struct World {
     engines: Engines,
     /// The roadmap of priority coordination, built when first asked for.
     roadmap: OnceLock<Roadmap>,
+    /// The bytes of the `.npy` file `radio.import` names, when the caller
+    /// holds them in memory ([`World::with_radio_array`]); variants keep them.
+    radio_array: Option<Arc<[u8]>>,
 }
 
 impl World {
@@ -47,7 +50,20 @@ impl World {
     /// and mutually reachable transport points, the radio model (torus
     /// included) and trial 0's radio map, every planner, the DWA and the fleet.
     pub fn new(scenario: Scenario) -> Result<World, WorldError> {
-        Self::build(scenario, None)
+        Self::build(scenario, None, None)
+    }
+
+    /// [`World::new`] with the `.npy` file of the scenario's `radio.import`
+    /// given as its bytes instead of read from `path` (which then only names
+    /// it in messages): the same world as from a file of those bytes, bit
+    /// for bit (docs/model.md §1, "Imported maps"). For callers that hold
+    /// the array already, as the Python package does.
+    ///
+    /// # Errors
+    /// Those of [`World::new`], and `radio.import` refused when it is not
+    /// one `npy` file.
+    pub fn with_radio_array(scenario: Scenario, npy: Arc<[u8]>) -> Result<World, WorldError> {
+        Self::build(scenario, None, Some(npy))
     }
 
     /// The world of this one's scenario changed by `edit`, checked exactly as
@@ -62,10 +78,15 @@ impl World {
     ) -> Result<World, WorldError> {
         let mut scenario = self.scenario.clone();
         edit(&mut scenario);
-        Self::build(scenario, Some(self)).map_err(|e| WorldError::parameter(flag, e))
+        Self::build(scenario, Some(self), self.radio_array.clone())
+            .map_err(|e| WorldError::parameter(flag, e))
     }
 
-    fn build(mut scenario: Scenario, base: Option<&World>) -> Result<World, WorldError> {
+    fn build(
+        mut scenario: Scenario,
+        base: Option<&World>,
+        radio_array: Option<Arc<[u8]>>,
+    ) -> Result<World, WorldError> {
         scenario
             .validate()
             .map_err(|e| WorldError::parameter("", e))?;
@@ -94,7 +115,10 @@ impl World {
         // reported in the order of before: the grid's first.
         let (grid, radio) = rayon::join(
             || grid_of(&scenario, geometry, clearance, floor, grid_base),
-            || RadioModel::build(&scenario, geometry, base.map(|b| &b.radio)),
+            || {
+                let array = radio_array.as_deref();
+                RadioModel::build(&scenario, geometry, base.map(|b| &b.radio), array)
+            },
         );
         let grid = grid?;
         let (radio, trial_0) = radio?;
@@ -110,6 +134,7 @@ impl World {
             radio,
             engines,
             roadmap: OnceLock::new(),
+            radio_array,
         };
         world
             .fleet_config(false)

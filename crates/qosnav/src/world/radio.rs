@@ -46,12 +46,13 @@ impl RadioModel {
         scenario: &Scenario,
         geometry: GridGeometry,
         base: Option<&RadioModel>,
+        array: Option<&[u8]>,
     ) -> Result<(RadioModel, Result<(), WorldError>), WorldError> {
         let network = network(scenario)?;
         let config = network.links()[0].config;
         let (imported, floored) = match &scenario.radio.import {
             Some(im) => {
-                let links = import(scenario, im, &geometry, &network)?;
+                let links = import(scenario, im, &geometry, &network, array)?;
                 let floored = links.iter().map(|r| r.floored).sum();
                 let snr = links.into_iter().map(|r| r.snr_db).collect();
                 (Some(Arc::new(snr)), floored)
@@ -206,15 +207,23 @@ impl RadioModel {
 /// maps"). Station k's link is file k of a list, else the one file; within
 /// a file, transmitter `tx[k]` of a list, else `tx`, else (several stations
 /// and one file) transmitter k. Every refusal names the field and, for the
-/// file's content, the file.
+/// file's content, the file. `array`, when given, is the one npy file's
+/// bytes, held by the caller.
 fn import(
     s: &Scenario,
     im: &scenario::Import,
     geometry: &GridGeometry,
     network: &Network,
+    array: Option<&[u8]>,
 ) -> Result<Vec<Resampled>, WorldError> {
     let paths = im.path.as_slice();
     let listed = matches!(im.path, scenario::OneOrEach::Each(_));
+    if array.is_some() && (listed || im.format != scenario::ImportFormat::Npy) {
+        return Err(WorldError::parameter(
+            "radio.import",
+            "an array held in memory is one npy file: give one path and format npy",
+        ));
+    }
     let quantity = match im.quantity() {
         scenario::ImportQuantity::PathGain => Quantity::PathGain,
         scenario::ImportQuantity::RssDbm => Quantity::RssDbm,
@@ -251,9 +260,19 @@ fn import(
         let grid = match im.format {
             scenario::ImportFormat::Npy => {
                 if read[f].is_none() {
-                    read[f] = Some(
-                        infile::read_bounded(&file, limits::MAX_IMPORT_BYTES).map_err(at_file)?,
-                    );
+                    read[f] = Some(match array {
+                        // The same limit as a file's (docs/model.md §8).
+                        Some(bytes) if bytes.len() as u64 > limits::MAX_IMPORT_BYTES => {
+                            return Err(at_path(&format_args!(
+                                "{} bytes, more than the limit of {}",
+                                bytes.len(),
+                                limits::MAX_IMPORT_BYTES
+                            )));
+                        }
+                        Some(bytes) => bytes.to_vec(),
+                        None => infile::read_bounded(&file, limits::MAX_IMPORT_BYTES)
+                            .map_err(at_file)?,
+                    });
                 }
                 let bytes = read[f].as_deref().unwrap_or_default();
                 ImportedGrid::from_npy(bytes, tx, v(im.center_m), v(im.size_m), v(im.cell_size_m))
