@@ -211,7 +211,8 @@ impl PyWorld {
                     }
                     None => world.as_ref(),
                 };
-                let radio = world.radio_map(seed, trial, true)?;
+                // The map the planners know: the estimate with radio.estimate.
+                let radio = world.planners_map(seed, trial)?;
                 let p = |(x, y): (f64, f64)| nav_core::DVec2::new(x, y);
                 planning::plan(world, &radio, kind, (p(start), p(goal)), names)
             })

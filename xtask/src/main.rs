@@ -26,6 +26,7 @@ mod draw;
 mod example_map;
 mod figures;
 mod fleet;
+mod knowledge;
 mod merge;
 mod qos;
 mod reproduce;
@@ -51,6 +52,9 @@ enum Task {
     /// Beyond the paper: outage and the 5th-percentile rate of every method,
     /// the QoS-aimed DPs among them, against fleet size and stations.
     Qos(qos::QosArgs),
+    /// Beyond the paper: the DP's gain against what it knows of the radio
+    /// map (the exact map, the prior, kriging from N measurements).
+    Knowledge(knowledge::KnowledgeArgs),
     /// Write the sample Nav2 map of scenarios/ros-hall.json (scenarios/maps/).
     SampleMap(sample_map::SampleMapArgs),
     /// Merge the shards of a `reproduce`, `sweep` or `qosnav simulate` into
@@ -95,6 +99,7 @@ fn main() -> ExitCode {
         Task::Sweep(args) => sweep::run(&root, &args),
         Task::Fleet(args) => fleet::run(&root, &args),
         Task::Qos(args) => qos::run(&root, &args),
+        Task::Knowledge(args) => knowledge::run(&root, &args),
         Task::SampleMap(args) => sample_map::run(&root, &args),
         Task::Merge(args) => merge::run(&root, &args),
         Task::ExampleMap(args) => example_map::run(&root, &args),

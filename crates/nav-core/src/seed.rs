@@ -16,6 +16,8 @@ pub enum Stream {
     Starts,
     /// The destination sequence of AGV `n`.
     Destinations(u32),
+    /// The measurements of `radio.estimate.samples`: their cells and noise.
+    Measurements,
 }
 
 impl Stream {
@@ -24,6 +26,7 @@ impl Stream {
             Stream::Shadowing => 1,
             Stream::Starts => 2,
             Stream::Destinations(n) => 0x100 + u64::from(n),
+            Stream::Measurements => 3,
         }
     }
 }
@@ -61,6 +64,7 @@ mod tests {
                     Stream::Starts,
                     Stream::Destinations(0),
                     Stream::Destinations(2),
+                    Stream::Measurements,
                 ] {
                     assert!(seen.insert(stream_seed(s, k, st)));
                 }

@@ -279,11 +279,15 @@ pub fn run_each_until<T: Send>(
             }
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
+            // What the planners know, once for every method of the trial.
+            let estimate = world.estimate_given(options.seed, trial, radio, false)?;
+            let known = estimate.as_ref().map(|e| &e.map);
             for &method in methods {
                 if stop.load(Ordering::Relaxed) {
                     return Err(Error::Interrupted);
                 }
-                let outcome = one_trial(world, &fleet, method, radio, options.seed, trial)?;
+                let outcome =
+                    one_trial(world, &fleet, method, (radio, known), options.seed, trial)?;
                 let mut tally = PlanFailures::new(method.name);
                 tally.add(&outcome, world.origin());
                 failures.push(tally);
@@ -340,7 +344,9 @@ pub fn run_one(
     guarantee::warn_if_not_guaranteed(world, &[method])?;
     let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
     let radio = if trial.is_multiple_of(2) { even } else { odd };
-    let outcome = one_trial(world, &fleet, method, &radio, options.seed, trial)?;
+    let estimate = world.estimate_given(options.seed, trial, &radio, false)?;
+    let known = estimate.as_ref().map(|e| &e.map);
+    let outcome = one_trial(world, &fleet, method, (&radio, known), options.seed, trial)?;
     let mut tally = PlanFailures::new(method.name);
     tally.add(&outcome, world.origin());
     refuse_all_failed(&[tally])?;
@@ -386,12 +392,23 @@ fn one_trial(
     world: &World,
     fleet: &FleetConfig,
     method: Method,
-    radio: &radio::RadioGrid,
+    (radio, known): (&radio::RadioGrid, Option<&radio::RadioGrid>),
     seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, Error> {
     let (map, global) = (world.planning_map(), world.global_planner(method.global));
     let local = world.local_planner(method);
+    // With `radio.estimate` the planners plan on the trial's estimate
+    // (`known`) and the simulation scores the true map (docs/model.md §1,
+    // "Maps learned from measurements").
+    let knowing = known.map(|known| crate::world::Knowing {
+        planner: global,
+        known,
+    });
+    let global: &dyn nav_core::GlobalPlanner = match &knowing {
+        Some(k) => k,
+        None => global,
+    };
     Ok(match method.coordination {
         Coordination::None => fleet_sim::run_trial(fleet, map, radio, global, local, seed, trial)?,
         Coordination::Reservations => {

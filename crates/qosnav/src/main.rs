@@ -31,6 +31,9 @@ enum Command {
     Validate(cmd::validate::Args),
     /// Write the SNR and SE of every cell as CSV.
     RadioMap(cmd::radio_map::Args),
+    /// Write the kriging estimate of one trial's radio map from the
+    /// scenario's `radio.estimate` measurements as CSV.
+    Estimate(cmd::estimate::Args),
     /// Plan one task with a global planner and print its trajectory as JSON.
     Plan(cmd::plan::Args),
     /// Run fleet trials of one method and write a summary and a trace.
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::RadioMap(args) => cmd::radio_map::run(&args),
+        Command::Estimate(args) => cmd::estimate::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
         Command::Simulate(args) => cmd::simulate::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),

@@ -77,6 +77,7 @@ pub use limits::{
 pub use los::{Clutter, LOS_SHADOWING_STD_DB, LosModel, is_los, los_probability, normal_cdf};
 pub use map::RadioGrid;
 pub use network::{Interference, Link, MAX_STATIONS, Network};
+pub use normal::normal_pair;
 pub use pathloss::{MIN_DISTANCE_M, PathLossModel};
 pub use shadowing::{
     MAX_TORUS_CELLS, NEGATIVE_MASS_TOLERANCE, ShadowingField, ShadowingGenerator, los_seed,

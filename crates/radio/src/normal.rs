@@ -17,7 +17,7 @@ fn symmetric_unit(word: u64) -> f64 {
 
 /// Two independent standard normal draws.
 #[inline]
-pub(crate) fn normal_pair<R: Rng + ?Sized>(rng: &mut R) -> (f64, f64) {
+pub fn normal_pair<R: Rng + ?Sized>(rng: &mut R) -> (f64, f64) {
     loop {
         let u = symmetric_unit(rng.next_u64());
         let v = symmetric_unit(rng.next_u64());

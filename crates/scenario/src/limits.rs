@@ -83,6 +83,18 @@ pub const CLUTTER_DENSITY: RangeInclusive<f64> = 1e-6..=0.999_999;
 /// f64 for 8 transmitters; it is checked before the file is read.
 pub const MAX_IMPORT_BYTES: u64 = 1 << 30;
 
+/// The most measurements `radio.estimate` takes (samples, or rows of its
+/// file): exact kriging's limit (`kriging::MAX_EXACT`, checked equal in
+/// qosnav's tests), whose factor is then 128 MiB.
+pub const MAX_MEASUREMENTS: u64 = 4096;
+/// The largest measurement noise of `radio.estimate`, dB: above the
+/// shadowing itself, measurements say nothing.
+pub const MAX_NOISE_STD_DB: f64 = 30.0;
+/// The largest `radio.estimate.confidence_k`.
+pub const MAX_CONFIDENCE_K: f64 = 5.0;
+/// The largest file of measurements, bytes.
+pub const MAX_MEASUREMENT_BYTES: u64 = 16 << 20;
+
 /// The largest scenario file, bytes: 64 MiB, far above a scenario at every
 /// count limit written compactly (10^4 obstacles and 4096 transport points
 /// of the warehouse's sizes take about 1.1 MB; the shipped warehouse is

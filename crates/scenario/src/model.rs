@@ -271,6 +271,37 @@ pub struct Radio {
     /// "Imported maps").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub import: Option<Import>,
+    /// What the planners know of the map: an estimate from measurements
+    /// (docs/model.md §1, "Maps learned from measurements"); without it they
+    /// plan on the trial's true map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<Estimate>,
+}
+
+/// `radio.estimate`: the planners plan on the kriging estimate of the map
+/// from measurements, and the simulation scores the true map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Estimate {
+    /// A CSV `x_m,y_m,snr_db` of measurements (map frame), relative to the
+    /// scenario file: the same for every trial (the hall measured once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurements: Option<String>,
+    /// Or N measurements at distinct random free cells of each trial's true
+    /// map, from a seed stream of their own; 0 plans on the prior alone
+    /// (the map without shadowing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<u64>,
+    /// The measurement noise's standard deviation, dB.
+    #[serde(default = "default_noise_std_db")]
+    pub noise_std_db: f64,
+    /// Plan on mean − k·std of the posterior SNR (0: the mean).
+    #[serde(default)]
+    pub confidence_k: f64,
+}
+
+fn default_noise_std_db() -> f64 {
+    1.0
 }
 
 /// How an imported map is stored.
@@ -467,6 +498,7 @@ impl Default for Radio {
             interference: Interference::None,
             clutter: Clutter::default(),
             import: None,
+            estimate: None,
         }
     }
 }

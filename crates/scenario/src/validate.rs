@@ -670,7 +670,83 @@ impl Scenario {
             has_area,
         )?;
         self.validate_clutter(has_area)?;
-        self.validate_import()
+        self.validate_import()?;
+        self.validate_estimate()
+    }
+
+    /// `radio.estimate` (docs/model.md §1, "Maps learned from
+    /// measurements"): one source of measurements, in range, of a field that
+    /// is there to learn.
+    fn validate_estimate(&self) -> Result<(), ScenarioError> {
+        let Some(e) = &self.radio.estimate else {
+            return Ok(());
+        };
+        let refuse = |path: &str, why: String| Err(ScenarioError::invalid(path, why));
+        match (&e.measurements, e.samples) {
+            (Some(_), Some(_)) | (None, None) => {
+                return refuse(
+                    "radio.estimate",
+                    "give one of measurements (a CSV file) and samples (a count)".into(),
+                );
+            }
+            (None, Some(n)) if n > limits::MAX_MEASUREMENTS => {
+                return refuse(
+                    "radio.estimate.samples",
+                    format!(
+                        "must be at most {} (exact kriging), got {n}",
+                        limits::MAX_MEASUREMENTS
+                    ),
+                );
+            }
+            (Some(path), None) if path.is_empty() => {
+                return refuse("radio.estimate.measurements", "an empty path".into());
+            }
+            _ => {}
+        }
+        if !(e.noise_std_db.is_finite()
+            && (0.0..=limits::MAX_NOISE_STD_DB).contains(&e.noise_std_db))
+        {
+            return refuse(
+                "radio.estimate.noise_std_db",
+                format!(
+                    "must be from 0 to {} dB, got {}",
+                    limits::MAX_NOISE_STD_DB,
+                    Num(e.noise_std_db)
+                ),
+            );
+        }
+        if !(e.confidence_k.is_finite()
+            && (0.0..=limits::MAX_CONFIDENCE_K).contains(&e.confidence_k))
+        {
+            return refuse(
+                "radio.estimate.confidence_k",
+                format!(
+                    "must be from 0 to {}, got {}",
+                    limits::MAX_CONFIDENCE_K,
+                    Num(e.confidence_k)
+                ),
+            );
+        }
+        if self.stations().len() > 1 {
+            return refuse(
+                "radio.estimate",
+                "is for one base station: several stations' links are not estimated yet".into(),
+            );
+        }
+        if !self.radio.shadowing.enabled || self.radio.shadowing.std_db == Some(0.0) {
+            return refuse(
+                "radio.estimate",
+                "needs radio.shadowing enabled with a std_db above 0: without shadowing there is nothing to learn".into(),
+            );
+        }
+        if self.radio.import.as_ref().is_some_and(|im| !im.shadowing) {
+            return refuse(
+                "radio.estimate",
+                "an imported map without radio.import.shadowing has no field to learn: set it true"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 
     /// A correlation distance of a field drawn by circulant embedding: a

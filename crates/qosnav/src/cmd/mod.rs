@@ -1,6 +1,7 @@
 //! One module per subcommand; each parses nothing itself (clap does) and
 //! returns [`qosnav::Error`] for the binary to print.
 
+pub mod estimate;
 pub mod merge;
 pub mod plan;
 pub mod radio_map;

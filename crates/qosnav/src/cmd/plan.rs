@@ -37,6 +37,12 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let (world, radio) = args.map.load()?;
+    // With `radio.estimate` the planners know only the estimate
+    // (docs/model.md §1, "Maps learned from measurements").
+    let radio = match world.estimate_given(args.map.seed, args.map.trial, &radio, false)? {
+        Some(e) => e.map,
+        None => radio,
+    };
     let world = match args.slack {
         Some(slack) => world.variant("--slack", |s| s.planning.slot_slack = slack)?,
         None => world,

@@ -7,10 +7,12 @@
 
 mod engines;
 mod errors;
+mod estimate;
 mod layout;
 mod radio;
 
 pub use errors::WorldError;
+pub use estimate::{Estimated, Knowing, Measurements};
 
 use crate::method::{Coordination, GlobalKind, LocalKind, Method};
 use ::radio::{Network, RadioConfig, RadioGrid};
@@ -43,6 +45,8 @@ pub struct World {
     /// The bytes of the `.npy` file `radio.import` names, when the caller
     /// holds them in memory ([`World::with_radio_array`]); variants keep them.
     radio_array: Option<Arc<[u8]>>,
+    /// The measurements of `radio.estimate.measurements`, read once.
+    measurements: Option<Arc<Measurements>>,
 }
 
 impl World {
@@ -124,6 +128,26 @@ impl World {
         let (radio, trial_0) = radio?;
 
         let engines = Engines::new(&scenario)?;
+        let measurements = match scenario
+            .radio
+            .estimate
+            .as_ref()
+            .and_then(|e| e.measurements.as_ref())
+        {
+            Some(path) => {
+                let file = scenario
+                    .base_dir
+                    .as_deref()
+                    .unwrap_or(std::path::Path::new(""))
+                    .join(path);
+                Some(Arc::new(estimate::read_measurements(
+                    &file,
+                    scenario.origin(),
+                    &geometry,
+                )?))
+            }
+            None => None,
+        };
         // Trial 0's map: a link budget that gives a non-finite SE anywhere is
         // found here rather than in the middle of a run.
         trial_0?;
@@ -135,6 +159,7 @@ impl World {
             engines,
             roadmap: OnceLock::new(),
             radio_array,
+            measurements,
         };
         world
             .fleet_config(false)

@@ -1,0 +1,286 @@
+//! Radio maps learned from measurements (docs/model.md §1, "Maps learned
+//! from measurements") through the binary and the façade: the estimate's
+//! CSV against a kriging solve of its own measurements, a file of
+//! measurements, what the planners see, and every refusal in one line.
+
+#![allow(clippy::unwrap_used)] // Test code: a panic is a failed test.
+mod common;
+
+use common::*;
+use nav_core::{DVec2, RadioMap};
+use qosnav::{Scenario, World};
+use serde_json::json;
+use std::path::Path;
+
+/// The paper scenario with `radio.estimate` set, written into `dir`.
+fn with_estimate(dir: &Path, name: &str, estimate: serde_json::Value) -> String {
+    let path = paper_with(
+        dir,
+        name,
+        "/radio/shadowing",
+        json!({"enabled": true, "std_db": 5.9, "decorrelation_m": 20.0}),
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["radio"]["estimate"] = estimate;
+    write(dir, name, &v.to_string())
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn world(path: &str) -> World {
+    World::new(Scenario::load(Path::new(path)).unwrap()).unwrap()
+}
+
+/// The CSV is the posterior of the world's own measurements: mean and std
+/// from an independent use of the kriging crate on them, to 1e-9 dB; the
+/// SE column is Shannon's of the mean; samples are distinct free cells,
+/// the same for the same seed and trial and others for another trial.
+#[test]
+fn the_csv_is_the_posterior_of_the_trial_s_measurements() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = with_estimate(
+        dir.path(),
+        "s.json",
+        json!({"samples": 60, "noise_std_db": 1.5}),
+    );
+    let out = dir.path().join("est.csv");
+    let o = qosnav_ok(&[
+        "estimate",
+        "--scenario",
+        &s,
+        "--seed",
+        "4",
+        "--trial",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let line = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        line.starts_with("estimate: 60 measurements; over "),
+        "{line}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("x_m,y_m,snr_db,snr_std_db,se_bps_hz,free\n"));
+    let rows = csv_rows(&text);
+    let w = world(&s);
+    let truth = w.radio_map(4, 3, true).unwrap();
+    let m = w.measurements(4, 3, &truth).unwrap().unwrap();
+    assert_eq!(m.points.len(), 60);
+    let g = w.geometry();
+    let free = nav_core::PlanningMap::free_mask(w.planning_map());
+    let mut cells: Vec<usize> = m
+        .points
+        .iter()
+        .map(|&p| g.index(g.cell_containing(p).unwrap()))
+        .collect();
+    assert!(cells.iter().all(|&k| free[k]));
+    cells.sort_unstable();
+    cells.dedup();
+    assert_eq!(cells.len(), 60, "distinct cells");
+    let other = w
+        .measurements(4, 4, &w.radio_map(4, 4, true).unwrap())
+        .unwrap()
+        .unwrap();
+    assert_ne!(other.points, m.points);
+    assert_eq!(w.measurements(4, 3, &truth).unwrap().unwrap(), m);
+    // The posterior by hand.
+    let prior = w.radio_map(4, 3, false).unwrap();
+    let residuals: Vec<f64> = m
+        .points
+        .iter()
+        .zip(&m.snr_db)
+        .map(|(p, y)| y - prior.snr_db_at(*p))
+        .collect();
+    let cov = kriging::Gudmundson {
+        std_db: 5.9,
+        decorrelation_m: 20.0,
+    };
+    let k = kriging::Kriging::new(cov, 1.5, &m.points, &residuals).unwrap();
+    for (idx, r) in rows.iter().enumerate().step_by(37) {
+        let e = k.at(g.centre(g.cell(idx)));
+        let mean = prior.snr_db_cells()[idx] + e.mean_db;
+        assert!((r[2] - mean).abs() < 1e-9, "{r:?} {mean}");
+        assert!((r[3] - e.std_db).abs() < 1e-9, "{r:?} {e:?}");
+        assert_eq!(r[4], nav_core::se_from_snr_db(r[2]));
+    }
+}
+
+/// A file of measurements is read in the map frame and used for every
+/// trial; planning sees the estimate, not the truth: the DP's plan on the
+/// estimate from measurements of a hall's one strong spot goes there.
+#[test]
+fn measurements_from_a_file_and_plans_on_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    // Twenty measurements of a 25 dB bump around (25, 10) on top of the prior.
+    let base = with_estimate(dir.path(), "base.json", json!({"samples": 0}));
+    let w = world(&base);
+    let prior = w.radio_map(0, 0, false).unwrap();
+    let mut csv = String::from("x_m,y_m,snr_db\n");
+    for k in 0..20 {
+        let p = DVec2::new(20.0 + 0.5 * k as f64, 10.0);
+        csv += &format!("{},{},{}\n", p.x, p.y, prior.snr_db_at(p) + 25.0);
+    }
+    std::fs::write(dir.path().join("m.csv"), csv).unwrap();
+    let s = with_estimate(
+        dir.path(),
+        "file.json",
+        json!({"measurements": "m.csv", "noise_std_db": 0.5}),
+    );
+    let w = world(&s);
+    for trial in [0, 5] {
+        let truth = w.radio_map(0, trial, true).unwrap();
+        let m = w.measurements(0, trial, &truth).unwrap().unwrap();
+        assert_eq!(m.points.len(), 20);
+        assert_eq!(m.points[0], DVec2::new(20.0, 10.0));
+    }
+    let e = w.estimate(0, 0, true).unwrap().unwrap();
+    let g = w.geometry();
+    let near = g.index(g.cell_containing(DVec2::new(24.0, 10.0)).unwrap());
+    assert!(e.snr_db[near] - prior.snr_db_cells()[near] > 20.0);
+    // The planners' map is the estimate's: a plan through the bump.
+    let plan = qosnav_ok(&[
+        "plan",
+        "--scenario",
+        &s,
+        "--planner",
+        "dp",
+        "--from",
+        "5,5",
+        "--to",
+        "45,5",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&plan.stdout).unwrap();
+    let through = v["cells"].as_array().unwrap().iter().any(|c| {
+        let (x, y) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+        (20.0..=30.0).contains(&x) && (y - 10.0).abs() < 2.0
+    });
+    assert!(through, "{v}");
+    // Without measurements the prior is the estimate: std σ everywhere.
+    let e0 = world(&base).estimate(0, 0, true).unwrap().unwrap();
+    assert!(e0.std_db.unwrap().iter().all(|s| (s - 5.9).abs() < 1e-12));
+    assert_eq!(e0.snr_db, prior.snr_db_cells());
+}
+
+/// A run with an estimate plans on it and scores the truth: the same for
+/// any thread count, and the paper's DP still gains over A* from 100
+/// measurements.
+#[test]
+fn a_run_plans_on_the_estimate_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = with_estimate(dir.path(), "s.json", json!({"samples": 100}));
+    let run = |threads: &str, method: &str| {
+        let out = dir.path().join(format!("{method}-{threads}.json"));
+        let args = [
+            "simulate",
+            "--scenario",
+            &s,
+            "--method",
+            method,
+            "--trials",
+            "4",
+            "--duration-s",
+            "900",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        qosnav_on_threads(args, threads);
+        std::fs::read(&out).unwrap()
+    };
+    let one = run("1", "proposed");
+    assert_eq!(one, run("2", "proposed"));
+    let astar = run("2", "astar");
+    let se = |b: &[u8]| {
+        serde_json::from_slice::<serde_json::Value>(b).unwrap()["summary"]["mean_se_bps_hz"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(se(&one) > se(&astar), "{} vs {}", se(&one), se(&astar));
+}
+
+#[test]
+fn bad_estimates_are_refused_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for (estimate, needle) in [
+        (json!({}), "radio.estimate: give one of measurements"),
+        (
+            json!({"samples": 3, "measurements": "m.csv"}),
+            "radio.estimate: give one of",
+        ),
+        (
+            json!({"samples": 5000}),
+            "radio.estimate.samples: must be at most 4096",
+        ),
+        (
+            json!({"samples": 3, "noise_std_db": -1}),
+            "radio.estimate.noise_std_db",
+        ),
+        (
+            json!({"samples": 3, "confidence_k": 9}),
+            "radio.estimate.confidence_k",
+        ),
+        (json!({"samples": 3, "every": 1}), "unknown field `every`"),
+        (
+            json!({"measurements": "missing.csv"}),
+            "radio.estimate.measurements",
+        ),
+    ] {
+        let s = with_estimate(dir.path(), "bad.json", estimate);
+        assert_refused(&qosnav(&["validate", "--scenario", &s]), needle);
+    }
+    for (csv, needle) in [
+        ("x,y,snr\n1,1,3\n", "the header must be x_m,y_m,snr_db"),
+        (
+            "x_m,y_m,snr_db\n1,1\n",
+            "line 2: expected three finite numbers",
+        ),
+        (
+            "x_m,y_m,snr_db\n1,1,NaN\n",
+            "line 2: expected three finite numbers",
+        ),
+        (
+            "x_m,y_m,snr_db\n100,1,3\n",
+            "line 2: (100, 1) m is outside the area",
+        ),
+        ("x_m,y_m,snr_db\n", "no measurement in the file"),
+    ] {
+        std::fs::write(dir.path().join("m.csv"), csv).unwrap();
+        let s = with_estimate(dir.path(), "file.json", json!({"measurements": "m.csv"}));
+        assert_refused(&qosnav(&["validate", "--scenario", &s]), needle);
+    }
+    // Without shadowing there is nothing to learn; several stations are
+    // not estimated yet; estimate needs the section.
+    let flat = paper_with(
+        dir.path(),
+        "flat.json",
+        "/radio/shadowing/enabled",
+        json!(false),
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&flat).unwrap()).unwrap();
+    v["radio"]["estimate"] = json!({"samples": 3});
+    let flat = write(dir.path(), "flat.json", &v.to_string());
+    assert_refused(
+        &qosnav(&["validate", "--scenario", flat.to_str().unwrap()]),
+        "nothing to learn",
+    );
+    let two = std::fs::read_to_string(workspace_root().join("scenarios/two-bs.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&two).unwrap();
+    v["radio"]["estimate"] = json!({"samples": 3});
+    let two = write(dir.path(), "two.json", &v.to_string());
+    assert_refused(
+        &qosnav(&["validate", "--scenario", two.to_str().unwrap()]),
+        "one base station",
+    );
+    assert_refused(
+        &qosnav(&["estimate", "--scenario", paper().to_str().unwrap()]),
+        "--scenario: the scenario has no radio.estimate section",
+    );
+    // The scenario's limit is the kriging crate's.
+    assert_eq!(
+        scenario::limits::MAX_MEASUREMENTS as usize,
+        kriging::MAX_EXACT
+    );
+}
