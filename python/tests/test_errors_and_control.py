@@ -120,8 +120,13 @@ def test_long_calls_release_the_gil(root: Path) -> None:
 
 
 def test_ctrl_c_stops_a_simulation_and_leaves_nothing(root: Path, tmp_path: Path) -> None:
+    # Python's own handler, as in an interactive session (a child of a job
+    # run in the background inherits SIGINT ignored); the package must leave
+    # it as it finds it.
     script = (
-        "import qosnav, signal, sys\n"
+        "import signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "import qosnav\n"
         "assert signal.getsignal(signal.SIGINT) is signal.default_int_handler\n"
         f"w = qosnav.World.from_file({str(root / 'scenarios/paper.json')!r})\n"
         "print('ready', flush=True)\n"
