@@ -94,6 +94,16 @@ class World:
         maps: dict[str, np.ndarray] = self._inner.radio_map(seed, trial, shadowing)
         return maps
 
+    def estimate(self, seed: int = 0, trial: int = 0) -> dict[str, np.ndarray]:
+        """``qosnav estimate --seed S --trial K``: the kriging estimate of
+        trial ``trial``'s map from the scenario's ``radio.estimate``
+        measurements, the very numbers of its CSV: ``snr_db`` (posterior
+        mean), ``snr_std_db``, ``se_bps_hz`` and ``free`` of shape (ny, nx),
+        and the centres ``x_m``, ``y_m``. The planners plan on this map.
+        """
+        maps: dict[str, np.ndarray] = self._inner.estimate(seed, trial)
+        return maps
+
     def plan(
         self,
         planner: str,

@@ -28,6 +28,7 @@ class World:
     def radio_map(
         self, seed: int = 0, trial: int = 0, shadowing: bool = True
     ) -> dict[str, np.ndarray]: ...
+    def estimate(self, seed: int = 0, trial: int = 0) -> dict[str, np.ndarray]: ...
     def plan(
         self,
         planner: str,

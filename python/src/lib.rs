@@ -154,13 +154,7 @@ impl PyWorld {
         let out = PyDict::new(py);
         out.set_item("snr_db", grid(map.snr_db_cells())?)?;
         out.set_item("se_bps_hz", grid(map.se_cells())?)?;
-        let free = world.planning_map().free_mask();
-        out.set_item("free", PyArray1::from_slice(py, free).reshape([ny, nx])?)?;
-        let centre = |i: u32, j: u32| world.to_map(g.centre(nav_core::Cell::new(i, j)));
-        let x: Vec<f64> = (0..g.nx()).map(|i| centre(i, 0).x).collect();
-        let y: Vec<f64> = (0..g.ny()).map(|j| centre(0, j).y).collect();
-        out.set_item("x_m", PyArray1::from_vec(py, x))?;
-        out.set_item("y_m", PyArray1::from_vec(py, y))?;
+        lattice(py, world, &out)?;
         // As `radio-map`: the column exists with several stations only.
         if map.network().links().len() > 1 {
             let serving = map.serving_cells();
@@ -169,6 +163,40 @@ impl PyWorld {
                 PyArray1::from_slice(py, serving).reshape([ny, nx])?,
             )?;
         }
+        Ok(out)
+    }
+
+    /// `qosnav estimate`: the kriging estimate of trial `trial`'s map from
+    /// the scenario's `radio.estimate` measurements, as numpy arrays of
+    /// shape (ny, nx) (docs/model.md §1, "Maps learned from measurements").
+    #[pyo3(signature = (seed = 0, trial = 0))]
+    fn estimate<'py>(
+        &self,
+        py: Python<'py>,
+        seed: u64,
+        trial: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let world = &self.world;
+        let estimate = py
+            .detach(|| world.estimate(seed, trial, true))
+            .map_err(|e| raise(py, &e.into()))?
+            .ok_or_else(|| usage(py, "the scenario has no radio.estimate section".into()))?;
+        let g = world.geometry();
+        let (nx, ny) = (g.nx() as usize, g.ny() as usize);
+        let grid = |v: &[f64]| PyArray1::from_slice(py, v).reshape([ny, nx]);
+        let out = PyDict::new(py);
+        out.set_item("snr_db", grid(&estimate.snr_db)?)?;
+        out.set_item(
+            "snr_std_db",
+            grid(estimate.std_db.as_deref().unwrap_or_default())?,
+        )?;
+        let se: Vec<f64> = estimate
+            .snr_db
+            .iter()
+            .map(|&s| nav_core::se_from_snr_db(s))
+            .collect();
+        out.set_item("se_bps_hz", grid(&se)?)?;
+        lattice(py, world, &out)?;
         Ok(out)
     }
 
@@ -311,6 +339,21 @@ impl PyWorld {
         let trace = run.trace.map(|rows| trace_dict(py, &rows)).transpose()?;
         Ok((run.json, trace))
     }
+}
+
+/// What every per-cell dict has beside its values: `free` (ny, nx) and the
+/// cell centres `x_m` (nx,) and `y_m` (ny,) in the map frame.
+fn lattice(py: Python<'_>, world: &World, out: &Bound<'_, PyDict>) -> PyResult<()> {
+    let g = world.geometry();
+    let (nx, ny) = (g.nx() as usize, g.ny() as usize);
+    let free = world.planning_map().free_mask();
+    out.set_item("free", PyArray1::from_slice(py, free).reshape([ny, nx])?)?;
+    let centre = |i: u32, j: u32| world.to_map(g.centre(nav_core::Cell::new(i, j)));
+    let x: Vec<f64> = (0..g.nx()).map(|i| centre(i, 0).x).collect();
+    let y: Vec<f64> = (0..g.ny()).map(|j| centre(0, j).y).collect();
+    out.set_item("x_m", PyArray1::from_vec(py, x))?;
+    out.set_item("y_m", PyArray1::from_vec(py, y))?;
+    Ok(())
 }
 
 /// The trace's columns as numpy arrays, named as the CSV's header.

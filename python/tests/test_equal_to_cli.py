@@ -203,3 +203,21 @@ def test_an_array_is_read_as_its_npy_file_is(
         # A 2-D array is one transmitter's layer: transmitter 1's, here.
         flat = world.with_radio_map(array[tx], (25, 25), (50, 50), (1, 1), tx=0)
         assert np.array_equal(flat.radio_map(seed=2, trial=1)["snr_db"], in_memory["snr_db"])
+
+
+def test_estimate_is_the_command_s(qosnav_bin: Path, root: Path, tmp_path: Path) -> None:
+    s = json.loads((root / "scenarios/paper.json").read_text())
+    s["radio"]["estimate"] = {"samples": 50, "noise_std_db": 2.0}
+    file = tmp_path / "est.json"
+    file.write_text(json.dumps(s))
+    out = tmp_path / "est.csv"
+    cli_ok(qosnav_bin, "estimate", "--scenario", str(file), "--seed", "2", "--trial", "3", "--out", str(out))
+    header, rows = read_csv(out.read_text())
+    e = qosnav.World.from_file(file).estimate(seed=2, trial=3)
+    ny, nx = e["snr_db"].shape
+    col = {name: [row[k] for row in rows] for k, name in enumerate(header)}
+    for name in ["snr_db", "snr_std_db", "se_bps_hz"]:
+        assert np.array_equal(e[name], np.array([float(v) for v in col[name]]).reshape(ny, nx)), name
+    assert np.array_equal(e["free"], np.array([v == "1" for v in col["free"]]).reshape(ny, nx))
+    with pytest.raises(qosnav.UsageError, match="no radio.estimate section"):
+        qosnav.World.from_file(root / "scenarios/paper.json").estimate()
