@@ -198,3 +198,84 @@ fn the_posterior_is_calibrated_and_a_wrong_model_is_not() {
     eprintln!("coverage of ±2σ*: d_c 100 m {c:.4}");
     assert!(c < 0.90, "d_c too long: {c}");
 }
+
+/// Solves A X = B for the columns of B by LU decomposition with partial
+/// pivoting, A dense and row-major: an algorithm of its own, not the
+/// crate's Cholesky.
+fn lu_solve(mut a: Vec<f64>, n: usize, mut b: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&x, &y| a[x * n + c].abs().total_cmp(&a[y * n + c].abs()))
+            .unwrap();
+        if p != c {
+            for j in 0..n {
+                a.swap(c * n + j, p * n + j);
+            }
+            for col in &mut b {
+                col.swap(c, p);
+            }
+        }
+        let d = a[c * n + c];
+        let (top, rest) = a.split_at_mut((c + 1) * n);
+        let pivot_row = &top[c * n..];
+        for r in 0..n - c - 1 {
+            let row = &mut rest[r * n..(r + 1) * n];
+            let f = row[c] / d;
+            if f != 0.0 {
+                for j in c..n {
+                    row[j] -= f * pivot_row[j];
+                }
+                for col in &mut b {
+                    col[c + 1 + r] -= f * col[c];
+                }
+            }
+        }
+    }
+    for col in &mut b {
+        for i in (0..n).rev() {
+            let s: f64 = (i + 1..n).map(|j| a[i * n + j] * col[j]).sum();
+            col[i] = (col[i] - s) / a[i * n + i];
+        }
+    }
+    b
+}
+
+/// The limit itself: 4096 measurements over the warehouse's 100 m x 60 m,
+/// noise 1 dB, against an LU solve of K for α and for five queries' k.
+#[test]
+fn the_limit_of_4096_measurements_equals_an_lu_solve() {
+    let mut rng = Pcg64Mcg::seed_from_u64(23);
+    let cov = Gudmundson {
+        std_db: 5.9,
+        decorrelation_m: 20.0,
+    };
+    let n = kriging::MAX_EXACT;
+    let points = random_points(&mut rng, n, 100.0, 60.0);
+    let r: Vec<f64> = (0..n).map(|_| 6.0 * normal(&mut rng)).collect();
+    let queries = random_points(&mut rng, 5, 100.0, 60.0);
+    let mut a = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            a[i * n + j] = cov.at(points[i].distance(points[j])) + if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    let ks: Vec<Vec<f64>> = queries
+        .iter()
+        .map(|q| points.iter().map(|p| cov.at(q.distance(*p))).collect())
+        .collect();
+    let mut rhs = vec![r.clone()];
+    rhs.extend(ks.iter().cloned());
+    let solved = lu_solve(a, n, rhs);
+    let alpha = &solved[0];
+    let k = Kriging::new(cov, 1.0, &points, &r).unwrap();
+    for (q, (kq, w)) in queries.iter().zip(ks.iter().zip(&solved[1..])) {
+        let mean: f64 = kq.iter().zip(alpha).map(|(a, b)| a * b).sum();
+        let var = cov.at(0.0) - kq.iter().zip(w).map(|(a, b)| a * b).sum::<f64>();
+        let got = k.at(*q);
+        assert!((got.mean_db - mean).abs() < 1e-6, "{got:?} {mean}");
+        assert!(
+            (got.std_db - var.max(0.0).sqrt()).abs() < 1e-6,
+            "{got:?} {var}"
+        );
+    }
+}
