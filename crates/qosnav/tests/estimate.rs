@@ -129,6 +129,11 @@ fn measurements_from_a_file_and_plans_on_the_estimate() {
         "file.json",
         json!({"measurements": "m.csv", "noise_std_db": 0.5}),
     );
+    let said = String::from_utf8(qosnav_ok(&["validate", "--scenario", &s]).stdout).unwrap();
+    assert!(
+        said.contains("radio estimate: the planners plan on the kriging estimate from the 20 measurements of m.csv, noise 0.5 dB"),
+        "{said}"
+    );
     let w = world(&s);
     for trial in [0, 5] {
         let truth = w.radio_map(0, trial, true).unwrap();

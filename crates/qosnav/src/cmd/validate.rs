@@ -140,6 +140,27 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 Num(im.floor_db)
             )?;
         }
+        if let Some(e) = &s.radio.estimate {
+            // What the planners know (docs/model.md §1, "Maps learned from
+            // measurements"); a file's measurements were read and checked.
+            let source = match (&e.measurements, e.samples) {
+                (Some(path), _) => format!(
+                    "the {} measurements of {path}",
+                    world.measurements_in_file()
+                ),
+                (None, Some(0)) => "the prior alone (no measurement)".to_string(),
+                (None, n) => format!(
+                    "{} measurements at random free cells per trial",
+                    n.unwrap_or(0)
+                ),
+            };
+            writeln!(
+                w,
+                "radio estimate: the planners plan on the kriging estimate from {source}, noise {} dB, confidence k {}",
+                Num(e.noise_std_db),
+                Num(e.confidence_k)
+            )?;
+        }
         if let [bs] = stations.as_slice() {
             writeln!(
                 w,

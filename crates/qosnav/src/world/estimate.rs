@@ -228,6 +228,12 @@ impl World {
         }))
     }
 
+    /// How many measurements `radio.estimate.measurements` holds (0 without
+    /// a file).
+    pub fn measurements_in_file(&self) -> usize {
+        self.measurements.as_ref().map_or(0, |m| m.points.len())
+    }
+
     /// The map the planners plan on in trial `trial`: the estimate's with
     /// `radio.estimate`, else the trial's own (docs/model.md §1).
     pub fn planners_map(&self, run_seed: u64, trial: u64) -> Result<RadioGrid, WorldError> {
