@@ -237,26 +237,27 @@ fn bad_estimates_are_refused_in_one_line() {
     }
     for (csv, needle) in [
         ("x,y,snr\n1,1,3\n", "the header must be x_m,y_m,snr_db"),
-        (
-            "x_m,y_m,snr_db\n1,1\n",
-            "line 2: expected three finite numbers",
-        ),
+        ("x_m,y_m,snr_db\n1,1\n", "line 2: expected 3 finite numbers"),
         (
             "x_m,y_m,snr_db\n1,1,NaN\n",
-            "line 2: expected three finite numbers",
+            "line 2: expected 3 finite numbers",
         ),
         (
             "x_m,y_m,snr_db\n100,1,3\n",
             "line 2: (100, 1) m is outside the area",
         ),
         ("x_m,y_m,snr_db\n", "no measurement in the file"),
+        (
+            "x_m,y_m,snr_db,bs\n1,1,3,1\n",
+            "line 2: bs 1 is not a station (0 to 0)",
+        ),
     ] {
         std::fs::write(dir.path().join("m.csv"), csv).unwrap();
         let s = with_estimate(dir.path(), "file.json", json!({"measurements": "m.csv"}));
         assert_refused(&qosnav(&["validate", "--scenario", &s]), needle);
     }
-    // Without shadowing there is nothing to learn; several stations are
-    // not estimated yet; estimate needs the section.
+    // Without shadowing there is nothing to learn; estimate needs the
+    // section.
     let flat = paper_with(
         dir.path(),
         "flat.json",
@@ -271,14 +272,6 @@ fn bad_estimates_are_refused_in_one_line() {
         &qosnav(&["validate", "--scenario", flat.to_str().unwrap()]),
         "nothing to learn",
     );
-    let two = std::fs::read_to_string(workspace_root().join("scenarios/two-bs.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&two).unwrap();
-    v["radio"]["estimate"] = json!({"samples": 3});
-    let two = write(dir.path(), "two.json", &v.to_string());
-    assert_refused(
-        &qosnav(&["validate", "--scenario", two.to_str().unwrap()]),
-        "one base station",
-    );
     assert_refused(
         &qosnav(&["estimate", "--scenario", paper().to_str().unwrap()]),
         "--scenario: the scenario has no radio.estimate section",
@@ -288,4 +281,77 @@ fn bad_estimates_are_refused_in_one_line() {
         scenario::limits::MAX_MEASUREMENTS as usize,
         kriging::MAX_EXACT
     );
+}
+
+/// With several stations each link is estimated on its own, from the rows
+/// of its station, and the planners see their SINR: two co-channel
+/// stations, measurements of each link from a file with a `bs` column; the
+/// samples measure every link at each cell.
+#[test]
+fn several_stations_are_estimated_link_by_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = std::fs::read_to_string(workspace_root().join("scenarios/two-bs.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&two).unwrap();
+    v["radio"]["estimate"] = json!({"samples": 40, "noise_std_db": 1.0});
+    let s = write(dir.path(), "two.json", &v.to_string());
+    let w = world(s.to_str().unwrap());
+    let truth = w.radio_map(1, 0, true).unwrap();
+    let m = w.measurements(1, 0, &truth).unwrap().unwrap();
+    assert_eq!(m.points.len(), 80);
+    assert_eq!(&m.station[..4], &[0, 1, 0, 1]);
+    assert_eq!(m.points[0], m.points[1]);
+    // Each link by hand: its own rows, its own prior.
+    let prior = w.radio_map(1, 0, false).unwrap();
+    let cov = kriging::Gudmundson {
+        std_db: w.radio_config().shadowing_std_db,
+        decorrelation_m: w.radio_config().decorrelation_m,
+    };
+    let e = w.estimate(1, 0, true).unwrap().unwrap();
+    let g = w.geometry();
+    let links: Vec<Vec<f64>> = (0..2)
+        .map(|b| {
+            let rows: Vec<usize> = (0..80).filter(|&j| m.station[j] == b).collect();
+            let points: Vec<DVec2> = rows.iter().map(|&j| m.points[j]).collect();
+            let r: Vec<f64> = rows
+                .iter()
+                .map(|&j| m.snr_db[j] - prior.link_snr_db_at(b as usize, m.points[j]).unwrap())
+                .collect();
+            let k = kriging::Kriging::new(cov, 1.0, &points, &r).unwrap();
+            let base = prior.link_snr_db_cells(b as usize).unwrap();
+            (0..g.len())
+                .map(|c| base[c] + k.at(g.centre(g.cell(c))).mean_db)
+                .collect()
+        })
+        .collect();
+    // The planners' map is those links combined as the scenario combines
+    // them: co-channel SINR, association to the strongest.
+    let serving = e.map.serving_cells();
+    for c in (0..g.len()).step_by(53) {
+        let strongest = usize::from(links[1][c] > links[0][c]);
+        assert_eq!(serving[c] as usize, strongest, "cell {c}");
+        let (s, i) = (links[strongest][c], links[1 - strongest][c]);
+        let noise = 0.0; // SNRs are over the noise: SINR = S / (1 + I).
+        let sinr = 10.0 * ((10f64.powf(s / 10.0)) / (1.0 + 10f64.powf((i - noise) / 10.0))).log10();
+        assert!(
+            (e.snr_db[c] - sinr).abs() < 1e-9,
+            "cell {c}: {} vs {sinr}",
+            e.snr_db[c]
+        );
+    }
+    // A file needs the bs column with two stations.
+    std::fs::write(dir.path().join("m.csv"), "x_m,y_m,snr_db\n1,1,3\n").unwrap();
+    v["radio"]["estimate"] = json!({"measurements": "m.csv"});
+    let f = write(dir.path(), "file.json", &v.to_string());
+    assert_refused(
+        &qosnav(&["validate", "--scenario", f.to_str().unwrap()]),
+        "with 2 stations the header must be x_m,y_m,snr_db,bs",
+    );
+    std::fs::write(
+        dir.path().join("m.csv"),
+        "x_m,y_m,snr_db,bs\n1,1,3,0\n5,5,9,1\n",
+    )
+    .unwrap();
+    let w = world(f.to_str().unwrap());
+    assert_eq!(w.measurements_in_file(), 2);
+    assert!(w.estimate(0, 0, false).unwrap().is_some());
 }

@@ -387,6 +387,33 @@ impl RadioGrid {
         (0..self.geometry.len()).map(|k| s.is_los_cell(k)).collect()
     }
 
+    /// Station `station`'s link alone at every cell centre: its SNR without
+    /// interference, shadowing included, dB: what a measurement of that one
+    /// station sees (docs/model.md §1, "Maps learned from measurements").
+    /// `None` for a station the map does not have.
+    pub fn link_snr_db_cells(&self, station: usize) -> Option<Vec<f64>> {
+        let s = self.stations.get(station)?;
+        let g = &self.geometry;
+        Some(
+            (0..g.len())
+                .map(|k| {
+                    s.cell_snr_without_shadowing_db(k, g.centre(g.cell(k))) - s.shadowing_db[k]
+                })
+                .collect(),
+        )
+    }
+
+    /// The same at a continuous position, as [`RadioGrid::link_at`] takes
+    /// each station's value there.
+    pub fn link_snr_db_at(&self, station: usize, p: DVec2) -> Option<f64> {
+        let s = self.stations.get(station)?;
+        let k = clamped_cell(&self.geometry, p);
+        Some(
+            s.snr_without_shadowing_db(&self.geometry, p, s.is_los_cell(k))
+                - raster::bilinear(&self.geometry, &s.shadowing_db, p),
+        )
+    }
+
     /// The serving station and the SINR in dB at a continuous position.
     /// Each station's LOS state is that of the cell containing `p` (the
     /// nearest border cell outside the area).
@@ -431,7 +458,7 @@ impl RadioMap for RadioGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Interference, PathLossModel};
+    use crate::{Interference, PathLossModel, ShadowingGenerator};
     use nav_core::Cell;
     use proptest::prelude::*;
 
@@ -441,6 +468,18 @@ mod tests {
 
     fn clear(config: &RadioConfig) -> RadioGrid {
         RadioGrid::new(config, paper(), &ShadowingField::zero(paper())).unwrap()
+    }
+
+    #[test]
+    fn one_station_s_link_is_the_map() {
+        let config = RadioConfig::default();
+        let g = paper();
+        let field = ShadowingGenerator::new(g, 5.9, 20.0).unwrap().field(1, 2);
+        let map = RadioGrid::new(&config, g, &field).unwrap();
+        assert_eq!(map.link_snr_db_cells(0).unwrap(), map.snr_db_cells());
+        let p = DVec2::new(12.3, 40.1);
+        assert_eq!(map.link_snr_db_at(0, p).unwrap(), map.snr_db_at(p));
+        assert!(map.link_snr_db_cells(1).is_none());
     }
 
     #[test]

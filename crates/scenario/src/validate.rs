@@ -727,12 +727,6 @@ impl Scenario {
                 ),
             );
         }
-        if self.stations().len() > 1 {
-            return refuse(
-                "radio.estimate",
-                "is for one base station: several stations' links are not estimated yet".into(),
-            );
-        }
         if !self.radio.shadowing.enabled || self.radio.shadowing.std_db == Some(0.0) {
             return refuse(
                 "radio.estimate",

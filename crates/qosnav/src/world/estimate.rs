@@ -12,20 +12,25 @@ use rand_core::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use scenario::limits;
 
-/// Measurements of SNR: positions in the engines' frame, values in dB.
+/// Measurements of SNR: positions in the engines' frame, values in dB,
+/// each of one station's link without interference.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Measurements {
     pub points: Vec<DVec2>,
     pub snr_db: Vec<f64>,
+    /// The station whose link each measures (0 with one station).
+    pub station: Vec<u32>,
 }
 
 /// The posterior of one trial's map, cell by cell (index order), and the
 /// map the planners plan on.
 #[derive(Clone, Debug)]
 pub struct Estimated {
-    /// Posterior mean of SNR, dB.
+    /// Posterior mean of SNR, dB; with several stations the SINR of the
+    /// posterior mean links, under the scenario's interference.
     pub snr_db: Vec<f64>,
-    /// Posterior standard deviation, dB (`None` when not asked for).
+    /// Posterior standard deviation, dB, of the (serving station's) link
+    /// (`None` when not asked for).
     pub std_db: Option<Vec<f64>>,
     /// SNR mean − k·std as a radio map: what the planners see.
     pub map: RadioGrid,
@@ -34,12 +39,14 @@ pub struct Estimated {
 }
 
 /// Reads `radio.estimate.measurements`: a CSV with header `x_m,y_m,snr_db`
-/// (map frame), each row inside the area, at most
+/// (map frame), or `x_m,y_m,snr_db,bs` (required with several stations:
+/// the station, from 0), each row inside the area, at most
 /// [`limits::MAX_MEASUREMENTS`] rows.
 pub(super) fn read_measurements(
     path: &std::path::Path,
     origin: DVec2,
     geometry: &GridGeometry,
+    stations: usize,
 ) -> Result<Measurements, WorldError> {
     const FIELD: &str = "radio.estimate.measurements";
     let shown = path.display().to_string();
@@ -51,12 +58,23 @@ pub(super) fn read_measurements(
         .next()
         .map(|h| h.split(',').map(str::trim).collect())
         .unwrap_or_default();
-    if header != ["x_m", "y_m", "snr_db"] {
-        return Err(fail(format!(
-            "the header must be x_m,y_m,snr_db, got `{}`",
-            header.join(",")
-        )));
-    }
+    let with_bs = match header.as_slice() {
+        ["x_m", "y_m", "snr_db"] if stations == 1 => false,
+        ["x_m", "y_m", "snr_db", "bs"] => true,
+        _ if stations > 1 => {
+            return Err(fail(format!(
+                "with {stations} stations the header must be x_m,y_m,snr_db,bs, got `{}`",
+                header.join(",")
+            )));
+        }
+        _ => {
+            return Err(fail(format!(
+                "the header must be x_m,y_m,snr_db (or x_m,y_m,snr_db,bs), got `{}`",
+                header.join(",")
+            )));
+        }
+    };
+    let columns = if with_bs { 4 } else { 3 };
     let mut m = Measurements::default();
     for (k, line) in lines.enumerate() {
         let row = k + 2;
@@ -70,12 +88,19 @@ pub(super) fn read_measurements(
             .split(',')
             .map(|v| v.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
             .collect::<Option<Vec<f64>>>()
-            .filter(|v| v.len() == 3)
+            .filter(|v| v.len() == columns)
             .ok_or_else(|| {
                 fail(format!(
-                    "line {row}: expected three finite numbers, got `{line}`"
+                    "line {row}: expected {columns} finite numbers, got `{line}`"
                 ))
             })?;
+        let station = if with_bs { values[3] } else { 0.0 };
+        if !(station >= 0.0 && station < stations as f64 && station.fract() == 0.0) {
+            return Err(fail(format!(
+                "line {row}: bs {station} is not a station (0 to {})",
+                stations - 1
+            )));
+        }
         let p = DVec2::new(values[0], values[1]) - origin;
         if !geometry.contains(p) {
             return Err(fail(format!(
@@ -85,6 +110,7 @@ pub(super) fn read_measurements(
         }
         m.points.push(p);
         m.snr_db.push(values[2]);
+        m.station.push(station as u32);
     }
     if m.points.is_empty() {
         return Err(fail("no measurement in the file".into()));
@@ -132,16 +158,26 @@ impl World {
             cells.swap(k, pick);
         }
         let g = self.geometry();
-        let snr = truth.snr_db_cells();
+        // Every station's link is measured at each cell, noise drawn cell
+        // by cell, station by station.
+        let stations = self.network().links().len();
+        let links: Vec<Vec<f64>> = (0..stations)
+            .map(|b| truth.link_snr_db_cells(b).unwrap_or_default())
+            .collect();
         let mut m = Measurements::default();
-        let mut noise = Vec::with_capacity(n + 1);
-        while noise.len() < n {
+        let mut noise = Vec::with_capacity(n * stations + 1);
+        while noise.len() < n * stations {
             let (a, b) = ::radio::normal_pair(&mut rng);
             noise.extend([a, b]);
         }
         for (k, &c) in cells[..n].iter().enumerate() {
-            m.points.push(g.centre(g.cell(c)));
-            m.snr_db.push(snr[c] + e.noise_std_db * noise[k]);
+            for (b, link) in links.iter().enumerate() {
+                m.points.push(g.centre(g.cell(c)));
+                m.snr_db
+                    .push(link[c] + e.noise_std_db * noise[k * stations + b]);
+                // At most MAX_STATIONS, far below u32::MAX.
+                m.station.push(b as u32);
+            }
         }
         Ok(Some(m))
     }
@@ -181,48 +217,95 @@ impl World {
             return Ok(None);
         };
         let prior = self.radio_map(run_seed, trial, false)?;
-        let residuals: Vec<f64> = (measurements.points.iter())
-            .zip(&measurements.snr_db)
-            .map(|(p, y)| y - prior.snr_db_at(*p))
-            .collect();
         let config = self.radio_config();
         let cov = Gudmundson {
             std_db: config.shadowing_std_db,
             decorrelation_m: config.decorrelation_m,
         };
-        let posterior = Kriging::new(cov, e.noise_std_db, &measurements.points, &residuals)
-            .map_err(|err| WorldError::parameter("radio.estimate", err))?;
         let g = self.geometry();
         let centres: Vec<DVec2> = (0..g.len()).map(|k| g.centre(g.cell(k))).collect();
         let need_std = with_std || e.confidence_k > 0.0;
-        let (mean, std) = if need_std {
-            let all = posterior.at_all(&centres);
-            let std = all.iter().map(|x| x.std_db).collect();
-            (all.iter().map(|x| x.mean_db).collect(), Some(std))
-        } else {
-            (posterior.mean_all(&centres), None)
-        };
-        let prior_snr = prior.snr_db_cells();
-        let snr_db: Vec<f64> = prior_snr.iter().zip(&mean).map(|(p, m)| p + m).collect();
-        let planned: Vec<f64> = match &std {
-            Some(s) if e.confidence_k > 0.0 => snr_db
-                .iter()
-                .zip(s)
-                .map(|(m, s)| m - e.confidence_k * s)
-                .collect(),
-            _ => snr_db.clone(),
-        };
-        // The planners' map: those SNRs at the cell centres, one station
-        // whose whole link they are.
-        let link = ::radio::RadioConfig {
-            los: LosModel::Never,
-            ..*config
-        };
-        let map = RadioGrid::imported(&link, g, planned, &ShadowingField::zero(g))
+        // Each station's link on its own: its fields are independent.
+        let stations = self.network().links().len();
+        let (mut means, mut stds) = (Vec::with_capacity(stations), Vec::with_capacity(stations));
+        for b in 0..stations {
+            let mine =
+                (0..measurements.points.len()).filter(|&j| measurements.station[j] as usize == b);
+            let (points, residuals): (Vec<DVec2>, Vec<f64>) = mine
+                .map(|j| {
+                    let p = measurements.points[j];
+                    (
+                        p,
+                        measurements.snr_db[j] - prior.link_snr_db_at(b, p).unwrap_or(0.0),
+                    )
+                })
+                .unzip();
+            let posterior = Kriging::new(cov, e.noise_std_db, &points, &residuals)
+                .map_err(|err| WorldError::parameter("radio.estimate", err))?;
+            let prior_link = prior.link_snr_db_cells(b).unwrap_or_default();
+            let (mean, std) = if need_std {
+                let all = posterior.at_all(&centres);
+                let std: Vec<f64> = all.iter().map(|x| x.std_db).collect();
+                (
+                    all.iter().map(|x| x.mean_db).collect::<Vec<f64>>(),
+                    Some(std),
+                )
+            } else {
+                (posterior.mean_all(&centres), None)
+            };
+            means.push(
+                prior_link
+                    .iter()
+                    .zip(&mean)
+                    .map(|(p, m)| p + m)
+                    .collect::<Vec<f64>>(),
+            );
+            stds.push(std);
+        }
+        // The planners' map: those links at the cell centres, each its
+        // station's whole link, combined as the scenario combines links.
+        let links: Vec<::radio::Link> = (self.network().links().iter())
+            .map(|l| ::radio::Link {
+                config: ::radio::RadioConfig {
+                    los: LosModel::Never,
+                    ..l.config
+                },
+                channel: l.channel,
+            })
+            .collect();
+        let network = ::radio::Network::new(links, self.network().interference())
             .map_err(|err| WorldError::parameter("radio.estimate", err))?;
+        let zero = vec![ShadowingField::zero(g); stations];
+        let grid = |links: Vec<Vec<f64>>| {
+            RadioGrid::imported_network(&network, g, links, &zero)
+                .map_err(|err| WorldError::parameter("radio.estimate", err))
+        };
+        let mean_map = grid(means.clone())?;
+        let serving = mean_map.serving_cells().to_vec();
+        let std: Option<Vec<f64>> = need_std.then(|| {
+            (0..g.len())
+                .map(|k| stds[serving[k] as usize].as_ref().map_or(0.0, |s| s[k]))
+                .collect()
+        });
+        let snr_db = mean_map.snr_db_cells().to_vec();
+        let map = if e.confidence_k > 0.0 {
+            let planned = (means.iter().zip(&stds))
+                .map(|(m, s)| match s {
+                    Some(s) => m
+                        .iter()
+                        .zip(s)
+                        .map(|(m, s)| m - e.confidence_k * s)
+                        .collect(),
+                    None => m.clone(),
+                })
+                .collect();
+            grid(planned)?
+        } else {
+            mean_map
+        };
         Ok(Some(Estimated {
             snr_db,
-            std_db: std.filter(|_| with_std || e.confidence_k > 0.0),
+            std_db: std,
             map,
             measurements,
         }))

@@ -144,6 +144,7 @@ impl World {
                     &file,
                     scenario.origin(),
                     &geometry,
+                    scenario.stations().len(),
                 )?))
             }
             None => None,
