@@ -113,6 +113,7 @@ mod metrics;
 mod outcome;
 mod parallel;
 mod priority;
+mod rails;
 mod roadmap;
 mod separation;
 mod sim;

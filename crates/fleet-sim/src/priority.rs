@@ -1,17 +1,15 @@
 //! Priority coordination of a fleet (docs/model.md §5, "Priority
-//! coordination"): Causal-PIBT on a [`Roadmap`], every AGV's DWA steering at
-//! the vertex the coordinator lets it have.
+//! coordination"): Causal-PIBT on a [`Roadmap`], every AGV driving the edges
+//! the coordinator lets it have exactly ([`crate::rails`]).
 
+use crate::rails::Rail;
 use crate::{Roadmap, SimError};
 use lifelong::{CausalPibt, Mode, Vertex, guidance::guidance_to};
-use nav_core::{AgvState, DVec2, Trajectory};
+use nav_core::{AgvState, Control, MotionLimits, PlanningMap, Trajectory};
 
 /// How a fleet under priority coordination runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PriorityConfig {
-    /// An extended AGV (moving from its tail to its head) contracts at its
-    /// head, releasing its tail, once it is this near the head's position.
-    pub contract_radius_m: f64,
     /// Rounds of activations per sampling time: each activates every AGV
     /// once, in index order.
     pub sweeps: u32,
@@ -24,59 +22,28 @@ pub struct PriorityConfig {
     /// southbound (docs/model.md §5, "The fleet under priority
     /// coordination").
     pub against_lane_factor: f64,
-    /// The deceleration the AGV's speed is kept within reach of: an AGV
-    /// moving to its head steers at a point as far ahead as it could travel
-    /// in one sampling time and still stop at the head (its A^v).
-    pub braking_mps2: f64,
-    /// An AGV further than this from its edge (from its tail, beyond the
-    /// contract radius, when it is not moving to a head) is *lost*: the
-    /// safety filter pushed it off. It gives its head up and is moved to
-    /// the free vertex nearest to it (docs/model.md §5, "The fleet under
-    /// priority coordination").
-    pub lost_m: f64,
+    /// V, Ω, A^v and A^ω of eqs. (2a)-(2d): the window every control of the
+    /// AGVs driving the roadmap lies in.
+    pub limits: MotionLimits,
 }
 
 impl Default for PriorityConfig {
-    /// Contraction 1.5 m from the head, 3 rounds, off-route moves 1.25x
-    /// dearer and moves against the lane 1.5x, the paper's A^v = 0.2 m/s²,
-    /// lost 1 m off the edge: chosen on
-    /// the warehouse at 1 and 30 AGVs (docs/model.md §5, "Priority
-    /// coordination", where the measurements are).
+    /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
+    /// 1.5x, the paper's limits: chosen on the warehouse at 1 and 30 AGVs
+    /// (docs/model.md §5, "Priority coordination", where the measurements
+    /// are).
     fn default() -> Self {
         Self {
-            contract_radius_m: 1.5,
             sweeps: 3,
             off_route_factor: 1.25,
             against_lane_factor: 1.5,
-            braking_mps2: 0.2,
-            lost_m: 1.0,
+            limits: MotionLimits::PAPER,
         }
     }
 }
 
 impl PriorityConfig {
     pub(crate) fn check(&self) -> Result<(), SimError> {
-        if !(self.contract_radius_m.is_finite() && self.contract_radius_m > 0.0) {
-            return Err(SimError::BadParameter {
-                name: "contract_radius_m",
-                expected: "positive and finite",
-                value: self.contract_radius_m,
-            });
-        }
-        if !(self.lost_m.is_finite() && self.lost_m > 0.0) {
-            return Err(SimError::BadParameter {
-                name: "lost_m",
-                expected: "positive and finite",
-                value: self.lost_m,
-            });
-        }
-        if !(self.braking_mps2.is_finite() && self.braking_mps2 > 0.0) {
-            return Err(SimError::BadParameter {
-                name: "braking_mps2",
-                expected: "positive and finite",
-                value: self.braking_mps2,
-            });
-        }
         if self.sweeps == 0 {
             return Err(SimError::BadParameter {
                 name: "sweeps",
@@ -96,6 +63,21 @@ impl PriorityConfig {
                 });
             }
         }
+        let l = &self.limits;
+        for (name, value) in [
+            ("limits.max_speed_mps", l.max_speed_mps),
+            ("limits.max_yaw_rate_radps", l.max_yaw_rate_radps),
+            ("limits.max_accel_mps2", l.max_accel_mps2),
+            ("limits.max_yaw_accel_radps2", l.max_yaw_accel_radps2),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SimError::BadParameter {
+                    name,
+                    expected: "positive and finite",
+                    value,
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -105,12 +87,16 @@ pub(crate) struct Coordinator<'a> {
     pub(crate) roadmap: &'a Roadmap,
     cfg: PriorityConfig,
     pibt: CausalPibt<'a>,
+    /// Where each AGV is on the roadmap.
+    rails: Vec<Rail>,
+    /// Per vertex u and its k-th neighbour w, how far along the edge from u
+    /// an AGV must be before it releases u (docs/model.md §5, "Driving the
+    /// roadmap").
+    release_m: Vec<Vec<f64>>,
     /// Per vertex, whether the current task's route passes it (scratch).
     on_route: Vec<bool>,
     /// Δt, the local planner's sampling time.
     dt_s: f64,
-    /// Heads given up by AGVs pushed off their edges.
-    pub(crate) retractions: u64,
 }
 
 impl<'a> Coordinator<'a> {
@@ -119,6 +105,7 @@ impl<'a> Coordinator<'a> {
         roadmap: &'a Roadmap,
         cfg: PriorityConfig,
         start_points: &[usize],
+        hit_m: f64,
         dt_s: f64,
     ) -> Result<Self, SimError> {
         cfg.check()?;
@@ -136,13 +123,21 @@ impl<'a> Coordinator<'a> {
             .collect();
         let pibt = CausalPibt::new(roadmap.graph(), &starts, &starts, guidance)?
             .with_positions(positions)?;
+        let release_m = (0..roadmap.graph().len() as Vertex)
+            .map(|u| {
+                (roadmap.graph().neighbours(u).iter())
+                    .map(|&w| roadmap.release_m(u, w, hit_m))
+                    .collect()
+            })
+            .collect();
         Ok(Self {
             roadmap,
             cfg,
             pibt,
+            rails: starts.iter().map(|&v| Rail::new(v)).collect(),
+            release_m,
             on_route,
             dt_s,
-            retractions: 0,
         })
     }
 
@@ -167,112 +162,82 @@ impl<'a> Coordinator<'a> {
     }
 
     /// The activations of one sampling time: `sweeps` rounds over the fleet
-    /// in index order; a lost AGV first gives its head up and is moved to a
-    /// free vertex near it (the agents queued for its vertices would wait
-    /// for it for ever otherwise); an extended AGV is activated (contracts)
-    /// only once it is within the contract radius of its head.
+    /// in index order. An extended AGV is activated (contracts at its head,
+    /// releasing its tail) only once it has reached its head, or has driven
+    /// the release distance along the edge from its tail; a head granted is
+    /// added to the AGV's way.
     pub(crate) fn activate(&mut self, states: &[AgvState]) -> Result<(), SimError> {
+        let roadmap = self.roadmap;
+        let place = |v: Vertex| roadmap.position(v);
+        for (rail, state) in self.rails.iter_mut().zip(states) {
+            rail.pass(state.pose.position, place);
+        }
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
-                let position = state.pose.position;
-                if self.lost(agv, position) {
-                    self.pibt.retract(agv)?;
-                    if let Some(v) = self.free_vertex_near(position) {
-                        self.pibt.relocate(agv, v)?;
-                    }
-                    self.retractions += 1;
-                }
-                if self.pibt.mode(agv) == Mode::Extended {
-                    let head = self.pibt.head(agv).map(|v| self.roadmap.position(v));
-                    if head.is_some_and(|h| {
-                        state.pose.position.distance(h) > self.cfg.contract_radius_m
-                    }) {
-                        continue;
-                    }
+                if self.pibt.mode(agv) == Mode::Extended && !self.may_contract(agv, state) {
+                    continue;
                 }
                 self.pibt.activate(agv)?;
+                self.follow(agv);
             }
+        }
+        // Only the activated agent extends (Causal-PIBT's rules), so every
+        // head is on its AGV's way already; this keeps that true regardless.
+        for agv in 0..self.rails.len() {
+            self.follow(agv);
         }
         Ok(())
     }
 
-    /// The free vertex nearest to `position` among the vertex nearest to
-    /// it through free cells and those up to four edges from that one (ties
-    /// to the lower vertex); `None` when all are taken.
-    fn free_vertex_near(&self, position: DVec2) -> Option<Vertex> {
-        let cell = self.roadmap.cell_of(position)?;
-        let v = self.roadmap.nearest(cell)?;
-        let graph = self.roadmap.graph();
-        let mut seen = vec![v];
-        let mut frontier = vec![v];
-        for _ in 0..4 {
-            let mut next = Vec::new();
-            for &u in &frontier {
-                for &w in graph.neighbours(u) {
-                    if !seen.contains(&w) {
-                        seen.push(w);
-                        next.push(w);
-                    }
-                }
+    /// Adds `agv`'s head to its way when it has just extended to it.
+    fn follow(&mut self, agv: usize) {
+        if self.pibt.mode(agv) == Mode::Extended
+            && let Some(head) = self.pibt.head(agv)
+            && self.rails[agv].last() != head
+        {
+            debug_assert_eq!(self.rails[agv].last(), self.pibt.tail(agv));
+            self.rails[agv].push(head);
+        }
+    }
+
+    /// Whether extended `agv` may contract: at its head already, or on the
+    /// edge from its tail to its head at least the release distance along.
+    fn may_contract(&self, agv: usize, state: &AgvState) -> bool {
+        let (rail, tail) = (&self.rails[agv], self.pibt.tail(agv));
+        let Some(head) = self.pibt.head(agv) else {
+            return true;
+        };
+        // The way may pass a vertex twice (a move back): what counts is
+        // where on it the AGV is.
+        match rail.remaining() {
+            0 => return rail.at() == head,
+            1 if rail.at() == tail => {}
+            _ => return false,
+        }
+        let k = (self.roadmap.graph().neighbours(tail).iter())
+            .position(|&w| w == head)
+            .unwrap_or(0);
+        let progress = rail.progress_m(state.pose.position, |v| self.roadmap.position(v));
+        progress >= self.release_m[tail as usize][k]
+    }
+
+    /// `agv`'s control over the next Δt: along its way (docs/model.md §5,
+    /// "Driving the roadmap"), within the speed zones of `map` at the AGV
+    /// and at the next vertex.
+    pub(crate) fn control(&self, agv: usize, state: &AgvState, map: &dyn PlanningMap) -> Control {
+        let rail = &self.rails[agv];
+        let speed = match rail.next() {
+            Some(next) if map.has_speed_zones() => {
+                let (p, q) = (state.pose.position, self.roadmap.position(next));
+                map.speed_factor(p)
+                    .min(map.speed_factor((p + q) * 0.5))
+                    .min(map.speed_factor(q))
             }
-            frontier = next;
-        }
-        seen.into_iter()
-            .filter(|&u| self.pibt.occupied(u).is_none())
-            .map(|u| (self.roadmap.position(u).distance(position), u))
-            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-            .map(|(_, u)| u)
-    }
-
-    /// Whether `agv` at `position` is lost: further than the contract radius
-    /// plus `lost_m` from its tail (it contracted that far short of it, and
-    /// may still be getting there), and, when extended, further than
-    /// `lost_m` from its edge as well.
-    fn lost(&self, agv: usize, position: DVec2) -> bool {
-        let tail = self.roadmap.position(self.pibt.tail(agv));
-        let far = position.distance(tail) > self.cfg.contract_radius_m + self.cfg.lost_m;
-        far && (self.pibt.mode(agv) != Mode::Extended
-            || self.off_edge_m(agv, position) > self.cfg.lost_m)
-    }
-
-    /// How far `position` is from the segment from `agv`'s tail to its head
-    /// (its tail when it has none).
-    fn off_edge_m(&self, agv: usize, position: DVec2) -> f64 {
-        let tail = self.roadmap.position(self.pibt.tail(agv));
-        let head = self
-            .pibt
-            .head(agv)
-            .map_or(tail, |h| self.roadmap.position(h));
-        let edge = head - tail;
-        let length2 = edge.length_squared();
-        let s = if length2 > 0.0 {
-            ((position - tail).dot(edge) / length2).clamp(0.0, 1.0)
-        } else {
-            0.0
+            _ => 1.0,
         };
-        position.distance(tail + edge * s)
-    }
-
-    /// Where `agv`, at `position`, steers: its tail unless it moves to its
-    /// head; then the point of the segment from tail to head that lies as
-    /// far beyond its own projection as it could go in one Δt and still
-    /// stop at the head (docs/model.md §5, "Priority coordination").
-    pub(crate) fn target(&self, agv: usize, position: DVec2) -> DVec2 {
-        let tail = self.roadmap.position(self.pibt.tail(agv));
-        let head = match (self.pibt.mode(agv), self.pibt.head(agv)) {
-            (Mode::Extended, Some(head)) => self.roadmap.position(head),
-            _ => return tail,
-        };
-        let (edge, length) = (head - tail, tail.distance(head));
-        if length == 0.0 {
-            return head;
-        }
-        let along = ((position - tail).dot(edge) / length).clamp(0.0, length);
-        let left = length - along;
-        let (a, dt) = (self.cfg.braking_mps2, self.dt_s);
-        // The largest v with v·Δt + v²/(2a) ≤ left: one Δt at v, then braking.
-        let v = a * (-dt + (dt * dt + 2.0 * left / a).sqrt());
-        tail + edge * ((along + (v * dt).min(left)) / length)
+        rail.control(state, &self.cfg.limits, self.dt_s, speed, |v| {
+            self.roadmap.position(v)
+        })
     }
 }
 

@@ -20,6 +20,8 @@ pub const DEFAULT_PITCH_M: f64 = 2.0;
 pub enum RoadmapError {
     #[error("roadmap pitch must be positive, finite and at least the grid step, got {} m", Num(*.0))]
     BadPitch(f64),
+    #[error("roadmap clearance must be finite and not negative, got {} m", Num(*.0))]
+    BadClearance(f64),
     #[error("transport point {index}: {error}")]
     Point { index: usize, error: MapError },
     #[error("roadmap graph: {0}")]
@@ -40,13 +42,15 @@ pub struct Roadmap {
     nearest: Vec<u32>,
     geometry: GridGeometry,
     pitch_m: f64,
+    /// The clearance from obstacles every edge keeps (the AGVs' D_hit).
+    clearance_m: f64,
     /// Per cell, the map's speed factor (docs/model.md §2, "Keepout and
     /// speed zones"), or none when the map has no zones.
     speed: Option<Vec<f64>>,
 }
 
 /// What the guarantee of docs/model.md §5 asks of a roadmap, as found.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Conditions {
     pub vertices: usize,
     pub edges: usize,
@@ -54,13 +58,35 @@ pub struct Conditions {
     pub points_connected: bool,
     /// Cut vertices (whose removal splits the roadmap), in increasing order.
     pub cut_vertices: Vec<Vertex>,
+    /// The clearance the roadmap was built for (the AGVs' D_hit).
+    pub clearance_m: f64,
+    /// The smallest distance between two edges without a shared end, or a
+    /// vertex and an edge not ending at it, when below the clearance (else
+    /// some value at least the clearance; infinite without such a pair):
+    /// how near two AGVs on the roadmap can come while they hold distinct
+    /// vertices (docs/model.md §5, "Driving the roadmap").
+    pub closest_m: f64,
+    /// Edges, counted in each direction, along which an AGV never gets the
+    /// clearance from its tail's other edges to release its tail before it
+    /// reaches its head.
+    pub unreleasable: usize,
 }
 
 impl Conditions {
-    /// Whether Causal-PIBT's reachability holds for `agents` AGVs: one
-    /// connected, biconnected roadmap with more vertices than agents.
+    /// Whether the guarantee holds for `agents` AGVs: Causal-PIBT's
+    /// reachability (one connected, biconnected roadmap with more vertices
+    /// than agents) and the separation of AGVs driving it (edges at least
+    /// the clearance apart, every tail releasable on its edge).
     pub fn hold_for(&self, agents: usize) -> bool {
-        self.points_connected && self.cut_vertices.is_empty() && agents < self.vertices
+        self.points_connected
+            && self.cut_vertices.is_empty()
+            && agents < self.vertices
+            && self.spaced()
+    }
+
+    /// Whether AGVs driving the roadmap keep the clearance from each other.
+    pub fn spaced(&self) -> bool {
+        self.closest_m >= self.clearance_m && self.unreleasable == 0
     }
 }
 
@@ -73,9 +99,11 @@ impl Roadmap {
     ///    then, in row order, the centre of every other free cell, each
     ///    taken if no vertex so far is nearer than the pitch;
     /// 3. two vertices within 2·pitch + √2·Δ of each other are joined when
-    ///    every point of the segment between them lies in a free cell
-    ///    (sampled at Δ/4), or when free cells link their cells round a
-    ///    corner ([`free_path`]); the joined pair stays unless a third
+    ///    the segment between them stays `clearance_m` from every obstacle
+    ///    (the AGVs drive it: docs/model.md §5, "Driving the roadmap"), and
+    ///    every point of it lies in a free cell (sampled at Δ/4) or free
+    ///    cells link their cells round a corner ([`free_path`]); the joined
+    ///    pair stays unless a third
     ///    vertex joined to both lies in or on the circle whose diameter the
     ///    segment is (the Gabriel rule), and of those, shortest first, an
     ///    edge is kept unless it meets one kept already or runs through a
@@ -87,11 +115,15 @@ impl Roadmap {
         map: &dyn PlanningMap,
         points: &[DVec2],
         pitch_m: f64,
+        clearance_m: f64,
     ) -> Result<Self, RoadmapError> {
         let geometry = *map.geometry();
         let step = geometry.step_m();
         if !(pitch_m.is_finite() && pitch_m >= step) {
             return Err(RoadmapError::BadPitch(pitch_m));
+        }
+        if !(clearance_m.is_finite() && clearance_m >= 0.0) {
+            return Err(RoadmapError::BadClearance(clearance_m));
         }
         let mut cells = Vec::with_capacity(points.len());
         for (index, &p) in points.iter().enumerate() {
@@ -165,6 +197,7 @@ impl Roadmap {
                             cells[v as usize],
                             pu.distance(pv),
                         ))
+                    && keeps_clear(map, pu, pv, clearance_m)
                 {
                     candidates[u].push(v);
                 }
@@ -249,6 +282,7 @@ impl Roadmap {
             nearest,
             geometry,
             pitch_m,
+            clearance_m,
             speed,
         })
     }
@@ -310,6 +344,46 @@ impl Roadmap {
         ((d * 1000.0 / slowest).round() as u32).max(1)
     }
 
+    /// How far along the edge from `u` to its neighbour `w` an AGV must be
+    /// before it may release `u` (docs/model.md §5, "Driving the roadmap"):
+    /// the least s from which on every point of the ray from u through w is
+    /// at least `hit_m` from u and from every other edge at u. Beyond the
+    /// edge's length when no point of the edge is that far.
+    pub fn release_m(&self, u: Vertex, w: Vertex, hit_m: f64) -> f64 {
+        let pu = self.position(u);
+        let dir = (self.position(w) - pu).normalize_or_zero();
+        let mut release = hit_m;
+        for &z in self.graph.neighbours(u) {
+            if z == w {
+                continue;
+            }
+            let e = self.position(z) - pu;
+            let lz = e.length();
+            if lz == 0.0 {
+                continue;
+            }
+            let (cos, sin) = (dir.dot(e) / lz, dir.perp_dot(e).abs() / lz);
+            if cos <= 0.0 {
+                // The distance to that edge is the distance to u.
+                continue;
+            }
+            // Along the ray the distance to the segment u-z grows: s·sin φ
+            // while the foot lies on the segment, then the distance to z.
+            let perpendicular = if sin > 0.0 {
+                hit_m / sin
+            } else {
+                f64::INFINITY
+            };
+            let s = if perpendicular * cos <= lz {
+                perpendicular
+            } else {
+                lz * cos + (hit_m * hit_m - lz * lz * sin * sin).max(0.0).sqrt()
+            };
+            release = release.max(s);
+        }
+        release
+    }
+
     /// What the guarantee asks of the roadmap (docs/model.md §5).
     pub fn conditions(&self) -> Conditions {
         let components = self.graph.components();
@@ -319,12 +393,57 @@ impl Roadmap {
             .map(|v| self.graph.neighbours(v).len())
             .sum::<usize>()
             / 2;
+        let unreleasable = (0..self.graph.len() as Vertex)
+            .flat_map(|u| self.graph.neighbours(u).iter().map(move |&w| (u, w)))
+            .filter(|&(u, w)| {
+                self.release_m(u, w, self.clearance_m) > self.position(u).distance(self.position(w))
+            })
+            .count();
         Conditions {
             vertices: self.graph.len(),
             edges,
             points_connected,
             cut_vertices: self.graph.cut_vertices(),
+            clearance_m: self.clearance_m,
+            closest_m: self.closest_m(),
+            unreleasable,
         }
+    }
+
+    /// The smallest distance between two edges without a shared end, or a
+    /// vertex and an edge not ending at it; pairs whose bounding boxes lie
+    /// further apart than the clearance are skipped (they are further).
+    fn closest_m(&self) -> f64 {
+        let n = self.graph.len() as Vertex;
+        let edges: Vec<(Vertex, Vertex)> = (0..n)
+            .flat_map(|u| self.graph.neighbours(u).iter().map(move |&w| (u, w)))
+            .filter(|&(u, w)| u < w)
+            .collect();
+        // Boxes grown by the clearance: a pair further apart than it is
+        // never the closest one that matters, and is skipped.
+        let grown = |a: DVec2, b: DVec2| (a.min(b) - self.clearance_m, a.max(b) + self.clearance_m);
+        let overlap = |(lo, hi): (DVec2, DVec2), a: DVec2, b: DVec2| {
+            a.min(b).cmple(hi).all() && a.max(b).cmpge(lo).all()
+        };
+        let mut closest = f64::INFINITY;
+        for (k, &(a, b)) in edges.iter().enumerate() {
+            let (pa, pb) = (self.position(a), self.position(b));
+            let around = grown(pa, pb);
+            for v in 0..n {
+                let p = self.position(v);
+                if v != a && v != b && overlap(around, p, p) {
+                    closest = closest.min(point_segment_m(p, pa, pb));
+                }
+            }
+            for &(c, d) in &edges[k + 1..] {
+                let (pc, pd) = (self.position(c), self.position(d));
+                if c == a || c == b || d == a || d == b || !overlap(around, pc, pd) {
+                    continue;
+                }
+                closest = closest.min(segment_segment_m(pa, pb, pc, pd));
+            }
+        }
+        closest
     }
 }
 
@@ -394,6 +513,18 @@ fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
         || point_segment_m(b, c, d) < 1e-9
         || point_segment_m(c, a, b) < 1e-9
         || point_segment_m(d, a, b) < 1e-9
+}
+
+/// The distance between the closed segments ab and cd: 0 where they meet,
+/// else the least of the four end-to-segment distances.
+fn segment_segment_m(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
+    if segments_meet(a, b, c, d) {
+        return 0.0;
+    }
+    point_segment_m(a, c, d)
+        .min(point_segment_m(b, c, d))
+        .min(point_segment_m(c, a, b))
+        .min(point_segment_m(d, a, b))
 }
 
 /// The distance from `p` to the segment ab.
@@ -503,6 +634,19 @@ fn segment_free(geometry: &GridGeometry, free: &[bool], a: DVec2, b: DVec2) -> b
             .cell_containing(p)
             .is_some_and(|c| free[geometry.index(c)])
     })
+}
+
+/// Whether every point of the segment ab is at least `clearance_m` from
+/// every obstacle: samples at most Δ/4 apart each `clearance_m` plus half
+/// their spacing away (exact distances), since the distance to
+/// the nearest obstacle changes no faster than the point moves.
+fn keeps_clear(map: &dyn PlanningMap, a: DVec2, b: DVec2, clearance_m: f64) -> bool {
+    if clearance_m == 0.0 {
+        return true;
+    }
+    let samples = ((a.distance(b) / (map.geometry().step_m() / 4.0)).ceil() as usize).max(1);
+    let need = clearance_m + 0.5 * a.distance(b) / samples as f64;
+    (0..=samples).all(|k| map.exact_obstacle_distance(a.lerp(b, k as f64 / samples as f64)) >= need)
 }
 
 /// Multi-source breadth-first labels, 8 moves, sources in vertex order (so

@@ -271,14 +271,19 @@ impl Fleet<'_> {
         };
         let goal = self.cfg.transport_points[destination];
         let start = self.states[agv].pose.position;
-        let to_goal = goal - start;
-        self.states[agv] = AgvState {
-            pose: Pose {
-                position: start,
-                theta: to_goal.y.atan2(to_goal.x),
-            },
-            control: Control::default(),
-        };
+        // The paper's AGV faces its goal at rest when a task begins (4c)-(4e);
+        // one on the roadmap may be moving through the point, and keeps its
+        // state (docs/model.md §5, "Driving the roadmap").
+        if self.priority.is_none() {
+            let to_goal = goal - start;
+            self.states[agv] = AgvState {
+                pose: Pose {
+                    position: start,
+                    theta: to_goal.y.atan2(to_goal.x),
+                },
+                control: Control::default(),
+            };
+        }
         let task = Task {
             index,
             destination,
@@ -620,7 +625,13 @@ fn run<'a>(
             if points <= n {
                 return Err(SimError::NoSparePoint { agvs: n, points });
             }
-            Some(Coordinator::new(roadmap, priority, &starts, dt)?)
+            Some(Coordinator::new(
+                roadmap,
+                priority,
+                &starts,
+                cfg.hit_distance_m,
+                dt,
+            )?)
         }
         None => None,
     };
@@ -722,22 +733,20 @@ fn run<'a>(
         let (states, coordinator) = (&fleet.states, fleet.priority.as_ref());
         for (agv, control) in controls.iter_mut().enumerate() {
             let task = &fleet.tasks[agv];
-            *control = match &task.plan {
-                // Under priority coordination an AGV steers at its vertex,
-                // with or without a plan: the coordinator may push it on.
-                _ if coordinator.is_some() => {
-                    let position = states[agv].pose.position;
-                    let target = coordinator.map_or(position, |c| c.target(agv, position));
-                    local.decide(agv, states, target, map)
-                }
-                Some(trajectory) => {
+            *control = match (&task.plan, coordinator) {
+                // Under priority coordination an AGV drives the roadmap, with
+                // or without a plan: the coordinator may push it on.
+                (_, Some(coordinator)) => coordinator.control(agv, &states[agv], map),
+                (Some(trajectory), None) => {
                     let target = geometry.centre(trajectory.cell_due(t_s + dt));
                     local.decide(agv, states, target, map)
                 }
                 // A coordinated AGV without a plan slows down where it
                 // stands, within its window, rather than stopping at once.
-                None if coordinated => local.decide(agv, states, states[agv].pose.position, map),
-                None => Control::default(),
+                (None, None) if coordinated => {
+                    local.decide(agv, states, states[agv].pose.position, map)
+                }
+                (None, None) => Control::default(),
             };
             if !(control.v.is_finite() && control.omega.is_finite()) {
                 return Err(SimError::BadControl {
@@ -792,9 +801,7 @@ fn run<'a>(
         distance_m,
         separation: monitor.finish(),
         plan_waits,
-        // Under priority coordination, the heads given up (the AGV had left
-        // its edge) count as replans.
-        replans: fleet.replans + fleet.priority.as_ref().map_or(0, |c| c.retractions),
+        replans: fleet.replans,
         trace,
         plans: fleet.plan_log,
         trace_qos,

@@ -20,7 +20,7 @@ fn dwa() -> Dwa {
 fn the_paper_hall_s_roadmap_keeps_its_points_and_its_spacing() {
     let map = paper::raster();
     let points = paper::transport_points();
-    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).unwrap();
     let g = map.geometry();
     for (k, &p) in points.iter().enumerate() {
         assert_eq!(roadmap.position(roadmap.point_vertex(k)), p);
@@ -48,7 +48,7 @@ fn bad_configurations_are_refused() {
     let map = paper::raster();
     let radio = paper::radio();
     let points = paper::transport_points();
-    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).unwrap();
     let astar = AStar::default();
     let global: &dyn GlobalPlanner = &astar;
     let dwa = dwa();
@@ -69,14 +69,12 @@ fn bad_configurations_are_refused() {
         duration_s: 10.0,
         ..FleetConfig::paper(points.clone())
     };
+    let limits = |limits| PriorityConfig {
+        limits,
+        ..Default::default()
+    };
+    let paper = nav_core::MotionLimits::PAPER;
     for (name, priority) in [
-        (
-            "contract_radius_m",
-            PriorityConfig {
-                contract_radius_m: f64::NAN,
-                ..Default::default()
-            },
-        ),
         (
             "sweeps",
             PriorityConfig {
@@ -92,25 +90,25 @@ fn bad_configurations_are_refused() {
             },
         ),
         (
-            "braking_mps2",
-            PriorityConfig {
-                braking_mps2: -1.0,
-                ..Default::default()
-            },
-        ),
-        (
-            "lost_m",
-            PriorityConfig {
-                lost_m: 0.0,
-                ..Default::default()
-            },
-        ),
-        (
             "against_lane_factor",
             PriorityConfig {
                 against_lane_factor: 0.9,
                 ..Default::default()
             },
+        ),
+        (
+            "limits.max_speed_mps",
+            limits(nav_core::MotionLimits {
+                max_speed_mps: 0.0,
+                ..paper
+            }),
+        ),
+        (
+            "limits.max_yaw_accel_radps2",
+            limits(nav_core::MotionLimits {
+                max_yaw_accel_radps2: f64::NAN,
+                ..paper
+            }),
         ),
     ] {
         match run(&cfg, priority) {
@@ -119,8 +117,12 @@ fn bad_configurations_are_refused() {
         }
     }
     assert!(matches!(
-        Roadmap::build(&map, &points, 0.1),
+        Roadmap::build(&map, &points, 0.1, 1.0),
         Err(fleet_sim::RoadmapError::BadPitch(_))
+    ));
+    assert!(matches!(
+        Roadmap::build(&map, &points, 2.0, -1.0),
+        Err(fleet_sim::RoadmapError::BadClearance(_))
     ));
 }
 
@@ -132,7 +134,7 @@ fn a_priority_trial_finishes_tasks_and_keeps_the_fleet_apart() {
     let map = paper::raster();
     let radio = paper::radio();
     let points = paper::transport_points();
-    let roadmap = Roadmap::build(&map, &points, 2.0).unwrap();
+    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).unwrap();
     let astar = AStar::default();
     let dwa = dwa();
     let cfg = FleetConfig {
@@ -181,8 +183,8 @@ fn guidance_weighs_moves_through_speed_zones_by_their_time() {
         .collect();
     let zoned = plain.clone().with_speed_factors(factors);
     let (a, b) = (
-        Roadmap::build(&plain, &points, 2.0).unwrap(),
-        Roadmap::build(&zoned, &points, 2.0).unwrap(),
+        Roadmap::build(&plain, &points, 2.0, 1.0).unwrap(),
+        Roadmap::build(&zoned, &points, 2.0, 1.0).unwrap(),
     );
     assert_eq!(a.graph().len(), b.graph().len());
     let (mut slow, mut fast) = (0, 0);
@@ -204,4 +206,48 @@ fn guidance_weighs_moves_through_speed_zones_by_their_time() {
         }
     }
     assert!(slow > 50 && fast > 50, "{slow} {fast}");
+}
+
+/// The release distance of docs/model.md §5, "Driving the roadmap": from it
+/// on, the ray along an edge keeps the clearance from every other edge at
+/// its tail, and a little before it does not.
+#[test]
+fn release_distances_clear_the_tail_s_other_edges() {
+    let map = paper::raster();
+    let points = paper::transport_points();
+    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).unwrap();
+    let graph = roadmap.graph();
+    let distance_to_segment = |p: nav_core::DVec2, a: nav_core::DVec2, b: nav_core::DVec2| {
+        let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        p.distance(a + (b - a) * t)
+    };
+    let mut tight = 0;
+    for u in 0..graph.len() as u32 {
+        let pu = roadmap.position(u);
+        for &w in graph.neighbours(u) {
+            let r = roadmap.release_m(u, w, 1.0);
+            let dir = (roadmap.position(w) - pu).normalize();
+            let nearest = |s: f64| {
+                let p = pu + dir * s;
+                (graph.neighbours(u).iter())
+                    .filter(|&&z| z != w)
+                    .map(|&z| distance_to_segment(p, pu, roadmap.position(z)))
+                    .fold(p.distance(pu), f64::min)
+            };
+            for k in 0..=40 {
+                let s = r + k as f64 * 0.1;
+                assert!(nearest(s) >= 1.0 - 1e-9, "{u}->{w} at {s}: {}", nearest(s));
+            }
+            // Just short of it some edge (or the tail) is nearer than 1 m.
+            if nearest(r - 1e-6) < 1.0 {
+                tight += 1;
+            }
+        }
+    }
+    let directed: usize = (0..graph.len() as u32)
+        .map(|u| graph.neighbours(u).len())
+        .sum();
+    assert_eq!(tight, directed, "every release is the least one");
+    let c = roadmap.conditions();
+    assert!(c.spaced(), "{c:?}");
 }

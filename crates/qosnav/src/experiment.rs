@@ -5,7 +5,7 @@
 pub use crate::failures::{PlanFailure, PlanFailures, refuse_all_failed};
 use crate::shard::Shard;
 use crate::{Coordination, Error, Method, World, guarantee};
-use fleet_sim::{FleetConfig, MetricValue, PriorityConfig, RunSummary, TrialOutcome};
+use fleet_sim::{FleetConfig, MetricValue, RunSummary, TrialOutcome};
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
@@ -419,7 +419,7 @@ fn one_trial(
             )?
         }
         Coordination::Priority => {
-            let (roadmap, priority) = (world.roadmap()?, PriorityConfig::default());
+            let (roadmap, priority) = (world.roadmap()?, world.priority_config());
             fleet_sim::run_priority_trial(
                 fleet, map, radio, global, local, roadmap, priority, seed, trial,
             )?

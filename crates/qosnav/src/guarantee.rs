@@ -81,6 +81,11 @@ impl RoadmapReport {
         } else {
             let _ = write!(line, "biconnected: no, {}; ", self.cut_vertices());
         }
+        if c.spaced() {
+            line.push_str("edges D_hit apart: yes; ");
+        } else {
+            let _ = write!(line, "edges D_hit apart: no, {}; ", self.spacing());
+        }
         let _ = write!(line, "{}: ", self.agvs_against_vertices());
         line.push_str(if self.holds() {
             "the guarantee holds"
@@ -107,10 +112,35 @@ impl RoadmapReport {
         if !c.cut_vertices.is_empty() {
             reasons.push(self.cut_vertices());
         }
+        if !c.spaced() {
+            reasons.push(format!("edges not D_hit apart: {}", self.spacing()));
+        }
         if self.agvs >= c.vertices {
             reasons.push(self.agvs_against_vertices());
         }
         Some(reasons.join("; "))
+    }
+
+    /// How the roadmap's edges fail the clearance, e.g. `closest 0.62 m < 1
+    /// m, 3 edges without a release`.
+    fn spacing(&self) -> String {
+        let c = &self.conditions;
+        let mut parts = Vec::new();
+        if c.closest_m < c.clearance_m {
+            parts.push(format!(
+                "closest {} m < {} m",
+                Num((c.closest_m * 100.0).round() / 100.0),
+                Num(c.clearance_m)
+            ));
+        }
+        if c.unreleasable > 0 {
+            parts.push(format!(
+                "{} edge{} without a release",
+                c.unreleasable,
+                if c.unreleasable == 1 { "" } else { "s" }
+            ));
+        }
+        parts.join(", ")
     }
 
     /// The warning of a scenario whose transport points are not all on one
@@ -243,6 +273,9 @@ mod tests {
                 edges: 2 * vertices,
                 points_connected: connected,
                 cut_vertices: (0..cut_vertices as u32).collect(),
+                clearance_m: 1.0,
+                closest_m: if agvs == 4 { 0.625 } else { 1.5 },
+                unreleasable: if agvs == 4 { 2 } else { 0 },
             },
             agvs,
             cut_positions: (0..cut_vertices.min(NAMED_CUT_VERTICES))
@@ -264,7 +297,7 @@ mod tests {
         assert!(r.holds());
         assert_eq!(
             r.line(),
-            "roadmap (priority coordination): 812 vertices, 1624 edges; biconnected: yes; 30 AGVs < 812 vertices: the guarantee holds"
+            "roadmap (priority coordination): 812 vertices, 1624 edges; biconnected: yes; edges D_hit apart: yes; 30 AGVs < 812 vertices: the guarantee holds"
         );
         assert_eq!(r.failed_conditions(), None);
         assert_eq!(r.disconnected_warning(), None);
@@ -275,18 +308,18 @@ mod tests {
         let one = report(10, 1, true, 1);
         assert_eq!(
             one.line(),
-            "roadmap (priority coordination): 10 vertices, 20 edges; biconnected: no, 1 cut vertex (near (0.25, 0.33) m); 1 AGV < 10 vertices: the guarantee does not hold"
+            "roadmap (priority coordination): 10 vertices, 20 edges; biconnected: no, 1 cut vertex (near (0.25, 0.33) m); edges D_hit apart: yes; 1 AGV < 10 vertices: the guarantee does not hold"
         );
         let all = report(4, 5, false, 4);
         assert!(!all.holds());
         assert_eq!(
             all.line(),
-            "roadmap (priority coordination): 4 vertices, 8 edges; transport points not connected; biconnected: no, 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); 4 AGVs >= 4 vertices: the guarantee does not hold"
+            "roadmap (priority coordination): 4 vertices, 8 edges; transport points not connected; biconnected: no, 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); edges D_hit apart: no, closest 0.63 m < 1 m, 2 edges without a release; 4 AGVs >= 4 vertices: the guarantee does not hold"
         );
         assert_eq!(
             all.failed_conditions().as_deref(),
             Some(
-                "the roadmap does not connect transport points a, b, c, 2 more with dock; 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); 4 AGVs >= 4 vertices"
+                "the roadmap does not connect transport points a, b, c, 2 more with dock; 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); edges not D_hit apart: closest 0.63 m < 1 m, 2 edges without a release; 4 AGVs >= 4 vertices"
             )
         );
         assert_eq!(

@@ -192,12 +192,11 @@ fn priority_runs_do_not_depend_on_the_thread_count() {
 /// Where the guarantee's conditions hold (a connected, biconnected roadmap
 /// with more vertices than AGVs, docs/model.md §5): generated halls whose
 /// roadmaps pass `validate`, 8 AGVs for 1200 s with abandonment off. On
-/// shelf-row halls (two-lane aisles) priority coordination ends every task
-/// within 20·τ_t0 of its start, or has it still open with less than that
-/// behind it. On single-lane meshes it does not always (an AGV the DWA and
-/// the safety filter keep off its edge can hold a queue for many minutes:
-/// docs/model.md §5, "What is guaranteed"), but it leaves fewer tasks past
-/// the bound than reservations on the same halls, with abandonment off too.
+/// shelf-row halls (two-lane aisles) and single-lane meshes alike priority
+/// coordination ends every task within 20·τ_t0 of its start, or has it
+/// still open with less than that behind it (docs/model.md §5, "What is
+/// guaranteed"); reservations, with abandonment off too, leave tasks past
+/// that bound on the single-lane meshes.
 #[test]
 fn priority_ends_tasks_where_the_conditions_hold() {
     const BOUND: f64 = 20.0;
@@ -266,10 +265,11 @@ fn priority_ends_tasks_where_the_conditions_hold() {
     assert!(wide.len() >= 2 && single.len() >= 2, "{seen:?}");
     assert!(
         wide.iter()
+            .chain(single)
             .all(|&(_, finished, late, _)| finished > 0 && late == 0),
         "(kind, [(seed, finished, late, late under reservations)]): {seen:?}"
     );
-    let (priority_late, reservations_late) =
-        single.iter().fold((0, 0), |(p, r), h| (p + h.2, r + h.3));
-    assert!(priority_late < reservations_late, "{seen:?}");
+    // Not a bound any coordinator meets: reservations miss it.
+    let reservations_late: usize = single.iter().map(|h| h.3).sum();
+    assert!(reservations_late > 0, "{seen:?}");
 }

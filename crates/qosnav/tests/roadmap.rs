@@ -27,6 +27,9 @@ fn world(kind: Kind, seed: u64, pitch_m: f64) -> World {
 struct Checked<'a> {
     geometry: GridGeometry,
     free: &'a [bool],
+    map: &'a dyn nav_core::PlanningMap,
+    /// D_hit: every edge keeps it from the obstacles.
+    hit_m: f64,
     positions: Vec<DVec2>,
     edges: Vec<(u32, u32)>,
     points: usize,
@@ -89,10 +92,27 @@ impl Checked<'_> {
 
     /// Whether the build joins `u` and `v` before the Gabriel rule: within
     /// reach, 2·pitch + √2·Δ, along a segment of free cells sampled at Δ/4,
-    /// or along a path of free cells (`around_a_corner`).
+    /// or along a path of free cells (`around_a_corner`), on a segment that
+    /// keeps D_hit from the obstacles.
     fn joined(&self, u: u32, v: u32) -> bool {
         let (a, b) = (self.positions[u as usize], self.positions[v as usize]);
-        a.distance(b) <= self.reach_m() && (self.clear(a, b) || self.around_a_corner(a, b))
+        a.distance(b) <= self.reach_m()
+            && (self.clear(a, b) || self.around_a_corner(a, b))
+            && self.keeps_clear(a, b)
+    }
+
+    /// The build's clearance rule, sampled ten times as densely: a segment
+    /// the build keeps has no point nearer than D_hit to an obstacle, and
+    /// one it drops has a sample of its own nearer than D_hit plus half its
+    /// spacing (so the two may disagree only within Δ/8 of D_hit).
+    fn keeps_clear(&self, a: DVec2, b: DVec2) -> bool {
+        let samples = ((a.distance(b) / (self.geometry.step_m() / 4.0)).ceil() as usize).max(1);
+        let need = self.hit_m + 0.5 * a.distance(b) / samples as f64;
+        (0..=samples).all(|k| {
+            self.map
+                .exact_obstacle_distance(a.lerp(b, k as f64 / samples as f64))
+                >= need
+        })
     }
 
     /// The build's second rule: the cells of `a` and `b` joined by free
@@ -277,6 +297,8 @@ fn check(world: &World) -> Result<Measured, String> {
     let c = Checked {
         geometry: *map.geometry(),
         free: map.free_mask(),
+        map,
+        hit_m: world.scenario().planning.hit_distance_m,
         positions: (0..n as u32).map(|v| roadmap.position(v)).collect(),
         edges,
         points: points.len(),
@@ -400,6 +422,18 @@ fn check(world: &World) -> Result<Measured, String> {
         }
         if !c.joined(u, v) {
             return Err(format!("edge {u}-{v} is no candidate of the build"));
+        }
+        // The AGVs drive it: no point of it, sampled every Δ/40, nearer than
+        // D_hit to an obstacle.
+        let dense = ((a.distance(b) / (c.geometry.step_m() / 40.0)).ceil() as usize).max(1);
+        for k in 0..=dense {
+            let p = a.lerp(b, k as f64 / dense as f64);
+            let clearance = map.exact_obstacle_distance(p);
+            if clearance < c.hit_m {
+                return Err(format!(
+                    "edge {u}-{v} passes {clearance} m from an obstacle at {p}, under D_hit"
+                ));
+            }
         }
         // The Gabriel rule as the build states it: no third vertex joined
         // to both ends lies in or on the circle with the edge as diameter.

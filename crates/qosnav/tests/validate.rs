@@ -161,7 +161,7 @@ fn validate_reports_the_warehouse_roadmap() {
     assert!(conditions.hold_for(30) && vertices > 30);
     assert!(
         line.ends_with(&format!(
-            "edges; biconnected: yes; 30 AGVs < {vertices} vertices: the guarantee holds"
+            "edges; biconnected: yes; edges D_hit apart: yes; 30 AGVs < {vertices} vertices: the guarantee holds"
         )),
         "{line}"
     );

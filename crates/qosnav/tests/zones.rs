@@ -211,7 +211,6 @@ fn agvs_keep_to_their_zone_s_limits() {
         a.max_accel_mps2 * dt,
         a.max_yaw_accel_degps2.to_radians() * dt,
     );
-    let mut in_zones = 0;
     for (method, coordination) in [
         ("astar", "none"),
         ("proposed", "none"),
@@ -238,6 +237,7 @@ fn agvs_keep_to_their_zone_s_limits() {
             out.to_str().unwrap(),
         ]);
         let text = std::fs::read_to_string(&trace).unwrap();
+        let mut in_zones = 0;
         for rows in rows_by_agv(&text).values() {
             for pair in rows.windows(2) {
                 let (before, now) = (&pair[0], &pair[1]);
@@ -261,9 +261,10 @@ fn agvs_keep_to_their_zone_s_limits() {
                 );
             }
         }
+        // Not a vacuous check: hundreds of controls of every run were
+        // applied in zones.
+        assert!(in_zones > 200, "{method}/{coordination}: {in_zones}");
     }
-    // Not a vacuous check: thousands of controls were applied in zones.
-    assert!(in_zones > 2000, "{in_zones}");
 }
 
 #[test]

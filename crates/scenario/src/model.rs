@@ -787,10 +787,6 @@ pub struct Fleet {
     /// The least distance between two vertices of the roadmap of priority
     /// coordination (transport points aside).
     pub roadmap_pitch_m: f64,
-    /// ε, the weight of the DWA's dyob term, under priority coordination:
-    /// the coordinator keeps AGVs a pitch apart, and the paper's 0.25 kept
-    /// AGVs from moving between neighbours standing there.
-    pub priority_dyob_weight: f64,
 }
 
 impl Default for Fleet {
@@ -803,7 +799,6 @@ impl Default for Fleet {
             plan_wait_limit_s: 120.0,
             replan_deviation_m: 6.0,
             roadmap_pitch_m: 2.0,
-            priority_dyob_weight: 0.1,
         }
     }
 }

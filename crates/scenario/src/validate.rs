@@ -508,11 +508,6 @@ impl Scenario {
         Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)?;
         Check::positive_up_to("fleet.replan_deviation_m", f.replan_deviation_m, 1e6)?;
         Check::positive_up_to("fleet.roadmap_pitch_m", f.roadmap_pitch_m, 100.0)?;
-        Check::non_negative_up_to(
-            "fleet.priority_dyob_weight",
-            f.priority_dyob_weight,
-            limits::MAX_WEIGHT,
-        )?;
         Check::at_least(
             "fleet.roadmap_pitch_m",
             f.roadmap_pitch_m,

@@ -7,7 +7,7 @@ use super::errors::dwa_error;
 use astar_planner::{AStar, AStarConfig};
 use dp_planner::{DpConfig, DpPlanner, QosAim, QosPlanner};
 use dwa_planner::{Dwa, DwaConfig};
-use fleet_sim::FleetConfig;
+use fleet_sim::{FleetConfig, PriorityConfig};
 use nav_core::{DVec2, HoldRule, MotionLimits};
 use scenario::Scenario;
 
@@ -24,10 +24,9 @@ pub(super) struct Engines {
     /// The DWA of coordinated methods: the safety filter on unless the
     /// scenario turns it off (docs/model.md §4, "Safety filter").
     pub(super) dwa_coordinated: Dwa,
-    /// The DWA of priority coordination: the coordinated one with dyob
-    /// weighed `fleet.priority_dyob_weight` (docs/model.md §5, "The fleet
-    /// under priority coordination").
-    pub(super) dwa_priority: Dwa,
+    /// What priority coordination drives the AGVs with (docs/model.md §5,
+    /// "Driving the roadmap"): the AGVs' own limits.
+    pub(super) priority: PriorityConfig,
     pub(super) hold_rule: HoldRule,
 }
 
@@ -49,11 +48,10 @@ impl Engines {
         let dp_load = QosPlanner::new(dp_config, QosAim::Load, requirement);
         let dwa = Dwa::new(dwa_config(scenario, false)).map_err(dwa_error)?;
         let dwa_coordinated = Dwa::new(dwa_config(scenario, true)).map_err(dwa_error)?;
-        let dwa_priority = Dwa::new(DwaConfig {
-            epsilon: scenario.fleet.priority_dyob_weight,
-            ..dwa_config(scenario, true)
-        })
-        .map_err(dwa_error)?;
+        let priority = PriorityConfig {
+            limits: dwa_coordinated.config().limits,
+            ..PriorityConfig::default()
+        };
         let f = &scenario.fleet;
         let hold_rule = HoldRule::new(
             f.hold_before_s,
@@ -68,7 +66,7 @@ impl Engines {
             dp_load,
             dwa,
             dwa_coordinated,
-            dwa_priority,
+            priority,
             hold_rule,
         })
     }

@@ -264,8 +264,16 @@ impl World {
         match (method.local, method.coordination) {
             (LocalKind::Dwa, Coordination::None) => &self.engines.dwa,
             (LocalKind::Dwa, Coordination::Reservations) => &self.engines.dwa_coordinated,
-            (LocalKind::Dwa, Coordination::Priority) => &self.engines.dwa_priority,
+            // Under priority coordination the roadmap drives the AGVs; the
+            // DWA only gives the sampling time.
+            (LocalKind::Dwa, Coordination::Priority) => &self.engines.dwa_coordinated,
         }
+    }
+
+    /// How priority coordination runs in this world: the defaults with the
+    /// AGVs' motion limits (docs/model.md §5, "Driving the roadmap").
+    pub fn priority_config(&self) -> fleet_sim::PriorityConfig {
+        self.engines.priority
     }
 
     /// The roadmap a fleet under priority coordination moves on, built on
@@ -278,6 +286,8 @@ impl World {
             self.planning_map(),
             &self.transport_points(),
             self.scenario.fleet.roadmap_pitch_m,
+            // The AGVs drive its edges: each keeps D_hit from obstacles.
+            self.scenario.planning.hit_distance_m,
         )
         .map_err(|e| WorldError::parameter("fleet.roadmap_pitch_m", e))?;
         // Two threads may both build it; the maps are the same either way.
