@@ -163,12 +163,16 @@ impl Rail {
         if turn.abs() > ALIGNED_RAD {
             // The AGV stands at `at` (it stops wherever the way turns).
             let (dw, cap) = (limits.max_yaw_accel_radps2 * dt, limits.max_yaw_rate_radps);
-            let w = (previous.omega.abs() + dw)
+            // The rate towards the turn, signed: a turn that follows one the
+            // other way starts from where that one ended (at most A^ω·Δt).
+            let spinning = previous.omega * turn.signum();
+            let w = (spinning + dw)
                 .min(cap * speed)
-                .min(speed_within(turn.abs(), dw, dt));
+                .min(speed_within(turn.abs(), dw, dt))
+                .max(spinning - dw);
             return Control {
                 v: 0.0,
-                omega: w.copysign(turn),
+                omega: w * turn.signum(),
             };
         }
         // The straight run: from the AGV to the first turn of the way.
@@ -184,10 +188,14 @@ impl Rail {
             last = p;
         }
         let dv = limits.max_accel_mps2 * dt;
-        let moving = previous.v.abs();
+        // The speed along the way, signed: after landing on a vertex while
+        // driving the other way (a move back along the same line) it starts
+        // from minus that landing speed (at most A^v·Δt).
+        let moving = if forwards { previous.v } else { -previous.v };
         let v = (moving + dv)
             .min((limits.max_speed_mps * speed).max(moving - dv))
             .min(speed_within(room, dv, dt))
+            .max(moving - dv)
             .max(0.0);
         Control {
             v: if forwards { v } else { -v },
@@ -235,8 +243,15 @@ mod tests {
             let mut points = vec![DVec2::ZERO];
             let mut heading = 0.0f64;
             for &(turn, length) in &turns {
-                // Whole turns of zero, so that runs in line occur.
-                heading += if turn.abs() < 0.5 { 0.0 } else { turn };
+                // Turns of zero, so that runs in line occur, and of π, so
+                // that the way goes back along its line.
+                heading += if turn.abs() < 0.5 {
+                    0.0
+                } else if turn.abs() > 2.2 {
+                    std::f64::consts::PI
+                } else {
+                    turn
+                };
                 let last = *points.last().unwrap();
                 points.push(last + length * DVec2::new(heading.cos(), heading.sin()));
             }

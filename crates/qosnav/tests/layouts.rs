@@ -273,3 +273,68 @@ fn priority_ends_tasks_where_the_conditions_hold() {
     let reservations_late: usize = single.iter().map(|h| h.3).sum();
     assert!(reservations_late > 0, "{seen:?}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Priority coordination on halls no one drew (docs/model.md §5,
+    /// "Driving the roadmap"): every control lies in the dynamic window of
+    /// the one before (eqs. (2a)-(2d)), every AGV is on a segment of the
+    /// roadmap at every sampling time (to a micrometre), and where the
+    /// roadmap is spaced no AGV comes within D_hit of another or of an
+    /// obstacle at any sub-step.
+    #[test]
+    fn agvs_on_the_roadmap_keep_the_window_the_edges_and_the_distance(
+        kind in 0..Kind::ALL.len(),
+        seed in any::<u64>(),
+    ) {
+        let kind = Kind::ALL[kind];
+        let scenario = Layout::new(kind).transport_points(16).agvs(8).generate(seed);
+        let a = scenario.agvs.clone();
+        let world = World::new(scenario).unwrap();
+        let roadmap = world.roadmap().unwrap();
+        let options = RunOptions {
+            seed: 0,
+            trials: 1,
+            duration_s: 300.0,
+            agvs: 8,
+            record_trace: true,
+            shard: Shard::WHOLE,
+            qos: None,
+        };
+        let method = Method::ASTAR.with_coordination(Coordination::Priority);
+        let o = run_one(&world, method, &options, 0).unwrap();
+        let graph = roadmap.graph();
+        let on_edge = |p: DVec2| {
+            (0..graph.len() as u32).any(|u| {
+                graph.neighbours(u).iter().any(|&w| {
+                    let (x, y) = (roadmap.position(u), roadmap.position(w));
+                    let t = ((p - x).dot(y - x) / (y - x).length_squared()).clamp(0.0, 1.0);
+                    p.distance(x + (y - x) * t) < 1e-6
+                })
+            }) || (0..graph.len() as u32).any(|u| p.distance(roadmap.position(u)) < 1e-6)
+        };
+        let (dv, dw) = (a.max_accel_mps2, a.max_yaw_accel_degps2.to_radians());
+        let (v_max, w_max) = (a.max_speed_mps, a.max_yaw_rate_degps.to_radians());
+        let mut last: Vec<Option<nav_core::Control>> = vec![None; 8];
+        for row in &o.trace {
+            let p = row.pose.position;
+            prop_assert!(on_edge(p), "{kind} seed {seed}: AGV {} off the roadmap at {p}, t {}", row.agv, row.t_s);
+            let u = row.control;
+            prop_assert!(u.v.abs() <= v_max + 1e-12 && u.omega.abs() <= w_max + 1e-12);
+            if let Some(before) = last[row.agv] {
+                prop_assert!((u.v - before.v).abs() <= dv + 1e-9, "{kind} seed {seed}: v {} after {}", u.v, before.v);
+                prop_assert!((u.omega - before.omega).abs() <= dw + 1e-9, "{kind} seed {seed}: ω {} after {}", u.omega, before.omega);
+            }
+            last[row.agv] = Some(u);
+        }
+        if roadmap.conditions().spaced() {
+            let s = o.separation;
+            prop_assert_eq!(
+                (o.agv_violations, o.obstacle_violations, s.agv_violations_substep, s.obstacle_violations_substep),
+                (0, 0, 0, 0),
+                "{} seed {}", kind, seed
+            );
+        }
+    }
+}
