@@ -411,36 +411,43 @@ impl Roadmap {
     }
 
     /// The smallest distance between two edges without a shared end, or a
-    /// vertex and an edge not ending at it; pairs whose bounding boxes lie
-    /// further apart than the clearance are skipped (they are further).
+    /// vertex and an edge not ending at it, among the pairs that may be
+    /// nearer than the clearance (the others are further: skipped).
     fn closest_m(&self) -> f64 {
         let n = self.graph.len() as Vertex;
-        let edges: Vec<(Vertex, Vertex)> = (0..n)
+        let mut buckets = Buckets::new(&self.geometry, self.pitch_m);
+        for (v, &p) in self.positions.iter().enumerate() {
+            buckets.insert(p, v as u32);
+        }
+        let longest = (0..n)
             .flat_map(|u| self.graph.neighbours(u).iter().map(move |&w| (u, w)))
-            .filter(|&(u, w)| u < w)
-            .collect();
-        // Boxes grown by the clearance: a pair further apart than it is
-        // never the closest one that matters, and is skipped.
-        let grown = |a: DVec2, b: DVec2| (a.min(b) - self.clearance_m, a.max(b) + self.clearance_m);
-        let overlap = |(lo, hi): (DVec2, DVec2), a: DVec2, b: DVec2| {
-            a.min(b).cmple(hi).all() && a.max(b).cmpge(lo).all()
-        };
+            .map(|(u, w)| self.position(u).distance(self.position(w)))
+            .fold(0.0, f64::max);
         let mut closest = f64::INFINITY;
-        for (k, &(a, b)) in edges.iter().enumerate() {
-            let (pa, pb) = (self.position(a), self.position(b));
-            let around = grown(pa, pb);
-            for v in 0..n {
-                let p = self.position(v);
-                if v != a && v != b && overlap(around, p, p) {
-                    closest = closest.min(point_segment_m(p, pa, pb));
-                }
-            }
-            for &(c, d) in &edges[k + 1..] {
-                let (pc, pd) = (self.position(c), self.position(d));
-                if c == a || c == b || d == a || d == b || !overlap(around, pc, pd) {
+        for a in 0..n {
+            for &b in self.graph.neighbours(a) {
+                if b < a {
                     continue;
                 }
-                closest = closest.min(segment_segment_m(pa, pb, pc, pd));
+                let (pa, pb) = (self.position(a), self.position(b));
+                // A point within the clearance of ab lies within this of
+                // its middle, and an edge through such a point has an end
+                // within half the longest edge of it.
+                let (middle, half) = ((pa + pb) * 0.5, pa.distance(pb) * 0.5);
+                let reach = half + self.clearance_m + 0.5 * longest;
+                buckets.visit_within(&self.positions, middle, reach, |c| {
+                    if c == a || c == b {
+                        return;
+                    }
+                    let pc = self.position(c);
+                    closest = closest.min(point_segment_m(pc, pa, pb));
+                    for &d in self.graph.neighbours(c) {
+                        if d != a && d != b {
+                            let pd = self.position(d);
+                            closest = closest.min(segment_segment_m(pa, pb, pc, pd));
+                        }
+                    }
+                });
             }
         }
         closest

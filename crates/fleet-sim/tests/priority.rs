@@ -251,3 +251,63 @@ fn release_distances_clear_the_tail_s_other_edges() {
     let c = roadmap.conditions();
     assert!(c.spaced(), "{c:?}");
 }
+
+/// The spacing the conditions report is the brute-force one over every
+/// pair where that is under D_hit, and at least D_hit where it is not: on
+/// the paper hall at the default pitch (spaced) and at a 1 m pitch (its
+/// lattice edges √3/2 m apart: not).
+#[test]
+fn the_reported_spacing_is_that_of_every_pair() {
+    let map = paper::raster();
+    let points = paper::transport_points();
+    let distance_to_segment = |p: nav_core::DVec2, a: nav_core::DVec2, b: nav_core::DVec2| {
+        let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        p.distance(a + (b - a) * t)
+    };
+    for (pitch, spaced) in [(2.0, true), (1.0, false)] {
+        let roadmap = Roadmap::build(&map, &points, pitch, 1.0).unwrap();
+        let g = roadmap.graph();
+        let n = g.len() as u32;
+        let edges: Vec<(u32, u32)> = (0..n)
+            .flat_map(|u| g.neighbours(u).iter().map(move |&w| (u, w)))
+            .filter(|&(u, w)| u < w)
+            .collect();
+        let at = |v: u32| roadmap.position(v);
+        let mut brute = f64::INFINITY;
+        for &(a, b) in &edges {
+            for v in (0..n).filter(|&v| v != a && v != b) {
+                brute = brute.min(distance_to_segment(at(v), at(a), at(b)));
+            }
+            for &(c, d) in &edges {
+                if [c, d].iter().any(|x| *x == a || *x == b) {
+                    continue;
+                }
+                // Segments that do not cross: the nearest pair has an end.
+                let ends = distance_to_segment(at(a), at(c), at(d))
+                    .min(distance_to_segment(at(b), at(c), at(d)))
+                    .min(distance_to_segment(at(c), at(a), at(b)))
+                    .min(distance_to_segment(at(d), at(a), at(b)));
+                brute = brute.min(ends);
+            }
+        }
+        let c = roadmap.conditions();
+        if brute < 1.0 {
+            assert!(
+                (c.closest_m - brute).abs() < 1e-12,
+                "pitch {pitch}: {} against {brute}",
+                c.closest_m
+            );
+        } else {
+            assert!(
+                c.closest_m >= 1.0,
+                "pitch {pitch}: {} against {brute}",
+                c.closest_m
+            );
+        }
+        assert_eq!(
+            c.spaced(),
+            spaced,
+            "pitch {pitch}: {c:?}, brute force {brute}"
+        );
+    }
+}
