@@ -17,6 +17,12 @@ use std::collections::VecDeque;
 /// done.
 const ALIGNED_RAD: f64 = 1e-9;
 
+/// How near a vertex counts as on it, m. A landing step ends on the vertex
+/// to f64 rounding; a looser tolerance would take an AGV as arrived while a
+/// last, tiny step (of the room's own rounding, say 10⁻⁷ m) is still due, and
+/// its stop would then leave the window by that much.
+const REACHED_M: f64 = 1e-9;
+
 /// The distance covered from speed `v`, held for `dt`, then lowered by
 /// `dv` every `dt` down to 0: dt·Σ_k max(v − k·dv, 0). What a control of
 /// speed `v` commits the AGV to before it can stand still. [`speed_within`]
@@ -117,11 +123,11 @@ impl Rail {
     }
 
     /// Moves `at` on past every vertex that `position` has reached (to within
-    /// a micrometre: the steps land on a vertex up to rounding).
+    /// [`REACHED_M`]: the steps land on a vertex up to rounding).
     pub(crate) fn pass(&mut self, position: DVec2, place: impl Fn(Vertex) -> DVec2) {
         while let Some(next) = self.next() {
             let length = place(self.at).distance(place(next));
-            if self.progress_m(position, &place) < length - 1e-6 {
+            if self.progress_m(position, &place) < length - REACHED_M {
                 break;
             }
             self.at = next;
@@ -143,8 +149,15 @@ impl Rail {
         speed: f64,
         place: impl Fn(Vertex) -> DVec2,
     ) -> Control {
+        let (dv, dw) = (limits.max_accel_mps2 * dt, limits.max_yaw_accel_radps2 * dt);
+        // Standing still is reached within the window: the AGV lands with
+        // |v| ≤ A^v·Δt and ends a turn with |ω| ≤ A^ω·Δt, so this is (0, 0).
+        let brake = |x: f64, step: f64| (x.abs() - step).max(0.0).copysign(x);
         let Some(next) = self.next() else {
-            return Control::default();
+            return Control {
+                v: brake(state.control.v, dv),
+                omega: brake(state.control.omega, dw),
+            };
         };
         let (from, to) = (place(self.at), place(next));
         let heading = (to - from).y.atan2((to - from).x);
@@ -162,7 +175,7 @@ impl Rail {
         let turn = wrapped(body - state.pose.theta);
         if turn.abs() > ALIGNED_RAD {
             // The AGV stands at `at` (it stops wherever the way turns).
-            let (dw, cap) = (limits.max_yaw_accel_radps2 * dt, limits.max_yaw_rate_radps);
+            let cap = limits.max_yaw_rate_radps;
             // The rate towards the turn, signed: a turn that follows one the
             // other way starts from where that one ended (at most A^ω·Δt).
             let spinning = previous.omega * turn.signum();
@@ -171,7 +184,7 @@ impl Rail {
                 .min(speed_within(turn.abs(), dw, dt))
                 .max(spinning - dw);
             return Control {
-                v: 0.0,
+                v: brake(previous.v, dv),
                 omega: w * turn.signum(),
             };
         }
@@ -187,7 +200,6 @@ impl Rail {
             room += last.distance(p);
             last = p;
         }
-        let dv = limits.max_accel_mps2 * dt;
         // The speed along the way, signed: after landing on a vertex while
         // driving the other way (a move back along the same line) it starts
         // from minus that landing speed (at most A^v·Δt).
