@@ -1,10 +1,11 @@
 //! What an update of the estimate costs (docs/performance.md): conditioning
 //! on n measurements (the Cholesky factor and α), then the posterior mean,
-//! or mean and std, at the 10⁴ cell centres of the paper's lattice.
+//! or mean and std, at the 10⁴ cell centres of the paper's lattice; and
+//! local kriging's whole update above exact kriging's limit.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec2;
-use kriging::{Gudmundson, Kriging};
+use kriging::{Gudmundson, Kriging, Local, LocalConfig};
 use std::hint::black_box;
 
 const COV: Gudmundson = Gudmundson {
@@ -12,14 +13,14 @@ const COV: Gudmundson = Gudmundson {
     decorrelation_m: 20.0,
 };
 
-/// n points on a quasi-random (golden-ratio) sequence over the 50 m hall,
-/// with residuals of a smooth pattern.
+/// n points on a quasi-random sequence over the 50 m hall (Roberts' R2, of
+/// the plastic number), with residuals of a smooth pattern.
 fn measurements(n: usize) -> (Vec<DVec2>, Vec<f64>) {
-    let g = 0.618_033_988_749_895;
+    let (a1, a2) = (0.754_877_666_246_692_7, 0.569_840_290_998_053_3);
     let points: Vec<DVec2> = (0..n)
         .map(|k| {
             let k = k as f64;
-            DVec2::new(50.0 * ((k * g) % 1.0), 50.0 * ((k * g * g + 0.5) % 1.0))
+            DVec2::new(50.0 * ((0.5 + k * a1) % 1.0), 50.0 * ((0.5 + k * a2) % 1.0))
         })
         .collect();
     let values = points
@@ -55,6 +56,24 @@ fn update(c: &mut Criterion) {
                 |b, _| b.iter(|| k.at_all(black_box(&cells))),
             );
         }
+    }
+    // Above exact kriging's limit: local kriging, which conditions tile by
+    // tile as it answers, so one bench is the whole update.
+    for n in [4096usize, 10_000] {
+        let (points, values) = measurements(n);
+        let var = vec![1.0; n];
+        let local =
+            Local::new(COV, &var, &points, &values, LocalConfig::DEFAULT).expect("a valid set");
+        group.bench_with_input(
+            BenchmarkId::new("local_mean_at_10k_cells", n),
+            &n,
+            |b, _| b.iter(|| local.at_all(black_box(&cells), false)),
+        );
+        group.bench_with_input(
+            BenchmarkId::new("local_mean_and_std_at_10k_cells", n),
+            &n,
+            |b, _| b.iter(|| local.at_all(black_box(&cells), true)),
+        );
     }
     group.finish();
 }

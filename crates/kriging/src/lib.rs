@@ -1,5 +1,6 @@
 //! Radio maps learned from measurements (docs/model.md §1, "Maps learned
-//! from measurements"): simple kriging of the shadowing, exactly.
+//! from measurements"): simple kriging of the shadowing, exactly, and
+//! locally above [`MAX_EXACT`] measurements ([`Local`], [`posterior_at`]).
 //!
 //! The model: SNR_dB(p) = mu(p) + s(p), with mu the path-loss-only SNR (known)
 //! and s a zero-mean Gaussian field of covariance σ² exp(−|p − q| / d_c)
@@ -22,6 +23,9 @@
 
 use glam::DVec2;
 use rayon::prelude::*;
+
+mod local;
+pub use local::{Local, LocalConfig};
 
 /// The most measurements [`Kriging::new`] takes: the factor of 4096 is
 /// 128 MiB and about 2·10¹⁰ multiply-adds.
@@ -49,7 +53,7 @@ impl Gudmundson {
 pub enum KrigingError {
     #[error("{what} must be finite and positive, got {got}")]
     Parameter { what: &'static str, got: f64 },
-    #[error("measurement noise must be finite and not negative, got {0} dB")]
+    #[error("measurement noise must be finite and not negative, got {0}")]
     Noise(f64),
     #[error("{points} measurement positions and {values} values")]
     Lengths { points: usize, values: usize },
@@ -98,45 +102,43 @@ impl Kriging {
         points: &[DVec2],
         residuals: &[f64],
     ) -> Result<Kriging, KrigingError> {
-        for (what, got) in [
-            ("σ", cov.std_db),
-            ("the decorrelation distance", cov.decorrelation_m),
-        ] {
-            if !(got.is_finite() && got > 0.0) {
-                return Err(KrigingError::Parameter { what, got });
-            }
-        }
         if !(noise_std_db.is_finite() && noise_std_db >= 0.0) {
             return Err(KrigingError::Noise(noise_std_db));
         }
-        if points.len() != residuals.len() {
-            return Err(KrigingError::Lengths {
-                points: points.len(),
-                values: residuals.len(),
-            });
-        }
+        let nugget = vec![noise_std_db * noise_std_db; points.len()];
+        Kriging::heteroscedastic(cov, &nugget, points, residuals)
+    }
+
+    /// [`Kriging::new`] with a noise variance of its own for each
+    /// measurement (dB²): K_ii = σ² + `noise_var_db2[i]`. The mean of m
+    /// measurements at one place is one measurement of variance τ²/m.
+    ///
+    /// # Errors
+    /// As [`Kriging::new`], a negative or non-finite variance included.
+    pub fn heteroscedastic(
+        cov: Gudmundson,
+        noise_var_db2: &[f64],
+        points: &[DVec2],
+        residuals: &[f64],
+    ) -> Result<Kriging, KrigingError> {
+        check(cov, noise_var_db2, points, residuals)?;
         if points.len() > MAX_EXACT {
             return Err(KrigingError::TooMany {
                 got: points.len(),
                 limit: MAX_EXACT,
             });
         }
-        for (index, (p, r)) in points.iter().zip(residuals).enumerate() {
-            if !p.is_finite() {
-                return Err(KrigingError::NonFinite {
-                    index,
-                    what: "its position",
-                });
-            }
-            if !r.is_finite() {
-                return Err(KrigingError::NonFinite {
-                    index,
-                    what: "its value",
-                });
-            }
-        }
+        Kriging::unchecked(cov, noise_var_db2, points, residuals)
+    }
+
+    /// The factor and α of inputs [`check`] has passed, of any size.
+    pub(crate) fn unchecked(
+        cov: Gudmundson,
+        noise_var_db2: &[f64],
+        points: &[DVec2],
+        residuals: &[f64],
+    ) -> Result<Kriging, KrigingError> {
         let n = points.len();
-        let nugget = noise_std_db * noise_std_db;
         let mut factor = vec![0.0; n * (n + 1) / 2];
         // Row by row (Cholesky–Banachiewicz): L_ij = (K_ij − Σ_k<j L_ik L_jk) / L_jj
         // and L_ii = sqrt(K_ii − Σ_k<i L_ik²); each sum is a dot product of
@@ -145,8 +147,8 @@ impl Kriging {
             let (done, row) = factor.split_at_mut(row_start(i));
             let row = &mut row[..=i];
             for j in 0..=i {
-                let k_ij =
-                    cov.at(points[i].distance(points[j])) + if i == j { nugget } else { 0.0 };
+                let k_ij = cov.at(points[i].distance(points[j]))
+                    + if i == j { noise_var_db2[i] } else { 0.0 };
                 let lj = if j == i {
                     &row[..j]
                 } else {
@@ -221,6 +223,87 @@ impl Kriging {
     pub fn mean_all(&self, qs: &[DVec2]) -> Vec<f64> {
         qs.par_iter().map(|&q| self.mean_at(q)).collect()
     }
+}
+
+/// The checks every constructor makes: a covariance and noise in range,
+/// lengths that agree, finite inputs.
+pub(crate) fn check(
+    cov: Gudmundson,
+    noise_var_db2: &[f64],
+    points: &[DVec2],
+    residuals: &[f64],
+) -> Result<(), KrigingError> {
+    for (what, got) in [
+        ("σ", cov.std_db),
+        ("the decorrelation distance", cov.decorrelation_m),
+    ] {
+        if !(got.is_finite() && got > 0.0) {
+            return Err(KrigingError::Parameter { what, got });
+        }
+    }
+    if points.len() != residuals.len() || points.len() != noise_var_db2.len() {
+        return Err(KrigingError::Lengths {
+            points: points.len(),
+            values: if points.len() != residuals.len() {
+                residuals.len()
+            } else {
+                noise_var_db2.len()
+            },
+        });
+    }
+    if let Some(&v) = noise_var_db2
+        .iter()
+        .find(|v| !(v.is_finite() && **v >= 0.0))
+    {
+        return Err(KrigingError::Noise(v));
+    }
+    for (index, (p, r)) in points.iter().zip(residuals).enumerate() {
+        if !p.is_finite() {
+            return Err(KrigingError::NonFinite {
+                index,
+                what: "its position",
+            });
+        }
+        if !r.is_finite() {
+            return Err(KrigingError::NonFinite {
+                index,
+                what: "its value",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The posterior at every point of `qs`, in order: exact kriging up to
+/// [`MAX_EXACT`] measurements, local kriging ([`LocalConfig::DEFAULT`])
+/// above (docs/model.md §1, "Maps learned from measurements"). Without
+/// `with_std` only the means are formed (`std_db` 0).
+///
+/// # Errors
+/// As [`Kriging::heteroscedastic`], without its limit on the count.
+pub fn posterior_at(
+    cov: Gudmundson,
+    noise_var_db2: &[f64],
+    points: &[DVec2],
+    residuals: &[f64],
+    qs: &[DVec2],
+    with_std: bool,
+) -> Result<Vec<Estimate>, KrigingError> {
+    if points.len() > MAX_EXACT {
+        return Local::new(cov, noise_var_db2, points, residuals, LocalConfig::DEFAULT)?
+            .at_all(qs, with_std);
+    }
+    let exact = Kriging::heteroscedastic(cov, noise_var_db2, points, residuals)?;
+    Ok(if with_std {
+        exact.at_all(qs)
+    } else {
+        (exact.mean_all(qs).into_iter())
+            .map(|mean_db| Estimate {
+                mean_db,
+                std_db: 0.0,
+            })
+            .collect()
+    })
 }
 
 #[inline]

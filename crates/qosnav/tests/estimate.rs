@@ -215,8 +215,8 @@ fn bad_estimates_are_refused_in_one_line() {
             "radio.estimate: give one of",
         ),
         (
-            json!({"samples": 5000}),
-            "radio.estimate.samples: must be at most 4096",
+            json!({"samples": 2_000_000}),
+            "radio.estimate.samples: must be at most 1048576",
         ),
         (
             json!({"samples": 3, "noise_std_db": -1}),
@@ -276,11 +276,71 @@ fn bad_estimates_are_refused_in_one_line() {
         &qosnav(&["estimate", "--scenario", paper().to_str().unwrap()]),
         "--scenario: the scenario has no radio.estimate section",
     );
-    // The scenario's limit is the kriging crate's.
-    assert_eq!(
-        scenario::limits::MAX_MEASUREMENTS as usize,
-        kriging::MAX_EXACT
+    // More samples than free cells: named when the trial is formed.
+    let s = with_estimate(dir.path(), "many.json", json!({"samples": 10_000}));
+    assert_refused(
+        &qosnav(&["estimate", "--scenario", &s]),
+        "radio.estimate.samples: 10000 measurements at distinct free cells, but the map has",
     );
+}
+
+/// Above exact kriging's limit the CSV is local kriging's posterior of the
+/// world's own measurements (docs/model.md §1, "Above 4096"): each cell's
+/// mean and std are the kriging crate's local kriging to 1e-9 dB (whose
+/// error against exact kriging the crate's tests bound).
+#[test]
+fn above_4096_measurements_the_csv_is_local_kriging() {
+    let dir = tempfile::tempdir().unwrap();
+    // 5000 rows on a quasi-random sequence over the hall (Roberts' R2, of
+    // the plastic number).
+    let mut csv = String::from("x_m,y_m,snr_db\n");
+    for k in 0..5000 {
+        let (u, v) = (
+            (k as f64 * 0.618_034) % 1.0,
+            (k as f64 * 0.381_966 + 0.5) % 1.0,
+        );
+        let snr = 20.0 + 5.0 * (7.0 * u).sin() + 3.0 * (11.0 * v).cos();
+        csv.push_str(&format!("{},{},{snr}\n", 50.0 * u, 50.0 * v));
+    }
+    write(dir.path(), "m.csv", &csv);
+    let s = with_estimate(dir.path(), "s.json", json!({"measurements": "m.csv"}));
+    let out = dir.path().join("est.csv");
+    let o = qosnav_ok(&["estimate", "--scenario", &s, "--out", out.to_str().unwrap()]);
+    let line = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        line.starts_with("estimate: 5000 measurements; over "),
+        "{line}"
+    );
+    let rows = csv_rows(&std::fs::read_to_string(&out).unwrap());
+    let w = world(&s);
+    let truth = w.radio_map(0, 0, true).unwrap();
+    let m = w.measurements(0, 0, &truth).unwrap().unwrap();
+    let prior = w.radio_map(0, 0, false).unwrap();
+    let residuals: Vec<f64> = (m.points.iter().zip(&m.snr_db))
+        .map(|(p, y)| y - prior.snr_db_at(*p))
+        .collect();
+    let cov = kriging::Gudmundson {
+        std_db: 5.9,
+        decorrelation_m: 20.0,
+    };
+    let g = w.geometry();
+    let centres: Vec<DVec2> = (0..g.len()).map(|k| g.centre(g.cell(k))).collect();
+    let var = vec![1.0; m.points.len()];
+    let local = kriging::Local::new(
+        cov,
+        &var,
+        &m.points,
+        &residuals,
+        kriging::LocalConfig::DEFAULT,
+    )
+    .unwrap()
+    .at_all(&centres, true)
+    .unwrap();
+    for (idx, r) in rows.iter().enumerate().step_by(13) {
+        let mean = prior.snr_db_cells()[idx] + local[idx].mean_db;
+        assert!((r[2] - mean).abs() < 1e-9, "{r:?} {mean}");
+        assert!((r[3] - local[idx].std_db).abs() < 1e-9, "{r:?}");
+    }
 }
 
 /// With several stations each link is estimated on its own, from the rows

@@ -84,9 +84,9 @@ pub const CLUTTER_DENSITY: RangeInclusive<f64> = 1e-6..=0.999_999;
 pub const MAX_IMPORT_BYTES: u64 = 1 << 30;
 
 /// The most measurements `radio.estimate` takes (samples, or rows of its
-/// file): exact kriging's limit (`kriging::MAX_EXACT`, checked equal in
-/// qosnav's tests), whose factor is then 128 MiB.
-pub const MAX_MEASUREMENTS: u64 = 4096;
+/// file). Exact kriging takes up to `kriging::MAX_EXACT` (4096), local
+/// kriging the rest; each tile of local kriging scans them all once.
+pub const MAX_MEASUREMENTS: u64 = 1 << 20;
 /// The largest measurement noise of `radio.estimate`, dB: above the
 /// shadowing itself, measurements say nothing.
 pub const MAX_NOISE_STD_DB: f64 = 30.0;

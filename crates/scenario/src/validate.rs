@@ -687,10 +687,7 @@ impl Scenario {
             (None, Some(n)) if n > limits::MAX_MEASUREMENTS => {
                 return refuse(
                     "radio.estimate.samples",
-                    format!(
-                        "must be at most {} (exact kriging), got {n}",
-                        limits::MAX_MEASUREMENTS
-                    ),
+                    format!("must be at most {}, got {n}", limits::MAX_MEASUREMENTS),
                 );
             }
             (Some(path), None) if path.is_empty() => {

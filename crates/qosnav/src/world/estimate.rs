@@ -5,7 +5,7 @@
 use super::{World, WorldError};
 use ::radio::{LosModel, RadioGrid, ShadowingField};
 
-use kriging::{Gudmundson, Kriging};
+use kriging::Gudmundson;
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{DVec2, GridGeometry, RadioMap};
 use rand_core::SeedableRng;
@@ -80,7 +80,7 @@ pub(super) fn read_measurements(
         let row = k + 2;
         if m.points.len() as u64 == limits::MAX_MEASUREMENTS {
             return Err(fail(format!(
-                "more than {} measurements (exact kriging's limit)",
+                "more than {} measurements",
                 limits::MAX_MEASUREMENTS
             )));
         }
@@ -240,19 +240,13 @@ impl World {
                     )
                 })
                 .unzip();
-            let posterior = Kriging::new(cov, e.noise_std_db, &points, &residuals)
-                .map_err(|err| WorldError::parameter("radio.estimate", err))?;
+            let noise = vec![e.noise_std_db * e.noise_std_db; points.len()];
+            let posterior =
+                kriging::posterior_at(cov, &noise, &points, &residuals, &centres, need_std)
+                    .map_err(|err| WorldError::parameter("radio.estimate", err))?;
             let prior_link = prior.link_snr_db_cells(b).unwrap_or_default();
-            let (mean, std) = if need_std {
-                let all = posterior.at_all(&centres);
-                let std: Vec<f64> = all.iter().map(|x| x.std_db).collect();
-                (
-                    all.iter().map(|x| x.mean_db).collect::<Vec<f64>>(),
-                    Some(std),
-                )
-            } else {
-                (posterior.mean_all(&centres), None)
-            };
+            let mean: Vec<f64> = posterior.iter().map(|x| x.mean_db).collect();
+            let std = need_std.then(|| posterior.iter().map(|x| x.std_db).collect::<Vec<f64>>());
             means.push(
                 prior_link
                     .iter()
