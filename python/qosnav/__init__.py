@@ -100,6 +100,8 @@ class World:
         measurements, the very numbers of its CSV: ``snr_db`` (posterior
         mean), ``snr_std_db``, ``se_bps_hz`` and ``free`` of shape (ny, nx),
         and the centres ``x_m``, ``y_m``. The planners plan on this map.
+        With ``radio.estimate.online`` it is what the proposed method's
+        fleet learned by the end of the trial (the scenario's duration).
         """
         maps: dict[str, np.ndarray] = self._inner.estimate(seed, trial)
         return maps

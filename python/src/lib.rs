@@ -167,8 +167,10 @@ impl PyWorld {
     }
 
     /// `qosnav estimate`: the kriging estimate of trial `trial`'s map from
-    /// the scenario's `radio.estimate` measurements, as numpy arrays of
-    /// shape (ny, nx) (docs/model.md §1, "Maps learned from measurements").
+    /// the scenario's `radio.estimate` measurements (with `online`, what the
+    /// proposed method's fleet learned by the trial's end), as numpy arrays
+    /// of shape (ny, nx) (docs/model.md §1, "Maps learned from
+    /// measurements").
     #[pyo3(signature = (seed = 0, trial = 0))]
     fn estimate<'py>(
         &self,
@@ -178,9 +180,9 @@ impl PyWorld {
     ) -> PyResult<Bound<'py, PyDict>> {
         let world = &self.world;
         let estimate = py
-            .detach(|| world.estimate(seed, trial, true))
-            .map_err(|e| raise(py, &e.into()))?
-            .ok_or_else(|| usage(py, "the scenario has no radio.estimate section".into()))?;
+            .detach(|| qosnav::experiment::estimate(world, seed, trial))
+            .map_err(|e| raise(py, &e))?
+            .estimate;
         let g = world.geometry();
         let (nx, ny) = (g.nx() as usize, g.ny() as usize);
         let grid = |v: &[f64]| PyArray1::from_slice(py, v).reshape([ny, nx]);

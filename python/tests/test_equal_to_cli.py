@@ -205,9 +205,18 @@ def test_an_array_is_read_as_its_npy_file_is(
         assert np.array_equal(flat.radio_map(seed=2, trial=1)["snr_db"], in_memory["snr_db"])
 
 
-def test_estimate_is_the_command_s(qosnav_bin: Path, root: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    "estimate",
+    [{"samples": 50, "noise_std_db": 2.0}, {"online": {"every_s": 60}, "noise_std_db": 1.0}],
+    ids=["samples", "online"],
+)
+def test_estimate_is_the_command_s(
+    qosnav_bin: Path, root: Path, tmp_path: Path, estimate: dict[str, object]
+) -> None:
     s = json.loads((root / "scenarios/paper.json").read_text())
-    s["radio"]["estimate"] = {"samples": 50, "noise_std_db": 2.0}
+    s["radio"]["estimate"] = estimate
+    # The online fleet learns over the scenario's duration: ten minutes here.
+    s["simulation"]["duration_s"] = 600.0
     file = tmp_path / "est.json"
     file.write_text(json.dumps(s))
     out = tmp_path / "est.csv"

@@ -2,7 +2,8 @@
 //! the radio map (docs/results.md, "Maps learned from measurements"): the
 //! exact map, the path-loss prior alone, and kriging estimates from N
 //! measurements per trial (docs/model.md §1, "Maps learned from
-//! measurements"). Every level runs the proposed method on the same trials
+//! measurements"), and the online fleet that learns its hall as it drives
+//! ("The online fleet"). Every level runs the proposed method on the same trials
 //! as A*, whose plans never read the map, so A* runs once and every
 //! difference is paired. `knowledge.csv` has one row per level; the figure
 //! draws the gain and the estimate's RMSE/σ against N.
@@ -28,6 +29,8 @@ const SAMPLES: [u64; 6] = [10, 30, 100, 300, 1000, 3000];
 /// ±2σ* coverage over the free cells): the posterior std at 10⁴ cells from
 /// 3000 measurements is most of a minute per trial.
 const METRIC_TRIALS: u64 = 4;
+/// Seconds between the online fleet's updates.
+pub const DEFAULT_EVERY_S: f64 = 60.0;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct KnowledgeArgs {
@@ -38,6 +41,9 @@ pub struct KnowledgeArgs {
     /// Measurements per trial, comma-separated [default: 10,30,100,300,1000,3000].
     #[arg(long, value_delimiter = ',')]
     pub samples: Option<Vec<u64>>,
+    /// Seconds between the online fleet's updates of its map [default: 60].
+    #[arg(long)]
+    pub every_s: Option<f64>,
     /// Trials [default: 40]; the duration defaults to 3600 s.
     #[command(flatten)]
     pub run: RunArgs,
@@ -49,8 +55,12 @@ pub struct KnowledgeArgs {
 /// One level of knowledge: what the planners see, and what it gave.
 pub struct Row {
     pub level: String,
-    /// Measurements per trial (`None` for the exact map).
+    /// Measurements per trial (`None` for the exact map and the online
+    /// fleet).
     pub samples: Option<u64>,
+    /// For the online fleet, the cells it measured by the end of a metric
+    /// trial, on average: its N.
+    pub online_cells: Option<f64>,
     /// N d_c² / free area.
     pub density: f64,
     /// Over the free cells of the metric trials: RMSE of the estimate, dB;
@@ -92,6 +102,7 @@ pub fn run(root: &Path, args: &KnowledgeArgs) -> Result<(), Error> {
             s.radio.estimate = Some(scenario::Estimate {
                 measurements: None,
                 samples: Some(n),
+                online: None,
                 noise_std_db: noise,
                 confidence_k: 0.0,
             });
@@ -103,12 +114,22 @@ pub fn run(root: &Path, args: &KnowledgeArgs) -> Result<(), Error> {
         };
         levels.push((name, Some(n), world));
     }
-    let options = run.options(&exact, 2 + levels.len(), false)?;
+    let every_s = args.every_s.unwrap_or(DEFAULT_EVERY_S);
+    let online = exact.variant(&format!("--every-s {every_s}"), |s| {
+        s.radio.estimate = Some(scenario::Estimate {
+            measurements: None,
+            samples: None,
+            online: Some(scenario::Online { every_s }),
+            noise_std_db: noise,
+            confidence_k: 0.0,
+        });
+    })?;
+    let options = run.options(&exact, 3 + levels.len(), false)?;
     let mut staging = Staging::new(&out, &OUTPUTS)?;
     if let Some(p) = &args.scenario {
         staging = staging.refuse_inputs(&output::Inputs::of_scenario(p))?;
     }
-    let bar = progress::trials_bar(options.trials * (2 + levels.len() as u64), "knowledge");
+    let bar = progress::trials_bar(options.trials * (3 + levels.len() as u64), "knowledge");
     let mean_se = |world: &World, method: Method| -> Result<Vec<f64>, Error> {
         let r = experiment::run(
             world,
@@ -131,46 +152,80 @@ pub fn run(root: &Path, args: &KnowledgeArgs) -> Result<(), Error> {
         level: "exact".into(),
         samples: None,
         density: f64::INFINITY,
+        online_cells: None,
         rmse_db: 0.0,
         coverage: 1.0,
         mean_se: mean(&known),
         gain: gain(&known),
         lost: None,
     }];
-    for (level, n, world) in &levels {
-        let se = mean_se(world, Method::PROPOSED)?;
+    // The estimate against the truth over the free cells of the metric
+    // trials: (sum of squared errors, cells within ±2σ*, cells).
+    let score = |truth: &radio::RadioGrid, e: &qosnav::Estimated, tally: &mut (f64, u64, u64)| {
+        let std = e.std_db.as_deref().unwrap_or_default();
+        let truth = nav_core::RadioMap::snr_db_cells(truth);
+        for k in (0..g.len()).filter(|&k| free[k]) {
+            let d = truth[k] - e.snr_db[k];
+            tally.0 += d * d;
+            tally.1 += u64::from(d.abs() <= 2.0 * std[k]);
+            tally.2 += 1;
+        }
+    };
+    let lost_against_known = |se: &[f64]| {
         let mut lost = Paired::default();
         for (a, b) in se.iter().zip(&known) {
             lost.push(*a, *b);
         }
-        // The estimate against the truth over the free cells.
-        let (mut sq, mut inside, mut cells) = (0.0, 0u64, 0u64);
+        lost.estimate()
+    };
+    for (level, n, world) in &levels {
+        let se = mean_se(world, Method::PROPOSED)?;
+        let mut tally = (0.0, 0u64, 0u64);
         for trial in 0..METRIC_TRIALS.min(options.trials) {
             let truth = world.radio_map(options.seed, trial, true)?;
             let e = world
                 .estimate_given(options.seed, trial, &truth, true)?
                 .ok_or("a level without an estimate")?;
-            let std = e.std_db.as_deref().unwrap_or_default();
-            let truth = nav_core::RadioMap::snr_db_cells(&truth);
-            for k in (0..g.len()).filter(|&k| free[k]) {
-                let d = truth[k] - e.snr_db[k];
-                sq += d * d;
-                inside += u64::from(d.abs() <= 2.0 * std[k]);
-                cells += 1;
-            }
+            score(&truth, &e, &mut tally);
         }
         let n = n.unwrap_or(0);
+        let cells = tally.2.max(1) as f64;
         rows.push(Row {
             level: level.clone(),
             samples: Some(n),
+            online_cells: None,
             density: n as f64 * dc * dc / free_area,
-            rmse_db: (sq / cells.max(1) as f64).sqrt(),
-            coverage: inside as f64 / cells.max(1) as f64,
+            rmse_db: (tally.0 / cells).sqrt(),
+            coverage: tally.1 as f64 / cells,
             mean_se: mean(&se),
             gain: gain(&se),
-            lost: Some(lost.estimate()),
+            lost: Some(lost_against_known(&se)),
         });
     }
+    // The online fleet: what it learned by the end of each metric trial
+    // (the proposed method's fleet, as `qosnav estimate` shows it).
+    let se = mean_se(&online, Method::PROPOSED)?;
+    let (mut tally, mut measured) = ((0.0, 0u64, 0u64), 0usize);
+    let metric_trials = METRIC_TRIALS.min(options.trials);
+    for trial in 0..metric_trials {
+        let truth = online.radio_map(options.seed, trial, true)?;
+        let (_, e) = experiment::learn_one(&online, Method::PROPOSED, &options, trial)?;
+        score(&truth, &e, &mut tally);
+        measured += e.measurements.points.len();
+    }
+    let cells = tally.2.max(1) as f64;
+    let n = measured as f64 / metric_trials.max(1) as f64;
+    rows.push(Row {
+        level: format!("online every {every_s} s"),
+        samples: None,
+        online_cells: Some(n),
+        density: n * dc * dc / free_area,
+        rmse_db: (tally.0 / cells).sqrt(),
+        coverage: tally.1 as f64 / cells,
+        mean_se: mean(&se),
+        gain: gain(&se),
+        lost: Some(lost_against_known(&se)),
+    });
     bar.finish_and_clear();
     let sigma = exact.radio_config().shadowing_std_db;
     staging.write("knowledge.csv", &csv(&rows, sigma))?;
@@ -202,7 +257,7 @@ fn mean(x: &[f64]) -> f64 {
 fn csv(rows: &[Row], sigma: f64) -> String {
     let mut s = String::from(
         "level,samples,density,rmse_db,rmse_over_sigma,coverage_2sigma,mean_se_bps_hz,\
-         gain_percent,gain_ci95_low,gain_ci95_high,se_lost_mean,se_lost_ci95_low,se_lost_ci95_high,gain_kept\n",
+         gain_percent,gain_ci95_low,gain_ci95_high,se_lost_mean,se_lost_ci95_low,se_lost_ci95_high,gain_kept,measured_cells\n",
     );
     let exact = rows.first().map_or(f64::NAN, |r| r.gain.estimate);
     for r in rows {
@@ -210,7 +265,7 @@ fn csv(rows: &[Row], sigma: f64) -> String {
             |f: fn(&Difference) -> f64| r.lost.as_ref().map_or(String::new(), |d| f(d).to_string());
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             field(&r.level),
             r.samples.map_or(String::new(), |n| n.to_string()),
             r.density,
@@ -225,6 +280,9 @@ fn csv(rows: &[Row], sigma: f64) -> String {
             lost(|d| d.ci95_low),
             lost(|d| d.ci95_high),
             r.gain.estimate / exact,
+            r.online_cells
+                .or(r.samples.map(|n| n as f64))
+                .map_or(String::new(), |n| n.to_string()),
         );
     }
     s
@@ -291,7 +349,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row], sigma: 
     for (r, style) in rows
         .iter()
         .filter(|r| r.samples.is_none_or(|n| n == 0))
-        .zip([BLACK, RGBColor(150, 150, 150)])
+        .zip([BLACK, RGBColor(150, 150, 150), RGBColor(0, 140, 70)])
     {
         t!(chart.draw_series(std::iter::once(PathElement::new(
             vec![(x_lo, r.gain.estimate), (x_hi, r.gain.estimate)],
@@ -299,7 +357,13 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row], sigma: 
         ))));
         t!(chart.draw_series(std::iter::once(Text::new(
             format!("{} {:+.1} %", r.level, r.gain.estimate),
-            (x_lo + 0.05, r.gain.estimate + 0.3),
+            // The online fleet's label below its line, clear of the
+            // exact map's, which lies close above it.
+            if r.online_cells.is_some() {
+                (x_lo + 0.05, r.gain.estimate - 0.1)
+            } else {
+                (x_lo + 0.05, r.gain.estimate + 0.3)
+            },
             (FONT, 14),
         ))));
     }
@@ -307,8 +371,11 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row], sigma: 
         .iter()
         .map(|r| (r.density.log10(), r.rmse_db / sigma))
         .collect();
-    let (d_lo, d_hi) = dens
-        .iter()
+    let online: Vec<(&Row, (f64, f64))> = (rows.iter())
+        .filter(|r| r.online_cells.is_some_and(|n| n > 0.0))
+        .map(|r| (r, (r.density.log10(), r.rmse_db / sigma)))
+        .collect();
+    let (d_lo, d_hi) = (dens.iter().chain(online.iter().map(|(_, p)| p)))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
             (a.min(p.0), b.max(p.0))
         });
@@ -328,5 +395,15 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row], sigma: 
     )?;
     t!(chart.draw_series(LineSeries::new(dens.clone(), colour.stroke_width(2))));
     t!(chart.draw_series(dens.iter().map(|&p| Circle::new(p, 4, colour.filled()))));
+    // The online fleet at the density of the cells it measured.
+    let green = RGBColor(0, 140, 70);
+    for &(r, p) in &online {
+        t!(chart.draw_series(std::iter::once(TriangleMarker::new(p, 7, green.filled()))));
+        t!(chart.draw_series(std::iter::once(Text::new(
+            r.level.clone(),
+            (p.0 - 0.55, p.1 + 0.1),
+            (FONT, 14),
+        ))));
+    }
     Ok(())
 }

@@ -2,7 +2,8 @@
 //! `cargo xtask knowledge` run as a user runs it, at a tiny size: the exact
 //! map's gain is `reproduce`'s on the same trials, and each level's SE lost
 //! is the paired difference of `qosnav simulate` runs with and without the
-//! estimate (docs/model.md §1, "Maps learned from measurements").
+//! estimate (docs/model.md §1, "Maps learned from measurements"), the
+//! online fleet's too.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -86,7 +87,7 @@ fn the_levels_are_the_runs_they_stand_for() {
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     let levels: Vec<&str> = rows.iter().map(|r| r[col("level")]).collect();
-    assert_eq!(levels, ["exact", "prior", "N=20"]);
+    assert_eq!(levels, ["exact", "prior", "N=20", "online every 60 s"]);
 
     // The exact map's gain is reproduce's on the same trials.
     let rep = dir.path().join("reproduce");
@@ -109,6 +110,17 @@ fn the_levels_are_the_runs_they_stand_for() {
     let lost: f64 = known.iter().zip(&learned).map(|(k, l)| l - k).sum::<f64>() / 3.0;
     let got: f64 = rows[2][col("se_lost_mean")].parse().unwrap();
     assert!((got - lost).abs() < 1e-9, "{got} vs {lost}");
+    // The online fleet's, likewise.
+    let learned = per_trial_se(
+        dir.path(),
+        "proposed",
+        Some(serde_json::json!({"online": {"every_s": 60}, "noise_std_db": 1.0})),
+    );
+    let lost: f64 = known.iter().zip(&learned).map(|(k, l)| l - k).sum::<f64>() / 3.0;
+    let got: f64 = rows[3][col("se_lost_mean")].parse().unwrap();
+    assert!((got - lost).abs() < 1e-9, "{got} vs {lost}");
+    let cells: f64 = rows[3][col("measured_cells")].parse().unwrap();
+    assert!(cells > 20.0, "{cells}");
     // The estimates are calibrated-looking numbers, the prior's RMSE near σ.
     for r in &rows[1..] {
         let c: f64 = r[col("coverage_2sigma")].parse().unwrap();

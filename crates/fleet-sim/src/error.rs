@@ -15,6 +15,10 @@ pub enum SimError {
         "priority coordination needs more transport points than AGVs (a goal of its own for each and one to spare), got {points} for {agvs}"
     )]
     NoSparePoint { agvs: usize, points: usize },
+    /// The fleet's learner could not update the planners' map
+    /// (docs/model.md §1, "The online fleet").
+    #[error("learning the radio map: {0}")]
+    Learning(#[from] nav_core::LearnError),
     #[error("the fleet needs at least one AGV")]
     NoAgv,
     /// The QoS requirement does not fit the fleet or the rates cannot be

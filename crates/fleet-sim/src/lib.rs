@@ -128,7 +128,7 @@ pub use parallel::{current_threads, run_trials};
 pub use priority::PriorityConfig;
 pub use roadmap::{Conditions, DEFAULT_PITCH_M, Roadmap, RoadmapError};
 pub use separation::DEFAULT_SUBSTEPS;
-pub use sim::{run_coordinated_trial, run_priority_trial, run_trial};
+pub use sim::{Mode, run_coordinated_trial, run_priority_trial, run_trial, run_trial_with};
 
 #[cfg(doc)]
 use nav_core::{GlobalPlanner, LocalPlanner, PlanningMap, Pose, RadioMap, Trajectory};

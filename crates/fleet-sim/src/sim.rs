@@ -7,9 +7,9 @@ use crate::{
 };
 use nav_core::seed::{Stream, stream_seed};
 use nav_core::{
-    AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, LocalPlanner, MapError, NoReservations,
-    Peer, PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook, Reservations,
-    Trajectory,
+    AgentId, AgvState, Cell, Control, DVec2, GlobalPlanner, Learner, LocalPlanner, MapError,
+    NoReservations, Peer, PlanError, PlanRequest, PlanningMap, Pose, RadioMap, ReservationBook,
+    Reservations, Trajectory,
 };
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -28,6 +28,17 @@ struct Plans<'a> {
     /// against them and entered at once (docs/model.md §5, "Coordinated
     /// fleets"). Plans then depend on the table, so nothing is memoised.
     book: Option<&'a mut dyn ReservationBook>,
+    /// What the planners know when the fleet learns the map as it drives
+    /// (docs/model.md §1, "The online fleet"); `None`: `radio`.
+    learner: Option<&'a mut dyn Learner>,
+}
+
+/// The map the planners plan on: the learner's as it stands, or `radio`.
+fn known<'s>(learner: &'s Option<&mut dyn Learner>, radio: &'s dyn RadioMap) -> &'s dyn RadioMap {
+    match learner {
+        Some(l) => l.known(),
+        None => radio,
+    }
 }
 
 impl<'a> Plans<'a> {
@@ -37,6 +48,7 @@ impl<'a> Plans<'a> {
         map: &'a dyn PlanningMap,
         radio: &'a dyn RadioMap,
         book: Option<&'a mut dyn ReservationBook>,
+        learner: Option<&'a mut dyn Learner>,
     ) -> Self {
         // A planner that reads the other AGVs plans differently for the
         // same cells as they move: nothing of it can be memoised.
@@ -46,6 +58,7 @@ impl<'a> Plans<'a> {
             map,
             radio,
             book,
+            learner,
             memo: memoize.then(BTreeMap::new),
             goal_cells: if memoize {
                 cfg.transport_points
@@ -76,14 +89,11 @@ impl<'a> Plans<'a> {
             t0_s,
             agent,
         };
+        let radio = known(&self.learner, self.radio);
         if let Some(book) = self.book.as_deref_mut() {
-            let plan = self.global.plan_among(
-                &request,
-                self.map,
-                self.radio,
-                book.as_reservations(),
-                peers,
-            );
+            let plan =
+                self.global
+                    .plan_among(&request, self.map, radio, book.as_reservations(), peers);
             match &plan {
                 Ok(trajectory) if !trajectory.cells.is_empty() => {
                     book.reserve_plan(agent, trajectory)?;
@@ -100,7 +110,7 @@ impl<'a> Plans<'a> {
             let none = &NoReservations;
             return Ok(self
                 .global
-                .plan_among(&request, self.map, self.radio, none, peers));
+                .plan_among(&request, self.map, radio, none, peers));
         }
         Ok(self.plan_alone(start, destination, request))
     }
@@ -124,9 +134,10 @@ impl<'a> Plans<'a> {
         let Some(book) = self.book.as_deref_mut() else {
             return Ok(None);
         };
+        let radio = known(&self.learner, self.radio);
         match self
             .global
-            .plan(&request, self.map, self.radio, book.as_reservations())
+            .plan(&request, self.map, radio, book.as_reservations())
         {
             Ok(trajectory) if !trajectory.cells.is_empty() => {
                 book.reserve_plan(agent, &trajectory)?;
@@ -143,8 +154,9 @@ impl<'a> Plans<'a> {
         request: PlanRequest,
     ) -> Result<Trajectory, PlanError> {
         let (t0_s, none) = (request.t0_s, &NoReservations);
+        let radio = known(&self.learner, self.radio);
         let Some(memo) = &mut self.memo else {
-            return self.global.plan(&request, self.map, self.radio, none);
+            return self.global.plan(&request, self.map, radio, none);
         };
         let from = self
             .map
@@ -162,9 +174,25 @@ impl<'a> Plans<'a> {
                 plan
             }
             Entry::Vacant(slot) => slot
-                .insert(self.global.plan(&request, self.map, self.radio, none))
+                .insert(self.global.plan(&request, self.map, radio, none))
                 .clone(),
         }
+    }
+
+    /// Every AGV measures at `t_s` (docs/model.md §1, "The online fleet");
+    /// when the planners' map changes, the plans remembered on the old one
+    /// go.
+    fn observe(&mut self, t_s: f64, states: &[AgvState]) -> Result<(), SimError> {
+        let Some(learner) = self.learner.as_deref_mut() else {
+            return Ok(());
+        };
+        let positions: Vec<DVec2> = states.iter().map(|s| s.pose.position).collect();
+        if learner.observe(t_s, &positions)?
+            && let Some(memo) = &mut self.memo
+        {
+            memo.clear();
+        }
+        Ok(())
     }
 }
 
@@ -508,7 +536,17 @@ pub fn run_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(cfg, map, radio, global, local, Mode::Alone, run_seed, trial)
+    run_trial_with(
+        cfg,
+        map,
+        radio,
+        global,
+        local,
+        Mode::Alone,
+        None,
+        run_seed,
+        trial,
+    )
 }
 
 /// [`run_trial`] for a fleet under priority coordination (docs/model.md §5,
@@ -529,13 +567,14 @@ pub fn run_priority_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(
+    run_trial_with(
         cfg,
         map,
         radio,
         global,
         local,
         Mode::Priority(roadmap, priority),
+        None,
         run_seed,
         trial,
     )
@@ -558,20 +597,21 @@ pub fn run_coordinated_trial(
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
-    run(
+    run_trial_with(
         cfg,
         map,
         radio,
         global,
         local,
         Mode::Book(book),
+        None,
         run_seed,
         trial,
     )
 }
 
 /// How the AGVs of a trial take each other into account.
-enum Mode<'a> {
+pub enum Mode<'a> {
     /// The paper's: each plans alone.
     Alone,
     /// Space-time reservations in the book.
@@ -580,16 +620,34 @@ enum Mode<'a> {
     Priority(&'a Roadmap, PriorityConfig),
 }
 
+impl std::fmt::Debug for Mode<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Mode::Alone => f.write_str("Alone"),
+            Mode::Book(_) => f.write_str("Book"),
+            Mode::Priority(_, config) => f.debug_tuple("Priority").field(config).finish(),
+        }
+    }
+}
+
+/// The general form of [`run_trial`], [`run_coordinated_trial`] and
+/// [`run_priority_trial`] (after `mode`), with an optional `learner` for a
+/// fleet that learns its radio map as it drives (docs/model.md §1, "The
+/// online fleet"): at every sampling time, before anyone plans, it is told
+/// where every AGV is, and every plan is made on [`Learner::known`] as it
+/// stands then; the simulation scores `radio`.
+///
 /// One lifetime for all: the book's trait object is invariant in its
 /// lifetime, and the shared references shrink to it.
 #[allow(clippy::too_many_arguments)]
-fn run<'a>(
+pub fn run_trial_with<'a>(
     cfg: &'a FleetConfig,
     map: &'a dyn PlanningMap,
     radio: &'a dyn RadioMap,
     global: &'a dyn GlobalPlanner,
     local: &'a dyn LocalPlanner,
     mode: Mode<'a>,
+    learner: Option<&'a mut dyn Learner>,
     run_seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, SimError> {
@@ -637,7 +695,7 @@ fn run<'a>(
     };
     let mut fleet = Fleet {
         cfg,
-        plans: Plans::new(cfg, global, map, radio, book),
+        plans: Plans::new(cfg, global, map, radio, book, learner),
         states: starts
             .iter()
             .map(|&s| AgvState {
@@ -661,6 +719,8 @@ fn run<'a>(
         plan_log: Vec::new(),
         priority,
     };
+    // The AGVs measure where they stand before the first plans.
+    fleet.plans.observe(0.0, &fleet.states)?;
     for (agv, &start) in starts.iter().enumerate() {
         let task = fleet.assign(agv, 0, start, 0.0)?;
         fleet.tasks.push(task);
@@ -700,6 +760,7 @@ fn run<'a>(
         // From k, not by accumulation, so that t_k carries no drift.
         let t_s = k as f64 * dt;
         if k > 0 {
+            fleet.plans.observe(t_s, &fleet.states)?;
             for agv in 0..n {
                 plan_waits += u64::from(fleet.close_or_keep(agv, t_s)?);
             }

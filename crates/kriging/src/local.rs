@@ -46,6 +46,119 @@ pub struct Local {
     points: Vec<DVec2>,
     noise_var_db2: Vec<f64>,
     residuals: Vec<f64>,
+    buckets: Buckets,
+}
+
+/// The measurements by square bucket, for the search of each tile's
+/// nearest: bucket (i, j) of side `side` from `origin` holds
+/// `order[starts[b]..starts[b + 1]]`, b = j·nx + i, in index order.
+#[derive(Clone, Debug)]
+struct Buckets {
+    origin: DVec2,
+    side: f64,
+    nx: i64,
+    ny: i64,
+    starts: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl Buckets {
+    fn new(points: &[DVec2], tile_m: f64) -> Buckets {
+        let (lo, hi) = points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let (lo, extent) = if points.is_empty() {
+            (DVec2::ZERO, DVec2::ZERO)
+        } else {
+            (lo, hi - lo)
+        };
+        // Buckets of the tile's side, widened so that there are at most
+        // about four per measurement however spread out they are.
+        let cap = 4.0 * points.len() as f64 + 16.0;
+        let mut side = tile_m;
+        while ((extent.x / side).floor() + 1.0) * ((extent.y / side).floor() + 1.0) > cap {
+            side *= 2.0;
+        }
+        let nx = (extent.x / side).floor() as i64 + 1;
+        let ny = (extent.y / side).floor() as i64 + 1;
+        let bucket = |p: &DVec2| {
+            let i = (((p.x - lo.x) / side).floor() as i64).clamp(0, nx - 1);
+            let j = (((p.y - lo.y) / side).floor() as i64).clamp(0, ny - 1);
+            (j * nx + i) as usize
+        };
+        let mut starts = vec![0usize; (nx * ny) as usize + 1];
+        for p in points {
+            starts[bucket(p) + 1] += 1;
+        }
+        for b in 1..starts.len() {
+            starts[b] += starts[b - 1];
+        }
+        let mut fill = starts.clone();
+        let mut order = vec![0usize; points.len()];
+        for (j, p) in points.iter().enumerate() {
+            let b = bucket(p);
+            order[fill[b]] = j;
+            fill[b] += 1;
+        }
+        Buckets {
+            origin: lo,
+            side,
+            nx,
+            ny,
+            starts,
+            order,
+        }
+    }
+
+    /// The `m` points nearest `centre` by (squared distance, index), as
+    /// (squared distance's bits, index): the same set as a scan of all.
+    /// Rings of buckets are visited outwards; every point beyond ring r is
+    /// at least r·side from `centre`, so once m candidates lie within that
+    /// the rest cannot come nearer.
+    fn nearest(&self, points: &[DVec2], centre: DVec2, m: usize) -> Vec<(u64, usize)> {
+        let c = (centre - self.origin) / self.side;
+        let (ci, cj) = (c.x.floor() as i64, c.y.floor() as i64);
+        // The ring beyond which no bucket lies.
+        let last = [ci, self.nx - 1 - ci, cj, self.ny - 1 - cj]
+            .into_iter()
+            .map(i64::abs)
+            .max()
+            .unwrap_or(0)
+            + 1;
+        let mut found: Vec<(u64, usize)> = Vec::with_capacity(4 * m);
+        let mut scratch = Vec::new();
+        for r in 0..=last {
+            for j in (cj - r)..=(cj + r) {
+                if !(0..self.ny).contains(&j) {
+                    continue;
+                }
+                let edge = j == cj - r || j == cj + r;
+                let mut i = ci - r;
+                while i <= ci + r {
+                    if (0..self.nx).contains(&i) {
+                        let b = (j * self.nx + i) as usize;
+                        for &k in &self.order[self.starts[b]..self.starts[b + 1]] {
+                            found.push((points[k].distance_squared(centre).to_bits(), k));
+                        }
+                    }
+                    // Inside the ring only its two ends.
+                    i += if edge || i == ci + r { 1 } else { 2 * r };
+                }
+            }
+            if found.len() >= m {
+                scratch.clone_from(&found);
+                scratch.select_nth_unstable(m - 1);
+                let reach = r as f64 * self.side;
+                if f64::from_bits(scratch[m - 1].0) <= reach * reach {
+                    break;
+                }
+            }
+        }
+        found.select_nth_unstable(m - 1);
+        found.truncate(m);
+        found
+    }
 }
 
 impl Local {
@@ -79,6 +192,7 @@ impl Local {
         Ok(Local {
             cov,
             config,
+            buckets: Buckets::new(points, config.tile_m),
             points: points.to_vec(),
             noise_var_db2: noise_var_db2.to_vec(),
             residuals: residuals.to_vec(),
@@ -109,11 +223,25 @@ impl Local {
             tiles.entry(key).or_default().push(k);
         }
         let tiles: Vec<((i64, i64), Vec<usize>)> = tiles.into_iter().collect();
+        // With no more measurements than neighbours every tile takes them
+        // all: one factor serves (the same arithmetic as one per tile).
+        let all = if self.points.len() <= self.config.neighbours {
+            Some(self.around(DVec2::ZERO)?)
+        } else {
+            None
+        };
         let answered: Vec<Vec<Estimate>> = tiles
             .par_iter()
             .map(|&((i, j), ref members)| {
                 let centre = DVec2::new((i as f64 + 0.5) * s, (j as f64 + 0.5) * s);
-                let posterior = self.around(centre)?;
+                let own;
+                let posterior = match &all {
+                    Some(all) => all,
+                    None => {
+                        own = self.around(centre)?;
+                        &own
+                    }
+                };
                 Ok(members
                     .iter()
                     .map(|&k| {
@@ -153,12 +281,7 @@ impl Local {
         } else {
             // Squared distances are not negative, so their bits order them;
             // the index breaks ties.
-            let mut all: Vec<(u64, usize)> = (self.points.iter().enumerate())
-                .map(|(j, p)| (p.distance_squared(centre).to_bits(), j))
-                .collect();
-            all.select_nth_unstable(m - 1);
-            all.truncate(m);
-            all
+            self.buckets.nearest(&self.points, centre, m)
         };
         near.sort_unstable_by_key(|&(_, j)| j);
         let pick = |v: &[f64]| -> Vec<f64> { near.iter().map(|&(_, j)| v[j]).collect() };
@@ -176,5 +299,46 @@ impl Local {
             },
             other => other,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The ring search finds the very set a scan of every point does,
+        /// for clustered points, far outliers and centres outside them.
+        #[test]
+        fn the_ring_search_is_a_scan(
+            raw in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0u8..4), 2..300),
+            centre in (-80.0f64..180.0, -80.0f64..180.0),
+            m in 1usize..64,
+            tile in 0.3f64..9.0,
+        ) {
+            let points: Vec<DVec2> = raw
+                .iter()
+                .map(|&(u, v, kind)| match kind {
+                    // A cluster, an aisle, the hall, and far away.
+                    0 => DVec2::new(20.0 + 2.0 * u, 30.0 + 2.0 * v),
+                    1 => DVec2::new(100.0 * u, 12.0 + 0.1 * v),
+                    2 => DVec2::new(100.0 * u, 60.0 * v),
+                    _ => DVec2::new(1e4 * u, -1e4 * v),
+                })
+                .collect();
+            let m = m.min(points.len() - 1).max(1);
+            let centre = DVec2::new(centre.0, centre.1);
+            let mut got = Buckets::new(&points, tile).nearest(&points, centre, m);
+            got.sort_unstable();
+            let mut all: Vec<(u64, usize)> = (points.iter().enumerate())
+                .map(|(j, p)| (p.distance_squared(centre).to_bits(), j))
+                .collect();
+            all.sort_unstable();
+            all.truncate(m);
+            prop_assert_eq!(got, all);
+        }
     }
 }

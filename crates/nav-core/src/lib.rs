@@ -12,18 +12,21 @@
 //!   derives its view of an obstacle from.
 //! * [`Reservations`]: which cells the other agents hold when (space-time
 //!   planning); [`NoReservations`] when every agent plans alone.
+//! * [`Learner`]: a radio map the fleet learns as it drives, for the
+//!   planners.
 //!
 //! The crate does no I/O, allocates only in [`Trajectory`], and every function
 //! is deterministic.
 
 // Modules in layers, each using only those above it, so that no two import
 // each other: plain values (geometry, motion, num, shape, seed), the map
-// traits (map, raster, local), the reservations' read side (reserve), the
+// traits (map, raster, local, learn), the reservations' read side (reserve), the
 // planner types and trait (plan), then what needs both of the last two: the
 // conflicts of one plan (conflicts) and the reservations' write side (book).
 mod book;
 mod conflicts;
 mod geometry;
+mod learn;
 mod local;
 mod map;
 mod motion;
@@ -36,6 +39,7 @@ pub use book::{ReservationBook, ReserveError};
 pub use conflicts::{Conflicts, SlotClock};
 pub use geometry::{Cell, GeometryError, GridGeometry};
 pub use glam::DVec2;
+pub use learn::{LearnError, Learner};
 pub use local::LocalPlanner;
 pub use map::{MapError, PlanningMap, RadioMap, se_from_snr_db};
 pub use motion::{AgvState, Control, MotionLimits, Pose};

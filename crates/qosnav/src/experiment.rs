@@ -5,7 +5,7 @@
 pub use crate::failures::{PlanFailure, PlanFailures, refuse_all_failed};
 use crate::shard::Shard;
 use crate::{Coordination, Error, Method, World, guarantee};
-use fleet_sim::{FleetConfig, MetricValue, RunSummary, TrialOutcome};
+use fleet_sim::{FleetConfig, MetricValue, Mode, RunSummary, TrialOutcome};
 use reservations::ReservationTable;
 use scenario::limits::{self, RunParameter, RunSize};
 use serde::Serialize;
@@ -333,17 +333,8 @@ pub fn run_one(
     options: &RunOptions,
     trial: u64,
 ) -> Result<TrialOutcome, Error> {
-    let fleet = FleetConfig {
-        duration_s: options.duration_s,
-        ..world.fleet_config(true)
-    };
-    fleet
-        .last_step(world.local_planner(method).sampling_time_s())
-        .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
-    refuse_unfit(world, &[method])?;
+    let (fleet, radio) = alone(world, method, options, trial, true)?;
     guarantee::warn_if_not_guaranteed(world, &[method])?;
-    let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
-    let radio = if trial.is_multiple_of(2) { even } else { odd };
     let estimate = world.estimate_given(options.seed, trial, &radio, false)?;
     let known = estimate.as_ref().map(|e| &e.map);
     let outcome = one_trial(world, &fleet, method, (&radio, known), options.seed, trial)?;
@@ -351,6 +342,91 @@ pub fn run_one(
     tally.add(&outcome, world.origin());
     refuse_all_failed(&[tally])?;
     Ok(outcome)
+}
+
+/// What one trial run alone needs: the fleet's configuration for the
+/// run's duration (with or without a trace), checked, and the trial's own
+/// map, from the same pair of fields as in a run of more trials.
+fn alone(
+    world: &World,
+    method: Method,
+    options: &RunOptions,
+    trial: u64,
+    record_trace: bool,
+) -> Result<(FleetConfig, radio::RadioGrid), Error> {
+    let fleet = FleetConfig {
+        duration_s: options.duration_s,
+        ..world.fleet_config(record_trace)
+    };
+    fleet
+        .last_step(world.local_planner(method).sampling_time_s())
+        .map_err(|e| Error::Usage(format!("--duration-s: {e}")))?;
+    refuse_unfit(world, &[method])?;
+    let [even, odd] = world.radio_map_pair(options.seed, trial / 2)?;
+    let radio = if trial.is_multiple_of(2) { even } else { odd };
+    Ok((fleet, radio))
+}
+
+/// Trial `trial` of `method` as [`run_one`] runs it, for a scenario whose
+/// fleet learns its map online (`radio.estimate.online`), with what the
+/// fleet knows at the trial's end: the posterior of all its reports at
+/// every cell (docs/model.md §1, "The online fleet").
+///
+/// # Errors
+/// As [`run_one`], and a scenario without `radio.estimate.online`.
+pub fn learn_one(
+    world: &World,
+    method: Method,
+    options: &RunOptions,
+    trial: u64,
+) -> Result<(TrialOutcome, crate::Estimated), Error> {
+    let (fleet, radio) = alone(world, method, options, trial, false)?;
+    let (outcome, online) =
+        learning_trial(world, &fleet, method, (&radio, None), options.seed, trial)?;
+    let online = online.ok_or_else(|| {
+        Error::Usage("--scenario: the scenario's radio.estimate has no online section".into())
+    })?;
+    let estimated = online.estimated()?;
+    Ok((outcome, estimated))
+}
+
+/// What `qosnav estimate` shows of trial `trial` of a run seeded `seed`
+/// (docs/model.md §1): the posterior of the scenario's measurements, or
+/// with `radio.estimate.online` what the proposed method's fleet learned by
+/// the end of the trial ([`learn_one`], the scenario's duration).
+#[derive(Clone, Debug)]
+pub struct TrialEstimate {
+    pub estimate: crate::Estimated,
+    /// The seconds the fleet learned over, with `online`.
+    pub learned_over_s: Option<f64>,
+}
+
+/// [`TrialEstimate`] of trial `trial`, the command line's and the Python
+/// module's one source.
+///
+/// # Errors
+/// A scenario without `radio.estimate`, and those of [`learn_one`].
+pub fn estimate(world: &World, seed: u64, trial: u64) -> Result<TrialEstimate, Error> {
+    let online = (world.scenario().radio.estimate.as_ref()).and_then(|e| e.online);
+    if online.is_some() {
+        let options = RunOptions {
+            seed,
+            ..RunOptions::from_world(world)
+        };
+        let (outcome, estimate) = learn_one(world, Method::PROPOSED, &options, trial)?;
+        let steps = outcome.se.first().map_or(0, |s| s.len().saturating_sub(1));
+        return Ok(TrialEstimate {
+            estimate,
+            learned_over_s: Some(steps as f64 * outcome.sampling_time_s),
+        });
+    }
+    let estimate = world.estimate(seed, trial, true)?.ok_or_else(|| {
+        Error::Usage("--scenario: the scenario has no radio.estimate section".into())
+    })?;
+    Ok(TrialEstimate {
+        estimate,
+        learned_over_s: None,
+    })
 }
 
 /// Methods the world cannot run, refused before any work:
@@ -392,15 +468,31 @@ fn one_trial(
     world: &World,
     fleet: &FleetConfig,
     method: Method,
-    (radio, known): (&radio::RadioGrid, Option<&radio::RadioGrid>),
+    maps: (&radio::RadioGrid, Option<&radio::RadioGrid>),
     seed: u64,
     trial: u64,
 ) -> Result<TrialOutcome, Error> {
+    Ok(learning_trial(world, fleet, method, maps, seed, trial)?.0)
+}
+
+/// [`one_trial`], with the fleet's learner as the trial left it (`None`
+/// without `radio.estimate.online`).
+fn learning_trial<'w>(
+    world: &'w World,
+    fleet: &FleetConfig,
+    method: Method,
+    (radio, known): (&'w radio::RadioGrid, Option<&radio::RadioGrid>),
+    seed: u64,
+    trial: u64,
+) -> Result<(TrialOutcome, Option<crate::world::Online<'w>>), Error> {
     let (map, global) = (world.planning_map(), world.global_planner(method.global));
     let local = world.local_planner(method);
     // With `radio.estimate` the planners plan on the trial's estimate
     // (`known`) and the simulation scores the true map (docs/model.md §1,
-    // "Maps learned from measurements").
+    // "Maps learned from measurements"); with its `online`, on what the
+    // fleet has learned so far as it drives ("The online fleet").
+    let mut online = crate::world::Online::new(world, seed, trial, radio)?;
+    let known = known.filter(|_| online.is_none());
     let knowing = known.map(|known| crate::world::Knowing {
         planner: global,
         known,
@@ -409,22 +501,20 @@ fn one_trial(
         Some(k) => k,
         None => global,
     };
-    Ok(match method.coordination {
-        Coordination::None => fleet_sim::run_trial(fleet, map, radio, global, local, seed, trial)?,
+    // A fresh table per trial: trials share nothing.
+    let mut table;
+    let mode = match method.coordination {
+        Coordination::None => Mode::Alone,
         Coordination::Reservations => {
-            // A fresh table per trial: trials share nothing.
-            let mut table = ReservationTable::new(world.geometry(), world.hold_rule());
-            fleet_sim::run_coordinated_trial(
-                fleet, map, radio, global, local, &mut table, seed, trial,
-            )?
+            table = ReservationTable::new(world.geometry(), world.hold_rule());
+            Mode::Book(&mut table)
         }
-        Coordination::Priority => {
-            let (roadmap, priority) = (world.roadmap()?, world.priority_config());
-            fleet_sim::run_priority_trial(
-                fleet, map, radio, global, local, roadmap, priority, seed, trial,
-            )?
-        }
-    })
+        Coordination::Priority => Mode::Priority(world.roadmap()?, world.priority_config()),
+    };
+    let learner = online.as_mut().map(|l| l as &mut dyn nav_core::Learner);
+    let outcome =
+        fleet_sim::run_trial_with(fleet, map, radio, global, local, mode, learner, seed, trial)?;
+    Ok((outcome, online))
 }
 
 /// The `qos` block of a method's summary: the fleet's figures over every

@@ -215,6 +215,19 @@ fn bad_estimates_are_refused_in_one_line() {
             "radio.estimate: give one of",
         ),
         (
+            json!({"online": {"every_s": 0}}),
+            "radio.estimate.online.every_s: must be a finite time above 0 s, got 0",
+        ),
+        (
+            json!({"online": {"every_s": 60}, "noise_std_db": 0}),
+            "radio.estimate.noise_std_db: must be above 0 with online",
+        ),
+        (
+            json!({"online": {"every_s": 60}, "samples": 3}),
+            "radio.estimate: give one of",
+        ),
+        (json!({"online": {"every": 60}}), "unknown field `every`"),
+        (
             json!({"samples": 2_000_000}),
             "radio.estimate.samples: must be at most 1048576",
         ),
@@ -414,4 +427,141 @@ fn several_stations_are_estimated_link_by_link() {
     let w = world(f.to_str().unwrap());
     assert_eq!(w.measurements_in_file(), 2);
     assert!(w.estimate(0, 0, false).unwrap().is_some());
+}
+
+/// The online fleet (docs/model.md §1, "The online fleet"): the learner
+/// updates the planners' map at the first sampling time at or after each
+/// multiple of `every_s`, and only then; before the first it is the prior.
+#[test]
+fn the_online_learner_updates_every_every_s() {
+    use nav_core::Learner;
+    let dir = tempfile::tempdir().unwrap();
+    let s = with_estimate(
+        dir.path(),
+        "s.json",
+        json!({"online": {"every_s": 60}, "noise_std_db": 1.0}),
+    );
+    let w = world(&s);
+    let truth = w.radio_map(0, 2, true).unwrap();
+    let prior = w.radio_map(0, 2, false).unwrap();
+    let mut online = qosnav::Online::new(&w, 0, 2, &truth).unwrap().unwrap();
+    assert_eq!(online.known().snr_db_cells(), prior.snr_db_cells());
+    // Two free cells, off their centres.
+    let g = w.geometry();
+    let free = nav_core::PlanningMap::free_mask(w.planning_map());
+    let frees: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+    let positions =
+        [frees[0], frees[frees.len() / 2]].map(|k| g.centre(g.cell(k)) + DVec2::new(0.1, -0.05));
+    let mut updated = Vec::new();
+    for k in 0..=250u32 {
+        let t = f64::from(k) * 0.75;
+        if online.observe(t, &positions).unwrap() {
+            updated.push(t);
+        }
+    }
+    // 60 s is 80 steps of 0.75 s; 120 s is 160; 180 s is 240.
+    assert_eq!(updated, vec![60.0, 120.0, 180.0]);
+    assert_eq!(online.updates, 3);
+    assert_eq!(online.reports, 2 * 251);
+    // Two cells measured: the map moved towards the truth there.
+    for p in positions {
+        let k = g.index(g.cell_containing(p).unwrap());
+        let (known, t, pr) = (
+            online.known().snr_db_cells()[k],
+            truth.snr_db_cells()[k],
+            prior.snr_db_cells()[k],
+        );
+        assert!(
+            (known - t).abs() < (pr - t).abs().max(0.3),
+            "{known} {t} {pr}"
+        );
+    }
+}
+
+/// What a fleet learns in an hour: better than the prior, and calibrated
+/// (the truth within ±2σ* at 90-98 % of the free cells, pooled over four
+/// trials), from `qosnav estimate`; the proposed method that learns keeps
+/// SE above the one that knows only the prior, paired over 6 trials with
+/// the CI of the difference above 0; and runs are the same on any thread
+/// count.
+#[test]
+fn an_online_fleet_learns_its_hall() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = with_estimate(
+        dir.path(),
+        "s.json",
+        json!({"online": {"every_s": 60}, "noise_std_db": 1.0}),
+    );
+    let (mut inside, mut cells) = (0.0, 0.0);
+    for trial in 0..4 {
+        let out = dir.path().join(format!("est-{trial}.csv"));
+        let o = qosnav_ok(&[
+            "estimate",
+            "--scenario",
+            &s,
+            "--trial",
+            &trial.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let line = String::from_utf8(o.stdout).unwrap();
+        assert!(
+            line.starts_with("estimate: learned online by the proposed method's fleet over 3600 s, its reports in "),
+            "{line}"
+        );
+        let number = |after: &str| -> f64 {
+            let rest = &line[line.find(after).unwrap() + after.len()..];
+            rest.split(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        let (rmse, prior) = (number("RMSE "), number("shadowing: "));
+        assert!(rmse < 0.6 * prior, "{line}");
+        let share = number("±2σ* in ") / 100.0;
+        let n = number("over ");
+        inside += share * n;
+        cells += n;
+    }
+    let coverage = inside / cells;
+    assert!((0.90..=0.98).contains(&coverage), "{coverage}");
+    let prior = with_estimate(dir.path(), "p.json", json!({"samples": 0}));
+    let run = |scenario: &str, threads: &str| {
+        let out = dir.path().join(format!("run-{threads}.json"));
+        let args = [
+            "simulate",
+            "--scenario",
+            scenario,
+            "--method",
+            "proposed",
+            "--trials",
+            "6",
+            "--duration-s",
+            "1800",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        qosnav_on_threads(args, threads);
+        std::fs::read(&out).unwrap()
+    };
+    let online = run(&s, "1");
+    assert_eq!(online, run(&s, "2"));
+    let per_trial = |b: &[u8]| -> Vec<f64> {
+        let v: serde_json::Value = serde_json::from_slice(b).unwrap();
+        v["per_trial"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["mean_se_bps_hz"].as_f64().unwrap())
+            .collect()
+    };
+    let d: Vec<f64> = (per_trial(&online).iter().zip(per_trial(&run(&prior, "2"))))
+        .map(|(a, b)| a - b)
+        .collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    // Student's t at 5 degrees of freedom, two-sided 95 %.
+    assert!(mean - 2.571 * sd / n.sqrt() > 0.0, "{d:?}");
 }

@@ -292,12 +292,25 @@ pub struct Estimate {
     /// (the map without shadowing).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub samples: Option<u64>,
+    /// Or the fleet learns as it drives: every AGV measures at each
+    /// sampling time, and the planners' map is updated from all of it
+    /// every `every_s` (docs/model.md §1, "The online fleet").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub online: Option<Online>,
     /// The measurement noise's standard deviation, dB.
     #[serde(default = "default_noise_std_db")]
     pub noise_std_db: f64,
     /// Plan on mean − k·std of the posterior SNR (0: the mean).
     #[serde(default)]
     pub confidence_k: f64,
+}
+
+/// `radio.estimate.online`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Online {
+    /// Seconds between updates of the planners' map.
+    pub every_s: f64,
 }
 
 fn default_noise_std_db() -> f64 {

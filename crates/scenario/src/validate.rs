@@ -677,13 +677,36 @@ impl Scenario {
             return Ok(());
         };
         let refuse = |path: &str, why: String| Err(ScenarioError::invalid(path, why));
-        match (&e.measurements, e.samples) {
-            (Some(_), Some(_)) | (None, None) => {
+        let sources = [
+            e.measurements.is_some(),
+            e.samples.is_some(),
+            e.online.is_some(),
+        ];
+        if sources.iter().filter(|&&given| given).count() != 1 {
+            return refuse(
+                "radio.estimate",
+                "give one of measurements (a CSV file), samples (a count) and online (the fleet's own)"
+                    .into(),
+            );
+        }
+        if let Some(online) = &e.online {
+            if !(online.every_s.is_finite() && online.every_s > 0.0) {
                 return refuse(
-                    "radio.estimate",
-                    "give one of measurements (a CSV file) and samples (a count)".into(),
+                    "radio.estimate.online.every_s",
+                    format!(
+                        "must be a finite time above 0 s, got {}",
+                        Num(online.every_s)
+                    ),
                 );
             }
+            if e.noise_std_db <= 0.0 {
+                return refuse(
+                    "radio.estimate.noise_std_db",
+                    "must be above 0 with online: reports from neighbouring places without noise make the estimate singular".into(),
+                );
+            }
+        }
+        match (&e.measurements, e.samples) {
             (None, Some(n)) if n > limits::MAX_MEASUREMENTS => {
                 return refuse(
                     "radio.estimate.samples",

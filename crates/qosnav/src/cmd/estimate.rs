@@ -1,6 +1,8 @@
 //! `qosnav estimate`: the kriging estimate of one trial's radio map from the
 //! measurements of the scenario's `radio.estimate` (docs/model.md §1, "Maps
 //! learned from measurements"), as CSV, and how far it is from the truth.
+//! With `online`, what the proposed method's fleet has learned by the end of
+//! the trial ("The online fleet").
 
 use nav_core::{RadioMap, se_from_snr_db};
 use qosnav::{Error, output};
@@ -31,11 +33,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let csv = args.out.as_deref().map(|p| outputs.stage(p)).transpose()?;
     let world = qosnav::World::new(qosnav::Scenario::load(&args.scenario)?)?;
     let truth = world.radio_map(args.seed, args.trial, true)?;
-    let estimate = world
-        .estimate_given(args.seed, args.trial, &truth, true)?
-        .ok_or_else(|| {
-            Error::Usage("--scenario: the scenario has no radio.estimate section".into())
-        })?;
+    let qosnav::experiment::TrialEstimate {
+        estimate,
+        learned_over_s: learned,
+    } = qosnav::experiment::estimate(&world, args.seed, args.trial)?;
     let std = estimate.std_db.as_deref().unwrap_or_default();
     let g = world.geometry();
     let free = world.planning_map().free_mask();
@@ -77,8 +78,14 @@ pub fn run(args: &Args) -> Result<(), Error> {
     output::stdout(|w| {
         writeln!(
             w,
-            "estimate: {} measurements; over {n} free cells RMSE {:.3} dB (the prior without shadowing: {:.3} dB); truth within ±2σ* in {:.1} % of them",
-            estimate.measurements.points.len(),
+            "estimate: {}; over {n} free cells RMSE {:.3} dB (the prior without shadowing: {:.3} dB); truth within ±2σ* in {:.1} % of them",
+            match learned {
+                Some(end_s) => format!(
+                    "learned online by the proposed method's fleet over {end_s} s, its reports in {} cells",
+                    estimate.measurements.points.len()
+                ),
+                None => format!("{} measurements", estimate.measurements.points.len()),
+            },
             (sq / n_f).sqrt(),
             (sq_prior / n_f).sqrt(),
             100.0 * inside as f64 / n_f

@@ -144,6 +144,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
             // What the planners know (docs/model.md §1, "Maps learned from
             // measurements"); a file's measurements were read and checked.
             let source = match (&e.measurements, e.samples) {
+                _ if e.online.is_some() => format!(
+                    "every AGV's reports at each sampling time, updated every {} s (the prior until the first update)",
+                    Num(e.online.map_or(0.0, |o| o.every_s))
+                ),
                 (Some(path), _) => format!(
                     "the {} measurements of {path}",
                     world.measurements_in_file()

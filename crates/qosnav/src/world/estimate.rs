@@ -256,25 +256,7 @@ impl World {
             );
             stds.push(std);
         }
-        // The planners' map: those links at the cell centres, each its
-        // station's whole link, combined as the scenario combines links.
-        let links: Vec<::radio::Link> = (self.network().links().iter())
-            .map(|l| ::radio::Link {
-                config: ::radio::RadioConfig {
-                    los: LosModel::Never,
-                    ..l.config
-                },
-                channel: l.channel,
-            })
-            .collect();
-        let network = ::radio::Network::new(links, self.network().interference())
-            .map_err(|err| WorldError::parameter("radio.estimate", err))?;
-        let zero = vec![ShadowingField::zero(g); stations];
-        let grid = |links: Vec<Vec<f64>>| {
-            RadioGrid::imported_network(&network, g, links, &zero)
-                .map_err(|err| WorldError::parameter("radio.estimate", err))
-        };
-        let mean_map = grid(means.clone())?;
+        let mean_map = self.estimated_grid(means.clone())?;
         let serving = mean_map.serving_cells().to_vec();
         let std: Option<Vec<f64>> = need_std.then(|| {
             (0..g.len())
@@ -283,17 +265,7 @@ impl World {
         });
         let snr_db = mean_map.snr_db_cells().to_vec();
         let map = if e.confidence_k > 0.0 {
-            let planned = (means.iter().zip(&stds))
-                .map(|(m, s)| match s {
-                    Some(s) => m
-                        .iter()
-                        .zip(s)
-                        .map(|(m, s)| m - e.confidence_k * s)
-                        .collect(),
-                    None => m.clone(),
-                })
-                .collect();
-            grid(planned)?
+            self.estimated_grid(cautious(&means, &stds, e.confidence_k))?
         } else {
             mean_map
         };
@@ -303,6 +275,29 @@ impl World {
             map,
             measurements,
         }))
+    }
+
+    /// The planners' map of estimated links (each station's SNR in dB at
+    /// every cell centre, its whole link): combined as the scenario combines
+    /// links (association to the strongest, its interference), every link
+    /// LOS-free, since the estimate is the link itself (docs/model.md §1).
+    pub(super) fn estimated_grid(&self, links: Vec<Vec<f64>>) -> Result<RadioGrid, WorldError> {
+        let network = ::radio::Network::new(
+            (self.network().links().iter())
+                .map(|l| ::radio::Link {
+                    config: ::radio::RadioConfig {
+                        los: LosModel::Never,
+                        ..l.config
+                    },
+                    channel: l.channel,
+                })
+                .collect(),
+            self.network().interference(),
+        )
+        .map_err(|err| WorldError::parameter("radio.estimate", err))?;
+        let zero = vec![ShadowingField::zero(self.geometry()); links.len()];
+        RadioGrid::imported_network(&network, self.geometry(), links, &zero)
+            .map_err(|err| WorldError::parameter("radio.estimate", err))
     }
 
     /// How many measurements `radio.estimate.measurements` holds (0 without
@@ -320,6 +315,17 @@ impl World {
             None => truth,
         })
     }
+}
+
+/// Each station's link mean − k·std where its std is known: what the
+/// planners plan on with `confidence_k` k (docs/model.md §1).
+pub(super) fn cautious(means: &[Vec<f64>], stds: &[Option<Vec<f64>>], k: f64) -> Vec<Vec<f64>> {
+    (means.iter().zip(stds))
+        .map(|(m, s)| match s {
+            Some(s) => m.iter().zip(s).map(|(m, s)| m - k * s).collect(),
+            None => m.clone(),
+        })
+        .collect()
 }
 
 /// A global planner that plans on `known` whatever map it is handed: how a

@@ -9,10 +9,12 @@ mod engines;
 mod errors;
 mod estimate;
 mod layout;
+mod online;
 mod radio;
 
 pub use errors::WorldError;
 pub use estimate::{Estimated, Knowing, Measurements};
+pub use online::Online;
 
 use crate::method::{Coordination, GlobalKind, LocalKind, Method};
 use ::radio::{Network, RadioConfig, RadioGrid};
