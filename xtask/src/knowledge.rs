@@ -211,7 +211,8 @@ pub fn run(root: &Path, args: &KnowledgeArgs) -> Result<(), Error> {
         let truth = online.radio_map(options.seed, trial, true)?;
         let (_, e) = experiment::learn_one(&online, Method::PROPOSED, &options, trial)?;
         score(&truth, &e, &mut tally);
-        measured += e.measurements.points.len();
+        // Every report measures every station: station 0's bins are the cells.
+        measured += e.measurements.of_station(0);
     }
     let cells = tally.2.max(1) as f64;
     let n = measured as f64 / metric_trials.max(1) as f64;

@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             match learned {
                 Some(end_s) => format!(
                     "learned online by the proposed method's fleet over {end_s} s, its reports in {} cells",
-                    estimate.measurements.points.len()
+                    estimate.measurements.of_station(0)
                 ),
                 None => format!("{} measurements", estimate.measurements.points.len()),
             },

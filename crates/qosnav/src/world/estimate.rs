@@ -22,6 +22,14 @@ pub struct Measurements {
     pub station: Vec<u32>,
 }
 
+impl Measurements {
+    /// How many measure station `b`'s link: with the online fleet, whose
+    /// every report measures every station, the cells it measured.
+    pub fn of_station(&self, b: u32) -> usize {
+        self.station.iter().filter(|&&s| s == b).count()
+    }
+}
+
 /// The posterior of one trial's map, cell by cell (index order), and the
 /// map the planners plan on.
 #[derive(Clone, Debug)]
