@@ -93,6 +93,10 @@ pub(crate) struct Coordinator<'a> {
     /// an AGV must be before it releases u (docs/model.md §5, "Driving the
     /// roadmap").
     release_m: Vec<Vec<f64>>,
+    /// Per vertex a and its k-th neighbour b, the move's length in mm and
+    /// whether it goes against its lane: what every guidance reads, found
+    /// once.
+    moves: Vec<Vec<(u32, bool)>>,
     /// Per vertex, whether the current task's route passes it (scratch).
     on_route: Vec<bool>,
     /// Δt, the local planner's sampling time.
@@ -114,9 +118,16 @@ impl<'a> Coordinator<'a> {
             .map(|&s| roadmap.point_vertex(s))
             .collect();
         let mut on_route = vec![false; roadmap.graph().len()];
+        let moves: Vec<Vec<(u32, bool)>> = (0..roadmap.graph().len() as Vertex)
+            .map(|a| {
+                (roadmap.graph().neighbours(a).iter())
+                    .map(|&b| (roadmap.cost_mm(a, b), against_lane(roadmap, a, b)))
+                    .collect()
+            })
+            .collect();
         let guidance = starts
             .iter()
-            .map(|&v| route_guidance(roadmap, &mut on_route, &cfg, v, None))
+            .map(|&v| route_guidance(roadmap, &moves, &mut on_route, &cfg, v, None))
             .collect();
         let positions = (0..roadmap.graph().len() as Vertex)
             .map(|v| roadmap.position(v).to_array())
@@ -136,6 +147,7 @@ impl<'a> Coordinator<'a> {
             pibt,
             rails: starts.iter().map(|&v| Rail::new(v)).collect(),
             release_m,
+            moves,
             on_route,
             dt_s,
         })
@@ -156,7 +168,14 @@ impl<'a> Coordinator<'a> {
         plan: Option<&Trajectory>,
     ) -> Result<(), SimError> {
         let goal = self.roadmap.point_vertex(point);
-        let h = route_guidance(self.roadmap, &mut self.on_route, &self.cfg, goal, plan);
+        let h = route_guidance(
+            self.roadmap,
+            &self.moves,
+            &mut self.on_route,
+            &self.cfg,
+            goal,
+            plan,
+        );
         self.pibt.set_goal(agv, goal, h)?;
         Ok(())
     }
@@ -259,9 +278,11 @@ fn against_lane(roadmap: &Roadmap, a: Vertex, b: Vertex) -> bool {
 /// Guidance to `goal` on the roadmap: each move costs its length in mm,
 /// times the off-route factor unless both ends lie on the plan's route (the
 /// vertices nearest to its cells, their neighbours and the goal), times the
-/// against-lane factor against its lane.
+/// against-lane factor against its lane; `moves` holds every move's length
+/// and lane ([`Coordinator`]'s table).
 fn route_guidance(
     roadmap: &Roadmap,
+    moves: &[Vec<(u32, bool)>],
     on_route: &mut [bool],
     cfg: &PriorityConfig,
     goal: Vertex,
@@ -281,16 +302,22 @@ fn route_guidance(
         }
     }
     let on_route = &*on_route;
-    guidance_to(roadmap.graph(), goal, |a, b| {
+    guidance_to(graph, goal, |a, b| {
+        // Guidance asks of edges only, and the roadmap's are both ways; a
+        // pair not in the table is measured as it stands.
+        let (mm, against) = match graph.neighbours(a).iter().position(|&x| x == b) {
+            Some(k) => moves[a as usize][k],
+            None => (roadmap.cost_mm(a, b), against_lane(roadmap, a, b)),
+        };
         let mut factor = 1.0;
         if !(on_route[a as usize] && on_route[b as usize]) {
             factor *= cfg.off_route_factor;
         }
-        if against_lane(roadmap, a, b) {
+        if against {
             factor *= cfg.against_lane_factor;
         }
         // At most 10^6 x a few metres in millimetres: within u32.
-        (f64::from(roadmap.cost_mm(a, b)) * factor).round() as u32
+        (f64::from(mm) * factor).round() as u32
     })
     // The goal is a vertex of the roadmap, so no error is possible.
     .unwrap_or_else(|_| vec![lifelong::UNREACHABLE; roadmap.graph().len()])
