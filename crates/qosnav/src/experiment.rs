@@ -280,7 +280,7 @@ pub fn run_each_until<T: Send>(
             let mut per_method = Vec::with_capacity(methods.len());
             let mut failures = Vec::with_capacity(methods.len());
             // What the planners know, once for every method of the trial.
-            let estimate = world.estimate_given(options.seed, trial, radio, false)?;
+            let estimate = fixed_estimate(world, options.seed, trial, radio)?;
             let known = estimate.as_ref().map(|e| &e.map);
             for &method in methods {
                 if stop.load(Ordering::Relaxed) {
@@ -335,7 +335,7 @@ pub fn run_one(
 ) -> Result<TrialOutcome, Error> {
     let (fleet, radio) = alone(world, method, options, trial, true)?;
     guarantee::warn_if_not_guaranteed(world, &[method])?;
-    let estimate = world.estimate_given(options.seed, trial, &radio, false)?;
+    let estimate = fixed_estimate(world, options.seed, trial, &radio)?;
     let known = estimate.as_ref().map(|e| &e.map);
     let outcome = one_trial(world, &fleet, method, (&radio, known), options.seed, trial)?;
     let mut tally = PlanFailures::new(method.name);
@@ -407,8 +407,7 @@ pub struct TrialEstimate {
 /// # Errors
 /// A scenario without `radio.estimate`, and those of [`learn_one`].
 pub fn estimate(world: &World, seed: u64, trial: u64) -> Result<TrialEstimate, Error> {
-    let online = (world.scenario().radio.estimate.as_ref()).and_then(|e| e.online);
-    if online.is_some() {
+    if world.learns_online() {
         let options = RunOptions {
             seed,
             ..RunOptions::from_world(world)
@@ -463,6 +462,21 @@ fn refuse_unfit(world: &World, methods: &[Method]) -> Result<(), Error> {
     Ok(())
 }
 
+/// The estimate every method of a trial plans on: `radio.estimate`'s from
+/// its measurements, none without one, and none for the online fleet,
+/// whose every method's trial learns its own ([`learning_trial`]).
+fn fixed_estimate(
+    world: &World,
+    seed: u64,
+    trial: u64,
+    radio: &radio::RadioGrid,
+) -> Result<Option<crate::Estimated>, Error> {
+    if world.learns_online() {
+        return Ok(None);
+    }
+    Ok(world.estimate_given(seed, trial, radio, false)?)
+}
+
 /// One trial of one method on its radio map.
 fn one_trial(
     world: &World,
@@ -492,7 +506,6 @@ fn learning_trial<'w>(
     // "Maps learned from measurements"); with its `online`, on what the
     // fleet has learned so far as it drives ("The online fleet").
     let mut online = crate::world::Online::new(world, seed, trial, radio)?;
-    let known = known.filter(|_| online.is_none());
     let knowing = known.map(|known| crate::world::Knowing {
         planner: global,
         known,

@@ -308,6 +308,12 @@ impl World {
             .map_err(|err| WorldError::parameter("radio.estimate", err))
     }
 
+    /// Whether the fleet learns its map as it drives
+    /// (`radio.estimate.online`; docs/model.md §1, "The online fleet").
+    pub fn learns_online(&self) -> bool {
+        (self.scenario.radio.estimate.as_ref()).is_some_and(|e| e.online.is_some())
+    }
+
     /// How many measurements `radio.estimate.measurements` holds (0 without
     /// a file).
     pub fn measurements_in_file(&self) -> usize {
