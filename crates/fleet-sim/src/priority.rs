@@ -22,6 +22,12 @@ pub struct PriorityConfig {
     /// southbound (docs/model.md §5, "The fleet under priority
     /// coordination").
     pub against_lane_factor: f64,
+    /// How near its head (m, along its way) an extended AGV may contract
+    /// there and ask for the next vertex, its robot still driving to it: the
+    /// road it may hold ahead (0: only once it is at its head or the release
+    /// distance along its last edge; docs/model.md §5, "The fleet under
+    /// priority coordination", "Lookahead").
+    pub lookahead_m: f64,
     /// V, Ω, A^v and A^ω of eqs. (2a)-(2d): the window every control of the
     /// AGVs driving the roadmap lies in.
     pub limits: MotionLimits,
@@ -29,21 +35,34 @@ pub struct PriorityConfig {
 
 impl Default for PriorityConfig {
     /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
-    /// 1.5x, the paper's limits: chosen on the warehouse at 1 and 30 AGVs
-    /// (docs/model.md §5, "Priority coordination", where the measurements
-    /// are).
+    /// 1.5x, a lookahead of [`DEFAULT_LOOKAHEAD_M`], the paper's limits: chosen on
+    /// the warehouse at 1 to 60 AGVs (docs/model.md §5, "The fleet under
+    /// priority coordination", where the measurements are).
     fn default() -> Self {
         Self {
             sweeps: 3,
             off_route_factor: 1.25,
             against_lane_factor: 1.5,
+            lookahead_m: DEFAULT_LOOKAHEAD_M,
             limits: MotionLimits::PAPER,
         }
     }
 }
 
+/// The default lookahead, m: the braking distance from the paper's 1 m/s at
+/// 0.2 m/s² over 1 s steps, so that an AGV at full speed asks for its next
+/// vertex where it would otherwise start braking.
+pub const DEFAULT_LOOKAHEAD_M: f64 = 3.0;
+
 impl PriorityConfig {
     pub(crate) fn check(&self) -> Result<(), SimError> {
+        if !(0.0..=1e3).contains(&self.lookahead_m) {
+            return Err(SimError::BadParameter {
+                name: "lookahead_m",
+                expected: "at least 0 and at most 1000",
+                value: self.lookahead_m,
+            });
+        }
         if self.sweeps == 0 {
             return Err(SimError::BadParameter {
                 name: "sweeps",
@@ -89,6 +108,10 @@ pub(crate) struct Coordinator<'a> {
     pibt: CausalPibt<'a>,
     /// Where each AGV is on the roadmap.
     rails: Vec<Rail>,
+    /// Per AGV, the vertices it holds in the coordinator for its robot:
+    /// those of its way, and the one it last passed until it is the release
+    /// distance past it.
+    holds: Vec<Vec<Vertex>>,
     /// Per vertex u and its k-th neighbour w, how far along the edge from u
     /// an AGV must be before it releases u (docs/model.md §5, "Driving the
     /// roadmap").
@@ -146,6 +169,7 @@ impl<'a> Coordinator<'a> {
             cfg,
             pibt,
             rails: starts.iter().map(|&v| Rail::new(v)).collect(),
+            holds: vec![Vec::new(); starts.len()],
             release_m,
             moves,
             on_route,
@@ -191,6 +215,9 @@ impl<'a> Coordinator<'a> {
         for (rail, state) in self.rails.iter_mut().zip(states) {
             rail.pass(state.pose.position, place);
         }
+        for (agv, state) in states.iter().enumerate() {
+            self.hold_way(agv, state)?;
+        }
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
                 if self.pibt.mode(agv) == Mode::Extended && !self.may_contract(agv, state) {
@@ -198,6 +225,7 @@ impl<'a> Coordinator<'a> {
                 }
                 self.pibt.activate(agv)?;
                 self.follow(agv);
+                self.hold_way(agv, state)?;
             }
         }
         // Only the activated agent extends (Causal-PIBT's rules), so every
@@ -219,13 +247,47 @@ impl<'a> Coordinator<'a> {
         }
     }
 
-    /// Whether extended `agv` may contract: at its head already, or on the
-    /// edge from its tail to its head at least the release distance along.
+    /// Holds for `agv`'s robot the vertices of its way and, until it is the
+    /// release distance past it, the vertex it last passed: its agent may
+    /// have left them in the coordinator already (the lookahead). Every
+    /// vertex held was `agv`'s tail or head, so no two AGVs hold one.
+    fn hold_way(&mut self, agv: usize, state: &AgvState) -> Result<(), SimError> {
+        let (rail, roadmap) = (&self.rails[agv], self.roadmap);
+        let mut holds = std::mem::take(&mut self.holds[agv]);
+        for &v in &holds {
+            self.pibt.hold(v, false)?;
+        }
+        holds.clear();
+        let released = rail.next().is_some_and(|next| {
+            let k = (roadmap.graph().neighbours(rail.at()).iter())
+                .position(|&w| w == next)
+                .unwrap_or(0);
+            rail.progress_m(state.pose.position, |v| roadmap.position(v))
+                >= self.release_m[rail.at() as usize][k]
+        });
+        if !released {
+            holds.push(rail.at());
+        }
+        holds.extend(rail.ahead());
+        for &v in &holds {
+            self.pibt.hold(v, true)?;
+        }
+        self.holds[agv] = holds;
+        Ok(())
+    }
+
+    /// Whether extended `agv` may contract: at its head already, within the
+    /// lookahead of it along its way, or on the edge from its tail to its
+    /// head at least the release distance along.
     fn may_contract(&self, agv: usize, state: &AgvState) -> bool {
         let (rail, tail) = (&self.rails[agv], self.pibt.tail(agv));
         let Some(head) = self.pibt.head(agv) else {
             return true;
         };
+        let place = |v| self.roadmap.position(v);
+        if rail.remaining() > 0 && rail.left_m(state.pose.position, place) <= self.cfg.lookahead_m {
+            return true;
+        }
         // The way may pass a vertex twice (a move back): what counts is
         // where on it the AGV is.
         match rail.remaining() {

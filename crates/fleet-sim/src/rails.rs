@@ -122,6 +122,24 @@ impl Rail {
         }
     }
 
+    /// The vertices still to pass, in order.
+    pub(crate) fn ahead(&self) -> impl Iterator<Item = Vertex> + '_ {
+        self.ahead.iter().copied()
+    }
+
+    /// How far `position` has still to drive along the way to its last
+    /// vertex: the rest of the edge it is on and every edge after it.
+    pub(crate) fn left_m(&self, position: DVec2, place: impl Fn(Vertex) -> DVec2) -> f64 {
+        let Some(next) = self.next() else {
+            return 0.0;
+        };
+        let first = place(self.at).distance(place(next)) - self.progress_m(position, &place);
+        let rest: f64 = (self.ahead.iter().zip(self.ahead.iter().skip(1)))
+            .map(|(&a, &b)| place(a).distance(place(b)))
+            .sum();
+        first.max(0.0) + rest
+    }
+
     /// Moves `at` on past every vertex that `position` has reached (to within
     /// [`REACHED_M`]: the steps land on a vertex up to rounding).
     pub(crate) fn pass(&mut self, position: DVec2, place: impl Fn(Vertex) -> DVec2) {
@@ -229,6 +247,21 @@ mod tests {
         assert_eq!(speed_within(0.0, 0.2, 1.0), 0.0);
         // Below one step of braking the AGV lands in one step.
         assert!((speed_within(0.15, 0.2, 1.0) - 0.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn what_is_left_of_a_way_is_the_rest_of_its_edge_and_every_edge_after() {
+        let points = [DVec2::ZERO, DVec2::new(2.0, 0.0), DVec2::new(2.0, 3.0)];
+        let place = |v: Vertex| points[v as usize];
+        let mut rail = Rail::new(0);
+        assert_eq!(rail.left_m(DVec2::ZERO, place), 0.0);
+        rail.push(1);
+        rail.push(2);
+        assert!((rail.left_m(DVec2::new(0.5, 0.0), place) - 4.5).abs() < 1e-12);
+        rail.pass(DVec2::new(2.0, 0.0), place);
+        assert_eq!(rail.at(), 1);
+        assert!((rail.left_m(DVec2::new(2.0, 1.0), place) - 2.0).abs() < 1e-12);
+        assert_eq!(rail.ahead().collect::<Vec<_>>(), [2]);
     }
 
     proptest! {

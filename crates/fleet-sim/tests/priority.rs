@@ -97,6 +97,13 @@ fn bad_configurations_are_refused() {
             },
         ),
         (
+            "lookahead_m",
+            PriorityConfig {
+                lookahead_m: -1.0,
+                ..Default::default()
+            },
+        ),
+        (
             "limits.max_speed_mps",
             limits(nav_core::MotionLimits {
                 max_speed_mps: 0.0,

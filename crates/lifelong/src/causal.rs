@@ -78,6 +78,8 @@ pub enum CausalError {
         len: usize,
         vertices: usize,
     },
+    #[error("vertex {vertex} is not a vertex of the graph, which has {vertices}")]
+    NotAVertex { vertex: Vertex, vertices: usize },
     #[error("{len} positions for {vertices} vertices: one each")]
     BadPositions { len: usize, vertices: usize },
     #[error("there is no agent {agent}; the fleet has {agents}")]
@@ -154,6 +156,8 @@ pub struct CausalPibt<'g> {
     agents: Vec<Agent>,
     /// Per vertex, the agent whose tail it is or whose extended head it is.
     occupant: Vec<u32>,
+    /// Per vertex, whether the caller holds it ([`CausalPibt::hold`]).
+    held: Vec<bool>,
     rules: Rules,
     /// Where each vertex lies, when the graph is drawn in the plane: ties of
     /// guidance then go to the move that turns least.
@@ -240,6 +244,7 @@ impl<'g> CausalPibt<'g> {
             graph,
             agents,
             occupant,
+            held: vec![false; graph.len()],
             rules: ALL_RULES,
             positions: None,
         };
@@ -308,6 +313,34 @@ impl<'g> CausalPibt<'g> {
             Some(&a) if a != NONE => Some(a as usize),
             _ => None,
         }
+    }
+
+    /// Holds (or releases) `vertex` for the caller: while held, no agent
+    /// extends into it, and agents rank it as an occupied vertex. For a
+    /// caller whose robots lag behind their agents: a robot still on its way
+    /// to (or not yet clear of) a vertex its agent has left keeps it held
+    /// (docs/model.md §5, "The fleet under priority coordination",
+    /// "Lookahead"). Safety holds as long as a vertex is held only by the
+    /// caller of the agent that last occupied it, from the moment that agent
+    /// leaves it; reachability is unchanged once every hold is released,
+    /// which a caller whose robots always reach their agents' vertices does
+    /// in finite time. Refused for a vertex not in the graph.
+    pub fn hold(&mut self, vertex: Vertex, held: bool) -> Result<(), CausalError> {
+        match self.held.get_mut(vertex as usize) {
+            Some(slot) => {
+                *slot = held;
+                Ok(())
+            }
+            None => Err(CausalError::NotAVertex {
+                vertex,
+                vertices: self.graph.len(),
+            }),
+        }
+    }
+
+    /// Whether the caller holds `vertex` ([`CausalPibt::hold`]).
+    pub fn is_held(&self, vertex: Vertex) -> bool {
+        self.held.get(vertex as usize).copied().unwrap_or(false)
     }
 
     /// Gives the agent a new goal and its guidance, for lifelong use (when
@@ -383,7 +416,7 @@ impl<'g> CausalPibt<'g> {
     }
 
     /// Moves a contracted or requesting agent to the free vertex `vertex`
-    /// (no agent's tail, no extended head), contracted, with its own
+    /// (no agent's tail, no extended head, not held), contracted, with its own
     /// priority: for a caller whose robot is no longer at its tail. It leaves
     /// its inheritance tree (its children act with their own priorities
     /// again, its parent loses a child) and frees its old tail. Returns
@@ -394,7 +427,10 @@ impl<'g> CausalPibt<'g> {
         if vertex as usize >= self.graph.len() {
             return Err(CausalError::NoSuchVertex { agent, vertex });
         }
-        if self.agents[agent].mode == Mode::Extended || self.occupant[vertex as usize] != NONE {
+        if self.agents[agent].mode == Mode::Extended
+            || self.occupant[vertex as usize] != NONE
+            || self.held[vertex as usize]
+        {
             return Ok(false);
         }
         self.release_children(agent);
@@ -476,7 +512,9 @@ impl<'g> CausalPibt<'g> {
             self.agents[a].mode = Mode::Contracted;
             return;
         }
-        if self.rules.occupancy && self.occupant[head as usize] != NONE {
+        if self.rules.occupancy
+            && (self.occupant[head as usize] != NONE || self.held[head as usize])
+        {
             return;
         }
         let Some(winner) = self.best_requester(head) else {
@@ -630,7 +668,7 @@ impl<'g> CausalPibt<'g> {
                 (
                     me.guidance[v as usize],
                     self.turn(me.previous, me.tail, v),
-                    self.occupant[v as usize] != NONE,
+                    self.occupant[v as usize] != NONE || self.held[v as usize],
                     Reverse(self.graph.neighbours(v).len()),
                     v,
                 )
@@ -689,6 +727,33 @@ mod tests {
     fn fleet<'g>(g: &'g Graph, starts: &[Vertex], goals: &[Vertex]) -> CausalPibt<'g> {
         let h = goals.iter().map(|&v| distances_to(g, v).unwrap()).collect();
         CausalPibt::new(g, starts, goals, h).unwrap()
+    }
+
+    /// A vertex the caller holds is not entered, however often the agent
+    /// bound for it is activated, and is entered once released.
+    #[test]
+    fn a_held_vertex_is_entered_only_once_released() {
+        let g = ring();
+        let mut f = fleet(&g, &[0], &[1]);
+        f.hold(1, true).unwrap();
+        assert!(f.is_held(1));
+        for _ in 0..10 {
+            f.activate(0).unwrap();
+            assert_eq!(f.tail(0), 0);
+            assert_ne!(f.mode(0), Mode::Extended);
+        }
+        f.hold(1, false).unwrap();
+        f.activate(0).unwrap();
+        assert_eq!(f.mode(0), Mode::Extended);
+        f.activate(0).unwrap();
+        assert_eq!((f.tail(0), f.mode(0)), (1, Mode::Contracted));
+        assert_eq!(
+            f.hold(4, true),
+            Err(CausalError::NotAVertex {
+                vertex: 4,
+                vertices: 4
+            })
+        );
     }
 
     /// Whether two agents hold one vertex (tails and extended heads).

@@ -800,6 +800,9 @@ pub struct Fleet {
     /// The least distance between two vertices of the roadmap of priority
     /// coordination (transport points aside).
     pub roadmap_pitch_m: f64,
+    /// How far ahead (m, along its way) an AGV under priority coordination
+    /// may ask for its next vertex, its robot still driving to the last one.
+    pub lookahead_m: f64,
 }
 
 impl Default for Fleet {
@@ -812,6 +815,7 @@ impl Default for Fleet {
             plan_wait_limit_s: 120.0,
             replan_deviation_m: 6.0,
             roadmap_pitch_m: 2.0,
+            lookahead_m: 3.0,
         }
     }
 }

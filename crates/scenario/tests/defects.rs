@@ -356,6 +356,8 @@ fn fleet_margins_out_of_range_name_their_field() {
         ("tracking_margin_m", json!(-0.5)),
         ("hold_after_s", json!(1e5)),
         ("plan_wait_limit_s", json!(-1.0)),
+        ("lookahead_m", json!(-0.1)),
+        ("lookahead_m", json!(1e4)),
     ] {
         let mut v = paper();
         v["fleet"] = json!({ field: value });

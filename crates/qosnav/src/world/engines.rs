@@ -50,6 +50,7 @@ impl Engines {
         let dwa_coordinated = Dwa::new(dwa_config(scenario, true)).map_err(dwa_error)?;
         let priority = PriorityConfig {
             limits: dwa_coordinated.config().limits,
+            lookahead_m: scenario.fleet.lookahead_m,
             ..PriorityConfig::default()
         };
         let f = &scenario.fleet;
@@ -143,5 +144,17 @@ fn dwa_config(s: &Scenario, coordinated: bool) -> DwaConfig {
         safety_filter: d.safety_filter.unwrap_or(coordinated),
         hit_distance_m: s.planning.hit_distance_m,
         ..DwaConfig::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The scenario's default lookahead is the coordinator's.
+    #[test]
+    fn the_default_lookahead_is_the_coordinators() {
+        assert_eq!(
+            scenario::Fleet::default().lookahead_m,
+            fleet_sim::DEFAULT_LOOKAHEAD_M
+        );
     }
 }
