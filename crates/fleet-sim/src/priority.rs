@@ -28,6 +28,10 @@ pub struct PriorityConfig {
     /// distance along its last edge; docs/model.md §5, "The fleet under
     /// priority coordination", "Lookahead").
     pub lookahead_m: f64,
+    /// Whether AGVs may drive arcs through the corners of their ways where
+    /// the roadmap allows ([`Roadmap::corner_m`]) instead of stopping and
+    /// turning on the spot (docs/model.md §5, "Rounded corners").
+    pub round_corners: bool,
     /// V, Ω, A^v and A^ω of eqs. (2a)-(2d): the window every control of the
     /// AGVs driving the roadmap lies in.
     pub limits: MotionLimits,
@@ -44,6 +48,7 @@ impl Default for PriorityConfig {
             off_route_factor: 1.25,
             against_lane_factor: 1.5,
             lookahead_m: DEFAULT_LOOKAHEAD_M,
+            round_corners: true,
             limits: MotionLimits::PAPER,
         }
     }
@@ -124,6 +129,9 @@ pub(crate) struct Coordinator<'a> {
     on_route: Vec<bool>,
     /// Δt, the local planner's sampling time.
     dt_s: f64,
+    /// Whether AGVs round corners ([`PriorityConfig::round_corners`] on a
+    /// roadmap built for their D_hit).
+    round: bool,
 }
 
 impl<'a> Coordinator<'a> {
@@ -157,10 +165,19 @@ impl<'a> Coordinator<'a> {
             .collect();
         let pibt = CausalPibt::new(roadmap.graph(), &starts, &starts, guidance)?
             .with_positions(positions)?;
+        // Corners are rounded only on a roadmap built for the AGVs' D_hit
+        // or more, the clearance its corners keep.
+        let round = cfg.round_corners && roadmap.clearance_m() >= hit_m;
         let release_m = (0..roadmap.graph().len() as Vertex)
             .map(|u| {
                 (roadmap.graph().neighbours(u).iter())
-                    .map(|&w| roadmap.release_m(u, w, hit_m))
+                    .map(|&w| {
+                        if round {
+                            roadmap.corner_release_m(u, w)
+                        } else {
+                            roadmap.release_m(u, w, hit_m)
+                        }
+                    })
                     .collect()
             })
             .collect();
@@ -174,6 +191,7 @@ impl<'a> Coordinator<'a> {
             moves,
             on_route,
             dt_s,
+            round,
         })
     }
 
@@ -316,9 +334,21 @@ impl<'a> Coordinator<'a> {
             }
             _ => 1.0,
         };
-        rail.control(state, &self.cfg.limits, self.dt_s, speed, |v| {
-            self.roadmap.position(v)
-        })
+        let roadmap = self.roadmap;
+        rail.control(
+            state,
+            &self.cfg.limits,
+            self.dt_s,
+            speed,
+            |v| roadmap.position(v),
+            |u, w, x| {
+                if self.round {
+                    roadmap.corner_m(u, w, x)
+                } else {
+                    0.0
+                }
+            },
+        )
     }
 }
 

@@ -23,6 +23,10 @@ const ALIGNED_RAD: f64 = 1e-9;
 /// its stop would then leave the window by that much.
 const REACHED_M: f64 = 1e-9;
 
+/// Speeds up to this (m/s) are rounding, not motion: what a landing step's
+/// speed leaves after braking by A^v·Δt.
+const MOVING_MPS: f64 = 1e-9;
+
 /// The distance covered from speed `v`, held for `dt`, then lowered by
 /// `dv` every `dt` down to 0: dt·Σ_k max(v − k·dv, 0). What a control of
 /// speed `v` commits the AGV to before it can stand still. [`speed_within`]
@@ -158,7 +162,10 @@ impl Rail {
     /// standing at `at`), else along the edge as fast as the window allows
     /// while it can still stop at the end of the straight run it holds: the
     /// last vertex, or the first one where the way turns. `speed` is the
-    /// fraction of the limits a speed zone allows along the run.
+    /// fraction of the limits a speed zone allows along the run. Where the
+    /// way turns at a vertex whose `corner` (u, w, x) is above 0, the AGV
+    /// may instead drive an arc tangent to both edges, starting at most that
+    /// far before w (docs/model.md §5, "Rounded corners").
     pub(crate) fn control(
         &self,
         state: &AgvState,
@@ -166,6 +173,7 @@ impl Rail {
         dt: f64,
         speed: f64,
         place: impl Fn(Vertex) -> DVec2,
+        corner: impl Fn(Vertex, Vertex, Vertex) -> f64,
     ) -> Control {
         let (dv, dw) = (limits.max_accel_mps2 * dt, limits.max_yaw_accel_radps2 * dt);
         // Standing still is reached within the window: the AGV lands with
@@ -180,6 +188,35 @@ impl Rail {
         let (from, to) = (place(self.at), place(next));
         let heading = (to - from).y.atan2((to - from).x);
         let previous = state.control;
+        // In an arc (only arcs move and turn at once; a turn on the spot
+        // may keep a speed of rounding, 10⁻¹⁶ m/s, from its landing): the
+        // same control until the AGV is along the edge after the corner.
+        if previous.v.abs() > MOVING_MPS && previous.omega != 0.0 {
+            let path = state.pose.theta
+                + if previous.v < 0.0 {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                };
+            // Before the AGV passes the corner's vertex it has turned past
+            // its edge's heading (the rest of the turn has the other sign);
+            // after, the rest is to the edge it is on.
+            let rest = wrapped(heading - path);
+            let rest = if rest.abs() <= ALIGNED_RAD || rest * previous.omega > 0.0 {
+                rest
+            } else {
+                match self.ahead.get(1) {
+                    Some(&after) => {
+                        let d = place(after) - to;
+                        wrapped(d.y.atan2(d.x) - path)
+                    }
+                    None => 0.0,
+                }
+            };
+            if rest.abs() > ALIGNED_RAD && rest * previous.omega > 0.0 {
+                return previous;
+            }
+        }
         // An edge is driven forwards or backwards, whichever needs the
         // smaller turn (at most 90°), as the window's −V ≤ v allows. While
         // the AGV turns towards one, that one stays the nearer.
@@ -222,15 +259,261 @@ impl Rail {
         // driving the other way (a move back along the same line) it starts
         // from minus that landing speed (at most A^v·Δt).
         let moving = if forwards { previous.v } else { -previous.v };
+        // An arc starts from a straight drive (ω = 0), so that its rate is
+        // one step of the window from the control before.
+        let step = Step {
+            state,
+            limits,
+            dt,
+            speed,
+            place: &place,
+            corner: &corner,
+        };
+        if previous.omega == 0.0
+            && let Some(arc) = self.arc(&step, moving)
+        {
+            return Control {
+                v: if forwards { arc.v } else { -arc.v },
+                omega: arc.omega,
+            };
+        }
         let v = (moving + dv)
             .min((limits.max_speed_mps * speed).max(moving - dv))
             .min(speed_within(room, dv, dt))
             .max(moving - dv)
             .max(0.0);
+        // The step before a corner: no faster than that, and if it can be,
+        // at a speed from which the arc can start at the next step.
+        let v = if previous.omega == 0.0 {
+            self.approach(&step, moving, v).unwrap_or(v)
+        } else {
+            v
+        };
         Control {
             v: if forwards { v } else { -v },
             omega: 0.0,
         }
+    }
+}
+
+impl Rail {
+    /// The geometry of the corner at the next vertex w, if the way turns
+    /// there by a corner the roadmap allows: the distance s still to drive
+    /// to w, the turn θ (signed), the corner's length and x.
+    fn corner_ahead<P, C>(&self, step: &Step<P, C>) -> Option<(f64, f64, f64, Vertex)>
+    where
+        P: Fn(Vertex) -> DVec2,
+        C: Fn(Vertex, Vertex, Vertex) -> f64,
+    {
+        let &Step {
+            state,
+            place,
+            corner,
+            ..
+        } = step;
+        let (w, x) = (*self.ahead.front()?, *self.ahead.get(1)?);
+        let (pu, pw, px) = (place(self.at), place(w), place(x));
+        let (e1, e2) = ((pw - pu).normalize_or_zero(), (px - pw).normalize_or_zero());
+        let turn = e1.perp_dot(e2).atan2(e1.dot(e2));
+        let length = corner(self.at, w, x);
+        (turn.abs() > ALIGNED_RAD && length > 0.0)
+            .then(|| ((pw - state.pose.position).dot(e1), turn, length, x))
+    }
+
+    /// The fewest steps an arc turning by `turn` may take: its rate within
+    /// the limit and one step of the window from 0.
+    fn fewest_steps(turn: f64, limits: &MotionLimits, dt: f64, speed: f64) -> u32 {
+        let rate = (limits.max_yaw_accel_radps2 * dt).min(limits.max_yaw_rate_radps * speed);
+        (turn.abs() / (rate * dt) - 1e-9).ceil().max(1.0) as u32
+    }
+
+    /// The fastest speed up to `fastest`, in the window of `moving`, from
+    /// which the arc round the corner ahead can start at the next step, or
+    /// failing that at the one after (the speed of that step again up to
+    /// the fastest that can still stop at w); none if there is no such
+    /// speed or no corner ahead. Every speed returned is at most `fastest`,
+    /// so the AGV can still stop at w if no arc starts.
+    fn approach<P, C>(&self, step: &Step<P, C>, moving: f64, fastest: f64) -> Option<f64>
+    where
+        P: Fn(Vertex) -> DVec2,
+        C: Fn(Vertex, Vertex, Vertex) -> f64,
+    {
+        let &Step {
+            limits, dt, speed, ..
+        } = step;
+        let (s, turn, length, _) = self.corner_ahead(step)?;
+        let entry = Entry::new(turn, length, limits, dt, speed);
+        if let Some(v) = entry.next_step(s, moving, fastest) {
+            return Some(v);
+        }
+        // Two steps ahead: the fastest of a few speeds now from which the
+        // next step can reach an arc.
+        let dv = limits.max_accel_mps2 * dt;
+        let slowest = (moving - dv).max(0.0);
+        const TRIES: u32 = 16;
+        let two = (0..=TRIES)
+            .map(|j| fastest - (fastest - slowest) * f64::from(j) / f64::from(TRIES))
+            .filter(|&v| v >= slowest && v * dt < s)
+            .find(|&v| {
+                let left = s - v * dt;
+                let then = (v + dv).min(speed_within(left, dv, dt));
+                entry.next_step(left, v, then).is_some()
+            });
+        if two.is_some() {
+            return two;
+        }
+        // Further out: no faster than braking by A^v·Δt a step reaches the
+        // arc's speed at 4/5 of the corner's length before w.
+        let target = 0.8 * length;
+        let arrive = (entry.c * target / f64::from(entry.first)).min(entry.top);
+        let cap = entry.reaching(s - target, arrive);
+        (cap < fastest).then(|| cap.max(slowest).min(fastest))
+    }
+
+    /// The arc round the next vertex w, if one may start now (docs/model.md
+    /// §5, "Rounded corners"): the AGV is along its edge at most the
+    /// corner's length s before w, its way goes on from w to x with a turn
+    /// θ, and for the fewest steps k (|θ|/k within the rate's limit and
+    /// its step) the speed of the arc tangent to both edges at s,
+    /// s/tan(|θ|/2)·|θ|/(k·Δt), lies in the window of `moving` and can still
+    /// stop within the straight run after the arc. The speed is along the
+    /// way (positive), ω the turn's rate, signed.
+    fn arc<P, C>(&self, step: &Step<P, C>, moving: f64) -> Option<Control>
+    where
+        P: Fn(Vertex) -> DVec2,
+        C: Fn(Vertex, Vertex, Vertex) -> f64,
+    {
+        let &Step {
+            limits,
+            dt,
+            speed,
+            place,
+            ..
+        } = step;
+        let (s, turn, length, x) = self.corner_ahead(step)?;
+        if s <= REACHED_M || s > length {
+            return None;
+        }
+        let (pw, px) = (place(*self.ahead.front()?), place(x));
+        let e2 = (px - pw).normalize_or_zero();
+        let dv = limits.max_accel_mps2 * dt;
+        // The straight run after the arc: from s past w to the next turn.
+        let mut room = pw.distance(px) - s;
+        let mut last = px;
+        for &v in self.ahead.iter().skip(2) {
+            let p = place(v);
+            if (p - last).normalize_or_zero().perp_dot(e2).abs() > ALIGNED_RAD
+                || (p - last).dot(e2) <= 0.0
+            {
+                break;
+            }
+            room += last.distance(p);
+            last = p;
+        }
+        let stop = speed_within(room, dv, dt);
+        let arc_m = s / (turn.abs() / 2.0).tan() * turn.abs();
+        let first = Self::fewest_steps(turn, limits, dt, speed);
+        for k in first..first + 64 {
+            let v = arc_m / (f64::from(k) * dt);
+            if v < moving - dv {
+                break;
+            }
+            if v <= moving + dv && v <= limits.max_speed_mps * speed && v <= stop {
+                return Some(Control {
+                    v,
+                    omega: turn / (f64::from(k) * dt),
+                });
+            }
+        }
+        None
+    }
+}
+
+/// What a control is found from: the AGV's state, the window's limits, Δt,
+/// the speed zone's factor, where the vertices are and the corners'
+/// lengths.
+struct Step<'a, P, C> {
+    state: &'a AgvState,
+    limits: &'a MotionLimits,
+    dt: f64,
+    speed: f64,
+    place: &'a P,
+    corner: &'a C,
+}
+
+/// Where an arc round one corner can start: its turn θ, its length L, and
+/// the window's limits (docs/model.md §5, "Rounded corners").
+struct Entry {
+    /// The arc of k steps from s before the vertex drives at c·s/k.
+    c: f64,
+    length: f64,
+    first: u32,
+    dv: f64,
+    dt: f64,
+    top: f64,
+}
+
+impl Entry {
+    fn new(turn: f64, length: f64, limits: &MotionLimits, dt: f64, speed: f64) -> Self {
+        Self {
+            c: turn.abs() / (turn.abs() / 2.0).tan() / dt,
+            length,
+            first: Rail::fewest_steps(turn, limits, dt, speed),
+            dv: limits.max_accel_mps2 * dt,
+            dt,
+            top: limits.max_speed_mps * speed,
+        }
+    }
+
+    /// The largest speed u from which steps slowing by A^v·Δt down to
+    /// `arrive` cover at most `room`: (n+1)·u − A^v·Δt·n(n+1)/2, times Δt,
+    /// with n = ⌊(u − arrive)/(A^v·Δt)⌋ (0 without room).
+    fn reaching(&self, room: f64, arrive: f64) -> f64 {
+        let (dv, dt) = (self.dv, self.dt);
+        let covered = |u: f64| {
+            let n = ((u - arrive) / dv).floor().max(0.0);
+            dt * ((n + 1.0) * u - dv * n * (n + 1.0) / 2.0)
+        };
+        if room <= 0.0 {
+            return 0.0;
+        }
+        // Covered grows with u: bisection over [0, room/Δt + V].
+        let (mut lo, mut hi) = (0.0, room / dt + self.top + dv);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if covered(mid) <= room {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// The fastest speed v in [moving − A^v·Δt, fastest] that brings the
+    /// AGV from `s` before the vertex to s' = s − v·Δt in (0, L] with some
+    /// k whose arc speed c·s'/k is within A^v·Δt of v and at most V.
+    fn next_step(&self, s: f64, moving: f64, fastest: f64) -> Option<f64> {
+        // A margin of rounding, so that the arc planned is found again.
+        let eps = 1e-9;
+        let (dv, dt) = (self.dv, self.dt);
+        let mut best: Option<f64> = None;
+        for k in self.first..self.first + 16 {
+            let a = self.c / f64::from(k);
+            // a·(s − v·Δt) within dv of v.
+            let lo = ((a * s - dv) / (1.0 + a * dt) + eps)
+                .max((s - self.length) / dt + eps)
+                .max((s - self.top / a) / dt + eps)
+                .max(moving - dv)
+                .max(0.0);
+            let hi = ((a * s + dv) / (1.0 + a * dt) - eps)
+                .min((s - 2.0 * REACHED_M) / dt)
+                .min(fastest);
+            if lo <= hi {
+                best = Some(best.map_or(hi, |b| b.max(hi)));
+            }
+        }
+        best
     }
 }
 
@@ -262,6 +545,116 @@ mod tests {
         assert_eq!(rail.at(), 1);
         assert!((rail.left_m(DVec2::new(2.0, 1.0), place) - 2.0).abs() < 1e-12);
         assert_eq!(rail.ahead().collect::<Vec<_>>(), [2]);
+    }
+
+    /// Drives `points` as one way from rest at the first, heading `theta0`,
+    /// every corner allowed `corner` m: the poses at every step, checking
+    /// each control against the window of the one before.
+    fn drive(points: &[DVec2], theta0: f64, corner: f64) -> Vec<(Pose, Control)> {
+        let limits = MotionLimits::PAPER;
+        let dt = 1.0;
+        let place = |v: Vertex| points[v as usize];
+        let mut rail = Rail::new(0);
+        for v in 1..points.len() {
+            rail.push(v as Vertex);
+        }
+        let mut state = AgvState {
+            pose: Pose {
+                position: points[0],
+                theta: theta0,
+            },
+            control: Control::default(),
+        };
+        let mut seen = Vec::new();
+        for _ in 0..2000 {
+            rail.pass(state.pose.position, place);
+            let u = rail.control(&state, &limits, dt, 1.0, place, |_, _, _| corner);
+            let (dv, dw) = (limits.max_accel_mps2 * dt, limits.max_yaw_accel_radps2 * dt);
+            assert!(
+                (u.v - state.control.v).abs() <= dv + 1e-9,
+                "{u:?} after {:?}",
+                state.control
+            );
+            assert!((u.omega - state.control.omega).abs() <= dw + 1e-9);
+            assert!(u.v.abs() <= limits.max_speed_mps + 1e-12);
+            assert!(u.omega.abs() <= limits.max_yaw_rate_radps + 1e-12);
+            state = AgvState {
+                pose: state.pose.advance(u, dt),
+                control: u,
+            };
+            seen.push((state.pose, u));
+            if rail.next().is_none() && u == Control::default() {
+                break;
+            }
+        }
+        seen
+    }
+
+    /// The distance from `p` to the polyline `points`, or 0 inside the
+    /// triangle of one of its corners of length `corner` (the vertex and
+    /// the points that far before and after it).
+    fn off_way(p: DVec2, points: &[DVec2], corner: f64) -> f64 {
+        let inside = points.windows(3).any(|w| {
+            let a = w[1] + (w[0] - w[1]).normalize() * corner;
+            let b = w[1] + (w[2] - w[1]).normalize() * corner;
+            let side = |o: DVec2, q: DVec2| (q - o).perp_dot(p - o);
+            let (s0, s1, s2) = (side(a, w[1]), side(w[1], b), side(b, a));
+            (s0 >= -1e-9 && s1 >= -1e-9 && s2 >= -1e-9) || (s0 <= 1e-9 && s1 <= 1e-9 && s2 <= 1e-9)
+        });
+        if corner > 0.0 && inside {
+            return 0.0;
+        }
+        points
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                p.distance(a + (b - a) * t)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Corners of 16° and 60° each way, driven forwards and backwards, one
+    /// after another: each is one arc (no turn on the spot), the AGV stays
+    /// on its edges or inside the corners' triangles, and it stops on the
+    /// last vertex.
+    #[test]
+    fn corners_are_driven_as_arcs_forwards_and_backwards() {
+        let pi = std::f64::consts::PI;
+        for (theta0, turns) in [
+            (0.0, [0.28, -0.28]),
+            (pi, [0.28, 0.28]),
+            (0.0, [-pi / 3.0, pi / 3.0]),
+            (pi, [pi / 3.0, pi / 3.0]),
+        ] {
+            let mut points = vec![DVec2::ZERO, DVec2::new(4.0, 0.0)];
+            let mut heading = 0.0f64;
+            for turn in turns {
+                heading += turn;
+                let last = *points.last().unwrap();
+                points.push(last + 4.0 * DVec2::new(heading.cos(), heading.sin()));
+            }
+            let seen = drive(&points, theta0, 0.5);
+            let arcs = seen
+                .windows(2)
+                .filter(|w| w[0].1.omega == 0.0 && w[1].1.v != 0.0 && w[1].1.omega != 0.0)
+                .count();
+            let spins = seen
+                .iter()
+                .filter(|(_, u)| u.v == 0.0 && u.omega != 0.0)
+                .count();
+            assert_eq!((arcs, spins), (2, 0), "{theta0} {turns:?}");
+            for (pose, _) in &seen {
+                let off = off_way(pose.position, &points, 0.5);
+                assert!(
+                    off < 1e-6,
+                    "{theta0} {turns:?}: {off} m off at {:?}",
+                    pose.position
+                );
+            }
+            let last = seen.last().unwrap().0;
+            assert!(last.position.distance(*points.last().unwrap()) < 1e-6);
+        }
     }
 
     proptest! {
@@ -311,7 +704,7 @@ mod tests {
             };
             for _ in 0..2000 {
                 rail.pass(state.pose.position, place);
-                let u = rail.control(&state, &limits, dt, 1.0, place);
+                let u = rail.control(&state, &limits, dt, 1.0, place, |_, _, _| 0.0);
                 let (dv, dw) = (limits.max_accel_mps2 * dt, limits.max_yaw_accel_radps2 * dt);
                 prop_assert!((u.v - state.control.v).abs() <= dv + 1e-9);
                 prop_assert!((u.omega - state.control.omega).abs() <= dw + 1e-9);

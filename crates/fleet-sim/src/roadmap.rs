@@ -47,6 +47,15 @@ pub struct Roadmap {
     /// Per cell, the map's speed factor (docs/model.md §2, "Keepout and
     /// speed zones"), or none when the map has no zones.
     speed: Option<Vec<f64>>,
+    /// Per vertex w with k neighbours, entry i·k + j: how far before and
+    /// after w an AGV may start and end an arc from its i-th neighbour to
+    /// its j-th (docs/model.md §5, "Rounded corners"), 0 where it stops and
+    /// turns on the spot.
+    corners: Vec<Vec<f64>>,
+    /// Per vertex u and its k-th neighbour w, the release distance with the
+    /// corners at u rounded (docs/model.md §5, "Rounded corners"): at least
+    /// [`Roadmap::release_m`]'s at the clearance.
+    corner_release: Vec<Vec<f64>>,
 }
 
 /// What the guarantee of docs/model.md §5 asks of a roadmap, as found.
@@ -275,7 +284,7 @@ impl Roadmap {
                 .map(|k| map.cell_speed_factor(geometry.cell(k)))
                 .collect()
         });
-        Ok(Self {
+        let mut roadmap = Self {
             graph,
             positions: kept_positions,
             points: points.len(),
@@ -284,7 +293,278 @@ impl Roadmap {
             pitch_m,
             clearance_m,
             speed,
-        })
+            corners: Vec::new(),
+            corner_release: Vec::new(),
+        };
+        (roadmap.corners, roadmap.corner_release) = roadmap.corner_table(map);
+        Ok(roadmap)
+    }
+
+    /// The clearance from obstacles every edge keeps (the AGVs' D_hit the
+    /// roadmap was built for).
+    pub fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+
+    /// How far along the edge from `u` to its neighbour `w` an AGV must be
+    /// before it may release `u` when AGVs round corners: [`Roadmap::release_m`]
+    /// at the clearance, or more, so that it is then at least the clearance
+    /// from every rounded corner at u (docs/model.md §5, "Rounded
+    /// corners"). Infinite for a pair that is no edge.
+    pub fn corner_release_m(&self, u: Vertex, w: Vertex) -> f64 {
+        match self.graph.neighbours(u).iter().position(|&v| v == w) {
+            Some(k) => self.corner_release[u as usize][k],
+            None => f64::INFINITY,
+        }
+    }
+
+    /// How far before `w` (along the edge from `u`) and after it (along the
+    /// edge to `x`) an AGV driving u, w, x may leave the edges for an arc
+    /// tangent to both (docs/model.md §5, "Rounded corners"); 0 where it
+    /// must stop at w and turn on the spot, or where u–w–x is no such way.
+    pub fn corner_m(&self, u: Vertex, w: Vertex, x: Vertex) -> f64 {
+        let around = self.graph.neighbours(w);
+        match (
+            around.iter().position(|&v| v == u),
+            around.iter().position(|&v| v == x),
+        ) {
+            (Some(i), Some(j)) => self.corners[w as usize][i * around.len() + j],
+            _ => 0.0,
+        }
+    }
+
+    /// Every corner's tangent length and every edge's release distance with
+    /// corners rounded (docs/model.md §5, "Rounded corners"). First, for a
+    /// way u, w, x turning by at most 90°, the largest d of c, 3c/4, c/2
+    /// and c/4 whose corner triangle (w and the points d before and after
+    /// it) keeps the clearance D from obstacles, from every vertex but w
+    /// and x and from every edge not ending at w, where c is the least of
+    /// |uw| − r(u, w), |uw|/2, |wx|/2 and half of what the nearest other
+    /// vertex is further from w than D. Then each other edge w–z releases w
+    /// only where it is D from every corner at w not ending at z: a corner
+    /// that would leave the edge no such point is dropped. Last, each
+    /// corner is shortened to at most |uw| − r*(u, w) (either way), so that
+    /// u is released where an arc starts.
+    fn corner_table(&self, map: &dyn PlanningMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let n = self.graph.len() as Vertex;
+        let hit = self.clearance_m;
+        let free = map.free_mask();
+        let (buckets, longest) = self.vertex_buckets();
+        let mut table = Vec::with_capacity(n as usize);
+        let mut release = Vec::with_capacity(n as usize);
+        for w in 0..n {
+            let pw = self.position(w);
+            let around = self.graph.neighbours(w);
+            let k = around.len();
+            let mut row = vec![0.0; k * k];
+            // The vertices that may come within D of a corner at w, whose
+            // triangle lies within half the longest edge of w.
+            let mut near = Vec::new();
+            buckets.visit_within(&self.positions, pw, hit + longest, |c| {
+                if c != w {
+                    near.push(c);
+                }
+            });
+            near.sort_unstable();
+            let nearest = near
+                .iter()
+                .map(|&c| self.position(c).distance(pw))
+                .fold(f64::INFINITY, f64::min);
+            for i in 0..k {
+                for j in (i + 1)..k {
+                    let (u, x) = (around[i], around[j]);
+                    // A corner is the same arc driven either way, so each
+                    // direction must be allowed: the least of the two.
+                    let d = self
+                        .corner_one_way(map, free, &near, nearest, u, w, x)
+                        .min(self.corner_one_way(map, free, &near, nearest, x, w, u));
+                    row[i * k + j] = d;
+                    row[j * k + i] = d;
+                }
+            }
+            // The releases of w's edges, dropping corners that leave one
+            // without a release (in order of their pairs).
+            let base: Vec<f64> = around.iter().map(|&z| self.release_m(w, z, hit)).collect();
+            let mut out = base.clone();
+            for i in 0..k {
+                for j in (i + 1)..k {
+                    let d = row[i * k + j];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let t = self.corner_triangle(around[i], w, around[j], d);
+                    let needed: Vec<Option<f64>> = (0..k)
+                        .map(|m| {
+                            if m == i || m == j {
+                                Some(out[m])
+                            } else {
+                                self.release_past(w, around[m], &t).map(|r| r.max(out[m]))
+                            }
+                        })
+                        .collect();
+                    if needed.iter().all(Option::is_some) {
+                        out = needed.into_iter().flatten().collect();
+                    } else {
+                        row[i * k + j] = 0.0;
+                        row[j * k + i] = 0.0;
+                    }
+                }
+            }
+            table.push(row);
+            release.push(out);
+        }
+        // Shortened so that u is released where an arc from u starts.
+        for w in 0..n {
+            let around = self.graph.neighbours(w);
+            let k = around.len();
+            for i in 0..k {
+                for j in 0..k {
+                    let d = table[w as usize][i * k + j];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let pw = self.position(w);
+                    let room = |u: Vertex| {
+                        let back = self.graph.neighbours(u).iter().position(|&v| v == w);
+                        back.map_or(0.0, |b| {
+                            self.position(u).distance(pw) - release[u as usize][b]
+                        })
+                    };
+                    let d = d.min(room(around[i])).min(room(around[j]));
+                    table[w as usize][i * k + j] = if d < 1e-3 { 0.0 } else { d };
+                }
+            }
+        }
+        (table, release)
+    }
+
+    /// The corner triangle of u, w, x with tangent length d: the point d
+    /// before w, w, the point d after it.
+    fn corner_triangle(&self, u: Vertex, w: Vertex, x: Vertex, d: f64) -> [DVec2; 3] {
+        let (pu, pw, px) = (self.position(u), self.position(w), self.position(x));
+        [
+            pw + (pu - pw).normalize_or_zero() * d,
+            pw,
+            pw + (px - pw).normalize_or_zero() * d,
+        ]
+    }
+
+    /// The least s from which every point of the edge from `w` to `z` is at
+    /// least the clearance from the triangle `t` (which holds w), or none
+    /// if its end is not: the distance to a convex set is convex along the
+    /// edge and below the clearance at w, so it is found by bisection.
+    fn release_past(&self, w: Vertex, z: Vertex, t: &[DVec2; 3]) -> Option<f64> {
+        let (pw, pz) = (self.position(w), self.position(z));
+        let length = pw.distance(pz);
+        let clear = |s: f64| point_triangle_m(pw.lerp(pz, s / length), t) >= self.clearance_m;
+        if length == 0.0 || !clear(length) {
+            return None;
+        }
+        let (mut lo, mut hi) = (0.0, length);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if clear(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi)
+    }
+
+    /// [`Roadmap::corner_table`]'s entry for the way u, w, x, driven that
+    /// way (the release distance is u's on the edge to w).
+    #[allow(clippy::too_many_arguments)]
+    fn corner_one_way(
+        &self,
+        map: &dyn PlanningMap,
+        free: &[bool],
+        near: &[Vertex],
+        nearest: f64,
+        u: Vertex,
+        w: Vertex,
+        x: Vertex,
+    ) -> f64 {
+        let hit = self.clearance_m;
+        let (pu, pw, px) = (self.position(u), self.position(w), self.position(x));
+        let (luw, lwx) = (pu.distance(pw), pw.distance(px));
+        if luw == 0.0 || lwx == 0.0 {
+            return 0.0;
+        }
+        let (e1, e2) = ((pw - pu) / luw, (px - pw) / lwx);
+        let turn = e1.perp_dot(e2).atan2(e1.dot(e2)).abs();
+        if turn <= 1e-9 || turn > std::f64::consts::FRAC_PI_2 + 1e-9 {
+            return 0.0;
+        }
+        let cap = (luw - self.release_m(u, w, hit))
+            .min(luw / 2.0)
+            .min(lwx / 2.0)
+            .min((nearest - hit) / 2.0);
+        for d in [cap, 0.75 * cap, 0.5 * cap, 0.25 * cap] {
+            // Below a millimetre an arc buys nothing.
+            if d < 1e-3 {
+                break;
+            }
+            let triangle = [pw - e1 * d, pw, pw + e2 * d];
+            if self.corner_keeps_clear(map, free, near, &triangle, [w, x]) {
+                return d;
+            }
+        }
+        0.0
+    }
+
+    /// Whether the corner triangle `t` = [before, w, after] keeps the
+    /// clearance: see [`Roadmap::corner_table`].
+    fn corner_keeps_clear(
+        &self,
+        map: &dyn PlanningMap,
+        free: &[bool],
+        near: &[Vertex],
+        t: &[DVec2; 3],
+        [w, x]: [Vertex; 2],
+    ) -> bool {
+        let hit = self.clearance_m;
+        // Two sides lie on edges, which keep the clearance; the chord must
+        // too, and lie in free cells. No obstacle lies inside without
+        // coming within D of a side when the triangle's inradius is below
+        // D (every inner point is within the inradius of a side).
+        let sides = [
+            t[0].distance(t[1]),
+            t[1].distance(t[2]),
+            t[2].distance(t[0]),
+        ];
+        let area = 0.5 * (t[0] - t[1]).perp_dot(t[2] - t[1]).abs();
+        if area / (0.5 * (sides[0] + sides[1] + sides[2])) >= hit
+            || !keeps_clear(map, t[0], t[2], hit)
+            || !segment_free(&self.geometry, free, t[0], t[2])
+        {
+            return false;
+        }
+        // The triangle lies within its tangent length of w: what is further
+        // than that and the clearance from w is clear of it.
+        let (pw, reach) = (t[1], t[0].distance(t[1]) + hit);
+        for &c in near {
+            let pc = self.position(c);
+            if c != x && pc.distance(pw) < reach && point_triangle_m(pc, t) < hit {
+                return false;
+            }
+            for &z in self.graph.neighbours(c) {
+                let pz = self.position(z);
+                if z != w && point_segment_m(pw, pc, pz) >= reach {
+                    continue;
+                }
+                if z == w {
+                    // Edges at w: the corner's own two carry no other AGV
+                    // while this one holds w, and an AGV leaving w on any
+                    // other releases it only clear of the corner (the
+                    // releases of [`Roadmap::corner_table`]).
+                    continue;
+                } else if segment_triangle_m(pc, pz, t) < hit {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     pub fn graph(&self) -> &Graph {
@@ -410,19 +690,26 @@ impl Roadmap {
         }
     }
 
+    /// The vertices in buckets of a pitch, and the longest edge's length:
+    /// what searches for what is near an edge or a corner start from.
+    fn vertex_buckets(&self) -> (Buckets, f64) {
+        let mut buckets = Buckets::new(&self.geometry, self.pitch_m);
+        for (v, &p) in self.positions.iter().enumerate() {
+            buckets.insert(p, v as u32);
+        }
+        let longest = (0..self.graph.len() as Vertex)
+            .flat_map(|u| self.graph.neighbours(u).iter().map(move |&w| (u, w)))
+            .map(|(u, w)| self.position(u).distance(self.position(w)))
+            .fold(0.0, f64::max);
+        (buckets, longest)
+    }
+
     /// The smallest distance between two edges without a shared end, or a
     /// vertex and an edge not ending at it, among the pairs that may be
     /// nearer than the clearance (the others are further: skipped).
     fn closest_m(&self) -> f64 {
         let n = self.graph.len() as Vertex;
-        let mut buckets = Buckets::new(&self.geometry, self.pitch_m);
-        for (v, &p) in self.positions.iter().enumerate() {
-            buckets.insert(p, v as u32);
-        }
-        let longest = (0..n)
-            .flat_map(|u| self.graph.neighbours(u).iter().map(move |&w| (u, w)))
-            .map(|(u, w)| self.position(u).distance(self.position(w)))
-            .fold(0.0, f64::max);
+        let (buckets, longest) = self.vertex_buckets();
         let mut closest = f64::INFINITY;
         for a in 0..n {
             for &b in self.graph.neighbours(a) {
@@ -532,6 +819,29 @@ fn segment_segment_m(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
         .min(point_segment_m(b, c, d))
         .min(point_segment_m(c, a, b))
         .min(point_segment_m(d, a, b))
+}
+
+/// The distance from `p` to the closed triangle `t`: 0 inside.
+fn point_triangle_m(p: DVec2, t: &[DVec2; 3]) -> f64 {
+    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
+    let (s0, s1, s2) = (side(t[0], t[1]), side(t[1], t[2]), side(t[2], t[0]));
+    if (s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0) {
+        return 0.0;
+    }
+    point_segment_m(p, t[0], t[1])
+        .min(point_segment_m(p, t[1], t[2]))
+        .min(point_segment_m(p, t[2], t[0]))
+}
+
+/// The distance between the segment ab and the closed triangle `t`: 0
+/// where they meet (an end inside, or a side crossed).
+fn segment_triangle_m(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> f64 {
+    if point_triangle_m(a, t) == 0.0 {
+        return 0.0;
+    }
+    segment_segment_m(a, b, t[0], t[1])
+        .min(segment_segment_m(a, b, t[1], t[2]))
+        .min(segment_segment_m(a, b, t[2], t[0]))
 }
 
 /// The distance from `p` to the segment ab.

@@ -280,11 +280,12 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
     /// Priority coordination on halls no one drew (docs/model.md §5,
-    /// "Driving the roadmap"): every control lies in the dynamic window of
-    /// the one before (eqs. (2a)-(2d)), every AGV is on a segment of the
-    /// roadmap at every sampling time (to a micrometre), and where the
-    /// roadmap is spaced no AGV comes within D_hit of another or of an
-    /// obstacle at any sub-step.
+    /// "Driving the roadmap" and "Rounded corners"): every control lies in
+    /// the dynamic window of the one before (eqs. (2a)-(2d)), every AGV is
+    /// on a segment of the roadmap or inside a rounded corner's triangle at
+    /// every sampling time (to a micrometre), and where the roadmap is
+    /// spaced no AGV comes within D_hit of another or of an obstacle at any
+    /// sub-step.
     #[test]
     fn agvs_on_the_roadmap_keep_the_window_the_edges_and_the_distance(
         kind in 0..Kind::ALL.len(),
@@ -316,12 +317,39 @@ proptest! {
                 })
             }) || (0..graph.len() as u32).any(|u| p.distance(roadmap.position(u)) < 1e-6)
         };
+        // Inside the triangle of a corner u, w, x of length d > 0: w and
+        // the points d before and after it, grown by a micrometre.
+        let in_corner = |p: DVec2| {
+            (0..graph.len() as u32).any(|w| {
+                let pw = roadmap.position(w);
+                if p.distance(pw) > 10.0 {
+                    return false;
+                }
+                let around = graph.neighbours(w);
+                around.iter().any(|&u| {
+                    around.iter().any(|&x| {
+                        let d = roadmap.corner_m(u, w, x);
+                        if u == x || d <= 0.0 {
+                            return false;
+                        }
+                        let a = pw + (roadmap.position(u) - pw).normalize() * d;
+                        let b = pw + (roadmap.position(x) - pw).normalize() * d;
+                        let side = |o: DVec2, q: DVec2| {
+                            (q - o).perp_dot(p - o) / (q - o).length().max(1e-12)
+                        };
+                        let (s0, s1, s2) = (side(a, pw), side(pw, b), side(b, a));
+                        (s0 >= -1e-6 && s1 >= -1e-6 && s2 >= -1e-6)
+                            || (s0 <= 1e-6 && s1 <= 1e-6 && s2 <= 1e-6)
+                    })
+                })
+            })
+        };
         let (dv, dw) = (a.max_accel_mps2, a.max_yaw_accel_degps2.to_radians());
         let (v_max, w_max) = (a.max_speed_mps, a.max_yaw_rate_degps.to_radians());
         let mut last: Vec<Option<nav_core::Control>> = vec![None; 8];
         for row in &o.trace {
             let p = row.pose.position;
-            prop_assert!(on_edge(p), "{kind} seed {seed}: AGV {} off the roadmap at {p}, t {}", row.agv, row.t_s);
+            prop_assert!(on_edge(p) || in_corner(p), "{kind} seed {seed}: AGV {} off the roadmap at {p}, t {}", row.agv, row.t_s);
             let u = row.control;
             prop_assert!(u.v.abs() <= v_max + 1e-12 && u.omega.abs() <= w_max + 1e-12);
             if let Some(before) = last[row.agv] {

@@ -682,3 +682,134 @@ fn the_shipped_scenarios_roadmaps_keep_their_invariants() {
     }
     assert!(seen >= 8, "{seen} scenarios in {}", root.display());
 }
+
+/// The distance from `p` to the closed triangle `t`, 0 inside (an
+/// implementation of its own, beside the roadmap's).
+fn to_triangle(p: DVec2, t: &[DVec2; 3]) -> f64 {
+    let s = [
+        cross(t[0], t[1], p),
+        cross(t[1], t[2], p),
+        cross(t[2], t[0], p),
+    ];
+    if s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0) {
+        return 0.0;
+    }
+    (0..3)
+        .map(|k| to_segment(p, t[k], t[(k + 1) % 3]).0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every rounded corner of a generated hall's roadmap (docs/model.md §5,
+/// "Rounded corners"): a turn of at most 90°, no longer than half of either
+/// edge; its triangle at least the clearance from obstacles (sampled on a
+/// barycentric grid of 1 cm), from every vertex but the corner's and the
+/// far end, and from every edge not ending at the corner's vertex; every
+/// other edge at the vertex, from its release with corners on, at least the
+/// clearance from the triangle (sampled every centimetre); and the arc from
+/// the vertex it comes from starts where that vertex is released.
+fn check_corners(world: &World) -> Result<usize, String> {
+    let roadmap = world.roadmap().map_err(|e| e.to_string())?;
+    let (map, graph, hit) = (world.planning_map(), roadmap.graph(), roadmap.clearance_m());
+    let at = |v: u32| roadmap.position(v);
+    let mut rounded = 0;
+    for w in 0..graph.len() as u32 {
+        let around = graph.neighbours(w);
+        for &u in around {
+            for &x in around {
+                let d = roadmap.corner_m(u, w, x);
+                if u == x || d == 0.0 {
+                    continue;
+                }
+                rounded += 1;
+                let name = format!("corner {u}-{w}-{x} ({:?}), length {d}", at(w));
+                let (e1, e2) = ((at(w) - at(u)).normalize(), (at(x) - at(w)).normalize());
+                if e1.dot(e2) < -1e-9 || d > at(u).distance(at(w)) / 2.0 + 1e-12 {
+                    return Err(format!(
+                        "{name}: a turn over 90° or longer than half an edge"
+                    ));
+                }
+                if at(u).distance(at(w)) - d < roadmap.corner_release_m(u, w) - 1e-9 {
+                    return Err(format!("{name}: starts before its vertex is released"));
+                }
+                let t = [at(w) - e1 * d, at(w), at(w) + e2 * d];
+                let n = (d / 0.01).ceil() as usize;
+                for i in 0..=n {
+                    for j in 0..=(n - i) {
+                        let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+                        let p = t[1] + (t[0] - t[1]) * a + (t[2] - t[1]) * b;
+                        if map.exact_obstacle_distance(p) < hit - 1e-9 {
+                            return Err(format!("{name}: {p} nearer an obstacle than {hit} m"));
+                        }
+                    }
+                }
+                for c in 0..graph.len() as u32 {
+                    if c != w && c != x && to_triangle(at(c), &t) < hit - 1e-9 {
+                        return Err(format!("{name}: vertex {c} nearer than {hit} m"));
+                    }
+                    for &z in graph.neighbours(c) {
+                        if c == w || z == w || z < c {
+                            continue;
+                        }
+                        let (a, b) = (at(c), at(z));
+                        let apart = if meet(a, b, t[0], t[1])
+                            || meet(a, b, t[1], t[2])
+                            || meet(a, b, t[2], t[0])
+                            || to_triangle(a, &t) == 0.0
+                        {
+                            0.0
+                        } else {
+                            [to_triangle(a, &t), to_triangle(b, &t)]
+                                .into_iter()
+                                .chain((0..3).map(|k| to_segment(t[k], a, b).0))
+                                .fold(f64::INFINITY, f64::min)
+                        };
+                        if apart < hit - 1e-9 {
+                            return Err(format!("{name}: edge {c}-{z} {apart} m away"));
+                        }
+                    }
+                }
+                for &z in around {
+                    if z == u || z == x {
+                        continue;
+                    }
+                    let (l, r) = (at(w).distance(at(z)), roadmap.corner_release_m(w, z));
+                    let k = ((l - r) / 0.01).ceil().max(1.0) as usize;
+                    for s in 0..=k {
+                        let p = at(w).lerp(at(z), (r + (l - r) * s as f64 / k as f64) / l);
+                        if to_triangle(p, &t) < hit - 1e-9 {
+                            return Err(format!(
+                                "{name}: edge {w}-{z} past its release {r} m is within {hit} m at {p}"
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(rounded)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn rounded_corners_keep_the_clearance_on_generated_halls(
+        kind in 0..Kind::ALL.len(),
+        seed in any::<u64>(),
+        pitch in 0..PITCHES_M.len(),
+    ) {
+        let world = world(Kind::ALL[kind], seed, PITCHES_M[pitch]);
+        check_corners(&world).map_err(|e| TestCaseError::fail(format!("{} seed {seed} pitch {}: {e}", Kind::ALL[kind], PITCHES_M[pitch])))?;
+    }
+}
+
+/// The warehouse rounds most of its corners, and every one keeps the
+/// clearance.
+#[test]
+fn the_warehouse_rounds_its_corners_clear() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/warehouse.json");
+    let world = World::new(qosnav::Scenario::load(&path).unwrap()).unwrap();
+    let rounded = check_corners(&world).unwrap();
+    assert!(rounded > 4000, "{rounded} corners rounded");
+}

@@ -803,6 +803,10 @@ pub struct Fleet {
     /// How far ahead (m, along its way) an AGV under priority coordination
     /// may ask for its next vertex, its robot still driving to the last one.
     pub lookahead_m: f64,
+    /// Whether AGVs under priority coordination may drive arcs through the
+    /// corners of their ways where the roadmap allows, instead of stopping
+    /// and turning on the spot.
+    pub round_corners: bool,
 }
 
 impl Default for Fleet {
@@ -816,6 +820,7 @@ impl Default for Fleet {
             replan_deviation_m: 6.0,
             roadmap_pitch_m: 2.0,
             lookahead_m: 3.0,
+            round_corners: true,
         }
     }
 }

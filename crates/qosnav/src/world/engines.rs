@@ -51,6 +51,7 @@ impl Engines {
         let priority = PriorityConfig {
             limits: dwa_coordinated.config().limits,
             lookahead_m: scenario.fleet.lookahead_m,
+            round_corners: scenario.fleet.round_corners,
             ..PriorityConfig::default()
         };
         let f = &scenario.fleet;
