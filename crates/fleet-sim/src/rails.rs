@@ -330,9 +330,11 @@ impl Rail {
     /// The fastest speed up to `fastest`, in the window of `moving`, from
     /// which the arc round the corner ahead can start at the next step, or
     /// failing that at the one after (the speed of that step again up to
-    /// the fastest that can still stop at w); none if there is no such
-    /// speed or no corner ahead. Every speed returned is at most `fastest`,
-    /// so the AGV can still stop at w if no arc starts.
+    /// the fastest that can still stop at w), or failing both no faster
+    /// than slowing by A^v·Δt a step reaches the arc's speed at 0.8·ℓ
+    /// before w; none if that is no slower than `fastest` or there is no
+    /// corner ahead. Every speed returned is at most `fastest`, so the AGV
+    /// can still stop at w if no arc starts.
     fn approach<P, C>(&self, step: &Step<P, C>, moving: f64, fastest: f64) -> Option<f64>
     where
         P: Fn(Vertex) -> DVec2,

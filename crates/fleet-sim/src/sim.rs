@@ -552,9 +552,10 @@ pub fn run_trial(
 /// [`run_trial`] for a fleet under priority coordination (docs/model.md §5,
 /// "Priority coordination"): Causal-PIBT on `roadmap` (built for `cfg`'s
 /// transport points on `map`) decides which vertex each AGV may move to,
-/// each task's plan is its preferred route there, and every AGV's local
-/// planner steers at the vertex it holds. Needs more transport points than
-/// AGVs, so that every AGV has a goal of its own.
+/// each task's plan is its preferred route there, and every AGV drives the
+/// edges it is granted exactly (docs/model.md §5, "Driving the roadmap"; the
+/// local planner is not asked). Needs more transport points than AGVs, so
+/// that every AGV has a goal of its own.
 #[allow(clippy::too_many_arguments)]
 pub fn run_priority_trial(
     cfg: &FleetConfig,
