@@ -229,7 +229,8 @@ impl Rail {
         };
         let turn = wrapped(body - state.pose.theta);
         if turn.abs() > ALIGNED_RAD {
-            // The AGV stands at `at` (it stops wherever the way turns).
+            // The AGV stands at `at` (it stops wherever the way turns and
+            // no arc starts).
             let cap = limits.max_yaw_rate_radps;
             // The rate towards the turn, signed: a turn that follows one the
             // other way starts from where that one ended (at most A^ω·Δt).
