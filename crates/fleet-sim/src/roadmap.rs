@@ -9,6 +9,11 @@ use nav_core::{Cell, DVec2, GridGeometry, MapError, Num, PlanningMap};
 
 const NONE: u32 = u32::MAX;
 
+/// How far below the clearance two corner triangles may be found by
+/// [`Roadmap::separate_corners`] and still count as apart: rounding, not
+/// geometry (docs/model.md §5, "Rounded corners").
+const ROUNDING_M: f64 = 1e-9;
+
 /// The roadmap's pitch by default: 2 m, twice D_hit of the paper, so that two
 /// AGVs on neighbouring vertices stand 2 m apart, and on the open lattice
 /// agents on vertex-disjoint edges √3 m (near obstacles less: docs/model.md
@@ -339,12 +344,13 @@ impl Roadmap {
     /// and c/4 whose corner triangle (w and the points d before and after
     /// it) keeps the clearance D from obstacles, from every vertex but w
     /// and x and from every edge not ending at w, where c is the least of
-    /// |uw| − r(u, w), |uw|/2, |wx|/2 and half of what the nearest other
-    /// vertex is further from w than D. Then each other edge w–z releases w
-    /// only where it is D from every corner at w not ending at z: a corner
-    /// that would leave the edge no such point is dropped. Last, each
+    /// |uw| − r(u, w), |uw|/2 and |wx|/2. Then each other edge w–z releases
+    /// w only where it is D from every corner at w not ending at z: a
+    /// corner that would leave the edge no such point is dropped. Then each
     /// corner is shortened to at most |uw| − r*(u, w) (either way), so that
-    /// u is released where an arc starts.
+    /// u is released where an arc starts; last, corners two AGVs may drive
+    /// at once are shortened until they are D apart
+    /// ([`Roadmap::separate_corners`]).
     fn corner_table(&self, map: &dyn PlanningMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let n = self.graph.len() as Vertex;
         let hit = self.clearance_m;
@@ -366,18 +372,14 @@ impl Roadmap {
                 }
             });
             near.sort_unstable();
-            let nearest = near
-                .iter()
-                .map(|&c| self.position(c).distance(pw))
-                .fold(f64::INFINITY, f64::min);
             for i in 0..k {
                 for j in (i + 1)..k {
                     let (u, x) = (around[i], around[j]);
                     // A corner is the same arc driven either way, so each
                     // direction must be allowed: the least of the two.
                     let d = self
-                        .corner_one_way(map, free, &near, nearest, u, w, x)
-                        .min(self.corner_one_way(map, free, &near, nearest, x, w, u));
+                        .corner_one_way(map, free, &near, u, w, x)
+                        .min(self.corner_one_way(map, free, &near, x, w, u));
                     row[i * k + j] = d;
                     row[j * k + i] = d;
                 }
@@ -435,7 +437,91 @@ impl Roadmap {
                 }
             }
         }
+        self.separate_corners(&mut table);
         (table, release)
+    }
+
+    /// Shortens corners at two vertices that two AGVs may drive at once
+    /// until their triangles are the clearance apart (docs/model.md §5,
+    /// "Rounded corners"): for each such pair nearer than that, in order of
+    /// their vertices, both are scaled by 3/4, 1/2 or 1/4, the first that
+    /// parts them, else cut to (|ww'| − D)/2, which parts any two triangles
+    /// (each lies within its length of its vertex). Shortening only shrinks
+    /// a triangle inside itself, so every other check still holds.
+    fn separate_corners(&self, table: &mut [Vec<f64>]) {
+        let hit = self.clearance_m;
+        let (buckets, longest) = self.vertex_buckets();
+        let n = self.graph.len() as Vertex;
+        // The corners at w as (index in its row, u, x), each pair once.
+        let corners_at = |table: &[Vec<f64>], w: Vertex| -> Vec<(usize, Vertex, Vertex)> {
+            let around = self.graph.neighbours(w);
+            let k = around.len();
+            let mut list = Vec::new();
+            for i in 0..k {
+                for j in (i + 1)..k {
+                    if table[w as usize][i * k + j] > 0.0 {
+                        list.push((i * k + j, around[i], around[j]));
+                    }
+                }
+            }
+            list
+        };
+        for w in 0..n {
+            let pw = self.position(w);
+            let mine = corners_at(table, w);
+            if mine.is_empty() {
+                continue;
+            }
+            // Two triangles lie within half the longest edge of their
+            // vertices: further pairs are apart.
+            let mut near = Vec::new();
+            buckets.visit_within(&self.positions, pw, hit + longest, |c| {
+                if c > w {
+                    near.push(c);
+                }
+            });
+            near.sort_unstable();
+            for &v in &near {
+                let gap = pw.distance(self.position(v)) - hit;
+                for (a, u, x) in corners_at(table, v) {
+                    for &(b, u2, x2) in &mine {
+                        if !may_coexist(v, [u, x], w, [u2, x2]) {
+                            continue;
+                        }
+                        let (la, lb) = (table[v as usize][a], table[w as usize][b]);
+                        let apart = |s: f64| {
+                            let ta = self.corner_triangle(u, v, x, la * s);
+                            let tb = self.corner_triangle(u2, w, x2, lb * s);
+                            // To rounding: an arc that starts where the
+                            // edge releases w begins D from the corners at
+                            // w (the bisection of `release_past`), which a
+                            // distance computed another way finds 1e-14 m
+                            // less.
+                            triangle_triangle_m(&ta, &tb) >= hit - ROUNDING_M
+                        };
+                        if apart(1.0) {
+                            continue;
+                        }
+                        let (na, nb) = match [0.75, 0.5, 0.25].into_iter().find(|&s| apart(s)) {
+                            Some(s) => (la * s, lb * s),
+                            None => (la.min(gap / 2.0), lb.min(gap / 2.0)),
+                        };
+                        let cut = |d: f64| if d < 1e-3 { 0.0 } else { d };
+                        self.set_corner(table, v, a, cut(na));
+                        self.set_corner(table, w, b, cut(nb));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sets the corner at `w` with row index `at` = i·k + j (and its mirror
+    /// j·k + i) to the length `d`.
+    fn set_corner(&self, table: &mut [Vec<f64>], w: Vertex, at: usize, d: f64) {
+        let k = self.graph.neighbours(w).len();
+        let (i, j) = (at / k, at % k);
+        table[w as usize][i * k + j] = d;
+        table[w as usize][j * k + i] = d;
     }
 
     /// The corner triangle of u, w, x with tangent length d: the point d
@@ -480,7 +566,6 @@ impl Roadmap {
         map: &dyn PlanningMap,
         free: &[bool],
         near: &[Vertex],
-        nearest: f64,
         u: Vertex,
         w: Vertex,
         x: Vertex,
@@ -498,8 +583,7 @@ impl Roadmap {
         }
         let cap = (luw - self.release_m(u, w, hit))
             .min(luw / 2.0)
-            .min(lwx / 2.0)
-            .min((nearest - hit) / 2.0);
+            .min(lwx / 2.0);
         for d in [cap, 0.75 * cap, 0.5 * cap, 0.25 * cap] {
             // Below a millimetre an arc buys nothing.
             if d < 1e-3 {
@@ -844,6 +928,31 @@ fn segment_triangle_m(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> f64 {
         .min(segment_segment_m(a, b, t[2], t[0]))
 }
 
+/// The distance between two closed triangles: 0 where they meet (a side
+/// of one crosses the other, or one lies inside the other).
+fn triangle_triangle_m(a: &[DVec2; 3], b: &[DVec2; 3]) -> f64 {
+    (0..3)
+        .map(|k| segment_triangle_m(a[k], a[(k + 1) % 3], b))
+        .fold(point_triangle_m(b[0], a), f64::min)
+}
+
+/// Whether two AGVs may be in arcs at once at the corner of vertex `w`
+/// between `a` and `b` and at the corner of `w2` (≠ w) between `a2` and
+/// `b2` (docs/model.md §5, "Rounded corners"). An AGV in an arc at w coming
+/// from one end holds w and the other end and has released the first; two
+/// AGVs never hold one vertex. Nor can one have come from w2 to w while the
+/// other came from w to w2: each held the vertex it left until after it
+/// took the next, so each would have taken its next vertex before the other
+/// released it.
+fn may_coexist(w: Vertex, [a, b]: [Vertex; 2], w2: Vertex, [a2, b2]: [Vertex; 2]) -> bool {
+    [(a, b), (b, a)].into_iter().any(|(from, to)| {
+        [(a2, b2), (b2, a2)].into_iter().any(|(from2, to2)| {
+            let disjoint = w != to2 && to != w2 && to != to2;
+            disjoint && !(from == w2 && from2 == w)
+        })
+    })
+}
+
 /// The distance from `p` to the segment ab.
 fn point_segment_m(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let ab = b - a;
@@ -1093,5 +1202,50 @@ impl Buckets {
             found |= positions[v as usize].distance(p) < radius;
         });
         found
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Corners at neighbouring vertices 1 and 2 (docs/model.md §5,
+    /// "Rounded corners"), the edge 1–2 between them.
+    #[test]
+    fn corners_two_agvs_cannot_drive_at_once_are_told_apart() {
+        // Both turn on the shared edge: only a swap along it would let both
+        // be in their arcs, or one would hold the other's vertex.
+        assert!(!may_coexist(1, [2, 3], 2, [1, 4]));
+        // One turns on it: the AGV from 1 through 2 on to 4 and another
+        // from 5 through 1 on to 3 are apart in what they hold.
+        assert!(may_coexist(1, [3, 5], 2, [1, 4]));
+        // Both touch 3: one may come from it while the other goes on to
+        // it (3 through 1 to 5 holds 1 and 5; 6 through 2 to 3 holds 2, 3).
+        assert!(may_coexist(1, [3, 5], 2, [3, 6]));
+        // Round the triangle 1, 2, 3: every way through the two corners
+        // holds 1, 2 or 3 twice.
+        assert!(!may_coexist(1, [2, 3], 2, [1, 3]));
+        // Far apart, sharing nothing.
+        assert!(may_coexist(1, [3, 4], 2, [5, 6]));
+    }
+
+    #[test]
+    fn triangles_apart_inside_and_crossing() {
+        let t = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+            [
+                DVec2::new(a.0, a.1),
+                DVec2::new(b.0, b.1),
+                DVec2::new(c.0, c.1),
+            ]
+        };
+        let big = t((0.0, 0.0), (4.0, 0.0), (0.0, 4.0));
+        let inside = t((0.5, 0.5), (1.0, 0.5), (0.5, 1.0));
+        let crossing = t((3.0, -1.0), (3.0, 3.0), (5.0, 1.0));
+        let beside = t((0.0, -2.0), (4.0, -2.0), (2.0, -3.0));
+        assert_eq!(triangle_triangle_m(&big, &inside), 0.0);
+        assert_eq!(triangle_triangle_m(&inside, &big), 0.0);
+        assert_eq!(triangle_triangle_m(&big, &crossing), 0.0);
+        assert!((triangle_triangle_m(&big, &beside) - 2.0).abs() < 1e-12);
+        assert!((triangle_triangle_m(&beside, &big) - 2.0).abs() < 1e-12);
     }
 }

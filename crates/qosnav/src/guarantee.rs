@@ -65,13 +65,15 @@ impl RoadmapReport {
     }
 
     /// The line `qosnav validate` prints, e.g. `roadmap (priority
-    /// coordination): 812 vertices, 1490 edges; biconnected: yes; 30 AGVs <
-    /// 812 vertices: the guarantee holds`.
+    /// coordination, pitch 2 m): 812 vertices, 1490 edges; biconnected:
+    /// yes; 30 AGVs < 812 vertices: the guarantee holds`.
     pub fn line(&self) -> String {
         let c = &self.conditions;
         let mut line = format!(
-            "roadmap (priority coordination): {} vertices, {} edges; ",
-            c.vertices, c.edges
+            "roadmap (priority coordination, pitch {} m): {} vertices, {} edges; ",
+            Num(self.pitch_m),
+            c.vertices,
+            c.edges
         );
         if !c.points_connected {
             line.push_str("transport points not connected; ");
@@ -297,7 +299,7 @@ mod tests {
         assert!(r.holds());
         assert_eq!(
             r.line(),
-            "roadmap (priority coordination): 812 vertices, 1624 edges; biconnected: yes; edges D_hit apart: yes; 30 AGVs < 812 vertices: the guarantee holds"
+            "roadmap (priority coordination, pitch 2 m): 812 vertices, 1624 edges; biconnected: yes; edges D_hit apart: yes; 30 AGVs < 812 vertices: the guarantee holds"
         );
         assert_eq!(r.failed_conditions(), None);
         assert_eq!(r.disconnected_warning(), None);
@@ -308,13 +310,13 @@ mod tests {
         let one = report(10, 1, true, 1);
         assert_eq!(
             one.line(),
-            "roadmap (priority coordination): 10 vertices, 20 edges; biconnected: no, 1 cut vertex (near (0.25, 0.33) m); edges D_hit apart: yes; 1 AGV < 10 vertices: the guarantee does not hold"
+            "roadmap (priority coordination, pitch 2 m): 10 vertices, 20 edges; biconnected: no, 1 cut vertex (near (0.25, 0.33) m); edges D_hit apart: yes; 1 AGV < 10 vertices: the guarantee does not hold"
         );
         let all = report(4, 5, false, 4);
         assert!(!all.holds());
         assert_eq!(
             all.line(),
-            "roadmap (priority coordination): 4 vertices, 8 edges; transport points not connected; biconnected: no, 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); edges D_hit apart: no, closest 0.63 m < 1 m, 2 edges without a release; 4 AGVs >= 4 vertices: the guarantee does not hold"
+            "roadmap (priority coordination, pitch 2 m): 4 vertices, 8 edges; transport points not connected; biconnected: no, 5 cut vertices (near (0.25, 0.33) m, (1.25, 0.33) m, (2.25, 0.33) m, ...); edges D_hit apart: no, closest 0.63 m < 1 m, 2 edges without a release; 4 AGVs >= 4 vertices: the guarantee does not hold"
         );
         assert_eq!(
             all.failed_conditions().as_deref(),

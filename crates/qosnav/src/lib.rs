@@ -26,4 +26,4 @@ mod world;
 pub use error::Error;
 pub use method::{Coordination, GlobalKind, LocalKind, Method, PlannerField};
 pub use scenario::Scenario;
-pub use world::{Estimated, Measurements, Online, World, WorldError};
+pub use world::{Estimated, Measurements, Online, ROADMAP_PITCHES_M, World, WorldError};

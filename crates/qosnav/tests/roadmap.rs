@@ -19,7 +19,7 @@ const PITCHES_M: [f64; 5] = [2.0, 0.5, 1.25, 1.7, 3.0];
 fn world(kind: Kind, seed: u64, pitch_m: f64) -> World {
     let mut scenario = layouts::generate(kind, seed);
     scenario.radio.shadowing.enabled = false;
-    scenario.fleet.roadmap_pitch_m = pitch_m;
+    scenario.fleet.roadmap_pitch_m = Some(pitch_m);
     World::new(scenario).unwrap()
 }
 
@@ -214,11 +214,14 @@ fn cross(o: DVec2, a: DVec2, b: DVec2) -> f64 {
 
 /// Whether the open segments ab and cd cross at one point inside both: a
 /// proper intersection, each segment's ends strictly on either side of the
-/// other's line.
+/// other's line. Their bounding boxes must overlap first: for segments on
+/// one line the cross products are rounding noise of either sign, which
+/// alone would make two collinear edges tens of metres apart "cross".
 fn properly_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let boxes_overlap = a.min(b).cmple(c.max(d)).all() && c.min(d).cmple(a.max(b)).all();
     let (d1, d2) = (cross(c, d, a), cross(c, d, b));
     let (d3, d4) = (cross(a, b, c), cross(a, b, d));
-    d1 * d2 < 0.0 && d3 * d4 < 0.0
+    boxes_overlap && d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 /// Whether segments ab and cd meet: a proper crossing, or an end of one
@@ -705,13 +708,17 @@ fn to_triangle(p: DVec2, t: &[DVec2; 3]) -> f64 {
 /// barycentric grid of 1 cm), from every vertex but the corner's and the
 /// far end, and from every edge not ending at the corner's vertex; every
 /// other edge at the vertex, from its release with corners on, at least the
-/// clearance from the triangle (sampled every centimetre); and the arc from
-/// the vertex it comes from starts where that vertex is released.
+/// clearance from the triangle (sampled every centimetre); the arc from
+/// the vertex it comes from starts where that vertex is released; and any
+/// two triangles at different vertices that two AGVs may be in at once
+/// (`may_coexist`) at least the clearance apart.
 fn check_corners(world: &World) -> Result<usize, String> {
     let roadmap = world.roadmap().map_err(|e| e.to_string())?;
     let (map, graph, hit) = (world.planning_map(), roadmap.graph(), roadmap.clearance_m());
     let at = |v: u32| roadmap.position(v);
     let mut rounded = 0;
+    // Every corner once (u < x): its vertex, ends and triangle.
+    let mut triangles: Vec<(u32, [u32; 2], [DVec2; 3])> = Vec::new();
     for w in 0..graph.len() as u32 {
         let around = graph.neighbours(w);
         for &u in around {
@@ -732,6 +739,9 @@ fn check_corners(world: &World) -> Result<usize, String> {
                     return Err(format!("{name}: starts before its vertex is released"));
                 }
                 let t = [at(w) - e1 * d, at(w), at(w) + e2 * d];
+                if u < x {
+                    triangles.push((w, [u, x], t));
+                }
                 let n = (d / 0.01).ceil() as usize;
                 for i in 0..=n {
                     for j in 0..=(n - i) {
@@ -786,7 +796,71 @@ fn check_corners(world: &World) -> Result<usize, String> {
             }
         }
     }
+    // Two triangles nearer than the clearance lie within twice the longest
+    // tangent length and the clearance of each other's vertices.
+    let longest = triangles
+        .iter()
+        .map(|(_, _, t)| t[0].distance(t[1]))
+        .fold(0.0, f64::max);
+    let buckets = Buckets::new(
+        &triangles.iter().map(|&(w, _, _)| at(w)).collect::<Vec<_>>(),
+        hit + 2.0 * longest,
+    );
+    for (k, &(w, ends, t)) in triangles.iter().enumerate() {
+        for m in buckets.around(at(w)) {
+            let (w2, ends2, t2) = triangles[m];
+            if m <= k || w2 == w || !may_coexist((w, ends), (w2, ends2)) {
+                continue;
+            }
+            let apart = triangles_apart_m(&t, &t2);
+            if apart < hit - 1e-9 {
+                return Err(format!(
+                    "corners {}-{w}-{} and {}-{w2}-{} may be driven at once {apart} m apart",
+                    ends[0], ends[1], ends2[0], ends2[1]
+                ));
+            }
+        }
+    }
     Ok(rounded)
+}
+
+/// Whether one AGV may be in an arc at the corner (w, {a, b}) while another
+/// is in one at (w2, {a2, b2}): for some way through each, the vertices
+/// each then holds (its corner's and the one it goes on to) are disjoint,
+/// and they did not come each from the other's corner vertex (a swap along
+/// one edge, which holding the vertex left until the next is taken rules
+/// out).
+fn may_coexist((w, [a, b]): (u32, [u32; 2]), (w2, [a2, b2]): (u32, [u32; 2])) -> bool {
+    let ways = |a: u32, b: u32| [(a, b), (b, a)];
+    ways(a, b).iter().any(|&(from, to)| {
+        ways(a2, b2).iter().any(|&(from2, to2)| {
+            let held = [w, to];
+            let held2 = [w2, to2];
+            let shared = held.iter().any(|v| held2.contains(v));
+            let swap = from == w2 && from2 == w;
+            !(shared || swap)
+        })
+    })
+}
+
+/// The distance between two closed triangles: 0 where a side of one meets
+/// a side of the other or a corner of one lies inside the other, else the
+/// least distance from a corner of one to a side of the other (where two
+/// disjoint convex polygons come nearest).
+fn triangles_apart_m(t: &[DVec2; 3], t2: &[DVec2; 3]) -> f64 {
+    let sides = |t: &[DVec2; 3]| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
+    let touch = sides(t)
+        .iter()
+        .any(|&(a, b)| sides(t2).iter().any(|&(c, d)| meet(a, b, c, d)))
+        || to_triangle(t[0], t2) == 0.0
+        || to_triangle(t2[0], t) == 0.0;
+    if touch {
+        return 0.0;
+    }
+    t.iter()
+        .map(|&p| to_triangle(p, t2))
+        .chain(t2.iter().map(|&p| to_triangle(p, t)))
+        .fold(f64::INFINITY, f64::min)
 }
 
 proptest! {

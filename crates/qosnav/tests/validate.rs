@@ -137,7 +137,8 @@ fn help_is_not_an_error() {
 fn roadmap_line(stdout: &str) -> (usize, usize, &str) {
     let line = stdout
         .lines()
-        .find_map(|l| l.strip_prefix("roadmap (priority coordination): "))
+        .find_map(|l| l.strip_prefix("roadmap (priority coordination, pitch "))
+        .and_then(|l| l.split_once(" m): ").map(|(_, rest)| rest))
         .unwrap_or_else(|| panic!("no roadmap line in {stdout}"));
     let mut words = line.split_whitespace();
     let vertices = words.next().unwrap().parse().unwrap();
@@ -272,6 +273,40 @@ fn a_priority_run_warns_once_where_the_guarantee_does_not_hold() {
     assert_eq!(run("scenarios/open-hall.json", "priority", true), "");
 }
 
+/// With `fleet.roadmap_pitch_m` unset the roadmap is built at the coarsest
+/// pitch of the ladder that connects every transport point and is spaced
+/// (docs/model.md §5, "Priority coordination"): Nav2's warehouse map, whose
+/// narrow aisles the 2 m and 1.75 m lattices do not reach, gets 1.5 m, and
+/// a pitch that is set is kept even where it cuts points off.
+#[test]
+fn an_unset_pitch_is_the_coarsest_that_serves_every_point() {
+    let path = workspace_root().join("scenarios/nav2-warehouse.json");
+    let scenario = qosnav::Scenario::load(&path).unwrap();
+    assert_eq!(scenario.fleet.roadmap_pitch_m, None);
+    let serves = |pitch_m: Option<f64>| {
+        let mut s = scenario.clone();
+        s.fleet.roadmap_pitch_m = pitch_m;
+        let world = qosnav::World::new(s).unwrap();
+        let roadmap = world.roadmap().unwrap();
+        let c = roadmap.conditions();
+        (roadmap.pitch_m(), c.points_connected && c.spaced())
+    };
+    assert_eq!(serves(Some(2.0)), (2.0, false));
+    assert_eq!(serves(Some(1.75)), (1.75, false));
+    assert_eq!(serves(None), (1.5, true));
+    let out = qosnav_ok(&["validate", "--scenario", path.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("roadmap (priority coordination, pitch 1.5 m): "),
+        "{stdout}"
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// A generated hall whose transport points the roadmap does not all connect
 /// gets a warning naming the points cut off, besides the roadmap line. Since
 /// edges follow lanes round corners every generated hall at the default
@@ -283,7 +318,7 @@ fn a_roadmap_that_does_not_connect_the_points_is_warned_of() {
     let (seed, world) = (0..30)
         .map(|seed| {
             let mut scenario = layouts::generate(layouts::Kind::Rooms, seed);
-            scenario.fleet.roadmap_pitch_m = 4.0;
+            scenario.fleet.roadmap_pitch_m = Some(4.0);
             (seed, qosnav::World::new(scenario).unwrap())
         })
         .find(|(_, w)| !w.roadmap().unwrap().conditions().points_connected)

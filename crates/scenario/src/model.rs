@@ -798,8 +798,11 @@ pub struct Fleet {
     /// An AGV further than this from where its plan has it plans again.
     pub replan_deviation_m: f64,
     /// The least distance between two vertices of the roadmap of priority
-    /// coordination (transport points aside).
-    pub roadmap_pitch_m: f64,
+    /// coordination (transport points aside); unset, the coarsest of a
+    /// ladder from 2 m whose roadmap serves every transport point
+    /// (docs/model.md §5, "Priority coordination").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roadmap_pitch_m: Option<f64>,
     /// How far ahead (m, along its way) an AGV under priority coordination
     /// may ask for its next vertex, its robot still driving to the last one.
     pub lookahead_m: f64,
@@ -818,7 +821,7 @@ impl Default for Fleet {
             hold_after_s: 2.0,
             plan_wait_limit_s: 120.0,
             replan_deviation_m: 6.0,
-            roadmap_pitch_m: 2.0,
+            roadmap_pitch_m: None,
             lookahead_m: 3.0,
             round_corners: true,
         }

@@ -507,13 +507,14 @@ impl Scenario {
         Check::non_negative_up_to("fleet.hold_after_s", f.hold_after_s, 3600.0)?;
         Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)?;
         Check::positive_up_to("fleet.replan_deviation_m", f.replan_deviation_m, 1e6)?;
-        Check::positive_up_to("fleet.roadmap_pitch_m", f.roadmap_pitch_m, 100.0)?;
         Check::non_negative_up_to("fleet.lookahead_m", f.lookahead_m, 1000.0)?;
-        Check::at_least(
-            "fleet.roadmap_pitch_m",
-            f.roadmap_pitch_m,
-            self.area.grid_step_m,
-        )
+        match f.roadmap_pitch_m {
+            Some(pitch) => {
+                Check::positive_up_to("fleet.roadmap_pitch_m", pitch, 100.0)?;
+                Check::at_least("fleet.roadmap_pitch_m", pitch, self.area.grid_step_m)
+            }
+            None => Ok(()),
+        }
     }
 
     fn validate_grid_step(&self) -> Result<(), ScenarioError> {

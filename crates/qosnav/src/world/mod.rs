@@ -28,6 +28,13 @@ use radio::RadioModel;
 use scenario::Scenario;
 use std::sync::{Arc, OnceLock};
 
+/// The pitches a roadmap is tried at when `fleet.roadmap_pitch_m` is unset,
+/// coarsest first (docs/model.md §5, "Priority coordination"): a coarser
+/// roadmap lets an AGV hold more road ahead, a finer one reaches into
+/// narrower aisles.
+pub const ROADMAP_PITCHES_M: [f64; 7] =
+    [fleet_sim::DEFAULT_PITCH_M, 1.75, 1.5, 1.25, 1.0, 0.75, 0.5];
+
 /// A scenario made concrete: the occupancy grid, the radio model with its
 /// shadowing generator, and every engine a method can name.
 ///
@@ -279,19 +286,47 @@ impl World {
     }
 
     /// The roadmap a fleet under priority coordination moves on, built on
-    /// first use (docs/model.md §5, "Priority coordination").
+    /// first use (docs/model.md §5, "Priority coordination"): at
+    /// `fleet.roadmap_pitch_m`, or unset at the first pitch of
+    /// [`ROADMAP_PITCHES_M`] not below the grid step whose roadmap connects
+    /// every transport point and is spaced, else at the first of them.
     pub fn roadmap(&self) -> Result<&Roadmap, WorldError> {
         if let Some(roadmap) = self.roadmap.get() {
             return Ok(roadmap);
         }
-        let roadmap = Roadmap::build(
-            self.planning_map(),
-            &self.transport_points(),
-            self.scenario.fleet.roadmap_pitch_m,
-            // The AGVs drive its edges: each keeps D_hit from obstacles.
-            self.scenario.planning.hit_distance_m,
-        )
-        .map_err(|e| WorldError::parameter("fleet.roadmap_pitch_m", e))?;
+        let build = |pitch_m: f64| {
+            Roadmap::build(
+                self.planning_map(),
+                &self.transport_points(),
+                pitch_m,
+                // The AGVs drive its edges: each keeps D_hit from obstacles.
+                self.scenario.planning.hit_distance_m,
+            )
+            .map_err(|e| WorldError::parameter("fleet.roadmap_pitch_m", e))
+        };
+        let roadmap = match self.scenario.fleet.roadmap_pitch_m {
+            Some(pitch_m) => build(pitch_m)?,
+            None => {
+                let step = self.scenario.area.grid_step_m;
+                let mut first = None;
+                let mut chosen = None;
+                for &pitch_m in ROADMAP_PITCHES_M.iter().filter(|&&p| p >= step) {
+                    let roadmap = build(pitch_m)?;
+                    let c = roadmap.conditions();
+                    if c.points_connected && c.spaced() {
+                        chosen = Some(roadmap);
+                        break;
+                    }
+                    first.get_or_insert(roadmap);
+                }
+                match chosen.or(first) {
+                    Some(roadmap) => roadmap,
+                    // A grid step above every pitch of the ladder: the
+                    // pitch of the grid itself.
+                    None => build(step)?,
+                }
+            }
+        };
         // Two threads may both build it; the maps are the same either way.
         Ok(self.roadmap.get_or_init(|| roadmap))
     }
