@@ -39,14 +39,14 @@ pub struct PriorityConfig {
 
 impl Default for PriorityConfig {
     /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
-    /// 1.5x, a lookahead of [`DEFAULT_LOOKAHEAD_M`], the paper's limits: chosen on
+    /// 3x, a lookahead of [`DEFAULT_LOOKAHEAD_M`], the paper's limits: chosen on
     /// the warehouse at 1 to 60 AGVs (docs/model.md §5, "The fleet under
     /// priority coordination", where the measurements are).
     fn default() -> Self {
         Self {
             sweeps: 3,
             off_route_factor: 1.25,
-            against_lane_factor: 1.5,
+            against_lane_factor: 3.0,
             lookahead_m: DEFAULT_LOOKAHEAD_M,
             round_corners: true,
             limits: MotionLimits::PAPER,

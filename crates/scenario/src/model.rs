@@ -806,6 +806,9 @@ pub struct Fleet {
     /// How far ahead (m, along its way) an AGV under priority coordination
     /// may ask for its next vertex, its robot still driving to the last one.
     pub lookahead_m: f64,
+    /// How much dearer an AGV under priority coordination finds a move
+    /// against its soft one-way lane (≥ 1; 1 makes every lane two-way).
+    pub against_lane_factor: f64,
     /// Whether AGVs under priority coordination may drive arcs through the
     /// corners of their ways where the roadmap allows, instead of stopping
     /// and turning on the spot.
@@ -823,6 +826,7 @@ impl Default for Fleet {
             replan_deviation_m: 6.0,
             roadmap_pitch_m: None,
             lookahead_m: 3.0,
+            against_lane_factor: 3.0,
             round_corners: true,
         }
     }

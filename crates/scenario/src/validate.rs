@@ -508,6 +508,8 @@ impl Scenario {
         Check::non_negative_up_to("fleet.plan_wait_limit_s", f.plan_wait_limit_s, 1e9)?;
         Check::positive_up_to("fleet.replan_deviation_m", f.replan_deviation_m, 1e6)?;
         Check::non_negative_up_to("fleet.lookahead_m", f.lookahead_m, 1000.0)?;
+        Check::at_least("fleet.against_lane_factor", f.against_lane_factor, 1.0)?;
+        Check::at_most("fleet.against_lane_factor", f.against_lane_factor, 1000.0)?;
         match f.roadmap_pitch_m {
             Some(pitch) => {
                 Check::positive_up_to("fleet.roadmap_pitch_m", pitch, 100.0)?;

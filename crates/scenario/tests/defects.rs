@@ -358,6 +358,10 @@ fn fleet_margins_out_of_range_name_their_field() {
         ("plan_wait_limit_s", json!(-1.0)),
         ("lookahead_m", json!(-0.1)),
         ("lookahead_m", json!(1e4)),
+        ("against_lane_factor", json!(0.5)),
+        ("against_lane_factor", json!(1e4)),
+        ("roadmap_pitch_m", json!(0.0)),
+        ("roadmap_pitch_m", json!(0.1)),
     ] {
         let mut v = paper();
         v["fleet"] = json!({ field: value });

@@ -52,6 +52,7 @@ impl Engines {
             limits: dwa_coordinated.config().limits,
             lookahead_m: scenario.fleet.lookahead_m,
             round_corners: scenario.fleet.round_corners,
+            against_lane_factor: scenario.fleet.against_lane_factor,
             ..PriorityConfig::default()
         };
         let f = &scenario.fleet;
@@ -150,12 +151,16 @@ fn dwa_config(s: &Scenario, coordinated: bool) -> DwaConfig {
 
 #[cfg(test)]
 mod tests {
-    /// The scenario's default lookahead is the coordinator's.
+    /// The scenario's default lookahead and lane factor are the
+    /// coordinator's.
     #[test]
-    fn the_default_lookahead_is_the_coordinators() {
-        assert_eq!(
-            scenario::Fleet::default().lookahead_m,
-            fleet_sim::DEFAULT_LOOKAHEAD_M
+    fn the_default_lookahead_and_lanes_are_the_coordinators() {
+        let (fleet, config) = (
+            scenario::Fleet::default(),
+            fleet_sim::PriorityConfig::default(),
         );
+        assert_eq!(fleet.lookahead_m, fleet_sim::DEFAULT_LOOKAHEAD_M);
+        assert_eq!(fleet.lookahead_m, config.lookahead_m);
+        assert_eq!(fleet.against_lane_factor, config.against_lane_factor);
     }
 }
