@@ -67,7 +67,7 @@ fn the_layouts_run_end_to_end() {
     assert_eq!(names, expected, "nothing staged is left");
 
     let (header, summary) = table(&std::fs::read_to_string(out.join("summary.csv")).unwrap());
-    assert_eq!(header.len(), 19, "{header:?}");
+    assert_eq!(header.len(), 20, "{header:?}");
     assert_eq!(summary.len(), LAYOUTS.len() * 2 * MODES.len());
     let at = |name: &str| column(&header, name);
     for (k, layout) in LAYOUTS.iter().enumerate() {
@@ -95,9 +95,16 @@ fn the_layouts_run_end_to_end() {
                 "se_gain_ci95_low",
                 "tasks_finished_per_agv_hour",
                 "abandoned_fraction",
+                "held_fraction",
                 "agv_violations_substep",
             ] {
                 assert_eq!(r[at(name)], f[column(&fh, name)], "{layout}: {name}");
+            }
+            // Admission holds AGVs back under priority coordination only.
+            let held: f64 = r[at("held_fraction")].parse().unwrap();
+            assert!((0.0..=1.0).contains(&held), "{layout}: {held}");
+            if r[at("coordination")] != "priority" {
+                assert_eq!(held, 0.0, "{layout}");
             }
             let wall: f64 = r[at("wall_s_per_trial")].parse().unwrap();
             assert!(wall.is_finite() && wall >= 0.0, "{layout}: {wall}");

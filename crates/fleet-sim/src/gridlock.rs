@@ -273,6 +273,7 @@ mod tests {
             separation: Separation::default(),
             plan_waits: 0,
             replans: 0,
+            held_s: 0.0,
             trace,
             plans: Vec::new(),
             trace_qos: Vec::new(),

@@ -70,6 +70,13 @@ macro_rules! with_trial_metrics {
                 plan_waits: u64 = sum(|o| o.plan_waits) => { total: plan_waits, };
                 /// Plans a coordinated AGV made again after leaving its plan.
                 replans: u64 = sum(|o| o.replans) => { total: replans, };
+                /// AGV-seconds held back by admission before a task
+                /// (docs/model.md §5, "Admission").
+                held_s: f64 = sum(|o| o.held_s) => {
+                    total: held_s,
+                    per_agv_hour: held_s_per_agv_hour,
+                    per_trial: held_s,
+                };
             }
             violations {
                 /// Sampling times at which an AGV was nearer than D_hit to an

@@ -116,6 +116,9 @@ pub struct TrialOutcome {
     /// [`crate::FleetConfig::replan_deviation_m`] from where its plan had it
     /// (0 without coordination).
     pub replans: u64,
+    /// AGV-seconds spent held back by admission before a task (0 without
+    /// priority coordination; docs/model.md §5, "Admission").
+    pub held_s: f64,
     /// One row per AGV per sampling time, time outer and AGV inner; empty
     /// unless the trace was asked for.
     pub trace: Vec<TraceRow>,

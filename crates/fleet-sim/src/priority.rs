@@ -35,7 +35,18 @@ pub struct PriorityConfig {
     /// V, Ω, A^v and A^ω of eqs. (2a)-(2d): the window every control of the
     /// AGVs driving the roadmap lies in.
     pub limits: MotionLimits,
+    /// At most this many AGVs are on tasks at once (docs/model.md §5,
+    /// "Admission"); `None`: no limit.
+    pub max_active: Option<usize>,
+    /// Admission's gate closes while the share of AGVs on tasks that stand
+    /// still, smoothed over [`crate::ADMISSION_TIME_CONSTANT_S`], exceeds
+    /// this (in (0, 1]; 1 never closes it).
+    pub stopped_share: f64,
 }
+
+/// The default of [`PriorityConfig::stopped_share`] (docs/model.md §5,
+/// "Admission", where it was chosen).
+pub const DEFAULT_STOPPED_SHARE: f64 = 0.2;
 
 impl Default for PriorityConfig {
     /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
@@ -50,6 +61,8 @@ impl Default for PriorityConfig {
             lookahead_m: DEFAULT_LOOKAHEAD_M,
             round_corners: true,
             limits: MotionLimits::PAPER,
+            max_active: None,
+            stopped_share: DEFAULT_STOPPED_SHARE,
         }
     }
 }
@@ -61,6 +74,20 @@ pub const DEFAULT_LOOKAHEAD_M: f64 = 3.0;
 
 impl PriorityConfig {
     pub(crate) fn check(&self) -> Result<(), SimError> {
+        if !(self.stopped_share > 0.0 && self.stopped_share <= 1.0) {
+            return Err(SimError::BadParameter {
+                name: "stopped_share",
+                expected: "above 0 and at most 1",
+                value: self.stopped_share,
+            });
+        }
+        if self.max_active == Some(0) {
+            return Err(SimError::BadParameter {
+                name: "max_active",
+                expected: "at least 1",
+                value: 0.0,
+            });
+        }
         if !(0.0..=1e3).contains(&self.lookahead_m) {
             return Err(SimError::BadParameter {
                 name: "lookahead_m",
@@ -132,6 +159,9 @@ pub(crate) struct Coordinator<'a> {
     /// Whether AGVs round corners ([`PriorityConfig::round_corners`] on a
     /// roadmap built for their D_hit).
     round: bool,
+    /// Per vertex, whether a held AGV may park there ([`parking_vertices`]);
+    /// empty until an AGV is first held.
+    parking: Vec<bool>,
 }
 
 impl<'a> Coordinator<'a> {
@@ -192,7 +222,50 @@ impl<'a> Coordinator<'a> {
             on_route,
             dt_s,
             round,
+            parking: Vec::new(),
         })
+    }
+
+    /// Sends held `agv` to park (docs/model.md §5, "Admission"): to the
+    /// parking vertex nearest its tail in edges (ties in breadth-first
+    /// order) that is no other AGV's goal; where there is none it keeps its
+    /// goal.
+    pub(crate) fn park(&mut self, agv: usize) -> Result<(), SimError> {
+        let graph = self.roadmap.graph();
+        if self.parking.is_empty() {
+            self.parking = parking_vertices(self.roadmap);
+        }
+        let mut unavailable = vec![false; graph.len()];
+        for other in (0..self.pibt.len()).filter(|&a| a != agv) {
+            unavailable[self.pibt.goal(other) as usize] = true;
+        }
+        let from = self.pibt.tail(agv);
+        let mut seen = vec![false; graph.len()];
+        seen[from as usize] = true;
+        let mut queue = std::collections::VecDeque::from([from]);
+        while let Some(v) = queue.pop_front() {
+            if self.parking[v as usize] && !unavailable[v as usize] {
+                if v != self.pibt.goal(agv) {
+                    let h = route_guidance(
+                        self.roadmap,
+                        &self.moves,
+                        &mut self.on_route,
+                        &self.cfg,
+                        v,
+                        None,
+                    );
+                    self.pibt.set_goal(agv, v, h)?;
+                }
+                return Ok(());
+            }
+            for &u in graph.neighbours(v) {
+                if !seen[u as usize] {
+                    seen[u as usize] = true;
+                    queue.push_back(u);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Whether transport point `point` is the goal of an AGV other than `agv`.
@@ -350,6 +423,30 @@ impl<'a> Coordinator<'a> {
             },
         )
     }
+}
+
+/// Where held AGVs park (docs/model.md §5, "Admission"): the vertices other
+/// than transport points whose betweenness over the shortest paths between
+/// transport points ([`lifelong::Graph::betweenness`]) is at most the lower
+/// quartile of theirs: out of the way of the tasks.
+fn parking_vertices(roadmap: &Roadmap) -> Vec<bool> {
+    let graph = roadmap.graph();
+    let points: Vec<Vertex> = (0..graph.len() as Vertex)
+        .filter(|&v| roadmap.is_point_vertex(v))
+        .collect();
+    let b = graph.betweenness(&points);
+    let mut others: Vec<f64> = (0..graph.len())
+        .filter(|&v| !roadmap.is_point_vertex(v as Vertex))
+        .map(|v| b[v])
+        .collect();
+    if others.is_empty() {
+        return vec![false; graph.len()];
+    }
+    others.sort_by(f64::total_cmp);
+    let quartile = others[(others.len() - 1) / 4];
+    (0..graph.len())
+        .map(|v| !roadmap.is_point_vertex(v as Vertex) && b[v] <= quartile)
+        .collect()
 }
 
 /// Whether the move from `a` to `b` goes against its lane: a move more along

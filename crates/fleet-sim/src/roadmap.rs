@@ -667,6 +667,11 @@ impl Roadmap {
         index as Vertex
     }
 
+    /// Whether `v` is the vertex of a transport point.
+    pub fn is_point_vertex(&self, v: Vertex) -> bool {
+        (v as usize) < self.points
+    }
+
     pub fn pitch_m(&self) -> f64 {
         self.pitch_m
     }

@@ -1,3 +1,4 @@
+use crate::admission::Admission;
 use crate::draw::{Destinations, distinct_starts};
 use crate::priority::Coordinator;
 use crate::separation::Monitor;
@@ -226,6 +227,11 @@ struct Task {
     /// Since when a coordinated AGV has found no conflict-free plan: it holds
     /// its cell and plans the same task again at every sampling time.
     waiting_since_s: Option<f64>,
+    /// Since when an AGV under priority coordination has been held back by
+    /// admission (docs/model.md §5, "Admission"): `index` is then the task
+    /// it will start, `destination` the point it was last bound for (its
+    /// goal on the roadmap still), and it has no plan.
+    held_since_s: Option<f64>,
 }
 
 /// A task's first plan: abandonment (5·τ_t0 after its t0) and the normalised
@@ -259,6 +265,18 @@ impl Task {
             plan: None,
             promise: None,
             waiting_since_s: None,
+            held_since_s: None,
+        }
+    }
+
+    /// An AGV held back from starting task `index` since `t_s`, last bound
+    /// for `destination`.
+    fn held(index: u32, destination: usize, t_s: f64) -> Self {
+        Task {
+            index,
+            destination,
+            held_since_s: Some(t_s),
+            ..Task::placeholder()
         }
     }
 }
@@ -279,6 +297,11 @@ struct Fleet<'a> {
     plan_log: Vec<PlanRecord>,
     /// The coordinator of a fleet under priority coordination.
     priority: Option<Coordinator<'a>>,
+    /// Which AGVs are on tasks (docs/model.md §5, "Admission"); always
+    /// open without priority coordination.
+    admission: Admission,
+    /// AGV-seconds spent held back, of AGVs released so far.
+    held_s: f64,
 }
 
 impl Fleet<'_> {
@@ -320,6 +343,7 @@ impl Fleet<'_> {
             plan: None,
             promise: None,
             waiting_since_s: None,
+            held_since_s: None,
         };
         let task = self.plan_task(agv, task, t_s)?;
         if let Some(coordinator) = &mut self.priority {
@@ -451,6 +475,9 @@ impl Fleet<'_> {
     /// Returns whether the AGV spent this sampling time waiting.
     fn close_or_keep(&mut self, agv: usize, t_s: f64) -> Result<bool, SimError> {
         let task = &self.tasks[agv];
+        if task.held_since_s.is_some() {
+            return Ok(false);
+        }
         if let Some(since_s) = task.waiting_since_s {
             if t_s - since_s <= self.cfg.plan_wait_limit_s {
                 return self.replan(agv, t_s);
@@ -482,8 +509,53 @@ impl Fleet<'_> {
             }
         }
         let (next, previous) = (self.tasks[agv].index + 1, self.tasks[agv].destination);
+        // Someone waits before it, or too many are on tasks: it waits too.
+        if self
+            .admission
+            .must_hold(self.tasks.len() - self.admission.held())
+        {
+            self.hold(agv, Task::held(next, previous, t_s))?;
+            return Ok(false);
+        }
         self.tasks[agv] = self.assign(agv, next, previous, t_s)?;
         Ok(self.tasks[agv].waiting_since_s.is_some())
+    }
+
+    /// Holds `agv` back with `task` and sends it to park.
+    fn hold(&mut self, agv: usize, task: Task) -> Result<(), SimError> {
+        if agv < self.tasks.len() {
+            self.tasks[agv] = task;
+        } else {
+            self.tasks.push(task);
+        }
+        self.admission.hold(agv);
+        if let Some(coordinator) = &mut self.priority {
+            coordinator.park(agv)?;
+        }
+        Ok(())
+    }
+
+    /// Admission's step at `t_s` (after every AGV's step (1)): starts the
+    /// next task of the AGVs it releases; returns how many of them wait
+    /// for a plan.
+    fn release(&mut self, t_s: f64, dt_s: f64) -> Result<u64, SimError> {
+        let moving = (self.tasks.iter().zip(&self.states)).map(|(task, state)| {
+            (
+                task.held_since_s.is_none(),
+                state.control.v,
+                state.control.omega,
+            )
+        });
+        let released = self.admission.step(dt_s, moving);
+        let mut waits = 0;
+        for agv in released {
+            let task = &self.tasks[agv];
+            self.held_s += task.held_since_s.map_or(0.0, |since| t_s - since);
+            let (next, previous) = (task.index, task.destination);
+            self.tasks[agv] = self.assign(agv, next, previous, t_s)?;
+            waits += u64::from(self.tasks[agv].waiting_since_s.is_some());
+        }
+        Ok(waits)
     }
 
     /// Keeps a copy of a plan `agv` takes up at `t_s` when the trace is
@@ -679,6 +751,12 @@ pub fn run_trial_with<'a>(
         }
     }
     let coordinated = book.is_some();
+    let admission = priority.map_or_else(Admission::open, |(_, p)| {
+        Admission::new(p.max_active.unwrap_or(usize::MAX), p.stopped_share)
+    });
+    let max_active = priority
+        .and_then(|(_, p)| p.max_active)
+        .unwrap_or(usize::MAX);
     let priority = match priority {
         Some((roadmap, priority)) => {
             if points <= n {
@@ -719,12 +797,18 @@ pub fn run_trial_with<'a>(
         replans: 0,
         plan_log: Vec::new(),
         priority,
+        admission,
+        held_s: 0.0,
     };
     // The AGVs measure where they stand before the first plans.
     fleet.plans.observe(0.0, &fleet.states)?;
     for (agv, &start) in starts.iter().enumerate() {
-        let task = fleet.assign(agv, 0, start, 0.0)?;
-        fleet.tasks.push(task);
+        if agv < max_active {
+            let task = fleet.assign(agv, 0, start, 0.0)?;
+            fleet.tasks.push(task);
+        } else {
+            fleet.hold(agv, Task::held(0, start, 0.0))?;
+        }
     }
     let mut plan_waits = fleet
         .tasks
@@ -765,6 +849,7 @@ pub fn run_trial_with<'a>(
             for agv in 0..n {
                 plan_waits += u64::from(fleet.close_or_keep(agv, t_s)?);
             }
+            plan_waits += fleet.release(t_s, dt)?;
             // Pruning every so often keeps the table small at little cost.
             if k % 16 == 0
                 && let Some(book) = fleet.plans.book.as_deref_mut()
@@ -853,6 +938,11 @@ pub fn run_trial_with<'a>(
     for agv in 0..n {
         fleet.close(agv, end_s, TaskStatus::Unfinished);
     }
+    let held_s = fleet.held_s
+        + (fleet.tasks.iter())
+            .filter_map(|t| t.held_since_s)
+            .map(|since| end_s - since)
+            .sum::<f64>();
     Ok(TrialOutcome {
         trial,
         sampling_time_s: dt,
@@ -864,6 +954,7 @@ pub fn run_trial_with<'a>(
         separation: monitor.finish(),
         plan_waits,
         replans: fleet.replans,
+        held_s,
         trace,
         plans: fleet.plan_log,
         trace_qos,

@@ -4,7 +4,7 @@
 
 use astar_planner::AStar;
 use dwa_planner::{Dwa, DwaConfig};
-use fleet_sim::{FleetConfig, PriorityConfig, Roadmap, SimError, run_priority_trial};
+use fleet_sim::{FleetConfig, PriorityConfig, Roadmap, SimError, TrialOutcome, run_priority_trial};
 use nav_core::{GlobalPlanner, PlanningMap};
 use qosnav_fixtures::paper;
 
@@ -14,6 +14,17 @@ fn dwa() -> Dwa {
         ..DwaConfig::default()
     })
     .expect("a valid DWA")
+}
+
+/// Trial 0 of seed `seed` under priority coordination on the paper hall
+/// (its raster, radio map and points, a roadmap of 2 m for D_hit 1 m, A*).
+fn paper_trial(cfg: &FleetConfig, priority: PriorityConfig, seed: u64) -> TrialOutcome {
+    let (map, radio) = (paper::raster(), paper::radio());
+    let roadmap = Roadmap::build(&map, &paper::transport_points(), 2.0, 1.0)
+        .expect("the paper hall's roadmap");
+    let (astar, dwa) = (AStar::default(), dwa());
+    run_priority_trial(cfg, &map, &radio, &astar, &dwa, &roadmap, priority, seed, 0)
+        .expect("a priority trial")
 }
 
 #[test]
@@ -104,6 +115,20 @@ fn bad_configurations_are_refused() {
             },
         ),
         (
+            "max_active",
+            PriorityConfig {
+                max_active: Some(0),
+                ..Default::default()
+            },
+        ),
+        (
+            "stopped_share",
+            PriorityConfig {
+                stopped_share: 0.0,
+                ..Default::default()
+            },
+        ),
+        (
             "limits.max_speed_mps",
             limits(nav_core::MotionLimits {
                 max_speed_mps: 0.0,
@@ -138,36 +163,77 @@ fn bad_configurations_are_refused() {
 /// function of its seed.
 #[test]
 fn a_priority_trial_finishes_tasks_and_keeps_the_fleet_apart() {
-    let map = paper::raster();
-    let radio = paper::radio();
-    let points = paper::transport_points();
-    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).unwrap();
-    let astar = AStar::default();
-    let dwa = dwa();
     let cfg = FleetConfig {
         duration_s: 1200.0,
-        ..FleetConfig::paper(points)
+        ..FleetConfig::paper(paper::transport_points())
     };
-    let run = || {
-        run_priority_trial(
-            &cfg,
-            &map,
-            &radio,
-            &astar,
-            &dwa,
-            &roadmap,
-            PriorityConfig::default(),
-            3,
-            0,
-        )
-        .unwrap()
-    };
+    let run = || paper_trial(&cfg, PriorityConfig::default(), 3);
     let out = run();
     assert!(out.tasks_finished() >= 10, "{}", out.tasks_finished());
     assert_eq!(out.agv_violations + out.obstacle_violations, 0);
     assert_eq!(out.separation.agv_violations_substep, 0);
     assert_eq!(out.separation.obstacle_violations_substep, 0);
     assert_eq!(format!("{:?}", run()), format!("{out:?}"));
+}
+
+/// Admission's limit (docs/model.md §5, "Admission"; its gate off): five
+/// AGVs of which at most two are on tasks at any instant, the others held
+/// and taken first come first served, so that every AGV finishes tasks;
+/// with abandonment off every task that ended arrived. A limit that does
+/// not bind changes nothing, bit for bit.
+#[test]
+fn admission_keeps_at_most_its_limit_on_tasks_and_serves_every_agv() {
+    let cfg = FleetConfig {
+        agv_count: 5,
+        duration_s: 1800.0,
+        abandon_factor: f64::INFINITY,
+        ..FleetConfig::paper(paper::transport_points())
+    };
+    let run = |max_active| {
+        let priority = PriorityConfig {
+            max_active,
+            stopped_share: 1.0,
+            ..PriorityConfig::default()
+        };
+        paper_trial(&cfg, priority, 4)
+    };
+    let limited = run(Some(2));
+    let open_at = |t: f64| {
+        (limited.tasks.iter())
+            .filter(|r| r.t0_s <= t && t < r.end_s)
+            .count()
+    };
+    for record in &limited.tasks {
+        assert!(
+            open_at(record.t0_s) <= 2,
+            "{} open at {}",
+            open_at(record.t0_s),
+            record.t0_s
+        );
+    }
+    assert_eq!(open_at(0.0), 2);
+    for agv in 0..5 {
+        let finished = (limited.tasks.iter())
+            .filter(|r| r.agv == agv && r.status == fleet_sim::TaskStatus::Finished)
+            .count();
+        assert!(finished >= 2, "AGV {agv} finished {finished}");
+    }
+    assert_eq!(limited.tasks_abandoned(), 0);
+    // Three AGVs wait at every instant: 3 x 1800 AGV-seconds, less the
+    // instants at which one has just finished and the next not yet begun
+    // (none: a release happens at the sampling time of the finish).
+    assert!(
+        (limited.held_s - 3.0 * 1800.0).abs() < 1e-6,
+        "{}",
+        limited.held_s
+    );
+    assert_eq!(limited.agv_violations + limited.obstacle_violations, 0);
+    assert_eq!(limited.separation.agv_violations_substep, 0);
+
+    let (unset, loose) = (run(None), run(Some(5)));
+    assert_eq!(unset.held_s, 0.0);
+    assert_eq!(format!("{unset:?}"), format!("{loose:?}"));
+    assert!(unset.tasks_finished() > limited.tasks_finished());
 }
 
 /// Through speed zones a move costs its time, not its length: an edge's

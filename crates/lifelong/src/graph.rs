@@ -145,6 +145,61 @@ impl Graph {
         component
     }
 
+    /// The betweenness of every vertex over the shortest paths (in edges)
+    /// between the pairs of `terminals`: for each ordered pair (s, t) of
+    /// distinct terminals, the share of the shortest s-t paths through v,
+    /// summed, s and t themselves not counted (Brandes's accumulation,
+    /// restricted to terminal targets). A vertex on no such path has 0: no
+    /// agent driving shortest between terminals needs to pass it.
+    pub fn betweenness(&self, terminals: &[Vertex]) -> Vec<f64> {
+        let n = self.len();
+        let mut target = vec![false; n];
+        for &t in terminals {
+            target[t as usize] = true;
+        }
+        let mut b = vec![0.0; n];
+        let (mut dist, mut sigma, mut delta) = (vec![u32::MAX; n], vec![0.0; n], vec![0.0; n]);
+        let mut order: Vec<Vertex> = Vec::with_capacity(n);
+        for &s in terminals {
+            order.clear();
+            dist.fill(u32::MAX);
+            sigma.fill(0.0);
+            delta.fill(0.0);
+            dist[s as usize] = 0;
+            sigma[s as usize] = 1.0;
+            order.push(s);
+            let mut head = 0;
+            while head < order.len() {
+                let v = order[head];
+                head += 1;
+                for &u in self.neighbours(v) {
+                    if dist[u as usize] == u32::MAX {
+                        dist[u as usize] = dist[v as usize] + 1;
+                        order.push(u);
+                    }
+                    if dist[u as usize] == dist[v as usize] + 1 {
+                        sigma[u as usize] += sigma[v as usize];
+                    }
+                }
+            }
+            // Farthest first: delta(v) = Σ over successors w of
+            // σ(v)/σ(w)·(1[w is a target] + delta(w)).
+            for &w in order.iter().rev() {
+                let wi = w as usize;
+                let pass = f64::from(u8::from(target[wi] && w != s)) + delta[wi];
+                for &v in self.neighbours(w) {
+                    if dist[v as usize] != u32::MAX && dist[v as usize] + 1 == dist[wi] {
+                        delta[v as usize] += sigma[v as usize] / sigma[wi] * pass;
+                    }
+                }
+                if w != s {
+                    b[wi] += delta[wi];
+                }
+            }
+        }
+        b
+    }
+
     /// Every bridge (an edge on no cycle), as (smaller, larger) vertex, in
     /// increasing order. PIBT's guarantee asks for none (docs/model.md §5,
     /// "Priority coordination"): an agent in a dead end can be pushed in
@@ -246,6 +301,74 @@ mod tests {
                 l
             })
             .collect()
+    }
+
+    /// Betweenness against a count of every shortest path, by brute force:
+    /// a ring of 6 (two shortest paths between opposite vertices) with a
+    /// chord, and a path whose inner vertices carry every pair.
+    #[test]
+    fn betweenness_counts_shares_of_shortest_paths() {
+        // 0-1-2-3-4-5-0 and the chord 1-4.
+        let ring = Graph::from_adjacency(&[
+            vec![1, 5],
+            vec![0, 2, 4],
+            vec![1, 3],
+            vec![2, 4],
+            vec![3, 5, 1],
+            vec![4, 0],
+        ])
+        .unwrap();
+        let terminals = [0, 2, 3, 5];
+        let b = ring.betweenness(&terminals);
+        // Brute force: all shortest paths by depth-first enumeration.
+        let n = ring.len();
+        let mut brute = vec![0.0; n];
+        for &s in &terminals {
+            for &t in &terminals {
+                if s == t {
+                    continue;
+                }
+                let mut paths: Vec<Vec<Vertex>> = Vec::new();
+                let mut stack = vec![vec![s]];
+                while let Some(p) = stack.pop() {
+                    let last = *p.last().unwrap();
+                    if last == t {
+                        paths.push(p);
+                        continue;
+                    }
+                    if p.len() > n {
+                        continue;
+                    }
+                    for &u in ring.neighbours(last) {
+                        if !p.contains(&u) {
+                            let mut q = p.clone();
+                            q.push(u);
+                            stack.push(q);
+                        }
+                    }
+                }
+                let shortest = paths.iter().map(Vec::len).min().unwrap();
+                let best: Vec<_> = paths.iter().filter(|p| p.len() == shortest).collect();
+                for p in &best {
+                    for &v in &p[1..p.len() - 1] {
+                        brute[v as usize] += 1.0 / best.len() as f64;
+                    }
+                }
+            }
+        }
+        for v in 0..n {
+            assert!(
+                (b[v] - brute[v]).abs() < 1e-12,
+                "{v}: {} against {}",
+                b[v],
+                brute[v]
+            );
+        }
+        assert!(b[1] > 0.0 && b[4] > 0.0);
+        // On a path 0-1-2-3 between its ends, the inner vertices carry both
+        // directions, the ends nothing.
+        let p = Graph::from_adjacency(&path(4)).unwrap();
+        assert_eq!(p.betweenness(&[0, 3]), vec![0.0, 2.0, 2.0, 0.0]);
     }
 
     #[test]

@@ -167,6 +167,7 @@ mod tests {
             separation: fleet_sim::Separation::default(),
             plan_waits: 0,
             replans: 0,
+            held_s: 0.0,
             trace_qos: Vec::new(),
             qos: None,
         }

@@ -29,6 +29,9 @@ pub struct RoadmapReport {
     pub first_point: String,
     pub disconnected_points: Vec<String>,
     pub pitch_m: f64,
+    /// How many AGVs may be on tasks at once (docs/model.md §5,
+    /// "Admission"); `None`: no limit.
+    pub max_active: Option<usize>,
 }
 
 impl RoadmapReport {
@@ -56,6 +59,7 @@ impl RoadmapReport {
             first_point: name_of(&points[0].name, 0),
             disconnected_points,
             pitch_m: roadmap.pitch_m(),
+            max_active: world.priority_config().max_active,
         })
     }
 
@@ -94,6 +98,13 @@ impl RoadmapReport {
         } else {
             "the guarantee does not hold"
         });
+        if let Some(limit) = self.max_active.filter(|&m| m < self.agvs) {
+            let _ = write!(
+                line,
+                "; admission: at most {limit} of the {} AGVs on tasks at once",
+                self.agvs
+            );
+        }
         line
     }
 
@@ -290,6 +301,7 @@ mod tests {
                 ["a", "b", "c", "d", "e"].map(String::from).to_vec()
             },
             pitch_m: 2.0,
+            max_active: (agvs == 100).then_some(60),
         }
     }
 
@@ -303,6 +315,15 @@ mod tests {
         );
         assert_eq!(r.failed_conditions(), None);
         assert_eq!(r.disconnected_warning(), None);
+    }
+
+    #[test]
+    fn a_fleet_above_its_admission_limit_is_told() {
+        let r = report(812, 0, true, 100);
+        assert_eq!(r.max_active, Some(60));
+        assert!(r.line().ends_with(
+            "100 AGVs < 812 vertices: the guarantee holds; admission: at most 60 of the 100 AGVs on tasks at once"
+        ));
     }
 
     #[test]

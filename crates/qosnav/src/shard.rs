@@ -589,6 +589,7 @@ mod tests {
                 distance_m: 0.1 + 0.2,
                 plan_waits: 6,
                 replans: 7,
+                held_s: 0.0,
                 se_sum: 1.0 / 3.0,
                 se_samples: 9,
                 ..TrialMetrics::EMPTY

@@ -230,7 +230,7 @@ fn agvs_keep_to_their_zone_s_limits() {
             "--trials",
             "2",
             "--duration-s",
-            "900",
+            "1500",
             "--trace",
             trace.to_str().unwrap(),
             "--out",

@@ -813,6 +813,15 @@ pub struct Fleet {
     /// corners of their ways where the roadmap allows, instead of stopping
     /// and turning on the spot.
     pub round_corners: bool,
+    /// At most this many AGVs under priority coordination are on tasks at
+    /// once, the others held back (docs/model.md §5, "Admission"); unset,
+    /// no limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_active_agvs: Option<usize>,
+    /// Under priority coordination, AGVs whose tasks end are held back
+    /// while the smoothed share of AGVs on tasks that stand still exceeds
+    /// this (in (0, 1]; 1: never).
+    pub admission_stopped_share: f64,
 }
 
 impl Default for Fleet {
@@ -828,6 +837,8 @@ impl Default for Fleet {
             lookahead_m: 3.0,
             against_lane_factor: 3.0,
             round_corners: true,
+            max_active_agvs: None,
+            admission_stopped_share: 0.2,
         }
     }
 }

@@ -77,6 +77,11 @@ const ABANDONED: Column = ("tasks_abandoned", |_, r| {
     r.summary.tasks_abandoned.to_string()
 });
 const ABANDONED_SHARE: Column = ("abandoned_fraction", |_, r| r.abandoned_share().to_string());
+/// The share of AGV-time spent held back by admission (docs/model.md §5,
+/// "Admission").
+const HELD_SHARE: Column = ("held_fraction", |_, r| {
+    (r.summary.held_s_per_agv_hour / 3600.0).to_string()
+});
 const PLAN_FAILURES: Column = ("plan_failures", |_, r| r.summary.plan_failures.to_string());
 const OBSTACLE_RATE: Column = ("obstacle_violations_per_agv_hour", |_, r| {
     r.summary.obstacle_violations_per_agv_hour.to_string()
@@ -151,7 +156,7 @@ fn with_qos<'a>(columns: &[Column], mut rows: impl Iterator<Item = &'a Row>) -> 
 }
 
 /// A layout's `fleet.csv`.
-const FLEET: [Column; 20] = [
+const FLEET: [Column; 21] = [
     AGVS,
     METHOD,
     COORDINATION,
@@ -165,6 +170,7 @@ const FLEET: [Column; 20] = [
     FINISHED,
     ABANDONED,
     ABANDONED_SHARE,
+    HELD_SHARE,
     PLAN_FAILURES,
     OBSTACLE_RATE,
     AGV_RATE,
@@ -175,7 +181,7 @@ const FLEET: [Column; 20] = [
 ];
 
 /// The multi-layout `summary.csv`.
-const SUMMARY: [Column; 19] = [
+const SUMMARY: [Column; 20] = [
     LAYOUT,
     AGVS,
     METHOD,
@@ -184,6 +190,7 @@ const SUMMARY: [Column; 19] = [
     DURATION,
     THROUGHPUT,
     ABANDONED_SHARE,
+    HELD_SHARE,
     AGV,
     OBSTACLE,
     AGV_SUBSTEP,
