@@ -119,7 +119,7 @@ mod roadmap;
 mod separation;
 mod sim;
 
-pub use admission::ADMISSION_TIME_CONSTANT_S;
+pub use admission::{ADMISSION_TIME_CONSTANT_S, STUCK_AFTER_S};
 pub use config::{DEFAULT_PLAN_WAIT_LIMIT_S, DEFAULT_REPLAN_DEVIATION_M, FleetConfig, MAX_SAMPLES};
 pub use digest::{RunSummary, TrialDigest};
 pub use error::SimError;
@@ -127,7 +127,7 @@ pub use gridlock::{Gridlock, GridlockRule, gridlocks};
 pub use metrics::{MetricValue, TrialMetrics};
 pub use outcome::{PlanRecord, QosRow, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::{current_threads, run_trials};
-pub use priority::{DEFAULT_LOOKAHEAD_M, DEFAULT_STOPPED_SHARE, PriorityConfig};
+pub use priority::{DEFAULT_LOOKAHEAD_M, DEFAULT_STUCK_SHARE, PriorityConfig};
 pub use roadmap::{Conditions, DEFAULT_PITCH_M, Roadmap, RoadmapError};
 pub use separation::DEFAULT_SUBSTEPS;
 pub use sim::{Mode, run_coordinated_trial, run_priority_trial, run_trial, run_trial_with};

@@ -38,15 +38,16 @@ pub struct PriorityConfig {
     /// At most this many AGVs are on tasks at once (docs/model.md §5,
     /// "Admission"); `None`: no limit.
     pub max_active: Option<usize>,
-    /// Admission's gate closes while the share of AGVs on tasks that stand
-    /// still, smoothed over [`crate::ADMISSION_TIME_CONSTANT_S`], exceeds
-    /// this (in (0, 1]; 1 never closes it).
-    pub stopped_share: f64,
+    /// Admission's gate closes while the share of AGVs on tasks that have
+    /// stood still for [`crate::STUCK_AFTER_S`] or more, smoothed over
+    /// [`crate::ADMISSION_TIME_CONSTANT_S`], exceeds this (in (0, 1]; 1
+    /// never closes it).
+    pub stuck_share: f64,
 }
 
-/// The default of [`PriorityConfig::stopped_share`] (docs/model.md §5,
+/// The default of [`PriorityConfig::stuck_share`] (docs/model.md §5,
 /// "Admission", where it was chosen).
-pub const DEFAULT_STOPPED_SHARE: f64 = 0.2;
+pub const DEFAULT_STUCK_SHARE: f64 = 0.05;
 
 impl Default for PriorityConfig {
     /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
@@ -62,7 +63,7 @@ impl Default for PriorityConfig {
             round_corners: true,
             limits: MotionLimits::PAPER,
             max_active: None,
-            stopped_share: DEFAULT_STOPPED_SHARE,
+            stuck_share: DEFAULT_STUCK_SHARE,
         }
     }
 }
@@ -74,11 +75,11 @@ pub const DEFAULT_LOOKAHEAD_M: f64 = 3.0;
 
 impl PriorityConfig {
     pub(crate) fn check(&self) -> Result<(), SimError> {
-        if !(self.stopped_share > 0.0 && self.stopped_share <= 1.0) {
+        if !(self.stuck_share > 0.0 && self.stuck_share <= 1.0) {
             return Err(SimError::BadParameter {
-                name: "stopped_share",
+                name: "stuck_share",
                 expected: "above 0 and at most 1",
-                value: self.stopped_share,
+                value: self.stuck_share,
             });
         }
         if self.max_active == Some(0) {

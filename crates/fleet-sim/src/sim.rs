@@ -546,7 +546,7 @@ impl Fleet<'_> {
                 state.control.omega,
             )
         });
-        let released = self.admission.step(dt_s, moving);
+        let released = self.admission.step(t_s, dt_s, moving);
         let mut waits = 0;
         for agv in released {
             let task = &self.tasks[agv];
@@ -752,7 +752,7 @@ pub fn run_trial_with<'a>(
     }
     let coordinated = book.is_some();
     let admission = priority.map_or_else(Admission::open, |(_, p)| {
-        Admission::new(p.max_active.unwrap_or(usize::MAX), p.stopped_share)
+        Admission::new(p.max_active.unwrap_or(usize::MAX), p.stuck_share)
     });
     let max_active = priority
         .and_then(|(_, p)| p.max_active)

@@ -122,9 +122,9 @@ fn bad_configurations_are_refused() {
             },
         ),
         (
-            "stopped_share",
+            "stuck_share",
             PriorityConfig {
-                stopped_share: 0.0,
+                stuck_share: 0.0,
                 ..Default::default()
             },
         ),
@@ -192,7 +192,7 @@ fn admission_keeps_at_most_its_limit_on_tasks_and_serves_every_agv() {
     let run = |max_active| {
         let priority = PriorityConfig {
             max_active,
-            stopped_share: 1.0,
+            stuck_share: 1.0,
             ..PriorityConfig::default()
         };
         paper_trial(&cfg, priority, 4)

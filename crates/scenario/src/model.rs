@@ -819,9 +819,9 @@ pub struct Fleet {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_active_agvs: Option<usize>,
     /// Under priority coordination, AGVs whose tasks end are held back
-    /// while the smoothed share of AGVs on tasks that stand still exceeds
-    /// this (in (0, 1]; 1: never).
-    pub admission_stopped_share: f64,
+    /// while the smoothed share of AGVs on tasks that have stood still for
+    /// 15 s or more exceeds this (in (0, 1]; 1: never).
+    pub admission_stuck_share: f64,
 }
 
 impl Default for Fleet {
@@ -838,7 +838,7 @@ impl Default for Fleet {
             against_lane_factor: 3.0,
             round_corners: true,
             max_active_agvs: None,
-            admission_stopped_share: 0.2,
+            admission_stuck_share: 0.05,
         }
     }
 }

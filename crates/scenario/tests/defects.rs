@@ -362,8 +362,8 @@ fn fleet_margins_out_of_range_name_their_field() {
         ("against_lane_factor", json!(1e4)),
         ("roadmap_pitch_m", json!(0.0)),
         ("roadmap_pitch_m", json!(0.1)),
-        ("admission_stopped_share", json!(0.0)),
-        ("admission_stopped_share", json!(1.5)),
+        ("admission_stuck_share", json!(0.0)),
+        ("admission_stuck_share", json!(1.5)),
         ("max_active_agvs", json!(0)),
     ] {
         let mut v = paper();

@@ -54,7 +54,7 @@ impl Engines {
             round_corners: scenario.fleet.round_corners,
             against_lane_factor: scenario.fleet.against_lane_factor,
             max_active: scenario.fleet.max_active_agvs,
-            stopped_share: scenario.fleet.admission_stopped_share,
+            stuck_share: scenario.fleet.admission_stuck_share,
             ..PriorityConfig::default()
         };
         let f = &scenario.fleet;
@@ -164,7 +164,7 @@ mod tests {
         assert_eq!(fleet.lookahead_m, fleet_sim::DEFAULT_LOOKAHEAD_M);
         assert_eq!(fleet.lookahead_m, config.lookahead_m);
         assert_eq!(fleet.against_lane_factor, config.against_lane_factor);
-        assert_eq!(fleet.admission_stopped_share, config.stopped_share);
+        assert_eq!(fleet.admission_stuck_share, config.stuck_share);
         assert_eq!(fleet.max_active_agvs, config.max_active);
     }
 }
