@@ -22,7 +22,9 @@
 //!    t_k - t0 > `abandon_factor`·τ_t0 is [`TaskStatus::Abandoned`] at t_k.
 //!    Either way the next task starts at t_k: a destination is drawn,
 //!    v = ω = 0, θ = atan2 toward the destination (eqs. 4c-4e), and the
-//!    global planner plans from the current position with t0 = t_k.
+//!    global planner plans from the current position with t0 = t_k. (Under
+//!    priority coordination admission may hold the AGV instead, and start
+//!    its next task at a later step 1: docs/model.md §5, "Admission".)
 //! 2. The SE of every AGV at its continuous position is recorded
 //!    ([`RadioMap::se_at`]), and violations are counted: an AGV whose exact
 //!    obstacle distance is below D_hit counts one (4f) violation at t_k, and
