@@ -4,7 +4,7 @@
 
 use crate::rails::Rail;
 use crate::{Roadmap, SimError};
-use lifelong::{CausalPibt, Mode, Vertex, guidance::guidance_to};
+use lifelong::{CausalPibt, Mode, Vertex, guidance::guidance_by_edge};
 use nav_core::{AgvState, Control, MotionLimits, PlanningMap, Trajectory};
 
 /// How a fleet under priority coordination runs.
@@ -149,10 +149,10 @@ pub(crate) struct Coordinator<'a> {
     /// an AGV must be before it releases u (docs/model.md §5, "Driving the
     /// roadmap").
     release_m: Vec<Vec<f64>>,
-    /// Per vertex a and its k-th neighbour b, the move's length in mm and
-    /// whether it goes against its lane: what every guidance reads, found
-    /// once.
-    moves: Vec<Vec<(u32, bool)>>,
+    /// Per edge from u to v ([`lifelong::Graph::edges_of`]), what the move
+    /// back from v to u costs a guidance: on the route and off it
+    /// ([`guidance_costs`]), found once.
+    costs: Vec<[u32; 2]>,
     /// Per vertex, whether the current task's route passes it (scratch).
     on_route: Vec<bool>,
     /// Δt, the local planner's sampling time.
@@ -180,16 +180,10 @@ impl<'a> Coordinator<'a> {
             .map(|&s| roadmap.point_vertex(s))
             .collect();
         let mut on_route = vec![false; roadmap.graph().len()];
-        let moves: Vec<Vec<(u32, bool)>> = (0..roadmap.graph().len() as Vertex)
-            .map(|a| {
-                (roadmap.graph().neighbours(a).iter())
-                    .map(|&b| (roadmap.cost_mm(a, b), against_lane(roadmap, a, b)))
-                    .collect()
-            })
-            .collect();
+        let costs = guidance_costs(roadmap, &cfg);
         let guidance = starts
             .iter()
-            .map(|&v| route_guidance(roadmap, &moves, &mut on_route, &cfg, v, None))
+            .map(|&v| route_guidance(roadmap, &costs, &mut on_route, v, None))
             .collect();
         let positions = (0..roadmap.graph().len() as Vertex)
             .map(|v| roadmap.position(v).to_array())
@@ -219,7 +213,7 @@ impl<'a> Coordinator<'a> {
             rails: starts.iter().map(|&v| Rail::new(v)).collect(),
             holds: vec![Vec::new(); starts.len()],
             release_m,
-            moves,
+            costs,
             on_route,
             dt_s,
             round,
@@ -247,14 +241,7 @@ impl<'a> Coordinator<'a> {
         while let Some(v) = queue.pop_front() {
             if self.parking[v as usize] && !unavailable[v as usize] {
                 if v != self.pibt.goal(agv) {
-                    let h = route_guidance(
-                        self.roadmap,
-                        &self.moves,
-                        &mut self.on_route,
-                        &self.cfg,
-                        v,
-                        None,
-                    );
+                    let h = route_guidance(self.roadmap, &self.costs, &mut self.on_route, v, None);
                     self.pibt.set_goal(agv, v, h)?;
                 }
                 return Ok(());
@@ -284,14 +271,7 @@ impl<'a> Coordinator<'a> {
         plan: Option<&Trajectory>,
     ) -> Result<(), SimError> {
         let goal = self.roadmap.point_vertex(point);
-        let h = route_guidance(
-            self.roadmap,
-            &self.moves,
-            &mut self.on_route,
-            &self.cfg,
-            goal,
-            plan,
-        );
+        let h = route_guidance(self.roadmap, &self.costs, &mut self.on_route, goal, plan);
         self.pibt.set_goal(agv, goal, h)?;
         Ok(())
     }
@@ -465,16 +445,41 @@ fn against_lane(roadmap: &Roadmap, a: Vertex, b: Vertex) -> bool {
     (lane.rem_euclid(2.0) == 0.0) != forward
 }
 
+/// What each move costs a guidance: per edge from u to v, the move back
+/// from v to u, its length in mm times the against-lane factor against its
+/// lane, and times the off-route factor too for the second value
+/// ([`route_guidance`]).
+fn guidance_costs(roadmap: &Roadmap, cfg: &PriorityConfig) -> Vec<[u32; 2]> {
+    let graph = roadmap.graph();
+    let mut costs = vec![[0; 2]; graph.edge_count()];
+    for u in 0..graph.len() as Vertex {
+        for (e, &v) in graph.edges_of(u).zip(graph.neighbours(u)) {
+            let (mm, against) = (roadmap.cost_mm(v, u), against_lane(roadmap, v, u));
+            costs[e] = [false, true].map(|off| {
+                let mut factor = 1.0;
+                if off {
+                    factor *= cfg.off_route_factor;
+                }
+                if against {
+                    factor *= cfg.against_lane_factor;
+                }
+                // At most 10^6 x a few metres in millimetres: within u32.
+                (f64::from(mm) * factor).round() as u32
+            });
+        }
+    }
+    costs
+}
+
 /// Guidance to `goal` on the roadmap: each move costs its length in mm,
 /// times the off-route factor unless both ends lie on the plan's route (the
 /// vertices nearest to its cells, their neighbours and the goal), times the
-/// against-lane factor against its lane; `moves` holds every move's length
-/// and lane ([`Coordinator`]'s table).
+/// against-lane factor against its lane; `costs` holds both prices of every
+/// move ([`guidance_costs`]).
 fn route_guidance(
     roadmap: &Roadmap,
-    moves: &[Vec<(u32, bool)>],
+    costs: &[[u32; 2]],
     on_route: &mut [bool],
-    cfg: &PriorityConfig,
     goal: Vertex,
     plan: Option<&Trajectory>,
 ) -> Vec<u64> {
@@ -492,22 +497,9 @@ fn route_guidance(
         }
     }
     let on_route = &*on_route;
-    guidance_to(graph, goal, |a, b| {
-        // Guidance asks of edges only, and the roadmap's are both ways; a
-        // pair not in the table is measured as it stands.
-        let (mm, against) = match graph.neighbours(a).iter().position(|&x| x == b) {
-            Some(k) => moves[a as usize][k],
-            None => (roadmap.cost_mm(a, b), against_lane(roadmap, a, b)),
-        };
-        let mut factor = 1.0;
-        if !(on_route[a as usize] && on_route[b as usize]) {
-            factor *= cfg.off_route_factor;
-        }
-        if against {
-            factor *= cfg.against_lane_factor;
-        }
-        // At most 10^6 x a few metres in millimetres: within u32.
-        (f64::from(mm) * factor).round() as u32
+    guidance_by_edge(graph, goal, |v, u, e| {
+        let off = !(on_route[v as usize] && on_route[u as usize]);
+        costs[e][usize::from(off)]
     })
     // The goal is a vertex of the roadmap, so no error is possible.
     .unwrap_or_else(|_| vec![lifelong::UNREACHABLE; roadmap.graph().len()])

@@ -489,6 +489,13 @@ impl Roadmap {
                             continue;
                         }
                         let (la, lb) = (table[v as usize][a], table[w as usize][b]);
+                        // Each triangle lies within its length of its
+                        // vertex: discs that far apart need no closer look
+                        // (the test below would pass, its margin being far
+                        // above the rounding of either distance).
+                        if gap - la - lb >= 0.0 {
+                            continue;
+                        }
                         let apart = |s: f64| {
                             let ta = self.corner_triangle(u, v, x, la * s);
                             let tb = self.corner_triangle(u2, w, x2, lb * s);

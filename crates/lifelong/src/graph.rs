@@ -116,6 +116,18 @@ impl Graph {
         &self.targets[a as usize..b as usize]
     }
 
+    /// The edges from `v`, numbered as in [`Graph::edge_count`]: the k-th
+    /// neighbour of `v` is reached by edge `edges_of(v).start + k`. A caller
+    /// keeps a value per directed edge in a flat table by these numbers.
+    pub fn edges_of(&self, v: Vertex) -> std::ops::Range<usize> {
+        self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize
+    }
+
+    /// The number of directed edges (each undirected edge counts twice).
+    pub fn edge_count(&self) -> usize {
+        self.targets.len()
+    }
+
     pub fn are_adjacent(&self, a: Vertex, b: Vertex) -> bool {
         self.neighbours(a).contains(&b)
     }

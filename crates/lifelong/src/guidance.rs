@@ -64,6 +64,18 @@ pub fn guidance_to(
     goal: Vertex,
     cost: impl Fn(Vertex, Vertex) -> u32,
 ) -> Result<Vec<u64>, GuidanceError> {
+    guidance_by_edge(graph, goal, |v, u, _| cost(v, u))
+}
+
+/// [`guidance_to`] with the cost of the move from v to u asked as
+/// `cost(v, u, e)`, e the number of the edge from u to v
+/// ([`Graph::edges_of`]): a caller that keeps its costs in a table per edge
+/// reads them without searching a neighbour list.
+pub fn guidance_by_edge(
+    graph: &Graph,
+    goal: Vertex,
+    cost: impl Fn(Vertex, Vertex, usize) -> u32,
+) -> Result<Vec<u64>, GuidanceError> {
     check_vertex(graph, goal)?;
     let mut h = vec![UNREACHABLE; graph.len()];
     h[goal as usize] = 0;
@@ -73,8 +85,8 @@ pub fn guidance_to(
             continue;
         }
         // Every v that can move to u.
-        for &v in graph.neighbours(u) {
-            let c = cost(v, u);
+        for (e, &v) in graph.edges_of(u).zip(graph.neighbours(u)) {
+            let c = cost(v, u, e);
             if c == 0 {
                 return Err(GuidanceError::FreeMove { from: v, to: u });
             }

@@ -97,14 +97,28 @@ pub(super) fn find_spans(
 ) -> bool {
     let budget = u32::try_from(slots - 1).unwrap_or(FAR - 1).min(FAR - 1);
     let (s, g, pw) = (ws.padded(start), ws.padded(goal), ws.pw);
-    bfs(
-        &ws.se,
-        pw,
+    // From the goal, only the cells c with cheb(c, start) + dg(c) <= N - 1,
+    // the Chebyshev distance cheb being a lower bound of ds: no other cell
+    // has ds + dg <= N - 1. The labels stay exact (every cell x on a
+    // shortest path from the goal to such a c has cheb(x, start) + dg(x) <=
+    // cheb(c, start) + dg(c)), and the search from the start, which admits
+    // only cells with ds + dg <= N - 1, labels the same cells as with an
+    // unpruned search from the goal.
+    let (si, sj) = ((s % pw) as u32, (s / pw) as u32);
+    let columns = DivBy::new(pw as u32);
+    let se = &ws.se;
+    breadth_first(
+        &Padded { pw },
         g,
         budget,
         &mut ws.to_goal,
         &mut ws.queue_g,
-        None,
+        |m, d| {
+            // Padded indices fit a u32: the lattice is far below 2^32 cells.
+            let (j, i) = columns.div_rem(m as u32);
+            let cheb = i.abs_diff(si).max(j.abs_diff(sj));
+            se[m] != f64::NEG_INFINITY && cheb <= budget - d
+        },
     );
     if ws.to_goal[s] == FAR {
         reset(&mut ws.to_goal, &ws.queue_g);
@@ -259,5 +273,59 @@ pub(super) fn blocked_at_slot(ws: &Workspace, n: usize) -> std::ops::Range<usize
 pub(super) fn reset(dist: &mut [u32], reached: &[u32]) {
     for &k in reached {
         dist[k as usize] = FAR;
+    }
+}
+
+/// Division by a fixed divisor d by one multiplication (Lemire, Kaser and
+/// Kurz, "Faster remainder by direct computation", 2019: with
+/// M = ⌊(2^64 − 1) / d⌋ + 1, n / d = ⌊M·n / 2^64⌋ and n mod d =
+/// ⌊(M·n mod 2^64)·d / 2^64⌋ for every 32-bit n and d ≥ 2, M fitting 64
+/// bits from d = 2 on; a padded row is at least 3 cells wide): the search
+/// from the goal asks for the row and column of every cell it looks at,
+/// and a hardware division there costs more than the pruning saves.
+#[derive(Clone, Copy)]
+struct DivBy {
+    m: u64,
+    d: u32,
+}
+
+impl DivBy {
+    fn new(d: u32) -> Self {
+        debug_assert!(d >= 2, "division by multiplication needs d >= 2");
+        Self {
+            m: u64::MAX / u64::from(d) + 1,
+            d,
+        }
+    }
+
+    /// (n / d, n mod d).
+    #[inline]
+    fn div_rem(self, n: u32) -> (u32, u32) {
+        let q = ((u128::from(self.m) * u128::from(n)) >> 64) as u32;
+        let low = self.m.wrapping_mul(u64::from(n));
+        let r = ((u128::from(low) * u128::from(self.d)) >> 64) as u32;
+        (q, r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DivBy;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn division_by_multiplication_is_exact(d in 2u32.., n in any::<u32>()) {
+            prop_assert_eq!(DivBy::new(d).div_rem(n), (n / d, n % d));
+        }
+    }
+
+    #[test]
+    fn division_is_exact_at_the_edges() {
+        for d in [2, 3, 7, 202, 65_535, 65_536, u32::MAX - 1, u32::MAX] {
+            for n in [0, 1, d - 1, d, d.wrapping_add(1), u32::MAX - 1, u32::MAX] {
+                assert_eq!(DivBy::new(d).div_rem(n), (n / d, n % d), "{n} / {d}");
+            }
+        }
     }
 }
