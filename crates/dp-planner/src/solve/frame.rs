@@ -1,9 +1,10 @@
 //! Remembered searches: the spans of a thread's latest tasks.
 //!
 //! The searches and the spans depend on the lattice, the free cells, the two
-//! ends and N alone; a thread keeps those of its latest tasks
-//! ([`FrameMemo`]) and a later plan of the same task on another radio map
-//! (the next trial of a fleet) runs only the passes.
+//! ends and N alone; a thread keeps those of its latest tasks that it
+//! searched more than once ([`FrameMemo`]), and a later plan of the same
+//! task on another radio map (a later trial of a fleet) runs only the
+//! passes.
 //! [`DpTuning::without_memos`](crate::DpTuning::without_memos) turns that
 //! off for measurements.
 //!
@@ -14,7 +15,7 @@
 
 use super::workspace::{Span, Workspace, empty_spans};
 use nav_core::GridGeometry;
-use std::collections::{HashMap, VecDeque};
+use std::collections::{HashMap, HashSet, VecDeque};
 
 /// What a plan's searches find, which depends on the lattice, the free
 /// cells, the two ends and N, never on SE or the holds: the spans of every
@@ -30,6 +31,8 @@ pub(super) struct FrameMemo {
     pub(super) lattice: (u32, u32),
     pub(super) free: Vec<bool>,
     pub(super) frames: HashMap<(usize, usize, usize), Frame>,
+    /// Tasks searched once and not kept ([`FrameMemo::seen_before`]).
+    pub(super) seen: HashSet<(usize, usize, usize)>,
     /// Tasks in the order they were first kept, for forgetting the oldest.
     pub(super) order: VecDeque<(usize, usize, usize)>,
     pub(super) bytes: usize,
@@ -47,6 +50,9 @@ pub(super) struct Frame {
     /// (lo, hi) of rows first..=last of every slot, slot after slot.
     pub(super) columns: Vec<[u16; 2]>,
 }
+
+/// The memo marks at most this many tasks as searched once (24 bytes each).
+pub(super) const SEEN_TASKS: usize = 1 << 16;
 
 /// The memo keeps at most this many bytes of frames per thread.
 pub(super) const FRAME_BYTES: usize = 32 << 20;
@@ -122,9 +128,20 @@ impl FrameMemo {
             self.free.clear();
             self.free.extend_from_slice(free);
             self.frames.clear();
+            self.seen.clear();
             self.order.clear();
             self.bytes = 0;
         }
+    }
+
+    /// Whether `task` was searched before since the memo last forgot
+    /// (marking it searched): a frame is kept from a task's second search
+    /// on. The marks are forgotten all at once beyond [`SEEN_TASKS`].
+    pub(super) fn seen_before(&mut self, task: (usize, usize, usize)) -> bool {
+        if self.seen.len() >= SEEN_TASKS {
+            self.seen.clear();
+        }
+        !self.seen.insert(task)
     }
 
     /// Keeps `frame`, forgetting the oldest beyond the limit.

@@ -132,7 +132,12 @@ pub(crate) fn solve(
             }
             None => {
                 let feasible = find_spans(ws, rows, start, goal, slots);
-                if let Some(frame) = Frame::of(ws, feasible, rows) {
+                // A task is kept from its second search on: most tasks of
+                // a long lifelong trial come once, and copying their spans
+                // cost more than the memo saved.
+                if ws.frames.seen_before(task)
+                    && let Some(frame) = Frame::of(ws, feasible, rows)
+                {
                     ws.frames.keep(task, frame);
                 }
                 (feasible, ws.search_bytes())
