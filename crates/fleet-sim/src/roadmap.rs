@@ -549,13 +549,18 @@ impl Roadmap {
     fn release_past(&self, w: Vertex, z: Vertex, t: &[DVec2; 3]) -> Option<f64> {
         let (pw, pz) = (self.position(w), self.position(z));
         let length = pw.distance(pz);
-        let clear = |s: f64| point_triangle_m(pw.lerp(pz, s / length), t) >= self.clearance_m;
+        let clear = |s: f64| triangle_clear(pw.lerp(pz, s / length), t, self.clearance_m);
         if length == 0.0 || !clear(length) {
             return None;
         }
         let (mut lo, mut hi) = (0.0, length);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
+            // Once lo and hi are neighbours, mid is one of them and no
+            // later step changes either (clear(hi) holds, clear(lo) not).
+            if mid == lo || mid == hi {
+                break;
+            }
             if clear(mid) {
                 hi = mid;
             } else {
@@ -919,14 +924,32 @@ fn segment_segment_m(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
 
 /// The distance from `p` to the closed triangle `t`: 0 inside.
 fn point_triangle_m(p: DVec2, t: &[DVec2; 3]) -> f64 {
-    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
-    let (s0, s1, s2) = (side(t[0], t[1]), side(t[1], t[2]), side(t[2], t[0]));
-    if (s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0) {
+    if in_triangle(p, t) {
         return 0.0;
     }
     point_segment_m(p, t[0], t[1])
         .min(point_segment_m(p, t[1], t[2]))
         .min(point_segment_m(p, t[2], t[0]))
+}
+
+/// Whether `p` lies in the closed triangle `t` (on no side's outer side,
+/// whichever way round `t` goes).
+fn in_triangle(p: DVec2, t: &[DVec2; 3]) -> bool {
+    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
+    let (s0, s1, s2) = (side(t[0], t[1]), side(t[1], t[2]), side(t[2], t[0]));
+    (s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0)
+}
+
+/// Whether `point_triangle_m(p, t) >= clearance`, exactly, looking at
+/// no more sides than it must.
+fn triangle_clear(p: DVec2, t: &[DVec2; 3], clearance: f64) -> bool {
+    if in_triangle(p, t) {
+        return 0.0 >= clearance;
+    }
+    // The least of three is at least the clearance when each is.
+    point_segment_m(p, t[0], t[1]) >= clearance
+        && point_segment_m(p, t[1], t[2]) >= clearance
+        && point_segment_m(p, t[2], t[0]) >= clearance
 }
 
 /// The distance between the segment ab and the closed triangle `t`: 0

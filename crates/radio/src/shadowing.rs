@@ -150,49 +150,127 @@ fn smooth_at_least(n: usize) -> usize {
     (n.max(1)..).find(|&m| is_smooth(m)).unwrap_or(usize::MAX)
 }
 
-/// The spectrum of the unit-variance covariance on an `mx x my` torus:
-/// eigenvalues divided by N, y outer. They are real (c is even in both
-/// axes), so the imaginary parts, pure round-off, are dropped.
-fn normalised_spectrum(
-    planner: &mut FftPlannerScalar<f64>,
-    geometry: &GridGeometry,
-    decorrelation_m: f64,
-    (mx, my): (usize, usize),
-) -> Vec<f64> {
-    let k = geometry.step_m() / decorrelation_m;
-    let wrap = |i: usize, m: usize| i.min(m - i);
-    // c depends on the wrapped offsets only: each of its values is computed
-    // once, on a quarter of the torus, and read from there four times.
-    let qx = mx / 2 + 1;
-    let quarter: Vec<f64> = (0..(my / 2 + 1) * qx)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|at| {
-            let (dx, dy) = ((at % qx) as f64, (at / qx) as f64);
-            (-k * dx.hypot(dy)).exp()
-        })
-        .collect();
-    let fx = planner.plan_fft_forward(mx);
-    let fy = planner.plan_fft_forward(my);
-    let mut columns = rows_then_columns(&*fx, mx, my, mx, |j, row| {
-        let dy = wrap(j, my);
-        for (i, z) in row.iter_mut().enumerate() {
-            *z = Complex::new(quarter[dy * qx + wrap(i, mx)], 0.0);
+/// What the torus search carries from one size to the next: the FFT
+/// plans, and the unit-variance covariance exp(-k·|(dx, dy)|) at the
+/// wrapped offsets of every size so far (the same values on every torus
+/// that holds the offset, so each is computed once for the whole search).
+struct Embedding {
+    planner: FftPlannerScalar<f64>,
+    /// The grid step over d_cor.
+    k: f64,
+    /// Offsets dx 0..width and dy 0..height, dy outer.
+    width: usize,
+    height: usize,
+    covariance: Vec<f64>,
+}
+
+impl Embedding {
+    fn new(geometry: &GridGeometry, decorrelation_m: f64) -> Self {
+        Self {
+            planner: FftPlannerScalar::new(),
+            k: geometry.step_m() / decorrelation_m,
+            width: 0,
+            height: 0,
+            covariance: Vec::new(),
         }
-    });
-    fft_rows(&*fy, &mut columns);
-    let n = (mx * my) as f64;
-    let mut spectrum = vec![0.0; mx * my];
-    spectrum
-        .par_chunks_mut(mx)
-        .enumerate()
-        .for_each(|(j, row)| {
-            for (i, m) in row.iter_mut().enumerate() {
-                *m = columns[i * my + j].re / n;
+    }
+
+    /// Makes the covariance cover offsets 0..width x 0..height.
+    fn cover(&mut self, width: usize, height: usize) {
+        let (w, h) = (width.max(self.width), height.max(self.height));
+        if (w, h) == (self.width, self.height) {
+            return;
+        }
+        let (old, ow, oh, k) = (&self.covariance, self.width, self.height, self.k);
+        self.covariance = (0..w * h)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|at| {
+                let (dx, dy) = (at % w, at / w);
+                if dx < ow && dy < oh {
+                    old[dy * ow + dx]
+                } else {
+                    (-k * (dx as f64).hypot(dy as f64)).exp()
+                }
+            })
+            .collect();
+        (self.width, self.height) = (w, h);
+    }
+
+    /// The spectrum of the covariance on an `mx x my` torus: eigenvalues
+    /// divided by N, y outer. They are real (c is even in both axes), so
+    /// the imaginary parts, pure round-off, are dropped.
+    fn spectrum(&mut self, (mx, my): (usize, usize)) -> Vec<f64> {
+        let columns = self.dft((mx, my), mx);
+        let n = (mx * my) as f64;
+        let mut spectrum = vec![0.0; mx * my];
+        spectrum
+            .par_chunks_mut(mx)
+            .enumerate()
+            .for_each(|(j, row)| {
+                for (i, m) in row.iter_mut().enumerate() {
+                    *m = columns[i * my + j].re / n;
+                }
+            });
+        spectrum
+    }
+
+    /// The negative mass of [`Embedding::spectrum`] to within
+    /// [`SCREEN_MARGIN`], from its columns 0..=mx/2 alone: column mx - i
+    /// equals column i but for round-off (c is even in x), so each of the
+    /// others counts twice. Half the column transforms, for the sizes the
+    /// torus search rejects.
+    fn screened_negative_mass(&mut self, (mx, my): (usize, usize)) -> f64 {
+        let columns = self.dft((mx, my), mx / 2 + 1);
+        let n = (mx * my) as f64;
+        columns
+            .chunks_exact(my)
+            .enumerate()
+            .map(|(i, column)| {
+                let weight = if i == 0 || 2 * i == mx { 1.0 } else { 2.0 };
+                weight * column.iter().map(|z| (-z.re / n).max(0.0)).sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// The 2-D DFT of the covariance on an `mx x my` torus, its columns
+    /// 0..keep (`my` values each).
+    fn dft(&mut self, (mx, my): (usize, usize), keep: usize) -> Vec<Complex<f64>> {
+        let wrap = |i: usize, m: usize| i.min(m - i);
+        // c depends on the wrapped offsets only, 0..=m/2 per axis.
+        self.cover(mx / 2 + 1, my / 2 + 1);
+        let fx = self.planner.plan_fft_forward(mx);
+        let fy = self.planner.plan_fft_forward(my);
+        let (covariance, width) = (&self.covariance, self.width);
+        // Rows j and my - j hold the same values, so their transforms are
+        // the same bits: each is computed once, for the wrapped offsets
+        // 0..=my/2, and the columns read row wrap(j) for row j.
+        let half = my / 2 + 1;
+        let distinct = rows_then_columns(&*fx, mx, half, keep, |dy, row| {
+            for (i, z) in row.iter_mut().enumerate() {
+                *z = Complex::new(covariance[dy * width + wrap(i, mx)], 0.0);
             }
         });
-    spectrum
+        let mut columns = vec![Complex::default(); keep * my];
+        columns
+            .par_chunks_mut(my)
+            .zip(distinct.par_chunks(half))
+            .for_each(|(column, rows)| {
+                for (j, z) in column.iter_mut().enumerate() {
+                    *z = rows[wrap(j, my)];
+                }
+            });
+        fft_rows(&*fy, &mut columns);
+        columns
+    }
 }
+
+/// How far [`Embedding::screened_negative_mass`] may be from the negative
+/// mass of the full spectrum: a size screened within this of the tolerance
+/// is decided on the full spectrum. The two differ by the round-off of the
+/// mirrored columns, below 10^-20 per eigenvalue over N (each below 1 in
+/// magnitude, their sum being 1), so below 10^-13 on the largest torus.
+const SCREEN_MARGIN: f64 = 1e-12;
 
 /// The first half of a 2-D DFT and the turn between its halves: the rows
 /// j = 0..my of an `mx`-wide y-outer array, each filled by `row(j, out)`,
@@ -306,7 +384,7 @@ impl ShadowingGenerator {
         let (nx, ny) = (geometry.nx() as usize, geometry.ny() as usize);
         let minimum = |n: usize| (2 * n.saturating_sub(1)).max(1);
         let (min_x, min_y) = (minimum(nx), minimum(ny));
-        let mut planner = FftPlannerScalar::new();
+        let mut embedding = Embedding::new(&geometry, decorrelation_m);
         let mut torus = (smooth_at_least(min_x), smooth_at_least(min_y));
         let (spectrum, negative) = loop {
             if torus.0.saturating_mul(torus.1) > max_cells {
@@ -317,10 +395,16 @@ impl ShadowingGenerator {
                     max_cells,
                 });
             }
-            let spectrum = normalised_spectrum(&mut planner, &geometry, decorrelation_m, torus);
-            let negative = negative_mass(&spectrum);
-            if negative <= NEGATIVE_MASS_TOLERANCE {
-                break (spectrum, negative);
+            // Most sizes are rejected by far: screened first on half the
+            // columns, a size is decided on its full spectrum only when it
+            // may pass, so the search takes the same size as on full
+            // spectra alone.
+            if embedding.screened_negative_mass(torus) <= NEGATIVE_MASS_TOLERANCE + SCREEN_MARGIN {
+                let spectrum = embedding.spectrum(torus);
+                let negative = negative_mass(&spectrum);
+                if negative <= NEGATIVE_MASS_TOLERANCE {
+                    break (spectrum, negative);
+                }
             }
             // A single row or column needs no padding across it: the
             // covariance there is 1-D, which embeds at the minimum size.
@@ -343,8 +427,8 @@ impl ShadowingGenerator {
             torus,
             amplitude,
             negative_mass: negative,
-            fft_x: planner.plan_fft_forward(torus.0),
-            fft_y: planner.plan_fft_forward(torus.1),
+            fft_x: embedding.planner.plan_fft_forward(torus.0),
+            fft_y: embedding.planner.plan_fft_forward(torus.1),
         })
     }
 
@@ -589,13 +673,46 @@ mod tests {
         assert_exact_covariance(&g);
         // The sizes just before it in the search do have negative
         // eigenvalues, far above the round-off tolerance.
-        let mut planner = FftPlannerScalar::new();
+        let mut embedding = Embedding::new(&paper(), 20.0);
         for torus in [(200, 200), (375, 360), (360, 375)] {
-            let spectrum = normalised_spectrum(&mut planner, &paper(), 20.0, torus);
+            let spectrum = embedding.spectrum(torus);
             assert!(
                 negative_mass(&spectrum) > 1e3 * NEGATIVE_MASS_TOLERANCE,
                 "{torus:?}"
             );
+        }
+    }
+
+    #[test]
+    fn the_screen_is_within_its_margin_of_the_full_spectrum() {
+        let lattices = [
+            (
+                paper(),
+                20.0,
+                [(200, 200), (375, 360), (375, 375), (243, 250)],
+            ),
+            (
+                GridGeometry::new(7.0, 3.0, 1.0).unwrap(),
+                2.0,
+                [(12, 4), (15, 5), (16, 6), (13, 7)],
+            ),
+        ];
+        for (geo, d, tori) in lattices {
+            // One embedding through growing and shrinking sizes, as the
+            // search uses it, against a fresh one per size.
+            let mut embedding = Embedding::new(&geo, d);
+            for torus in tori {
+                let full = negative_mass(&Embedding::new(&geo, d).spectrum(torus));
+                assert_eq!(
+                    embedding.spectrum(torus),
+                    Embedding::new(&geo, d).spectrum(torus)
+                );
+                let screened = embedding.screened_negative_mass(torus);
+                assert!(
+                    (full - screened).abs() <= SCREEN_MARGIN / 1e3,
+                    "{torus:?}: {full} vs {screened}"
+                );
+            }
         }
     }
 
