@@ -16,7 +16,7 @@
 //! * Against other agents' holds, [`space_time_path`] plans in space-time:
 //!   the earliest conflict-free arrival, then the shortest such plan
 //!   (docs/model.md §3, "In space-time"); [`AStar`] uses it unless the
-//!   reservations are clear for the agent ([`benchmark_path`]).
+//!   reservations are clear for the agent ([`Benchmark`]).
 //!
 //! ```
 //! use astar_planner::{AStar, shortest_path};
@@ -48,7 +48,10 @@ mod spacetime;
 pub use bfs::{Lattice, Neighbourhood, Padded, UNREACHED, breadth_first};
 pub use config::{ConfigError, validate_slot_s};
 pub use length::PathLength;
-pub use search::{ShortestPath, check_on_lattice, memoised_shortest_path, shortest_path};
+pub use search::{
+    MapKey, ShortestPath, check_on_lattice, memoised_cell_count, memoised_shortest_path,
+    shortest_path,
+};
 pub use spacetime::{Horizon, MAX_STATES, SpaceTimePath, space_time_path};
 
 use nav_core::{
@@ -181,38 +184,87 @@ pub fn discretize_request(
     Ok((start, goal))
 }
 
-/// The benchmark's path for `request` from `start` to `goal`, and the
-/// conflicts it keeps clear of: A*'s shortest path when nobody else holds
-/// anything ([`Reservations::is_clear_for`]; remembered per thread,
-/// [`memoised_shortest_path`], unless `tuning` turns that off), else the
-/// [`space_time_path`]
-/// against `reservations` with slots of `slot_s` seconds from `request.t0_s`
-/// (docs/model.md §3, "In space-time"). Its cell count is the P, or P', by
-/// which the DP planner counts its slots.
-///
-/// # Errors
-/// Those of [`shortest_path`] and [`space_time_path`], and
-/// [`PlanError::UnusableTime`] for a t0 the slot windows cannot be computed from.
-pub fn benchmark_path<'a>(
-    map: &dyn PlanningMap,
-    request: &PlanRequest,
-    (start, goal): (Cell, Cell),
-    reservations: &'a dyn Reservations,
-    slot_s: f64,
-    horizon: Horizon,
-    tuning: AStarTuning,
-) -> Result<(Vec<Cell>, Option<Conflicts<'a>>), PlanError> {
-    if reservations.is_clear_for(request.agent) {
-        let path = if tuning.path_memo {
-            memoised_shortest_path(map, start, goal)?
-        } else {
-            shortest_path(map, start, goal)?
-        };
-        return Ok((path.cells, None));
+/// What a planner asks of the benchmark for one request: its path or its
+/// cell count from `start` to `goal` (the cells g(start) and g(goal)),
+/// against `reservations` with slots of `slot_s` seconds from
+/// `request.t0_s` and the space-time search's `horizon`, searched with
+/// `tuning`. The one place that picks shortest-path A* (nobody else holds
+/// anything, [`Reservations::is_clear_for`]) or the [`space_time_path`]
+/// (docs/model.md §3, "In space-time").
+#[derive(Clone, Copy)]
+pub struct Benchmark<'a> {
+    pub map: &'a dyn PlanningMap,
+    pub request: &'a PlanRequest,
+    pub start: Cell,
+    pub goal: Cell,
+    pub reservations: &'a dyn Reservations,
+    pub slot_s: f64,
+    pub horizon: Horizon,
+    pub tuning: AStarTuning,
+}
+
+impl std::fmt::Debug for Benchmark<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The map and the reservations are trait objects without Debug.
+        f.debug_struct("Benchmark")
+            .field("request", self.request)
+            .field("start", &self.start)
+            .field("goal", &self.goal)
+            .field("slot_s", &self.slot_s)
+            .field("horizon", &self.horizon)
+            .field("tuning", &self.tuning)
+            .finish_non_exhaustive()
     }
-    let conflicts = Conflicts::new(reservations, request.agent, request.t0_s, slot_s)?;
-    let path = space_time_path(map, start, goal, &conflicts, horizon)?;
-    Ok((path.cells, Some(conflicts)))
+}
+
+impl<'a> Benchmark<'a> {
+    /// The benchmark's path and the conflicts it keeps clear of: A*'s
+    /// shortest path when nobody else holds anything (remembered per
+    /// thread, [`memoised_shortest_path`], unless the tuning turns that
+    /// off), else the [`space_time_path`] against the reservations. Its
+    /// cell count is the P, or P', by which the DP planner counts its
+    /// slots.
+    ///
+    /// # Errors
+    /// Those of [`shortest_path`] and [`space_time_path`], and
+    /// [`PlanError::UnusableTime`] for a t0 the slot windows cannot be
+    /// computed from.
+    pub fn path(&self) -> Result<(Vec<Cell>, Option<Conflicts<'a>>), PlanError> {
+        let Benchmark {
+            map, start, goal, ..
+        } = *self;
+        if self.reservations.is_clear_for(self.request.agent) {
+            let path = if self.tuning.path_memo {
+                memoised_shortest_path(map, start, goal)?
+            } else {
+                shortest_path(map, start, goal)?
+            };
+            return Ok((path.cells, None));
+        }
+        let conflicts = Conflicts::new(
+            self.reservations,
+            self.request.agent,
+            self.request.t0_s,
+            self.slot_s,
+        )?;
+        let path = space_time_path(map, start, goal, &conflicts, self.horizon)?;
+        Ok((path.cells, Some(conflicts)))
+    }
+
+    /// The cell count of [`Benchmark::path`] and its conflicts, for a
+    /// planner that needs the count alone: when nobody else holds
+    /// anything, [`memoised_cell_count`] (unless the tuning turns the memos
+    /// off), the same count without a search per plan.
+    ///
+    /// # Errors
+    /// Those of [`Benchmark::path`].
+    pub fn cells(&self) -> Result<(usize, Option<Conflicts<'a>>), PlanError> {
+        if self.reservations.is_clear_for(self.request.agent) && self.tuning.path_memo {
+            return Ok((memoised_cell_count(self.map, self.start, self.goal)?, None));
+        }
+        let (path, conflicts) = self.path()?;
+        Ok((path.len(), conflicts))
+    }
 }
 
 /// The objective of a trajectory, Σ SE over its slots, summed from the last
@@ -280,7 +332,7 @@ impl GlobalPlanner for AStar {
         "astar"
     }
 
-    /// The [`benchmark_path`] from g(start) to g(goal), one cell per slot:
+    /// The [`Benchmark::path`] from g(start) to g(goal), one cell per slot:
     /// the shortest path when nobody else holds anything, else the
     /// space-time path that keeps clear of the others' holds, arriving first
     /// and, among those, shortest.
@@ -297,17 +349,18 @@ impl GlobalPlanner for AStar {
     ) -> Result<Trajectory, PlanError> {
         check_same_lattice(map, radio)?;
         check_zones(map, request, reservations)?;
-        let ends = discretize_request(map, request)?;
-        let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
-        let (cells, _) = benchmark_path(
+        let (start, goal) = discretize_request(map, request)?;
+        let benchmark = Benchmark {
             map,
             request,
-            ends,
+            start,
+            goal,
             reservations,
-            slot_s,
-            horizon,
-            self.tuning,
-        )?;
+            slot_s: self.config.slot_s,
+            horizon: self.config.horizon,
+            tuning: self.tuning,
+        };
+        let (cells, _) = benchmark.path()?;
         // A*'s path is the shortest whatever the zones; they set its pace
         // (docs/model.md §3, "Speed zones").
         let cells = retime(&cells, map);

@@ -1,9 +1,10 @@
 use crate::PathLength;
+use crate::bfs::UNREACHED;
 use crate::length::{FIXED_EXACT_MOVES, FIXED_KEY_BITS, Keyed, fixed_key, float_shorter};
 use nav_core::{Cell, GridGeometry, PlanError, PlanningMap};
 use std::cell::RefCell;
 use std::cmp::{Ordering, Reverse};
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet, VecDeque};
 
 /// A shortest path: its cells from start to goal and its exact length.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -255,7 +256,7 @@ pub fn shortest_path(
         geometry,
         free,
         start,
-        goal,
+        goal: Some(goal),
     };
     let found = if packed_keys_are_exact(geometry.len()) {
         PACKED_HEAP.with_borrow_mut(|heap| search.run(heap))
@@ -274,12 +275,36 @@ pub fn shortest_path(
 /// a fraction of one search), so another map never sees this one's paths.
 #[derive(Default)]
 struct PathMemo {
-    lattice: (u32, u32),
-    free: Vec<bool>,
+    map: MapKey,
     /// `None`: no path.
     paths: HashMap<(u32, u32), Option<ShortestPath>>,
     /// Cells of the paths held.
     cells: usize,
+}
+
+/// What a thread's memo was filled on: the lattice's shape and the free
+/// mask itself (compared in full, a fraction of one search), so that
+/// another map never sees its entries.
+#[derive(Debug, Default)]
+pub struct MapKey {
+    lattice: (u32, u32),
+    free: Vec<bool>,
+}
+
+impl MapKey {
+    /// Whether the memo must forget its entries because `geometry` and
+    /// `free` are not those it was filled on; it is then keyed by them.
+    pub fn changes_to(&mut self, geometry: &GridGeometry, free: &[bool]) -> bool {
+        // Two lattices of one size but other shapes can share a mask.
+        let lattice = (geometry.nx(), geometry.ny());
+        if self.lattice == lattice && self.free.as_slice() == free {
+            return false;
+        }
+        self.lattice = lattice;
+        self.free.clear();
+        self.free.extend_from_slice(free);
+        true
+    }
 }
 
 /// The memo is emptied when its paths would hold more cells than this
@@ -310,13 +335,7 @@ pub fn memoised_shortest_path(
         to: goal,
     };
     PATH_MEMO.with_borrow_mut(|memo| {
-        let free = map.free_mask();
-        // Two lattices of one size but other shapes can share a mask.
-        let lattice = (geometry.nx(), geometry.ny());
-        if memo.lattice != lattice || memo.free.as_slice() != free {
-            memo.lattice = lattice;
-            memo.free.clear();
-            memo.free.extend_from_slice(free);
+        if memo.map.changes_to(&geometry, map.free_mask()) {
             memo.paths.clear();
             memo.cells = 0;
         }
@@ -339,25 +358,53 @@ pub fn memoised_shortest_path(
     })
 }
 
-/// One A* search, with the open-list key type chosen by the caller.
+/// One A* search, with the open-list key type chosen by the caller; without
+/// a goal, Dijkstra's search of every cell reachable from the start.
 struct Search<'a> {
     geometry: GridGeometry,
     free: &'a [bool],
     start: Cell,
-    goal: Cell,
+    goal: Option<Cell>,
 }
 
 impl Search<'_> {
+    /// The shortest path to the goal, if any.
     fn run<Q: OpenList>(&self, heap: &mut Q) -> Option<ShortestPath> {
+        let geometry = self.geometry;
+        let t = geometry.index(self.goal?);
+        self.explore(heap, |nodes, closed| {
+            if nodes[t].stamp != closed {
+                return None;
+            }
+            let length = nodes[t].g;
+            let mut cells = Vec::with_capacity(length.moves() as usize + 1);
+            let mut at = t as u32;
+            while at != NO_PARENT {
+                cells.push(geometry.cell(at as usize));
+                at = nodes[at as usize].parent;
+            }
+            cells.reverse();
+            Some(ShortestPath { cells, length })
+        })
+    }
+
+    /// Searches until the goal is closed (or every reachable cell, without
+    /// one) and hands the nodes and the closed stamp to `done`.
+    fn explore<Q: OpenList, R>(&self, heap: &mut Q, done: impl FnOnce(&[Node], u32) -> R) -> R {
         let Search {
             geometry,
             free,
             start,
             goal,
         } = *self;
-        let (s, t) = (geometry.index(start), geometry.index(goal));
+        let s = geometry.index(start);
+        let t = goal.map(|g| geometry.index(g));
         heap.clear();
-        let heuristic = |c: Cell| PathLength::octile(c.i.abs_diff(goal.i), c.j.abs_diff(goal.j));
+        let heuristic = |c: Cell| {
+            goal.map_or(PathLength::ZERO, |g| {
+                PathLength::octile(c.i.abs_diff(g.i), c.j.abs_diff(g.j))
+            })
+        };
 
         SCRATCH.with_borrow_mut(|sc| {
             let open = sc.begin(geometry.len());
@@ -377,16 +424,8 @@ impl Search<'_> {
                     continue;
                 }
                 nodes[k].stamp = closed;
-                if k == t {
-                    let length = nodes[t].g;
-                    let mut cells = Vec::with_capacity(length.moves() as usize + 1);
-                    let mut at = t as u32;
-                    while at != NO_PARENT {
-                        cells.push(geometry.cell(at as usize));
-                        at = nodes[at as usize].parent;
-                    }
-                    cells.reverse();
-                    return Some(ShortestPath { cells, length });
+                if Some(k) == t {
+                    break;
                 }
                 let c = geometry.cell(k);
                 let gk = nodes[k].g;
@@ -408,8 +447,183 @@ impl Search<'_> {
                     heap.push(g + h, h, m as u32);
                 }
             }
-            None
+            done(nodes, closed)
         })
+    }
+}
+
+/// Moves of a shortest path from every cell to `goal` (the same as from
+/// `goal`: a move's reverse is allowed whenever the move is, both cells
+/// being free), [`UNREACHED`] where there is none. Lengths are exact, so
+/// every shortest path has the same numbers of straight and of diagonal
+/// moves (√2 is irrational): the count is that of [`shortest_path`]'s path,
+/// whichever path it returns.
+fn moves_to(map: &dyn PlanningMap, goal: Cell) -> Vec<u32> {
+    if packed_keys_are_exact(map.geometry().len()) {
+        moves_to_by_queues(map, goal)
+    } else {
+        moves_to_by_heap(map, goal)
+    }
+}
+
+/// [`moves_to`] by Dijkstra's search with an open list of exact keys, on
+/// any lattice.
+fn moves_to_by_heap(map: &dyn PlanningMap, goal: Cell) -> Vec<u32> {
+    let search = Search {
+        geometry: *map.geometry(),
+        free: map.free_mask(),
+        start: goal,
+        goal: None,
+    };
+    KEYED_HEAP.with_borrow_mut(|heap| {
+        search.explore(heap, |nodes: &[Node], closed: u32| -> Vec<u32> {
+            (nodes.iter())
+                .map(|n| {
+                    if n.stamp == closed {
+                        n.g.moves()
+                    } else {
+                        UNREACHED
+                    }
+                })
+                .collect()
+        })
+    })
+}
+
+/// [`moves_to`] by Dijkstra's search with one first-in first-out queue per
+/// move length, on lattices whose lengths [`fixed_key`] orders exactly:
+/// cells are closed in order of their length, so each queue receives its
+/// lengths in order (a closed length plus its own move's) and the shorter
+/// of the two heads is the next to close. A few times cheaper than a heap.
+fn moves_to_by_queues(map: &dyn PlanningMap, goal: Cell) -> Vec<u32> {
+    let geometry = *map.geometry();
+    let (nx, ny) = (geometry.nx() as usize, geometry.ny() as usize);
+    // On a lattice padded by a ring of blocked cells, a cell's neighbours
+    // lie at fixed offsets, without bounds tests.
+    let pw = nx + 2;
+    let mut free = vec![false; pw * (ny + 2)];
+    for (row, out) in map
+        .free_mask()
+        .chunks_exact(nx)
+        .zip(free.chunks_exact_mut(pw).skip(1))
+    {
+        out[1..=nx].copy_from_slice(row);
+    }
+    let moves = MOVES.map(|(di, dj, step)| (dj as isize * pw as isize + di as isize, step));
+    const FAR: PathLength = PathLength {
+        straight: u32::MAX,
+        diagonal: 0,
+    };
+    let mut length = vec![FAR; free.len()];
+    let mut closed = vec![false; free.len()];
+    // Queue 0 holds cells reached by a straight move, queue 1 by a diagonal.
+    let mut queues = [VecDeque::new(), VecDeque::new()];
+    let t = (goal.j as usize + 1) * pw + goal.i as usize + 1;
+    length[t] = PathLength::ZERO;
+    queues[0].push_back((0u64, t));
+    loop {
+        let head = |q: &VecDeque<(u64, usize)>| q.front().map_or(u64::MAX, |&(key, _)| key);
+        let pick = usize::from(head(&queues[1]) < head(&queues[0]));
+        let Some((_, k)) = queues[pick].pop_front() else {
+            break;
+        };
+        if closed[k] {
+            // A stale entry: the cell was reached again by a shorter route.
+            continue;
+        }
+        closed[k] = true;
+        let gk = length[k];
+        for &(offset, step) in &moves {
+            // Never off the buffer: the ring is never free.
+            let m = k.wrapping_add_signed(offset);
+            if !free[m] || closed[m] {
+                continue;
+            }
+            let g = gk + step;
+            if length[m] != FAR && !float_shorter(g, length[m]) {
+                continue;
+            }
+            length[m] = g;
+            queues[usize::from(step == PathLength::DIAGONAL)].push_back((fixed_key(g), m));
+        }
+    }
+    (length.chunks_exact(pw).skip(1).take(ny))
+        .flat_map(|row| &row[1..=nx])
+        .map(|&g| if g == FAR { UNREACHED } else { g.moves() })
+        .collect()
+}
+
+/// The moves to each of a thread's goals on one lattice and free mask
+/// ([`memoised_cell_count`]).
+#[derive(Default)]
+struct FieldMemo {
+    map: MapKey,
+    fields: HashMap<u32, Vec<u32>>,
+    /// Goals asked for once, whose field is not built yet.
+    seen: HashSet<u32>,
+    bytes: usize,
+}
+
+/// The memo forgets its fields beyond this many bytes (32 MiB: the
+/// warehouse's 126 goals take 12 MiB).
+const FIELD_BYTES: usize = 32 << 20;
+
+thread_local! {
+    static FIELD_MEMO: RefCell<FieldMemo> = RefCell::new(FieldMemo::default());
+}
+
+/// P, the number of cells of [`shortest_path`] from `start` to `goal`,
+/// remembered per thread. A lifelong fleet sends its AGVs from everywhere
+/// to a few goals, so a pair seldom comes twice while a goal comes again
+/// and again: from its second time on, one Dijkstra search from the goal
+/// ([`moves_to`]) answers every start, where each A* search had covered
+/// most of the hall. The DP planner needs P alone; the A* planner, which
+/// drives the path itself, still searches it
+/// ([`memoised_shortest_path`]).
+///
+/// # Errors
+/// Those of [`shortest_path`].
+pub fn memoised_cell_count(
+    map: &dyn PlanningMap,
+    start: Cell,
+    goal: Cell,
+) -> Result<usize, PlanError> {
+    let geometry = *map.geometry();
+    check_on_lattice(&geometry, start, true)?;
+    check_on_lattice(&geometry, goal, false)?;
+    let (s, t) = (geometry.index(start), geometry.index(goal));
+    let free = map.free_mask();
+    let unreachable = PlanError::Unreachable {
+        from: start,
+        to: goal,
+    };
+    if !free[s] || !free[t] {
+        return Err(unreachable);
+    }
+    let known = FIELD_MEMO.with_borrow_mut(|memo| {
+        if memo.map.changes_to(&geometry, free) {
+            memo.fields.clear();
+            memo.seen.clear();
+            memo.bytes = 0;
+        }
+        if !memo.fields.contains_key(&(t as u32)) {
+            if memo.seen.insert(t as u32) {
+                return None;
+            }
+            let field = moves_to(map, goal);
+            memo.bytes += size_of_val(&field[..]);
+            if memo.bytes > FIELD_BYTES {
+                memo.fields.clear();
+                memo.bytes = size_of_val(&field[..]);
+            }
+            memo.fields.insert(t as u32, field);
+        }
+        memo.fields.get(&(t as u32)).map(|field| field[s])
+    });
+    match known {
+        Some(UNREACHED) => Err(unreachable),
+        Some(moves) => Ok(moves as usize + 1),
+        None => memoised_shortest_path(map, start, goal).map(|path| path.cells.len()),
     }
 }
 
@@ -433,11 +647,51 @@ mod tests {
                 geometry,
                 free: &free,
                 start: geometry.cell(s.index(geometry.len())),
-                goal: geometry.cell(t.index(geometry.len())),
+                goal: Some(geometry.cell(t.index(geometry.len()))),
             };
             let packed = search.run(&mut PackedHeap::default());
             let keyed = search.run(&mut BinaryHeap::<Open>::new());
             prop_assert_eq!(packed, keyed);
+        }
+    }
+
+    proptest! {
+        /// The remembered cell count is that of A*'s path, or its error,
+        /// whether the goal is met for the first time (A*), again (its
+        /// field is built) or later (read from the field).
+        #[test]
+        fn remembered_cell_counts_are_those_of_a_star(
+            nx in 1u32..12, ny in 1u32..12,
+            blocked in prop::collection::vec(prop::bool::weighted(0.35), 12 * 12),
+            queries in prop::collection::vec((any::<prop::sample::Index>(), 0usize..3), 1..12),
+            goals in prop::collection::vec(any::<prop::sample::Index>(), 3),
+        ) {
+            let geometry = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).unwrap();
+            let free: Vec<bool> = blocked[..geometry.len()].iter().map(|b| !b).collect();
+            let map = nav_core::raster::RasterPlanningMap::new(geometry, free.iter().map(|f| !f).collect(), 0.0);
+            for (s, g) in queries {
+                let start = geometry.cell(s.index(geometry.len()));
+                let goal = geometry.cell(goals[g].index(geometry.len()));
+                let expected = shortest_path(&map, start, goal).map(|p| p.cells.len());
+                prop_assert_eq!(memoised_cell_count(&map, start, goal), expected);
+            }
+        }
+    }
+
+    proptest! {
+        /// Both searches of a goal's field agree, the queues' on the
+        /// lattices that use them and the heap's on any.
+        #[test]
+        fn both_field_searches_agree(
+            nx in 1u32..14, ny in 1u32..14,
+            blocked in prop::collection::vec(prop::bool::weighted(0.3), 14 * 14),
+            t in any::<prop::sample::Index>(),
+        ) {
+            let geometry = GridGeometry::new(f64::from(nx), f64::from(ny), 1.0).unwrap();
+            let blocked = blocked[..geometry.len()].to_vec();
+            let map = nav_core::raster::RasterPlanningMap::new(geometry, blocked, 0.0);
+            let goal = geometry.cell(t.index(geometry.len()));
+            prop_assert_eq!(moves_to_by_queues(&map, goal), moves_to_by_heap(&map, goal));
         }
     }
 

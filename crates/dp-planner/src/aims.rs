@@ -8,7 +8,7 @@
 
 use crate::reward::{fewest_short_cells, max_reward_cells};
 use crate::{DpConfig, DpTuning, plan_error, slot_count};
-use astar_planner::{benchmark_path, check_same_lattice, discretize_request, radio_objective};
+use astar_planner::{Benchmark, check_same_lattice, discretize_request, radio_objective};
 use nav_core::{
     Cell, GlobalPlanner, NoReservations, Peer, PlanError, PlanRequest, PlanningMap, RadioMap,
     Reservations, Trajectory, retime,
@@ -114,16 +114,18 @@ impl GlobalPlanner for QosPlanner {
         }
         check_same_lattice(map, radio)?;
         let (start, goal) = discretize_request(map, request)?;
-        let (path, _) = benchmark_path(
+        let benchmark = Benchmark {
             map,
             request,
-            (start, goal),
-            &NoReservations,
-            self.config.slot_s,
-            self.config.horizon,
-            self.tuning.astar(),
-        )?;
-        let slots = slot_count(path.len(), self.config.slack)?;
+            start,
+            goal,
+            reservations: &NoReservations,
+            slot_s: self.config.slot_s,
+            horizon: self.config.horizon,
+            tuning: self.tuning.astar(),
+        };
+        let (cells, _) = benchmark.cells()?;
+        let slots = slot_count(cells, self.config.slack)?;
         let forecast = Forecast::new(
             requirement,
             map,

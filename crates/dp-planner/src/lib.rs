@@ -85,7 +85,7 @@ pub use tuning::DpTuning;
 pub use value::{Shortfall, SlotValue};
 
 use astar_planner::{
-    DEFAULT_SLOT_S, Horizon, benchmark_path, check_on_lattice, check_same_lattice, check_zones,
+    Benchmark, DEFAULT_SLOT_S, Horizon, check_on_lattice, check_same_lattice, check_zones,
     discretize_request, radio_objective, validate_slot_s,
 };
 use nav_core::{
@@ -341,7 +341,7 @@ impl GlobalPlanner for DpPlanner {
     /// g(start) and g(goal), P from A*, N = ceil(slack · P), then
     /// [`optimal_cells`], when nobody else holds anything
     /// ([`Reservations::is_clear_for`]). Else P' from the space-time A*
-    /// ([`benchmark_path`]), N = ceil(slack · P'), then
+    /// ([`Benchmark`]), N = ceil(slack · P'), then
     /// [`optimal_cells_avoiding`], which then always has a plan: the
     /// space-time path waiting at the goal for the spare slots
     /// (docs/model.md §3, "In space-time").
@@ -358,18 +358,18 @@ impl GlobalPlanner for DpPlanner {
         check_same_lattice(map, radio)?;
         check_zones(map, request, reservations)?;
         let (start, goal) = discretize_request(map, request)?;
-        let (slot_s, horizon) = (self.config.slot_s, self.config.horizon);
-        let astar = self.tuning.astar();
-        let (path, conflicts) = benchmark_path(
+        let benchmark = Benchmark {
             map,
             request,
-            (start, goal),
+            start,
+            goal,
             reservations,
-            slot_s,
-            horizon,
-            astar,
-        )?;
-        let slots = slot_count(path.len(), self.config.slack)?;
+            slot_s: self.config.slot_s,
+            horizon: self.config.horizon,
+            tuning: self.tuning.astar(),
+        };
+        let (cells, conflicts) = benchmark.cells()?;
+        let slots = slot_count(cells, self.config.slack)?;
         let se = radio.se_cells();
         let planned = dp(
             map,

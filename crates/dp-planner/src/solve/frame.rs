@@ -14,6 +14,7 @@
 //! holds never take one.
 
 use super::workspace::{Span, Workspace, empty_spans};
+use astar_planner::MapKey;
 use nav_core::GridGeometry;
 use std::collections::{HashMap, HashSet, VecDeque};
 
@@ -28,8 +29,7 @@ use std::collections::{HashMap, HashSet, VecDeque};
 /// would double a frame's size.
 #[derive(Default)]
 pub(super) struct FrameMemo {
-    pub(super) lattice: (u32, u32),
-    pub(super) free: Vec<bool>,
+    pub(super) map: MapKey,
     pub(super) frames: HashMap<(usize, usize, usize), Frame>,
     /// Tasks searched once and not kept ([`FrameMemo::seen_before`]).
     pub(super) seen: HashSet<(usize, usize, usize)>,
@@ -121,12 +121,7 @@ impl Frame {
 impl FrameMemo {
     /// Forgets every frame unless they belong to this lattice and mask.
     pub(super) fn sync(&mut self, geometry: &GridGeometry, free: &[bool]) {
-        // Two lattices of one size but other shapes can share a mask.
-        let lattice = (geometry.nx(), geometry.ny());
-        if self.lattice != lattice || self.free.as_slice() != free {
-            self.lattice = lattice;
-            self.free.clear();
-            self.free.extend_from_slice(free);
+        if self.map.changes_to(geometry, free) {
             self.frames.clear();
             self.seen.clear();
             self.order.clear();
