@@ -42,29 +42,6 @@ use super::workspace::{Span, Workspace, empty_spans};
 use astar_planner::{Lattice, Padded, breadth_first};
 use nav_core::{Cell, Conflicts, PlanningMap};
 
-/// Breadth-first search over free cells (finite `se`) from `from`, labelling
-/// only cells within `budget` moves; with `other` (distances from another
-/// cell), only cells whose two distances add up to at most `budget`. `dist`
-/// must be all [`FAR`] on entry; `queue` ends up holding the labelled cells
-/// (padded indices), so that the caller can reset them.
-///
-/// The pruning keeps the labels exact: every cell on a shortest path to a
-/// labelled cell c has a sum of distances no larger than c's.
-pub(super) fn bfs(
-    se: &[f64],
-    pw: usize,
-    from: usize,
-    budget: u32,
-    dist: &mut [u32],
-    queue: &mut Vec<u32>,
-    other: Option<&[u32]>,
-) {
-    breadth_first(&Padded { pw }, from, budget, dist, queue, |m, d| {
-        let within = other.is_none_or(|o| o[m] != FAR && o[m] <= budget - d);
-        se[m] != f64::NEG_INFINITY && within
-    });
-}
-
 /// The fewest moves from `start` to `goal` through free cells, if any.
 pub(crate) fn fewest_moves(map: &dyn PlanningMap, start: Cell, goal: Cell) -> Option<usize> {
     let geometry = map.geometry();
@@ -126,14 +103,18 @@ pub(super) fn find_spans(
     }
     // From the start, only the cells with ds + dg <= N - 1: no other cell can
     // be on a trajectory, and the spans below consider these cells alone.
-    bfs(
-        &ws.se,
-        pw,
+    // Such a cell has a label from the goal, so it is free (FAR, unlabelled,
+    // exceeds every budget). The pruning keeps the labels exact: every cell
+    // on a shortest path from the start to such a cell has a sum of
+    // distances no larger than its own.
+    let to_goal = &ws.to_goal;
+    breadth_first(
+        &Padded { pw },
         s,
         budget,
         &mut ws.from_start,
         &mut ws.queue_s,
-        Some(&ws.to_goal),
+        |m, d| to_goal[m] <= budget - d,
     );
 
     // The box of those cells.
