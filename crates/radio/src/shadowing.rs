@@ -200,8 +200,85 @@ impl Embedding {
     /// The spectrum of the covariance on an `mx x my` torus: eigenvalues
     /// divided by N, y outer. They are real (c is even in both axes), so
     /// the imaginary parts, pure round-off, are dropped.
-    fn spectrum(&mut self, (mx, my): (usize, usize)) -> Vec<f64> {
-        let columns = self.dft((mx, my), mx);
+    #[cfg(test)]
+    fn spectrum(&mut self, torus: (usize, usize)) -> Vec<f64> {
+        let mut transform = self.transform(torus);
+        self.transform_columns(&mut transform, torus.0);
+        transform.spectrum()
+    }
+
+    /// [`Transform::screened_negative_mass`] of the `mx x my` torus.
+    #[cfg(test)]
+    fn screened_negative_mass(&mut self, torus: (usize, usize)) -> f64 {
+        let mut transform = self.transform(torus);
+        self.transform_columns(&mut transform, torus.0 / 2 + 1);
+        transform.screened_negative_mass()
+    }
+
+    /// The first half of the 2-D DFT of the covariance on an `mx x my`
+    /// torus, no column transformed yet.
+    fn transform(&mut self, (mx, my): (usize, usize)) -> Transform {
+        let wrap = |i: usize, m: usize| i.min(m - i);
+        // c depends on the wrapped offsets only, 0..=m/2 per axis.
+        self.cover(mx / 2 + 1, my / 2 + 1);
+        let fx = self.planner.plan_fft_forward(mx);
+        let (covariance, width) = (&self.covariance, self.width);
+        // Rows j and my - j hold the same values, so their transforms are
+        // the same bits: each is computed once, for the wrapped offsets
+        // 0..=my/2, and column i's row j is read at row wrap(j).
+        let rows = rows_then_columns(&*fx, mx, my / 2 + 1, mx, |dy, row| {
+            for (i, z) in row.iter_mut().enumerate() {
+                *z = Complex::new(covariance[dy * width + wrap(i, mx)], 0.0);
+            }
+        });
+        Transform {
+            torus: (mx, my),
+            rows,
+            columns: Vec::new(),
+        }
+    }
+
+    /// Transforms the columns of `t` up to column `upto` (exclusive); each
+    /// column is the same bits however many are done at once.
+    fn transform_columns(&mut self, t: &mut Transform, upto: usize) {
+        let (mx, my) = t.torus;
+        let (from, upto) = (t.columns.len() / my.max(1), upto.min(mx));
+        if upto <= from {
+            return;
+        }
+        let wrap = |i: usize, m: usize| i.min(m - i);
+        let half = my / 2 + 1;
+        let fy = self.planner.plan_fft_forward(my);
+        let mut columns = vec![Complex::default(); (upto - from) * my];
+        columns
+            .par_chunks_mut(my)
+            .zip(t.rows[from * half..upto * half].par_chunks(half))
+            .for_each(|(column, rows)| {
+                for (j, z) in column.iter_mut().enumerate() {
+                    *z = rows[wrap(j, my)];
+                }
+            });
+        fft_rows(&*fy, &mut columns);
+        t.columns.extend_from_slice(&columns);
+    }
+}
+
+/// One torus size's 2-D DFT of the covariance, column by column.
+struct Transform {
+    torus: (usize, usize),
+    /// The distinct rows transformed, column by column (my/2 + 1 values each).
+    rows: Vec<Complex<f64>>,
+    /// The columns transformed so far, from column 0 (my values each).
+    columns: Vec<Complex<f64>>,
+}
+
+impl Transform {
+    /// The spectrum (eigenvalues divided by N, y outer), once every column
+    /// is transformed. They are real (c is even in both axes), so the
+    /// imaginary parts, pure round-off, are dropped.
+    fn spectrum(&self) -> Vec<f64> {
+        let (mx, my) = self.torus;
+        debug_assert_eq!(self.columns.len(), mx * my, "every column transformed");
         let n = (mx * my) as f64;
         let mut spectrum = vec![0.0; mx * my];
         spectrum
@@ -209,22 +286,21 @@ impl Embedding {
             .enumerate()
             .for_each(|(j, row)| {
                 for (i, m) in row.iter_mut().enumerate() {
-                    *m = columns[i * my + j].re / n;
+                    *m = self.columns[i * my + j].re / n;
                 }
             });
         spectrum
     }
 
-    /// The negative mass of [`Embedding::spectrum`] to within
-    /// [`SCREEN_MARGIN`], from its columns 0..=mx/2 alone: column mx - i
-    /// equals column i but for round-off (c is even in x), so each of the
-    /// others counts twice. Half the column transforms, for the sizes the
-    /// torus search rejects.
-    fn screened_negative_mass(&mut self, (mx, my): (usize, usize)) -> f64 {
-        let columns = self.dft((mx, my), mx / 2 + 1);
+    /// The negative mass of [`Transform::spectrum`] to within
+    /// [`SCREEN_MARGIN`], from columns 0..=mx/2 alone (transformed first):
+    /// column mx - i equals column i but for round-off (c is even in x), so
+    /// each of the others counts twice. Half the column transforms, for the
+    /// sizes the torus search rejects.
+    fn screened_negative_mass(&self) -> f64 {
+        let (mx, my) = self.torus;
         let n = (mx * my) as f64;
-        columns
-            .chunks_exact(my)
+        (self.columns.chunks_exact(my).take(mx / 2 + 1))
             .enumerate()
             .map(|(i, column)| {
                 let weight = if i == 0 || 2 * i == mx { 1.0 } else { 2.0 };
@@ -232,40 +308,9 @@ impl Embedding {
             })
             .sum()
     }
-
-    /// The 2-D DFT of the covariance on an `mx x my` torus, its columns
-    /// 0..keep (`my` values each).
-    fn dft(&mut self, (mx, my): (usize, usize), keep: usize) -> Vec<Complex<f64>> {
-        let wrap = |i: usize, m: usize| i.min(m - i);
-        // c depends on the wrapped offsets only, 0..=m/2 per axis.
-        self.cover(mx / 2 + 1, my / 2 + 1);
-        let fx = self.planner.plan_fft_forward(mx);
-        let fy = self.planner.plan_fft_forward(my);
-        let (covariance, width) = (&self.covariance, self.width);
-        // Rows j and my - j hold the same values, so their transforms are
-        // the same bits: each is computed once, for the wrapped offsets
-        // 0..=my/2, and the columns read row wrap(j) for row j.
-        let half = my / 2 + 1;
-        let distinct = rows_then_columns(&*fx, mx, half, keep, |dy, row| {
-            for (i, z) in row.iter_mut().enumerate() {
-                *z = Complex::new(covariance[dy * width + wrap(i, mx)], 0.0);
-            }
-        });
-        let mut columns = vec![Complex::default(); keep * my];
-        columns
-            .par_chunks_mut(my)
-            .zip(distinct.par_chunks(half))
-            .for_each(|(column, rows)| {
-                for (j, z) in column.iter_mut().enumerate() {
-                    *z = rows[wrap(j, my)];
-                }
-            });
-        fft_rows(&*fy, &mut columns);
-        columns
-    }
 }
 
-/// How far [`Embedding::screened_negative_mass`] may be from the negative
+/// How far [`Transform::screened_negative_mass`] may be from the negative
 /// mass of the full spectrum: a size screened within this of the tolerance
 /// is decided on the full spectrum. The two differ by the round-off of the
 /// mirrored columns, below 10^-20 per eigenvalue over N (each below 1 in
@@ -399,8 +444,11 @@ impl ShadowingGenerator {
             // columns, a size is decided on its full spectrum only when it
             // may pass, so the search takes the same size as on full
             // spectra alone.
-            if embedding.screened_negative_mass(torus) <= NEGATIVE_MASS_TOLERANCE + SCREEN_MARGIN {
-                let spectrum = embedding.spectrum(torus);
+            let mut transform = embedding.transform(torus);
+            embedding.transform_columns(&mut transform, torus.0 / 2 + 1);
+            if transform.screened_negative_mass() <= NEGATIVE_MASS_TOLERANCE + SCREEN_MARGIN {
+                embedding.transform_columns(&mut transform, torus.0);
+                let spectrum = transform.spectrum();
                 let negative = negative_mass(&spectrum);
                 if negative <= NEGATIVE_MASS_TOLERANCE {
                     break (spectrum, negative);
