@@ -26,7 +26,7 @@ pub(super) fn max(a: f64, b: f64) -> f64 {
 
 /// The horizontal 3-max of one padded row: `row` holds the values of
 /// columns lo - 1 ..= hi + 1, `out` gets one max per column lo..=hi.
-#[inline]
+#[inline(always)]
 pub(super) fn row_pass(row: &[f64], out: &mut [f64]) {
     let w = out.len();
     let (left, mid, right) = (&row[..w], &row[1..w + 1], &row[2..w + 2]);
@@ -38,7 +38,7 @@ pub(super) fn row_pass(row: &[f64], out: &mut [f64]) {
 /// The vertical 3-max of three row maxima, plus SE: V_n over one span.
 /// The max is exact whatever the order of its operands, so the values are
 /// those of the nine-move max of eq. (8).
-#[inline]
+#[inline(always)]
 pub(super) fn column_pass(below: &[f64], here: &[f64], above: &[f64], se: &[f64], out: &mut [f64]) {
     let w = out.len();
     let (below, here, above, se) = (&below[..w], &here[..w], &above[..w], &se[..w]);
@@ -286,6 +286,19 @@ pub(super) fn run_pieces(pass: &Pass, pieces: &mut [Piece]) {
 /// j - 1, j, j + 1 are in, the output row j = q - 1 is done. The values do
 /// not depend on how the rows are cut: each is the same max and sum.
 pub(super) fn sweep(
+    pass: &Pass,
+    out_rows: std::ops::Range<usize>,
+    ring: &mut [RowMax; 3],
+    out: &mut [f64],
+) {
+    // Compiled once more for the CPU's widest vectors and picked at run
+    // time: the same maxima and sums lane by lane, so the same bits.
+    pulp::Arch::new().dispatch(|| sweep_rows(pass, out_rows, ring, out));
+}
+
+/// [`sweep`]'s body, inlined into each of its vector widths.
+#[inline(always)]
+fn sweep_rows(
     pass: &Pass,
     out_rows: std::ops::Range<usize>,
     ring: &mut [RowMax; 3],
