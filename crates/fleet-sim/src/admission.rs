@@ -89,6 +89,12 @@ impl Admission {
         dt_s: f64,
         moving: impl Iterator<Item = (bool, f64, f64)>,
     ) -> Vec<usize> {
+        // A gate at a share of 1 or more never closes (the smoothed share
+        // stays within 0..=1), so with nobody held there is nothing to
+        // release and nothing to measure: the fleet's pass is skipped.
+        if self.threshold >= 1.0 && self.queue.is_empty() {
+            return Vec::new();
+        }
         let (mut on_tasks, mut stuck) = (0usize, 0usize);
         for (agv, (on_task, v, omega)) in moving.enumerate() {
             if agv >= self.still_since.len() {
