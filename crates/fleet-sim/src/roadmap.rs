@@ -466,6 +466,12 @@ impl Roadmap {
             }
             list
         };
+        // Each vertex's longest corner, a bound on all of them to come
+        // (corners only shorten here).
+        let longest_at: Vec<f64> = table
+            .iter()
+            .map(|row| row.iter().fold(0.0, |a, &d| f64::max(a, d)))
+            .collect();
         for w in 0..n {
             let pw = self.position(w);
             let mine = corners_at(table, w);
@@ -483,6 +489,11 @@ impl Roadmap {
             near.sort_unstable();
             for &v in &near {
                 let gap = pw.distance(self.position(v)) - hit;
+                // No two of their corners can come nearer than the
+                // clearance: the test of each pair below would pass them.
+                if gap - longest_at[v as usize] - longest_at[w as usize] >= 0.0 {
+                    continue;
+                }
                 for (a, u, x) in corners_at(table, v) {
                     for &(b, u2, x2) in &mine {
                         if !may_coexist(v, [u, x], w, [u2, x2]) {
