@@ -16,6 +16,11 @@ pub const ADMISSION_TIME_CONSTANT_S: f64 = 60.0;
 /// Below this speed (m/s) and yaw rate (rad/s) an AGV stands still.
 const STILL_BELOW: f64 = 0.01;
 
+/// Whether an AGV with controls (`v`, `omega`) stands still.
+pub(crate) fn stands_still(v: f64, omega: f64) -> bool {
+    v.abs() < STILL_BELOW && omega.abs() < STILL_BELOW
+}
+
 /// An AGV on a task counts as *stuck* once it has stood still this long
 /// (s), so that waiting for one AGV to pass is not counted.
 pub const STUCK_AFTER_S: f64 = 15.0;
@@ -79,7 +84,8 @@ impl Admission {
 
     /// The step at `t_s` of a sampling time Δt = `dt_s`: smooths in the
     /// share of the AGVs on tasks that are stuck (`moving` yields (on a
-    /// task, v, ω) per AGV, in AGV order), then returns the AGVs to release
+    /// task, standing still) per AGV, in AGV order: [`stands_still`], and
+    /// not dwelling, docs/model.md §5, "Dwells"), then returns the AGVs to release
     /// now, front of the queue first: while the gate is open, as many as
     /// joined since the last step and one more, within the limit; while
     /// closed, one if nobody is on a task.
@@ -87,7 +93,7 @@ impl Admission {
         &mut self,
         t_s: f64,
         dt_s: f64,
-        moving: impl Iterator<Item = (bool, f64, f64)>,
+        moving: impl Iterator<Item = (bool, bool)>,
     ) -> Vec<usize> {
         // A gate at a share of 1 or more never closes (the smoothed share
         // stays within 0..=1), so with nobody held there is nothing to
@@ -96,11 +102,11 @@ impl Admission {
             return Vec::new();
         }
         let (mut on_tasks, mut stuck) = (0usize, 0usize);
-        for (agv, (on_task, v, omega)) in moving.enumerate() {
+        for (agv, (on_task, still)) in moving.enumerate() {
             if agv >= self.still_since.len() {
                 self.still_since.resize(agv + 1, None);
             }
-            let still = on_task && v.abs() < STILL_BELOW && omega.abs() < STILL_BELOW;
+            let still = on_task && still;
             let since = &mut self.still_since[agv];
             *since = if still {
                 Some(since.unwrap_or(t_s))
@@ -135,10 +141,10 @@ impl Admission {
 mod tests {
     use super::*;
 
-    /// (on a task, v, ω) for `n` AGVs of which the first `still` stand
-    /// still.
-    fn fleet(n: usize, still: usize) -> impl Iterator<Item = (bool, f64, f64)> {
-        (0..n).map(move |k| (true, if k < still { 0.0 } else { 1.0 }, 0.0))
+    /// (on a task, standing still) for `n` AGVs of which the first `still`
+    /// stand still.
+    fn fleet(n: usize, still: usize) -> impl Iterator<Item = (bool, bool)> {
+        (0..n).map(move |k| (true, k < still))
     }
 
     #[test]

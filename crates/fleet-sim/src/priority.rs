@@ -163,6 +163,9 @@ pub(crate) struct Coordinator<'a> {
     /// Per vertex, whether a held AGV may park there ([`parking_vertices`]);
     /// empty until an AGV is first held.
     parking: Vec<bool>,
+    /// Per AGV, the dwell of its current task's plan it is bound for or
+    /// at ([`longest_stay`]), and the goal's guidance to steer by after it.
+    dwells: Vec<Option<(Dwell, Vec<u64>)>>,
 }
 
 impl<'a> Coordinator<'a> {
@@ -218,6 +221,7 @@ impl<'a> Coordinator<'a> {
             dt_s,
             round,
             parking: Vec::new(),
+            dwells: vec![None; starts.len()],
         })
     }
 
@@ -234,6 +238,7 @@ impl<'a> Coordinator<'a> {
         for other in (0..self.pibt.len()).filter(|&a| a != agv) {
             unavailable[self.pibt.goal(other) as usize] = true;
         }
+        self.dwells[agv] = None;
         let from = self.pibt.tail(agv);
         let mut seen = vec![false; graph.len()];
         seen[from as usize] = true;
@@ -272,16 +277,88 @@ impl<'a> Coordinator<'a> {
     ) -> Result<(), SimError> {
         let goal = self.roadmap.point_vertex(point);
         let h = route_guidance(self.roadmap, &self.costs, &mut self.on_route, goal, plan);
-        self.pibt.set_goal(agv, goal, h)?;
+        self.dwells[agv] = None;
+        // A dwell at the goal is none (the task ends there); one where
+        // another AGV is bound, to its goal or its own dwell, is left to it.
+        let dwell = plan
+            .and_then(|plan| longest_stay(self.roadmap, plan))
+            .filter(|d| {
+                let v = d.vertex;
+                v != goal
+                    && (0..self.pibt.len()).filter(|&b| b != agv).all(|b| {
+                        self.pibt.goal(b) != v
+                            && self.dwells[b]
+                                .as_ref()
+                                .is_none_or(|(other, _)| other.vertex != v)
+                    })
+            });
+        let Some(dwell) = dwell else {
+            self.pibt.set_goal(agv, goal, h)?;
+            return Ok(());
+        };
+        self.pibt.set_goal(agv, goal, h.clone())?;
+        let via = route_guidance(
+            self.roadmap,
+            &self.costs,
+            &mut self.on_route,
+            dwell.vertex,
+            plan,
+        );
+        self.pibt.set_guidance(agv, dwell.vertex, via)?;
+        self.dwells[agv] = Some((dwell, h));
         Ok(())
     }
 
-    /// The activations of one sampling time: `sweeps` rounds over the fleet
-    /// in index order. An extended AGV is activated (contracts at its head,
-    /// releasing its tail) only once it has reached its head, or has driven
-    /// the release distance along the edge from its tail; a head granted is
-    /// added to the AGV's way.
-    pub(crate) fn activate(&mut self, states: &[AgvState]) -> Result<(), SimError> {
+    /// Whether `agv` dwells at `t_s` (docs/model.md §5, "Dwells"):
+    /// contracted at the vertex of its dwell before the dwell ends, and
+    /// nobody waits on it.
+    pub(crate) fn dwelling(&self, agv: usize, t_s: f64) -> bool {
+        let tail = self.pibt.tail(agv);
+        self.pibt.mode(agv) == Mode::Contracted
+            && self.dwells[agv]
+                .as_ref()
+                .is_some_and(|(d, _)| d.vertex == tail && d.end_s.is_none_or(|e| t_s < e))
+            && !self.pibt.is_asked(agv)
+    }
+
+    /// Starts `agv`'s dwell once its robot stands at the dwell's vertex with
+    /// its agent contracted there: it ends when the plan leaves the cell or
+    /// after the plan's time there, whichever is later. Ends it then, or
+    /// gives it up when the robot has not got there by the end of its plan,
+    /// steering the agent by its goal's guidance again.
+    fn update_dwell(&mut self, agv: usize, t_s: f64) -> Result<(), SimError> {
+        let (rail, tail) = (&self.rails[agv], self.pibt.tail(agv));
+        let Some((dwell, _)) = &mut self.dwells[agv] else {
+            return Ok(());
+        };
+        let over = match dwell.end_s {
+            Some(end_s) => t_s >= end_s,
+            None if t_s >= dwell.give_up_s => true,
+            None => {
+                if self.pibt.mode(agv) == Mode::Contracted
+                    && tail == dwell.vertex
+                    && rail.at() == tail
+                    && rail.remaining() == 0
+                {
+                    dwell.end_s = Some(dwell.leave_s.max(t_s + dwell.stay_s));
+                }
+                false
+            }
+        };
+        if over && let Some((_, h)) = self.dwells[agv].take() {
+            let goal = self.pibt.goal(agv);
+            self.pibt.set_guidance(agv, goal, h)?;
+        }
+        Ok(())
+    }
+
+    /// The activations of the sampling time `t_s`: `sweeps` rounds over the
+    /// fleet in index order. An extended AGV is activated (contracts at its
+    /// head, releasing its tail) only once it has reached its head, or has
+    /// driven the release distance along the edge from its tail; a
+    /// dwelling one ([`Coordinator::dwelling`]) not at all. A head granted
+    /// is added to the AGV's way.
+    pub(crate) fn activate(&mut self, states: &[AgvState], t_s: f64) -> Result<(), SimError> {
         let roadmap = self.roadmap;
         let place = |v: Vertex| roadmap.position(v);
         for (rail, state) in self.rails.iter_mut().zip(states) {
@@ -289,10 +366,16 @@ impl<'a> Coordinator<'a> {
         }
         for (agv, state) in states.iter().enumerate() {
             self.hold_way(agv, state)?;
+            self.update_dwell(agv, t_s)?;
         }
         for _ in 0..self.cfg.sweeps {
             for (agv, state) in states.iter().enumerate() {
-                if self.pibt.mode(agv) == Mode::Extended && !self.may_contract(agv, state) {
+                let wait = match self.pibt.mode(agv) {
+                    Mode::Extended => !self.may_contract(agv, state),
+                    Mode::Contracted => self.dwelling(agv, t_s),
+                    Mode::Requesting => false,
+                };
+                if wait {
                     continue;
                 }
                 self.pibt.activate(agv)?;
@@ -404,6 +487,49 @@ impl<'a> Coordinator<'a> {
             },
         )
     }
+}
+
+/// Where a plan stays on one cell for two or more slots, as seen on the
+/// roadmap (docs/model.md §5, "Dwells").
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Dwell {
+    /// The vertex nearest the cell.
+    vertex: Vertex,
+    /// How long the plan stays there, s.
+    stay_s: f64,
+    /// When the plan leaves the cell.
+    leave_s: f64,
+    /// When the plan ends: a dwell not reached by then is given up.
+    give_up_s: f64,
+    /// When the dwell ends, set once the AGV's robot stands at the vertex.
+    end_s: Option<f64>,
+}
+
+/// The dwell of `plan`: its longest run of two or more slots on one cell
+/// (the first of the longest), at the vertex nearest the cell.
+fn longest_stay(roadmap: &Roadmap, plan: &Trajectory) -> Option<Dwell> {
+    let cells = &plan.cells;
+    let (mut best, mut first) = (None::<(usize, usize)>, 0);
+    while first < cells.len() {
+        let mut last = first;
+        while last + 1 < cells.len() && cells[last + 1] == cells[first] {
+            last += 1;
+        }
+        if last > first && best.is_none_or(|(a, b)| last - first > b - a) {
+            best = Some((first, last));
+        }
+        first = last + 1;
+    }
+    let (first, last) = best?;
+    Some(Dwell {
+        vertex: roadmap.nearest(cells[first])?,
+        // Cell n is due at t0 + n·Δdp: the plan leaves the run when cell
+        // last + 1 is due, having stayed (last − first) slots.
+        stay_s: (last - first) as f64 * plan.slot_s,
+        leave_s: plan.t0_s + (last + 1) as f64 * plan.slot_s,
+        give_up_s: plan.t0_s + plan.travel_time_s(),
+        end_s: None,
+    })
 }
 
 /// Where held AGVs park (docs/model.md §5, "Admission"): the vertices other

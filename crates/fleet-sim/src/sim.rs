@@ -539,13 +539,15 @@ impl Fleet<'_> {
     /// next task of the AGVs it releases; returns how many of them wait
     /// for a plan.
     fn release(&mut self, t_s: f64, dt_s: f64) -> Result<u64, SimError> {
-        let moving = (self.tasks.iter().zip(&self.states)).map(|(task, state)| {
-            (
-                task.held_since_s.is_none(),
-                state.control.v,
-                state.control.omega,
-            )
-        });
+        let coordinator = self.priority.as_ref();
+        let moving =
+            (self.tasks.iter().zip(&self.states).enumerate()).map(|(agv, (task, state))| {
+                // An AGV dwelling where its plan does stands by choice, not
+                // stuck (docs/model.md §5, "Dwells").
+                let still = crate::admission::stands_still(state.control.v, state.control.omega)
+                    && !coordinator.is_some_and(|c| c.dwelling(agv, t_s));
+                (task.held_since_s.is_none(), still)
+            });
         let released = self.admission.step(t_s, dt_s, moving);
         let mut waits = 0;
         for agv in released {
@@ -875,7 +877,7 @@ pub fn run_trial_with<'a>(
         agv_violations += agv;
         obstacle_violations += obstacle;
         if let Some(coordinator) = &mut fleet.priority {
-            coordinator.activate(states)?;
+            coordinator.activate(states, t_s)?;
         }
         let (states, coordinator) = (&fleet.states, fleet.priority.as_ref());
         for (agv, control) in controls.iter_mut().enumerate() {

@@ -384,3 +384,117 @@ fn the_reported_spacing_is_that_of_every_pair() {
         );
     }
 }
+
+/// A* whose every plan stays `stay` extra slots on the middle cell of its
+/// path: a plan with a dwell (its objective is left as A*'s).
+struct Lingering {
+    stay: usize,
+}
+
+impl GlobalPlanner for Lingering {
+    fn name(&self) -> &str {
+        "lingering"
+    }
+
+    fn plan(
+        &self,
+        request: &nav_core::PlanRequest,
+        map: &dyn PlanningMap,
+        radio: &dyn nav_core::RadioMap,
+        reservations: &dyn nav_core::Reservations,
+    ) -> Result<nav_core::Trajectory, nav_core::PlanError> {
+        let mut plan = AStar::default().plan(request, map, radio, reservations)?;
+        let middle = plan.cells.len() / 2;
+        let cell = plan.cells[middle];
+        plan.cells
+            .splice(middle..middle, std::iter::repeat_n(cell, self.stay));
+        Ok(plan)
+    }
+}
+
+/// Dwells (docs/model.md §5, "Dwells"): one AGV whose plans stay 40 slots
+/// (28.3 s) mid-way stands at the vertex nearest that cell for at least
+/// that long in every finished task, unless the vertex is its goal's; with
+/// the same paths and no stays it never stands that long.
+#[test]
+fn an_agv_dwells_where_its_plan_stays() {
+    let (map, radio) = (paper::raster(), paper::radio());
+    let points = paper::transport_points();
+    let roadmap = Roadmap::build(&map, &points, 2.0, 1.0).expect("the paper hall's roadmap");
+    let cfg = FleetConfig {
+        agv_count: 1,
+        duration_s: 1800.0,
+        record_trace: true,
+        ..FleetConfig::paper(points.clone())
+    };
+    let dwa = dwa();
+    let run = |planner: &dyn GlobalPlanner| {
+        run_priority_trial(
+            &cfg,
+            &map,
+            &radio,
+            planner,
+            &dwa,
+            &roadmap,
+            PriorityConfig::default(),
+            2,
+            0,
+        )
+        .expect("a priority trial")
+    };
+    // The longest run of sampling times in [t0, end) at which the AGV
+    // stood still.
+    let longest_stand = |out: &TrialOutcome, t0: f64, end: f64| {
+        let (mut run, mut longest) = (0, 0);
+        for row in out.trace.iter().filter(|r| t0 <= r.t_s && r.t_s < end) {
+            let still = row.control.v == 0.0 && row.control.omega == 0.0;
+            run = if still { run + 1 } else { 0 };
+            longest = longest.max(run);
+        }
+        longest
+    };
+    let stay = 40;
+    let lingering = run(&Lingering { stay });
+    // A*'s slot, 1/√2 s, and the DWA's Δt of 1 s: one trace row a second.
+    let stay_s = stay as f64 * std::f64::consts::FRAC_1_SQRT_2;
+    let (mut dwelt, mut at_goal) = (0, 0);
+    for task in lingering
+        .tasks
+        .iter()
+        .filter(|t| t.status == fleet_sim::TaskStatus::Finished)
+    {
+        let plan = (lingering.plans.iter())
+            .find(|p| p.task == task.index)
+            .expect("the task's plan");
+        let cells = &plan.cells;
+        let middle = (cells.len() - stay) / 2;
+        let vertex = roadmap.nearest(cells[middle]);
+        if vertex == Some(roadmap.point_vertex(task.destination)) {
+            at_goal += 1;
+            continue;
+        }
+        let stood = longest_stand(&lingering, task.t0_s, task.end_s);
+        // The robot lands at the vertex at a step boundary and stands from
+        // there until the dwell ends, stay_s or more later.
+        assert!(
+            stood as f64 >= stay_s.floor() - 1.0,
+            "task {} stood {stood} s at most",
+            task.index
+        );
+        dwelt += 1;
+    }
+    assert!(
+        dwelt >= 10 && at_goal <= 2,
+        "{dwelt} dwelt, {at_goal} at the goal"
+    );
+
+    let plain = run(&AStar::default());
+    for task in &plain.tasks {
+        let stood = longest_stand(&plain, task.t0_s, task.end_s);
+        assert!(
+            stood < 20,
+            "task {} stood {stood} s without a dwell",
+            task.index
+        );
+    }
+}

@@ -381,6 +381,37 @@ impl<'g> CausalPibt<'g> {
         Ok(())
     }
 
+    /// Steers the agent by `guidance`, 0 at `via`, instead of its goal's
+    /// until called again: a waypoint of the caller's on the way to the goal
+    /// (a robot that dwells where its plan does). The goal stays, and with
+    /// it the agent's priority and the rule of distinct goals; the agent
+    /// stays at `via` as at a goal. Reachability asks the caller to give
+    /// the goal's guidance back in finite time (`via` the goal).
+    pub fn set_guidance(
+        &mut self,
+        agent: usize,
+        via: Vertex,
+        guidance: Vec<u64>,
+    ) -> Result<(), CausalError> {
+        self.check_agent(agent)?;
+        if via as usize >= self.graph.len() {
+            return Err(CausalError::NoSuchVertex { agent, vertex: via });
+        }
+        check_guidance(self.graph, agent, via, &guidance)?;
+        self.agents[agent].guidance = guidance;
+        Ok(())
+    }
+
+    /// Whether another agent waits on `agent`: one requests its tail, or
+    /// it acts for one (it has inherited a priority). A caller that leaves
+    /// an agent unactivated for a while (a robot dwelling where its plan
+    /// does) activates it while this holds, or the asker waits on it. Panics,
+    /// like a slice, if there is no such agent.
+    pub fn is_asked(&self, agent: usize) -> bool {
+        let me = &self.agents[agent];
+        me.parent != agent || self.best_requester(me.tail).is_some()
+    }
+
     /// One activation of `agent`, by the rule of its mode.
     pub fn activate(&mut self, agent: usize) -> Result<(), CausalError> {
         self.check_agent(agent)?;
@@ -754,6 +785,48 @@ mod tests {
                 vertices: 4
             })
         );
+    }
+
+    /// A waypoint's guidance steers an agent there and keeps it there, its
+    /// goal unchanged; the goal's guidance back takes it on. A guidance
+    /// not 0 at its waypoint is refused.
+    #[test]
+    fn a_waypoint_steers_the_agent_and_its_goal_stays() {
+        let g = ring();
+        let mut f = fleet(&g, &[0], &[2]);
+        let via = distances_to(&g, 3).unwrap();
+        assert!(matches!(
+            f.set_guidance(0, 1, via.clone()),
+            Err(CausalError::BadGuidance { .. })
+        ));
+        f.set_guidance(0, 3, via).unwrap();
+        for _ in 0..12 {
+            f.activate(0).unwrap();
+        }
+        // Its own ranking would take 0 -> 1 -> 2 (ties by the lower vertex).
+        assert_eq!((f.tail(0), f.mode(0), f.goal(0)), (3, Mode::Contracted, 2));
+        assert_eq!(f.reached(0), 0);
+        f.set_guidance(0, 2, distances_to(&g, 2).unwrap()).unwrap();
+        assert!(settle(&g, &mut f, &[2], 10));
+        assert_eq!(f.reached(0), 1);
+    }
+
+    /// An agent is asked while another requests its tail, and while it acts
+    /// for one it inherited from; not otherwise.
+    #[test]
+    fn an_agent_is_asked_while_another_requests_its_tail() {
+        let g = ring();
+        // Agents 1 and 2 stand at their goals 1 and 3; agent 0 must pass
+        // one of them to reach 2, and asks the lower.
+        let mut f = fleet(&g, &[0, 1, 3], &[2, 1, 3]);
+        assert!((0..3).all(|a| !f.is_asked(a)));
+        f.activate(0).unwrap();
+        assert_eq!((f.mode(0), f.head(0)), (Mode::Requesting, Some(1)));
+        assert!(f.is_asked(1) && !f.is_asked(0) && !f.is_asked(2));
+        f.activate(1).unwrap();
+        // Agent 1 inherits: it acts for agent 0 now, and requests on.
+        assert!(f.is_asked(1));
+        assert_eq!(f.mode(1), Mode::Requesting);
     }
 
     /// Whether two agents hold one vertex (tails and extended heads).

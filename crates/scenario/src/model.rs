@@ -809,6 +809,9 @@ pub struct Fleet {
     /// How much dearer an AGV under priority coordination finds a move
     /// against its soft one-way lane (≥ 1; 1 makes every lane two-way).
     pub against_lane_factor: f64,
+    /// How much dearer an AGV under priority coordination finds a move off
+    /// its preferred route, its global plan (≥ 1; 1 ignores the plan).
+    pub off_route_factor: f64,
     /// Whether AGVs under priority coordination may drive arcs through the
     /// corners of their ways where the roadmap allows, instead of stopping
     /// and turning on the spot.
@@ -836,6 +839,7 @@ impl Default for Fleet {
             roadmap_pitch_m: None,
             lookahead_m: 3.0,
             against_lane_factor: 3.0,
+            off_route_factor: 1.25,
             round_corners: true,
             max_active_agvs: None,
             admission_stuck_share: 0.05,

@@ -39,8 +39,6 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -
             if share.is_nan() { 0.0 } else { 100.0 * share }
         }),
     ];
-    let (plots, strip) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(60));
-    let areas = plots.split_evenly((2, 2));
     let sizes: Vec<f64> = rows.iter().map(|r| r.agvs as f64).collect();
     let (x_lo, x_hi) = sizes
         .iter()
@@ -57,8 +55,21 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -
     }
     let style = |method: &str, coordination: &str| {
         let colour = Method::by_name(method).map_or(BLACK, |m| draw::colour(&m));
-        (colour, coordination == "none")
+        (colour, Mark::of(coordination))
     };
+    let mut names: Vec<&str> = Vec::new();
+    for &(method, _) in &lines {
+        if !names.contains(&method) {
+            names.push(method);
+        }
+    }
+    let columns = names.len().max(1);
+    // The legend's strip: 24 px a row of labels, and room above and below,
+    // so that every row shows.
+    let legend_rows = u32::try_from(lines.len().div_ceil(columns)).unwrap_or(u32::MAX);
+    let strip_px = 20u32.saturating_add(legend_rows.saturating_mul(24));
+    let (plots, strip) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(strip_px));
+    let areas = plots.split_evenly((2, 2));
     for (area, (title, value)) in areas.iter().zip(panels) {
         let ys: Vec<f64> = rows.iter().map(value).collect();
         let (y_lo, y_hi) = ys
@@ -88,64 +99,83 @@ fn draw_fleet<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -
             Some(&|x| format!("{x:.0}")),
         )?;
         for &(method, coordination) in &lines {
-            let (colour, alone) = style(method, coordination);
+            let (colour, mark) = style(method, coordination);
             let points: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| r.summary.method == method && r.summary.coordination == coordination)
                 .map(|r| (r.agvs as f64, value(r)))
                 .collect();
-            let line = if alone {
-                colour.stroke_width(1)
-            } else {
-                colour.stroke_width(2)
+            t!(chart.draw_series(LineSeries::new(points.clone(), mark.line(colour))));
+            match mark {
+                Mark::Circle => t!(chart.draw_series(points.iter().map(|&p| Circle::new(
+                    p,
+                    4,
+                    colour.filled()
+                )))),
+                Mark::Triangle => t!(chart.draw_series(
+                    points
+                        .iter()
+                        .map(|&p| TriangleMarker::new(p, 6, colour.filled()))
+                )),
+                Mark::Cross => t!(chart.draw_series(points.iter().map(|&p| Cross::new(
+                    p,
+                    6,
+                    colour.stroke_width(2)
+                )))),
             };
-            t!(chart.draw_series(LineSeries::new(points.clone(), line)));
-            if alone {
-                t!(chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled()))));
-            } else {
-                t!(
-                    chart.draw_series(points.iter().map(|&p| TriangleMarker::new(
-                        p,
-                        6,
-                        colour.filled()
-                    )))
-                );
-            }
         }
     }
     // The legend: a short line, the marker and the label per curve. One
     // column per method (the modes alternate in the rows' order), one row
     // per mode.
-    let mut names: Vec<&str> = Vec::new();
-    for &(method, _) in &lines {
-        if !names.contains(&method) {
-            names.push(method);
-        }
-    }
-    let columns = names.len().max(1);
     let width = u32::try_from(columns).map_or(0, |c| strip.dim_in_pixel().0 / c);
     let width = i32::try_from(width).unwrap_or(i32::MAX);
     // Two columns start 150 px in; more, narrower ones nearer their left
     // edge, so the longest label still fits.
     let inset = (width - 400).clamp(10, 150);
     for (k, &(method, coordination)) in lines.iter().enumerate() {
-        let (colour, alone) = style(method, coordination);
+        let (colour, mark) = style(method, coordination);
         let column = i32::try_from(k % columns).unwrap_or(0);
         let row = i32::try_from(k / columns).unwrap_or(0);
         let (x, y) = (column * width + inset, 14 + 24 * row);
-        let line = if alone {
-            colour.stroke_width(1)
-        } else {
-            colour.stroke_width(2)
-        };
-        t!(strip.draw(&PathElement::new(vec![(x, y), (x + 30, y)], line)));
-        if alone {
-            t!(strip.draw(&Circle::new((x + 15, y), 4, colour.filled())));
-        } else {
-            t!(strip.draw(&TriangleMarker::new((x + 15, y), 6, colour.filled())));
+        t!(strip.draw(&PathElement::new(
+            vec![(x, y), (x + 30, y)],
+            mark.line(colour)
+        )));
+        let at = (x + 15, y);
+        match mark {
+            Mark::Circle => t!(strip.draw(&Circle::new(at, 4, colour.filled()))),
+            Mark::Triangle => t!(strip.draw(&TriangleMarker::new(at, 6, colour.filled()))),
+            Mark::Cross => t!(strip.draw(&Cross::new(at, 6, colour.stroke_width(2)))),
         }
         let label = format!("{method}, coordination {coordination}");
         t!(strip.draw(&Text::new(label, (x + 38, y - 8), (FONT, 15))));
     }
     Ok(())
+}
+
+/// How a coordination mode's curves are drawn: uncoordinated thin with
+/// circles, reservations thick with triangles, priority thick with crosses.
+#[derive(Clone, Copy)]
+enum Mark {
+    Circle,
+    Triangle,
+    Cross,
+}
+
+impl Mark {
+    fn of(coordination: &str) -> Self {
+        match coordination {
+            "none" => Self::Circle,
+            "reservations" => Self::Triangle,
+            _ => Self::Cross,
+        }
+    }
+
+    fn line(self, colour: RGBColor) -> ShapeStyle {
+        match self {
+            Self::Circle => colour.stroke_width(1),
+            Self::Triangle | Self::Cross => colour.stroke_width(2),
+        }
+    }
 }

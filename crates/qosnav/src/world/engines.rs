@@ -53,6 +53,7 @@ impl Engines {
             lookahead_m: scenario.fleet.lookahead_m,
             round_corners: scenario.fleet.round_corners,
             against_lane_factor: scenario.fleet.against_lane_factor,
+            off_route_factor: scenario.fleet.off_route_factor,
             max_active: scenario.fleet.max_active_agvs,
             stuck_share: scenario.fleet.admission_stuck_share,
             ..PriorityConfig::default()
@@ -164,6 +165,7 @@ mod tests {
         assert_eq!(fleet.lookahead_m, fleet_sim::DEFAULT_LOOKAHEAD_M);
         assert_eq!(fleet.lookahead_m, config.lookahead_m);
         assert_eq!(fleet.against_lane_factor, config.against_lane_factor);
+        assert_eq!(fleet.off_route_factor, config.off_route_factor);
         assert_eq!(fleet.admission_stuck_share, config.stuck_share);
         assert_eq!(fleet.max_active_agvs, config.max_active);
     }
