@@ -131,6 +131,31 @@ impl Roadmap {
         pitch_m: f64,
         clearance_m: f64,
     ) -> Result<Self, RoadmapError> {
+        let mut roadmap = Self::build_graph(map, points, pitch_m, clearance_m)?;
+        (roadmap.corners, roadmap.corner_release) = roadmap.corner_table(map);
+        Ok(roadmap)
+    }
+
+    /// The [`Conditions`] of the roadmap [`Roadmap::build`] would build,
+    /// without its rounded corners, which they do not read: for weighing
+    /// pitches against each other at a fraction of a build's cost.
+    pub fn conditions_at(
+        map: &dyn PlanningMap,
+        points: &[DVec2],
+        pitch_m: f64,
+        clearance_m: f64,
+    ) -> Result<Conditions, RoadmapError> {
+        Ok(Self::build_graph(map, points, pitch_m, clearance_m)?.conditions())
+    }
+
+    /// Steps 1-4 of [`Roadmap::build`]: vertices and edges, with an empty
+    /// corner table.
+    fn build_graph(
+        map: &dyn PlanningMap,
+        points: &[DVec2],
+        pitch_m: f64,
+        clearance_m: f64,
+    ) -> Result<Self, RoadmapError> {
         let geometry = *map.geometry();
         let step = geometry.step_m();
         if !(pitch_m.is_finite() && pitch_m >= step) {
@@ -289,7 +314,7 @@ impl Roadmap {
                 .map(|k| map.cell_speed_factor(geometry.cell(k)))
                 .collect()
         });
-        let mut roadmap = Self {
+        Ok(Self {
             graph,
             positions: kept_positions,
             points: points.len(),
@@ -300,9 +325,7 @@ impl Roadmap {
             speed,
             corners: Vec::new(),
             corner_release: Vec::new(),
-        };
-        (roadmap.corners, roadmap.corner_release) = roadmap.corner_table(map);
-        Ok(roadmap)
+        })
     }
 
     /// The clearance from obstacles every edge keeps (the AGVs' D_hit the

@@ -887,3 +887,50 @@ fn the_warehouse_rounds_its_corners_clear() {
     let rounded = check_corners(&world).unwrap();
     assert!(rounded > 4000, "{rounded} corners rounded");
 }
+
+/// The pitch chosen when `fleet.roadmap_pitch_m` is unset (docs/model.md
+/// §5, "Roadmap"): the warehouse takes 3 m while its 347 vertices give 20
+/// per AGV, 2.5 m while its 511 do, 2 m beyond; Nav2's depot takes 2.5 m at
+/// every size, for its fewer cut vertices, room or not; the paper's aisles
+/// step down as the warehouse does. A rule without the room test, or
+/// without the cut vertices, fails here.
+#[test]
+fn the_pitch_is_the_coarsest_with_room_or_fewer_cut_vertices() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let pitch = |file: &str, agvs: usize| {
+        let mut scenario = qosnav::Scenario::load(&root.join(file)).unwrap();
+        scenario.radio.shadowing.enabled = false;
+        scenario.agvs.count = agvs;
+        let world = World::new(scenario).unwrap();
+        let roadmap = world.roadmap().unwrap();
+        let c = roadmap.conditions();
+        (roadmap.pitch_m(), c.vertices, c.cut_vertices.len())
+    };
+    for (agvs, expected) in [
+        (3, 3.0),
+        (17, 3.0),
+        (18, 2.5),
+        (25, 2.5),
+        (26, 2.0),
+        (60, 2.0),
+    ] {
+        let (p, vertices, cuts) = pitch("warehouse.json", agvs);
+        assert_eq!(
+            (p, cuts),
+            (expected, 0),
+            "warehouse, {agvs} AGVs: {vertices} vertices"
+        );
+    }
+    for (agvs, expected) in [(5, 3.0), (6, 2.5), (7, 2.0)] {
+        assert_eq!(pitch("paper-aisles.json", agvs).0, expected, "{agvs} AGVs");
+    }
+    for agvs in [3, 8] {
+        let (p, vertices, cuts) = pitch("nav2-depot.json", agvs);
+        assert_eq!(p, 2.5, "depot, {agvs} AGVs");
+        // Without room for the fleet: the cut vertices decided.
+        assert!(vertices < 20 * agvs, "{vertices}");
+        assert_eq!(cuts, 3);
+    }
+    // Nav2's warehouse map: the coarse lattices cut points off.
+    assert_eq!(pitch("nav2-warehouse.json", 3).0, 1.5);
+}

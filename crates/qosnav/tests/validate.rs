@@ -191,6 +191,10 @@ fn dead_end(dir: &std::path::Path) -> std::path::PathBuf {
     obstacles.push(rectangle("lane-north", [20.0, 28.45, 32.0, 33.0]));
     obstacles.push(rectangle("lane-end", [28.0, 22.05, 32.0, 28.45]));
     v["transport_points"][4] = json!({"name": "lane-end", "x_m": 24.75, "y_m": 25.25});
+    // At 2 m the lane's vertices are its cells' centres, each a cut vertex
+    // (the pitch rule would take 3 m for 3 AGVs, whose lattice meets the
+    // lane at one vertex before its mouth).
+    v["fleet"] = json!({"roadmap_pitch_m": 2.0});
     write(dir, "dead-end.json", &v.to_string())
 }
 

@@ -35,6 +35,17 @@ use std::sync::{Arc, OnceLock};
 pub const ROADMAP_PITCHES_M: [f64; 7] =
     [fleet_sim::DEFAULT_PITCH_M, 1.75, 1.5, 1.25, 1.0, 0.75, 0.5];
 
+/// Coarser pitches than the ladder's first, tried above the ladder's choice
+/// when `fleet.roadmap_pitch_m` is unset (docs/model.md §5, "Priority
+/// coordination"): where few AGVs meet, a coarser lattice's longer edges
+/// and corners let them drive faster.
+pub const COARSE_ROADMAP_PITCHES_M: [f64; 2] = [3.0, 2.5];
+
+/// A coarse pitch is taken only with at least this many roadmap vertices per
+/// AGV (unless it has fewer cut vertices): a fleet that fills a coarse
+/// lattice has too few places to pass.
+pub const ROADMAP_VERTICES_PER_AGV: usize = 20;
+
 /// A scenario made concrete: the occupancy grid, the radio model with its
 /// shadowing generator, and every engine a method can name.
 ///
@@ -289,7 +300,10 @@ impl World {
     /// first use (docs/model.md §5, "Priority coordination"): at
     /// `fleet.roadmap_pitch_m`, or unset at the first pitch of
     /// [`ROADMAP_PITCHES_M`] not below the grid step whose roadmap connects
-    /// every transport point and is spaced, else at the first of them.
+    /// every transport point and is spaced, else at the first of them; then
+    /// at a pitch of [`COARSE_ROADMAP_PITCHES_M`] instead if its roadmap
+    /// connects and is spaced too and has fewer cut vertices, or as few and
+    /// [`ROADMAP_VERTICES_PER_AGV`] vertices per AGV (the coarsest such).
     pub fn roadmap(&self) -> Result<&Roadmap, WorldError> {
         if let Some(roadmap) = self.roadmap.get() {
             return Ok(roadmap);
@@ -319,16 +333,71 @@ impl World {
                     }
                     first.get_or_insert(roadmap);
                 }
-                match chosen.or(first) {
-                    Some(roadmap) => roadmap,
-                    // A grid step above every pitch of the ladder: the
-                    // pitch of the grid itself.
-                    None => build(step)?,
+                match chosen {
+                    Some(ladder) => self.coarser(ladder, &build)?,
+                    None => match first {
+                        Some(roadmap) => roadmap,
+                        // A grid step above every pitch of the ladder: the
+                        // pitch of the grid itself.
+                        None => build(step)?,
+                    },
                 }
             }
         };
         // Two threads may both build it; the maps are the same either way.
         Ok(self.roadmap.get_or_init(|| roadmap))
+    }
+
+    /// `ladder`, the ladder's choice, or a coarser roadmap that serves the
+    /// fleet better: of `ladder` and the roadmaps at
+    /// [`COARSE_ROADMAP_PITCHES_M`] that connect every transport point and
+    /// are spaced, the one with the fewest cut vertices (the guarantee's
+    /// condition); among those, a coarse one with room for the fleet
+    /// ([`ROADMAP_VERTICES_PER_AGV`] vertices per AGV), the coarsest first,
+    /// then `ladder`, then a coarse one without room. The coarse ones are
+    /// weighed by their conditions alone; only the one taken is built.
+    fn coarser(
+        &self,
+        ladder: Roadmap,
+        build: &dyn Fn(f64) -> Result<Roadmap, WorldError>,
+    ) -> Result<Roadmap, WorldError> {
+        let agvs = self.scenario.agvs.count;
+        let rank = |c: &fleet_sim::Conditions, coarse: bool| {
+            let room = c.vertices >= ROADMAP_VERTICES_PER_AGV.saturating_mul(agvs);
+            let tier = match (coarse, room) {
+                (true, true) => 0,
+                (false, _) => 1,
+                (true, false) => 2,
+            };
+            (c.cut_vertices.len(), tier)
+        };
+        let (mut best, mut best_rank) = (None, rank(&ladder.conditions(), false));
+        // Coarsest first: a later one replaces an earlier only if it ranks
+        // strictly better.
+        for &pitch_m in COARSE_ROADMAP_PITCHES_M
+            .iter()
+            .filter(|&&p| p > ladder.pitch_m())
+        {
+            let c = Roadmap::conditions_at(
+                self.planning_map(),
+                &self.transport_points(),
+                pitch_m,
+                self.scenario.planning.hit_distance_m,
+            )
+            .map_err(|e| WorldError::parameter("fleet.roadmap_pitch_m", e))?;
+            if !(c.points_connected && c.spaced()) {
+                continue;
+            }
+            let r = rank(&c, true);
+            if r < best_rank {
+                best_rank = r;
+                best = Some(pitch_m);
+            }
+        }
+        match best {
+            Some(pitch_m) => build(pitch_m),
+            None => Ok(ladder),
+        }
     }
 
     /// The rule by which a coordinated fleet's plans are held (the scenario's
