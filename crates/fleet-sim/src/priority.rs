@@ -238,7 +238,10 @@ impl<'a> Coordinator<'a> {
         for other in (0..self.pibt.len()).filter(|&a| a != agv) {
             unavailable[self.pibt.goal(other) as usize] = true;
         }
-        self.dwells[agv] = None;
+        // Its goal's guidance back first: a parking vertex that is its goal
+        // already, or none, leaves the goal, and a dwell's waypoint would
+        // steer it on.
+        self.end_dwell(agv)?;
         let from = self.pibt.tail(agv);
         let mut seen = vec![false; graph.len()];
         seen[from as usize] = true;
@@ -345,7 +348,16 @@ impl<'a> Coordinator<'a> {
                 false
             }
         };
-        if over && let Some((_, h)) = self.dwells[agv].take() {
+        if over {
+            self.end_dwell(agv)?;
+        }
+        Ok(())
+    }
+
+    /// Ends `agv`'s dwell, if any: its agent is steered by its goal's
+    /// guidance again.
+    fn end_dwell(&mut self, agv: usize) -> Result<(), SimError> {
+        if let Some((_, h)) = self.dwells[agv].take() {
             let goal = self.pibt.goal(agv);
             self.pibt.set_guidance(agv, goal, h)?;
         }
