@@ -129,7 +129,9 @@ pub use gridlock::{Gridlock, GridlockRule, gridlocks};
 pub use metrics::{MetricValue, TrialMetrics};
 pub use outcome::{PlanRecord, QosRow, Separation, TaskRecord, TaskStatus, TraceRow, TrialOutcome};
 pub use parallel::{current_threads, run_trials};
-pub use priority::{DEFAULT_LOOKAHEAD_M, DEFAULT_STUCK_SHARE, PriorityConfig};
+pub use priority::{
+    DEFAULT_CONTRAFLOW_FACTOR, DEFAULT_LOOKAHEAD_M, DEFAULT_STUCK_SHARE, PriorityConfig,
+};
 pub use roadmap::{Conditions, DEFAULT_PITCH_M, Roadmap, RoadmapError};
 pub use separation::DEFAULT_SUBSTEPS;
 pub use sim::{Mode, run_coordinated_trial, run_priority_trial, run_trial, run_trial_with};

@@ -32,6 +32,11 @@ pub struct PriorityConfig {
     /// the roadmap allows ([`Roadmap::corner_m`]) instead of stopping and
     /// turning on the spot (docs/model.md §5, "Rounded corners").
     pub round_corners: bool,
+    /// κ of *contraflow guidance* (docs/model.md §5, "Contraflow"): a
+    /// task's guidance prices a move at (1 + κ·n) times its cost, n the
+    /// number of other AGVs whose routes take that edge the other way (0:
+    /// off).
+    pub contraflow_factor: f64,
     /// V, Ω, A^v and A^ω of eqs. (2a)-(2d): the window every control of the
     /// AGVs driving the roadmap lies in.
     pub limits: MotionLimits,
@@ -51,7 +56,7 @@ pub const DEFAULT_STUCK_SHARE: f64 = 0.05;
 
 impl Default for PriorityConfig {
     /// 3 rounds, off-route moves 1.25x dearer and moves against the lane
-    /// 3x, a lookahead of [`DEFAULT_LOOKAHEAD_M`], the paper's limits: chosen on
+    /// 3x, contraflow at κ = 4, a lookahead of [`DEFAULT_LOOKAHEAD_M`], the paper's limits: chosen on
     /// the warehouse at 1 to 60 AGVs (docs/model.md §5, "The fleet under
     /// priority coordination", where the measurements are).
     fn default() -> Self {
@@ -61,12 +66,17 @@ impl Default for PriorityConfig {
             against_lane_factor: 3.0,
             lookahead_m: DEFAULT_LOOKAHEAD_M,
             round_corners: true,
+            contraflow_factor: DEFAULT_CONTRAFLOW_FACTOR,
             limits: MotionLimits::PAPER,
             max_active: None,
             stuck_share: DEFAULT_STUCK_SHARE,
         }
     }
 }
+
+/// The default κ of [`PriorityConfig::contraflow_factor`] (docs/model.md
+/// §5, "Contraflow", where it was chosen).
+pub const DEFAULT_CONTRAFLOW_FACTOR: f64 = 4.0;
 
 /// The default lookahead, m: the braking distance from the paper's 1 m/s at
 /// 0.2 m/s² over 1 s steps, so that an AGV at full speed asks for its next
@@ -101,6 +111,13 @@ impl PriorityConfig {
                 name: "sweeps",
                 expected: "at least 1",
                 value: 0.0,
+            });
+        }
+        if !(0.0..=1e3).contains(&self.contraflow_factor) {
+            return Err(SimError::BadParameter {
+                name: "contraflow_factor",
+                expected: "at least 0 and at most 1000",
+                value: self.contraflow_factor,
             });
         }
         for (name, value) in [
@@ -166,6 +183,12 @@ pub(crate) struct Coordinator<'a> {
     /// Per AGV, the dwell of its current task's plan it is bound for or
     /// at ([`longest_stay`]), and the goal's guidance to steer by after it.
     dwells: Vec<Option<(Dwell, Vec<u64>)>>,
+    /// Per AGV, the route its guidance gave when last set: the descent from
+    /// its tail then, through its dwell if any, to its goal.
+    routes: Vec<Vec<Vertex>>,
+    /// Per edge from u to v, how many other AGVs' routes still to go take
+    /// it (scratch of [`Coordinator::fill_flow`]).
+    flow: Vec<u32>,
 }
 
 impl<'a> Coordinator<'a> {
@@ -186,7 +209,7 @@ impl<'a> Coordinator<'a> {
         let costs = guidance_costs(roadmap, &cfg);
         let guidance = starts
             .iter()
-            .map(|&v| route_guidance(roadmap, &costs, &mut on_route, v, None))
+            .map(|&v| route_guidance(roadmap, &costs, &mut on_route, v, None, &[], 0.0))
             .collect();
         let positions = (0..roadmap.graph().len() as Vertex)
             .map(|v| roadmap.position(v).to_array())
@@ -222,6 +245,8 @@ impl<'a> Coordinator<'a> {
             round,
             parking: Vec::new(),
             dwells: vec![None; starts.len()],
+            routes: starts.iter().map(|&v| vec![v]).collect(),
+            flow: vec![0; roadmap.graph().edge_count()],
         })
     }
 
@@ -249,7 +274,8 @@ impl<'a> Coordinator<'a> {
         while let Some(v) = queue.pop_front() {
             if self.parking[v as usize] && !unavailable[v as usize] {
                 if v != self.pibt.goal(agv) {
-                    let h = route_guidance(self.roadmap, &self.costs, &mut self.on_route, v, None);
+                    let h = self.guidance(agv, v, None);
+                    self.routes[agv] = descent(graph, &h, from);
                     self.pibt.set_goal(agv, v, h)?;
                 }
                 return Ok(());
@@ -279,7 +305,8 @@ impl<'a> Coordinator<'a> {
         plan: Option<&Trajectory>,
     ) -> Result<(), SimError> {
         let goal = self.roadmap.point_vertex(point);
-        let h = route_guidance(self.roadmap, &self.costs, &mut self.on_route, goal, plan);
+        let h = self.guidance(agv, goal, plan);
+        let (graph, tail) = (self.roadmap.graph(), self.pibt.tail(agv));
         self.dwells[agv] = None;
         // A dwell at the goal is none (the task ends there); one where
         // another AGV is bound, to its goal or its own dwell, is left to it.
@@ -296,20 +323,59 @@ impl<'a> Coordinator<'a> {
                     })
             });
         let Some(dwell) = dwell else {
+            self.routes[agv] = descent(graph, &h, tail);
             self.pibt.set_goal(agv, goal, h)?;
             return Ok(());
         };
         self.pibt.set_goal(agv, goal, h.clone())?;
-        let via = route_guidance(
-            self.roadmap,
-            &self.costs,
-            &mut self.on_route,
-            dwell.vertex,
-            plan,
-        );
+        let via = self.guidance(agv, dwell.vertex, plan);
+        let mut route = descent(graph, &via, tail);
+        route.extend_from_slice(&descent(graph, &h, dwell.vertex)[1..]);
+        self.routes[agv] = route;
         self.pibt.set_guidance(agv, dwell.vertex, via)?;
         self.dwells[agv] = Some((dwell, h));
         Ok(())
+    }
+
+    /// `agv`'s guidance to `target`, its plan's route preferred: the
+    /// costs of [`route_guidance`], with contraflow against the other AGVs'
+    /// routes still to go when its factor is above 0.
+    fn guidance(&mut self, agv: usize, target: Vertex, plan: Option<&Trajectory>) -> Vec<u64> {
+        let kappa = self.cfg.contraflow_factor;
+        if kappa > 0.0 {
+            self.fill_flow(agv);
+        }
+        route_guidance(
+            self.roadmap,
+            &self.costs,
+            &mut self.on_route,
+            target,
+            plan,
+            &self.flow,
+            kappa,
+        )
+    }
+
+    /// Counts, per edge, the other AGVs whose routes take it from where
+    /// their agents stand on (an AGV pushed off its route counts nothing).
+    fn fill_flow(&mut self, agv: usize) {
+        let graph = self.roadmap.graph();
+        self.flow.fill(0);
+        for (b, route) in self.routes.iter().enumerate() {
+            if b == agv {
+                continue;
+            }
+            let tail = self.pibt.tail(b);
+            let Some(at) = route.iter().position(|&v| v == tail) else {
+                continue;
+            };
+            for step in route[at..].windows(2) {
+                let (u, v) = (step[0], step[1]);
+                if let Some(k) = graph.neighbours(u).iter().position(|&w| w == v) {
+                    self.flow[graph.edges_of(u).start + k] += 1;
+                }
+            }
+        }
     }
 
     /// Whether `agv` dwells at `t_s` (docs/model.md §5, "Dwells"):
@@ -609,6 +675,29 @@ fn guidance_costs(roadmap: &Roadmap, cfg: &PriorityConfig) -> Vec<[u32; 2]> {
     costs
 }
 
+/// The route an agent descending `h` from `from` takes when nobody is in
+/// its way: each step to the neighbour of least guidance (the first of
+/// equals), until the guidance's target or a vertex with no lower
+/// neighbour.
+fn descent(graph: &lifelong::Graph, h: &[u64], from: Vertex) -> Vec<Vertex> {
+    let mut route = vec![from];
+    let mut v = from;
+    for _ in 0..graph.len() {
+        if h[v as usize] == 0 {
+            break;
+        }
+        let Some(&u) = graph.neighbours(v).iter().min_by_key(|&&u| h[u as usize]) else {
+            break;
+        };
+        if h[u as usize] >= h[v as usize] {
+            break;
+        }
+        route.push(u);
+        v = u;
+    }
+    route
+}
+
 /// Guidance to `goal` on the roadmap: each move costs its length in mm,
 /// times the off-route factor unless both ends lie on the plan's route (the
 /// vertices nearest to its cells, their neighbours and the goal), times the
@@ -620,6 +709,8 @@ fn route_guidance(
     on_route: &mut [bool],
     goal: Vertex,
     plan: Option<&Trajectory>,
+    flow: &[u32],
+    contraflow: f64,
 ) -> Vec<u64> {
     on_route.fill(false);
     on_route[goal as usize] = true;
@@ -637,8 +728,106 @@ fn route_guidance(
     let on_route = &*on_route;
     guidance_by_edge(graph, goal, |v, u, e| {
         let off = !(on_route[v as usize] && on_route[u as usize]);
-        costs[e][usize::from(off)]
+        let cost = costs[e][usize::from(off)];
+        // Others on the edge from u to v come the other way.
+        match flow.get(e) {
+            Some(&n) if n > 0 && contraflow > 0.0 => (f64::from(cost)
+                * (1.0 + contraflow * f64::from(n)))
+            .round()
+            .min(f64::from(u32::MAX)) as u32,
+            _ => cost,
+        }
     })
     // The goal is a vertex of the roadmap, so no error is possible.
     .unwrap_or_else(|_| vec![lifelong::UNREACHABLE; roadmap.graph().len()])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use qosnav_fixtures::paper;
+    use std::collections::HashSet;
+
+    /// Over every ordered pair of the paper hall's transport points (p, q),
+    /// with one AGV's route from p to q counted as flow
+    /// (docs/model.md §5, "Contraflow"): the directed edges a route from q
+    /// back to p shares with it head on, and those a route from p to q
+    /// shares with it the same way. Contraflow must cut the first and,
+    /// pricing only the other way, leave the second alone.
+    fn sharing(kappa: f64) -> (usize, usize) {
+        let points = paper::transport_points();
+        let roadmap = Roadmap::build(&paper::raster(), &points, 2.0, 1.0).unwrap();
+        let graph = roadmap.graph();
+        // Two-way lanes: the soft one-way lanes part opposite flows already.
+        let cfg = PriorityConfig {
+            contraflow_factor: kappa,
+            against_lane_factor: 1.0,
+            ..PriorityConfig::default()
+        };
+        let n = points.len();
+        let (mut against, mut along) = (0, 0);
+        for (p, q) in (0..n).flat_map(|p| (0..n).map(move |q| (p, q))) {
+            if p == q {
+                continue;
+            }
+            let x = (0..n).find(|&x| x != p && x != q).unwrap();
+            let mut c = Coordinator::new(&roadmap, cfg, &[p, x], 1.0, 1.0).unwrap();
+            c.set_goal(0, q, None).unwrap();
+            let first = c.routes[0].clone();
+            assert_eq!(first.first(), Some(&roadmap.point_vertex(p)));
+            assert_eq!(first.last(), Some(&roadmap.point_vertex(q)));
+            // The flow is the first route's edges, each once, its way.
+            c.fill_flow(1);
+            for w in first.windows(2) {
+                let k = graph
+                    .neighbours(w[0])
+                    .iter()
+                    .position(|&v| v == w[1])
+                    .unwrap();
+                assert_eq!(c.flow[graph.edges_of(w[0]).start + k], 1);
+            }
+            assert_eq!(c.flow.iter().sum::<u32>() as usize, first.len() - 1);
+            let steps: HashSet<(Vertex, Vertex)> = first.windows(2).map(|w| (w[0], w[1])).collect();
+            let mut route = |from: usize, to: usize| {
+                let (from, to) = (roadmap.point_vertex(from), roadmap.point_vertex(to));
+                let h = route_guidance(
+                    &roadmap,
+                    &c.costs,
+                    &mut c.on_route,
+                    to,
+                    None,
+                    &c.flow,
+                    kappa,
+                );
+                descent(graph, &h, from)
+            };
+            let back = route(q, p);
+            against += (back.windows(2))
+                .filter(|w| steps.contains(&(w[1], w[0])))
+                .count();
+            let again = route(p, q);
+            along += (again.windows(2))
+                .filter(|w| steps.contains(&(w[0], w[1])))
+                .count();
+        }
+        (against, along)
+    }
+
+    #[test]
+    fn contraflow_steers_routes_off_edges_others_take_the_other_way() {
+        let (against_0, along_0) = sharing(0.0);
+        let (against_4, along_4) = sharing(4.0);
+        assert!(
+            against_0 >= 100,
+            "{against_0} shared head on without contraflow"
+        );
+        assert!(
+            2 * against_4 <= against_0,
+            "head on: {against_4} edges with contraflow, {against_0} without"
+        );
+        assert_eq!(
+            along_4, along_0,
+            "the same way, with contraflow and without"
+        );
+    }
 }

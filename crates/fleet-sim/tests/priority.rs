@@ -108,6 +108,20 @@ fn bad_configurations_are_refused() {
             },
         ),
         (
+            "contraflow_factor",
+            PriorityConfig {
+                contraflow_factor: -1.0,
+                ..Default::default()
+            },
+        ),
+        (
+            "contraflow_factor",
+            PriorityConfig {
+                contraflow_factor: f64::NAN,
+                ..Default::default()
+            },
+        ),
+        (
             "lookahead_m",
             PriorityConfig {
                 lookahead_m: -1.0,

@@ -816,6 +816,9 @@ pub struct Fleet {
     /// corners of their ways where the roadmap allows, instead of stopping
     /// and turning on the spot.
     pub round_corners: bool,
+    /// How much dearer an AGV under priority coordination finds a move for
+    /// each other AGV whose route takes that edge the other way (0: off).
+    pub contraflow_factor: f64,
     /// At most this many AGVs under priority coordination are on tasks at
     /// once, the others held back (docs/model.md §5, "Admission"); unset,
     /// no limit.
@@ -841,6 +844,7 @@ impl Default for Fleet {
             against_lane_factor: 3.0,
             off_route_factor: 1.25,
             round_corners: true,
+            contraflow_factor: 4.0,
             max_active_agvs: None,
             admission_stuck_share: 0.05,
         }

@@ -512,6 +512,7 @@ impl Scenario {
         Check::at_most("fleet.against_lane_factor", f.against_lane_factor, 1000.0)?;
         Check::at_least("fleet.off_route_factor", f.off_route_factor, 1.0)?;
         Check::at_most("fleet.off_route_factor", f.off_route_factor, 1000.0)?;
+        Check::non_negative_up_to("fleet.contraflow_factor", f.contraflow_factor, 1000.0)?;
         Check::positive_up_to("fleet.admission_stuck_share", f.admission_stuck_share, 1.0)?;
         if let Some(limit) = f.max_active_agvs {
             Check::at_least("fleet.max_active_agvs", limit as f64, 1.0)?;

@@ -362,6 +362,8 @@ fn fleet_margins_out_of_range_name_their_field() {
         ("against_lane_factor", json!(1e4)),
         ("off_route_factor", json!(0.99)),
         ("off_route_factor", json!(1e4)),
+        ("contraflow_factor", json!(-0.5)),
+        ("contraflow_factor", json!(1e4)),
         ("roadmap_pitch_m", json!(0.0)),
         ("roadmap_pitch_m", json!(0.1)),
         ("admission_stuck_share", json!(0.0)),

@@ -52,6 +52,7 @@ impl Engines {
             limits: dwa_coordinated.config().limits,
             lookahead_m: scenario.fleet.lookahead_m,
             round_corners: scenario.fleet.round_corners,
+            contraflow_factor: scenario.fleet.contraflow_factor,
             against_lane_factor: scenario.fleet.against_lane_factor,
             off_route_factor: scenario.fleet.off_route_factor,
             max_active: scenario.fleet.max_active_agvs,
@@ -166,6 +167,7 @@ mod tests {
         assert_eq!(fleet.lookahead_m, config.lookahead_m);
         assert_eq!(fleet.against_lane_factor, config.against_lane_factor);
         assert_eq!(fleet.off_route_factor, config.off_route_factor);
+        assert_eq!(fleet.contraflow_factor, config.contraflow_factor);
         assert_eq!(fleet.admission_stuck_share, config.stuck_share);
         assert_eq!(fleet.max_active_agvs, config.max_active);
     }
