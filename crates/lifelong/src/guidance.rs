@@ -186,6 +186,47 @@ fn check_vertex(graph: &Graph, v: Vertex) -> Result<(), GuidanceError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Dijkstra's guidance is the least cost to the goal, as relaxing
+        /// every move until nothing changes (Bellman-Ford) finds it, on
+        /// grids with holes and costs of up to 10^9 per move.
+        #[test]
+        fn guidance_is_the_least_cost_to_go(
+            nx in 1u32..7, ny in 1u32..7,
+            open in prop::collection::vec(prop::bool::weighted(0.8), 36),
+            costs in prop::collection::vec(1u32..1_000_000_000, 36 * 4),
+            goal in any::<prop::sample::Index>(),
+        ) {
+            let (g, _) = Graph::grid4(nx, ny, |i, j| open[(j * nx + i) as usize]);
+            prop_assume!(!g.is_empty());
+            let goal = goal.index(g.len()) as Vertex;
+            let cost = |v: Vertex, u: Vertex, e: usize| costs[(e * 7 + v as usize + u as usize) % costs.len()];
+            let h = guidance_by_edge(&g, goal, cost).unwrap();
+            let mut want = vec![UNREACHABLE; g.len()];
+            want[goal as usize] = 0;
+            loop {
+                let mut changed = false;
+                for u in 0..g.len() as Vertex {
+                    if want[u as usize] == UNREACHABLE {
+                        continue;
+                    }
+                    for (e, &v) in g.edges_of(u).zip(g.neighbours(u)) {
+                        let through = want[u as usize] + u64::from(cost(v, u, e));
+                        if through < want[v as usize] {
+                            want[v as usize] = through;
+                            changed = true;
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            prop_assert_eq!(h, want);
+        }
+    }
 
     fn open_grid(nx: u32, ny: u32) -> (Graph, Vec<(u32, u32)>) {
         Graph::grid4(nx, ny, |_, _| true)
