@@ -33,7 +33,8 @@ pub const SUMMARY: &str = "summary.csv";
 /// The study's defaults: a handful of half-hour trials per size keeps the
 /// whole study over every layout within a quarter of an hour on two cores
 /// (docs/results.md, "Fleets: several layouts"); the paired design keeps the
-/// gain's interval usable.
+/// gain's interval usable. The trials of a `--scenario` study and of the
+/// warehouse; the small halls run more ([`StudyLayout::trials`]).
 pub const DEFAULT_TRIALS: u64 = 4;
 pub const DEFAULT_DURATION_S: f64 = 1800.0;
 /// The fleet sizes of a `--scenario` study.
@@ -53,7 +54,8 @@ pub struct FleetArgs {
     /// with --scenario].
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
-    /// Trials per size [default: 4]; the duration defaults to 1800 s.
+    /// Trials per size [default: 4 with --scenario and on the warehouse, 16
+    /// on the other layouts]; the duration defaults to 1800 s.
     #[command(flatten)]
     pub run: RunArgs,
     /// Output directory [default: results/fleet of the workspace].
@@ -210,6 +212,10 @@ pub fn run(root: &Path, args: &FleetArgs) -> Result<(), Error> {
         let mut planned = Vec::with_capacity(chosen.len());
         for layout in &chosen {
             let sizes = args.sizes.as_deref().unwrap_or(layout.sizes);
+            let run = RunArgs {
+                trials: args.run.trials.or(Some(layout.trials)),
+                ..run.clone()
+            };
             let sizes = plan(&root.join(layout.file), sizes, &run, methods.len())
                 .map_err(|e| format!("{}: {e}", layout.name))?;
             planned.push(sizes);
@@ -248,11 +254,22 @@ fn report(done: &[(String, Vec<Row>)], methods: &[Method], run: &RunArgs, out: &
         })
         .sum();
     let names: Vec<&str> = done.iter().map(|(name, _)| name.as_str()).collect();
+    // The layouts' own trials may differ ([`StudyLayout::trials`]).
+    let counts = (done.iter().flat_map(|(_, rows)| rows))
+        .map(|r| r.summary.trials)
+        .fold(None, |range: Option<(u64, u64)>, n| {
+            Some(range.map_or((n, n), |(lo, hi)| (lo.min(n), hi.max(n))))
+        });
+    let trials = match counts {
+        Some((lo, hi)) if lo < hi => format!("{lo}-{hi}"),
+        Some((n, _)) => n.to_string(),
+        None => run.trials.unwrap_or(DEFAULT_TRIALS).to_string(),
+    };
     output::stderr_line(format_args!(
         "{}: {sizes} sizes x {} methods x {} trials x {} s; files in {}",
         names.join(", "),
         methods.len(),
-        run.trials.unwrap_or(DEFAULT_TRIALS),
+        trials,
         run.duration_s.unwrap_or(DEFAULT_DURATION_S),
         out.display()
     ));

@@ -13,7 +13,16 @@ pub struct StudyLayout {
     /// coordination needs more transport points than AGVs (docs/model.md §5,
     /// "Priority coordination"), so each list stops below the file's points.
     pub sizes: &'static [usize],
+    /// The trials per size unless `--trials` says otherwise: 4 on the
+    /// warehouse, whose big fleets under reservations take most of the
+    /// study's time; 16 on the small halls, whose trials cost a tenth to a
+    /// hundredth as much and whose few AGVs finish few tasks, so that their
+    /// paired intervals of the SE gain are about half as wide (√(16/4)).
+    pub trials: u64,
 }
+
+/// The trials per size of the small halls (see [`StudyLayout::trials`]).
+const SMALL_HALL_TRIALS: u64 = 16;
 
 /// Every layout, in the order of the study and of its summary.
 pub const LAYOUTS: [StudyLayout; 6] = [
@@ -22,32 +31,38 @@ pub const LAYOUTS: [StudyLayout; 6] = [
         name: "warehouse",
         file: "scenarios/warehouse.json",
         sizes: &[3, 10, 30, 60, 100, 125],
+        trials: super::DEFAULT_TRIALS,
     },
     StudyLayout {
         name: "paper-aisles",
         file: "scenarios/paper-aisles.json",
         sizes: &[3, 10, 30],
+        trials: SMALL_HALL_TRIALS,
     },
     StudyLayout {
         name: "ros-hall",
         file: "scenarios/ros-hall-fleet.json",
         sizes: &[3, 5, 10],
+        trials: SMALL_HALL_TRIALS,
     },
     StudyLayout {
         name: "single-lane-loop",
         file: "scenarios/single-lane-loop.json",
         sizes: &[3, 5, 8],
+        trials: SMALL_HALL_TRIALS,
     },
     // Nav2's own maps as nav2_bringup ships them (scenarios/maps/README.md).
     StudyLayout {
         name: "nav2-warehouse",
         file: "scenarios/nav2-warehouse.json",
         sizes: &[3, 8, 15],
+        trials: SMALL_HALL_TRIALS,
     },
     StudyLayout {
         name: "nav2-depot",
         file: "scenarios/nav2-depot.json",
         sizes: &[3, 5, 8],
+        trials: SMALL_HALL_TRIALS,
     },
 ];
 
